@@ -1,0 +1,36 @@
+// popslam: monocular plane SLAM for low-texture indoor scenes.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "commands.h"
+#include "popslam/core/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"popslam: monocular pop-up plane SLAM for low-texture indoor scenes"};
+  app.require_subcommand(1);
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "debug logging");
+  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
+
+  popslam::cli::add_eval_commands(app);
+  popslam::cli::add_synth_command(app);
+  popslam::cli::add_popup_command(app);
+  popslam::cli::add_run_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const popslam::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}

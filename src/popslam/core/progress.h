@@ -1,0 +1,26 @@
+#pragma once
+// A terminal progress bar for long runs, written to stderr. Quiet when stderr
+// is not a terminal except for a line every 10 %, so CI logs stay short.
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace popslam {
+
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total, bool enabled = true);
+  ~Progress();
+  void step(std::size_t n = 1);
+  void finish();
+
+ private:
+  void draw(bool force);
+  std::string label_;
+  std::size_t total_, done_ = 0;
+  bool enabled_, tty_, finished_ = false;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+};
+
+}  // namespace popslam

@@ -1,0 +1,3 @@
+popslam_add_stage(geometry
+  SOURCES camera.cpp
+  DEPS popslam_core Eigen3::Eigen)

@@ -1,0 +1,88 @@
+#include "popslam/geometry/camera.h"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+Camera::Camera(double fx, double fy, double cx, double cy, int width, int height, Distortion dist)
+    : fx_(fx), fy_(fy), cx_(cx), cy_(cy), width_(width), height_(height), dist_(dist) {}
+
+Eigen::Matrix3d Camera::K() const {
+  Eigen::Matrix3d K;
+  K << fx_, 0, cx_, 0, fy_, cy_, 0, 0, 1;
+  return K;
+}
+
+Eigen::Matrix3d Camera::K_inv() const {
+  Eigen::Matrix3d Ki;
+  Ki << 1 / fx_, 0, -cx_ / fx_, 0, 1 / fy_, -cy_ / fy_, 0, 0, 1;
+  return Ki;
+}
+
+void Camera::check(const std::string& source) const {
+  auto bad = [](double v) { return !std::isfinite(v) || v == 0; };
+  if (bad(fx_) || bad(fy_)) throw InputError(source, 0, "camera focal length must be finite and non-zero");
+  if (fx_ < 0) throw InputError(source, 0, "camera fx must be positive");
+  if (!std::isfinite(cx_) || !std::isfinite(cy_)) throw InputError(source, 0, "camera principal point must be finite");
+  if (width_ <= 0 || height_ <= 0) throw InputError(source, 0, "camera width and height must be positive");
+  for (double k : {dist_.k1, dist_.k2, dist_.p1, dist_.p2, dist_.k3})
+    if (!std::isfinite(k)) throw InputError(source, 0, "camera distortion must be finite");
+}
+
+Camera Camera::flip_y_convention() const { return Camera(fx_, -fy_, cx_, cy_, width_, height_, dist_); }
+
+Camera Camera::undistorted() const { return Camera(fx_, fy_, cx_, cy_, width_, height_); }
+
+Camera Camera::scaled(double s) const {
+  // Pixel centres at integers: c' = (c + 0.5) s - 0.5.
+  return Camera(fx_ * s, fy_ * s, (cx_ + 0.5) * s - 0.5, (cy_ + 0.5) * s - 0.5,
+                static_cast<int>(std::lround(width_ * s)), static_cast<int>(std::lround(height_ * s)), dist_);
+}
+
+std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p) const {
+  if (!(p.z() > 0)) return std::nullopt;
+  const Eigen::Vector2d xd = distort(Eigen::Vector2d(p.x() / p.z(), p.y() / p.z()));
+  return Eigen::Vector2d(fx_ * xd.x() + cx_, fy_ * xd.y() + cy_);
+}
+
+Eigen::Vector3d Camera::ray(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d xn = undistort_point(Eigen::Vector2d((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_));
+  return Eigen::Vector3d(xn.x(), xn.y(), 1.0);
+}
+
+Eigen::Vector3d Camera::back_project(const Eigen::Vector2d& uv, double z) const { return ray(uv) * z; }
+
+bool Camera::in_image(const Eigen::Vector2d& uv, double border) const {
+  return uv.x() >= border - 0.5 && uv.y() >= border - 0.5 && uv.x() <= width_ - 0.5 - border &&
+         uv.y() <= height_ - 0.5 - border;
+}
+
+Eigen::Vector2d Camera::distort(const Eigen::Vector2d& xn) const {
+  if (dist_.is_zero()) return xn;
+  const double x = xn.x(), y = xn.y(), r2 = x * x + y * y;
+  const double radial = 1 + r2 * (dist_.k1 + r2 * (dist_.k2 + r2 * dist_.k3));
+  return {x * radial + 2 * dist_.p1 * x * y + dist_.p2 * (r2 + 2 * x * x),
+          y * radial + dist_.p1 * (r2 + 2 * y * y) + 2 * dist_.p2 * x * y};
+}
+
+Eigen::Vector2d Camera::undistort_point(const Eigen::Vector2d& xd) const {
+  if (dist_.is_zero()) return xd;
+  // Gauss-Newton on distort(x) = xd with a numeric 2x2 Jacobian; converges in
+  // a few steps for the mild distortion of real lenses.
+  Eigen::Vector2d x = xd;
+  for (int it = 0; it < 20; ++it) {
+    const Eigen::Vector2d r = distort(x) - xd;
+    if (r.squaredNorm() < 1e-24) break;
+    const double h = 1e-7;
+    Eigen::Matrix2d J;
+    J.col(0) = (distort(x + Eigen::Vector2d(h, 0)) - distort(x - Eigen::Vector2d(h, 0))) / (2 * h);
+    J.col(1) = (distort(x + Eigen::Vector2d(0, h)) - distort(x - Eigen::Vector2d(0, h))) / (2 * h);
+    x -= J.lu().solve(r);
+  }
+  return x;
+}
+
+}  // namespace popslam

@@ -1,0 +1,70 @@
+#pragma once
+// Pinhole camera with optional radial-tangential (OpenCV "plumb bob")
+// distortion k1 k2 p1 p2 k3.
+//
+// Pixel convention: (u, v) = (column, row), pixel centres at integers,
+// u = fx x/z + cx, v = fy y/z + cy on undistorted normalised coordinates.
+//
+// Negative fy (ICL-NUIM states fy = -480): the dataset's camera y axis points
+// up. A camera with fy < 0 is valid here and projects exactly as written, but
+// the rest of popslam expects the usual x right / y down / z forward camera,
+// so readers call Camera::flip_y_convention() and conjugate the poses with
+// F = diag(1, -1, 1) (see io/icl.h). Camera::check() accepts fy < 0;
+// pop-up and SLAM stages require fy > 0 (Camera::is_standard()).
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+namespace popslam {
+
+struct Distortion {
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+  bool is_zero() const { return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0; }
+};
+
+class Camera {
+ public:
+  Camera() = default;
+  Camera(double fx, double fy, double cx, double cy, int width, int height, Distortion dist = {});
+
+  double fx() const { return fx_; }
+  double fy() const { return fy_; }
+  double cx() const { return cx_; }
+  double cy() const { return cy_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const Distortion& distortion() const { return dist_; }
+  Eigen::Matrix3d K() const;
+  Eigen::Matrix3d K_inv() const;
+
+  /// Throws popslam::Error when focal lengths are zero/non-finite or size <= 0.
+  void check(const std::string& source = "camera") const;
+  /// fy > 0 and no distortion: the model every later stage assumes.
+  bool is_standard() const { return fy_ > 0 && dist_.is_zero(); }
+  /// Same camera with the y axis flipped (fy -> -fy, cy unchanged): pair it
+  /// with poses conjugated by F = diag(1, -1, 1).
+  Camera flip_y_convention() const;
+  /// Same camera with the distortion removed (what undistort() produces).
+  Camera undistorted() const;
+  /// Intrinsics scaled for an image resized by factor s (pyramids).
+  Camera scaled(double s) const;
+
+  /// Projects a camera-frame point; nullopt when z <= 0.
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p_cam) const;
+  /// Point on the ray through pixel (u, v) at depth z (camera z coordinate).
+  Eigen::Vector3d back_project(const Eigen::Vector2d& uv, double z) const;
+  /// Ray through pixel with ray.z() == 1 (not unit length).
+  Eigen::Vector3d ray(const Eigen::Vector2d& uv) const;
+  bool in_image(const Eigen::Vector2d& uv, double border = 0) const;
+
+  /// Normalised (x/z, y/z) <-> distorted normalised coordinates.
+  Eigen::Vector2d distort(const Eigen::Vector2d& xn) const;
+  Eigen::Vector2d undistort_point(const Eigen::Vector2d& xd) const;
+
+ private:
+  double fx_ = 0, fy_ = 0, cx_ = 0, cy_ = 0;
+  int width_ = 0, height_ = 0;
+  Distortion dist_;
+};
+
+}  // namespace popslam
