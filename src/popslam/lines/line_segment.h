@@ -1,0 +1,23 @@
+#pragma once
+// A 2D image line segment in pixel coordinates (u = column, v = row).
+#include <Eigen/Core>
+#include <vector>
+
+namespace popslam {
+
+struct LineSegment {
+  Eigen::Vector2d p0, p1;
+
+  double length() const { return (p1 - p0).norm(); }
+  /// Angle of p0->p1 from the image x axis, wrapped to [-90, 90] degrees.
+  double angle_deg() const;
+  /// Horizontal extent [min u, max u].
+  double u_min() const { return std::min(p0.x(), p1.x()); }
+  double u_max() const { return std::max(p0.x(), p1.x()); }
+  /// The same segment with p0.x() <= p1.x().
+  LineSegment left_to_right() const { return p0.x() <= p1.x() ? *this : LineSegment{p1, p0}; }
+};
+
+using LineSegments = std::vector<LineSegment>;
+
+}  // namespace popslam
