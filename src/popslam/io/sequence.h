@@ -2,9 +2,10 @@
 // A monocular image sequence with optional ground truth, read from a TUM
 // RGB-D folder, an ICL-NUIM folder or a plain image folder.
 //
-// Every reader returns poses in popslam's convention: T_world_cam maps the
-// standard camera frame (x right, y down, z forward) to the world, and the
-// camera it returns has fy > 0 (ICL-NUIM's negative fy is converted there).
+// Readers return the dataset's poses as stated (T_world_cam, camera to world).
+// A dataset whose calibration has fy < 0 (ICL-NUIM) states poses for a camera
+// with y up; to_standard_convention() converts camera and poses together to
+// the x right / y down / z forward camera every later stage assumes.
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,5 +36,10 @@ DatasetFormat parse_dataset_format(const std::string& name);  // auto|tum|icl|fo
 /// Reads a sequence folder; format kAuto detects rgb.txt (TUM),
 /// associations.txt (ICL) or else a plain image folder.
 Sequence read_sequence(const std::string& dir, DatasetFormat fmt = DatasetFormat::kAuto);
+
+/// If cam.fy() < 0: cam becomes cam.flip_y_convention() and every pose
+/// T becomes F T F with F = diag(1, -1, 1) (a right-handed world again).
+/// No-op for fy > 0.
+void to_standard_convention(Camera& cam, Sequence& seq);
 
 }  // namespace popslam
