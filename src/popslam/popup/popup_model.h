@@ -1,0 +1,41 @@
+#pragma once
+// The single-image pop-up 3D plane model (Pop-up SLAM Sec. III): the
+// measurement every later stage consumes.
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "popslam/geometry/plane.h"
+#include "popslam/geometry/se3.h"
+#include "popslam/lines/line_segment.h"
+
+namespace popslam {
+
+/// Semantic label, also the value written to labels.png.
+enum class PlaneLabel : std::uint8_t { kNone = 0, kGround = 1, kWall = 2, kCeiling = 3 };
+
+struct PoppedPlane {
+  PlaneLabel label = PlaneLabel::kNone;
+  Plane plane_cam;    // measurement pi_c in the camera frame
+  Plane plane_world;  // pi_w = T_world_cam^-T pi_c with the pose used to pop up
+  /// Walls: the selected ground-wall edge (image, p0.x <= p1.x) it was popped
+  /// from; re-pop-up recomputes plane_cam from it with a new pose.
+  LineSegment ground_edge;
+  std::vector<Eigen::Vector2d> polygon_image;  // boundary in the image
+  std::vector<Eigen::Vector3d> polygon_world;  // 3D extent on the plane
+  double distance_to_camera = 0;  // |signed distance| of camera centre (noise model)
+  bool good = true;               // sent to SLAM (Sec. III-C "good" planes)
+};
+
+struct PopupModel {
+  SE3 T_world_cam;  // pose used to pop up (only roll, pitch, height matter)
+  std::vector<PoppedPlane> planes;  // planes[0] is the ground when present
+  cv::Mat depth;        // CV_32F metres (camera z), 0 = no plane
+  cv::Mat depth_sigma;  // CV_32F standard deviation of depth [m], 0 = none
+  cv::Mat labels;       // CV_8U PlaneLabel per pixel
+  cv::Mat plane_index;  // CV_16S index into planes, -1 = none
+  bool has_ground() const { return !planes.empty() && planes[0].label == PlaneLabel::kGround; }
+};
+
+}  // namespace popslam
