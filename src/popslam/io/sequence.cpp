@@ -1,0 +1,340 @@
+#include "popslam/io/sequence.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "popslam/core/error.h"
+#include "popslam/io/associate.h"
+#include "popslam/io/text_table.h"
+
+namespace fs = std::filesystem;
+
+namespace popslam {
+
+namespace {
+
+constexpr double kMaxStampDiff = 0.02;  // s, TUM associate.py default
+
+struct ListEntry {
+  double stamp;
+  std::string path;  // joined with the sequence root
+  int line;
+};
+
+std::string join(const std::string& root, const std::string& rel) {
+  const fs::path p(rel);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  return (fs::path(root) / p).lexically_normal().string();
+}
+
+void require_increasing(double prev, double cur, bool first, const std::string& file, int line) {
+  if (!first && !(cur > prev))
+    throw InputError(file, line, "timestamps must increase (got " + std::to_string(cur) + " after " +
+                                     std::to_string(prev) + ")");
+}
+
+// "stamp path" lists (TUM rgb.txt / depth.txt).
+std::vector<ListEntry> read_stamp_list(const std::string& file, const std::string& root) {
+  std::vector<ListEntry> out;
+  for (const TextRow& r : read_text_table(file)) {
+    require_columns(r, 2, file);
+    const double t = parse_number(r.tokens[0], file, r.line);
+    require_increasing(out.empty() ? 0 : out.back().stamp, t, out.empty(), file, r.line);
+    out.push_back({t, join(root, r.tokens[1]), r.line});
+  }
+  return out;
+}
+
+SE3 pose_from_tokens(const TextRow& r, std::size_t first, const std::string& file) {
+  double v[7];
+  for (int k = 0; k < 7; ++k) v[k] = parse_number(r.tokens[first + k], file, r.line);
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // file order qx qy qz qw
+  // Files carry 4+ decimals; a norm far from 1 means a wrong column layout.
+  if (std::abs(q.norm() - 1.0) > 0.01) throw InputError(file, r.line, "quaternion is not unit length");
+  return SE3(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+struct PoseList {
+  std::vector<double> stamps;
+  std::vector<SE3> poses;
+};
+
+// "t tx ty tz qx qy qz qw" (TUM groundtruth, ICL index-based groundtruth).
+PoseList read_pose_list(const std::string& file) {
+  PoseList out;
+  for (const TextRow& r : read_text_table(file)) {
+    require_columns(r, 8, file);
+    const double t = parse_number(r.tokens[0], file, r.line);
+    require_increasing(out.stamps.empty() ? 0 : out.stamps.back(), t, out.stamps.empty(), file, r.line);
+    out.stamps.push_back(t);
+    out.poses.push_back(pose_from_tokens(r, 1, file));
+  }
+  return out;
+}
+
+// One warning for all listed-but-absent images (a partial copy of a dataset
+// is normal: our ICL folder lists 1240 frames but holds 101).
+void warn_missing(const std::string& list_file, const std::vector<std::string>& missing, std::size_t total) {
+  if (missing.empty()) return;
+  std::string first;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, missing.size()); ++i)
+    first += (i ? ", " : "") + missing[i];
+  spdlog::warn("{}: {} of {} listed images are missing and were skipped (first: {}{})", list_file,
+               missing.size(), total, first, missing.size() > 3 ? ", ..." : "");
+}
+
+bool is_image_name(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".ppm" ||
+         ext == ".pgm" || ext == ".tif" || ext == ".tiff";
+}
+
+// Natural order: digit runs compare by value, so 2.png < 10.png; for
+// zero-padded names it equals plain lexicographic order.
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      std::size_t i2 = i, j2 = j;
+      while (i2 < a.size() && std::isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
+      while (j2 < b.size() && std::isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
+      std::string na = a.substr(i, i2 - i), nb = b.substr(j, j2 - j);
+      na.erase(0, std::min(na.find_first_not_of('0'), na.size()));
+      nb.erase(0, std::min(nb.find_first_not_of('0'), nb.size()));
+      if (na.size() != nb.size()) return na.size() < nb.size();
+      if (na != nb) return na < nb;
+      i = i2, j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  if ((a.size() - i) != (b.size() - j)) return (a.size() - i) < (b.size() - j);
+  return a < b;
+}
+
+std::vector<std::string> list_images(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && is_image_name(e.path())) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end(), natural_less);
+  return names;
+}
+
+// First run of digits in a file name, e.g. 0007 in "0007_depth_raw.png".
+std::optional<long long> numeric_key(const std::string& name) {
+  const auto b = std::find_if(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); });
+  if (b == name.end()) return std::nullopt;
+  const auto e = std::find_if(b, name.end(), [](unsigned char c) { return !std::isdigit(c); });
+  if (e - b > 18) return std::nullopt;
+  return std::stoll(std::string(b, e));
+}
+
+Sequence read_tum(const std::string& root) {
+  Sequence seq;
+  seq.root = root;
+  const std::string rgb_file = join(root, "rgb.txt");
+  const std::string depth_file = join(root, "depth.txt");
+  const std::string gt_file = join(root, "groundtruth.txt");
+  if (!fs::exists(rgb_file)) throw InputError(rgb_file, 0, "TUM sequence has no rgb.txt");
+  const std::vector<ListEntry> rgb = read_stamp_list(rgb_file, root);
+  std::vector<ListEntry> depth;
+  const bool has_depth = fs::exists(depth_file);
+  if (has_depth) depth = read_stamp_list(depth_file, root);
+  PoseList gt;
+  if (fs::exists(gt_file)) gt = read_pose_list(gt_file);
+
+  // Frames = rgb images with an associated depth image (associate.py), or
+  // every rgb image when the sequence has no depth.txt.
+  std::vector<std::pair<std::size_t, std::optional<std::size_t>>> pairs;
+  if (has_depth) {
+    std::vector<double> ta, tb;
+    for (const auto& e : rgb) ta.push_back(e.stamp);
+    for (const auto& e : depth) tb.push_back(e.stamp);
+    for (const auto& [i, j] : associate_stamps(ta, tb, kMaxStampDiff)) pairs.emplace_back(i, j);
+  } else {
+    for (std::size_t i = 0; i < rgb.size(); ++i) pairs.emplace_back(i, std::nullopt);
+  }
+
+  std::vector<std::string> missing;
+  for (const auto& [i, j] : pairs) {
+    SequenceFrame f;
+    f.timestamp = rgb[i].stamp;
+    f.rgb_path = rgb[i].path;
+    if (j) f.depth_path = depth[*j].path;
+    bool ok = true;
+    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path), ok = false;
+    if (j && !fs::exists(f.depth_path)) missing.push_back(f.depth_path), ok = false;
+    if (!ok) continue;
+    if (const auto k = nearest_stamp(gt.stamps, f.timestamp, kMaxStampDiff)) f.T_world_cam_gt = gt.poses[*k];
+    seq.frames.push_back(std::move(f));
+  }
+  warn_missing(rgb_file, missing, pairs.size() * (has_depth ? 2 : 1));
+  if (seq.frames.empty()) throw InputError(rgb_file, 0, "no frames with existing images");
+  return seq;
+}
+
+Sequence read_icl(const std::string& root) {
+  Sequence seq;
+  seq.root = root;
+  const std::string assoc_file = join(root, "associations.txt");
+  const std::string gt_file = join(root, "groundtruth.txt");
+  if (!fs::exists(assoc_file)) throw InputError(assoc_file, 0, "ICL-NUIM sequence has no associations.txt");
+  PoseList gt;
+  if (fs::exists(gt_file)) gt = read_pose_list(gt_file);
+  // Index-based: pose k belongs to the frame whose stamp is exactly k.
+  std::map<long long, std::size_t> gt_by_index;
+  for (std::size_t k = 0; k < gt.stamps.size(); ++k) {
+    if (gt.stamps[k] != std::round(gt.stamps[k]))
+      throw InputError(gt_file, 0, "ICL-NUIM ground truth must be indexed by integer frame numbers");
+    gt_by_index[std::llround(gt.stamps[k])] = k;
+  }
+
+  std::vector<std::string> missing;
+  std::size_t listed = 0;
+  double prev = 0;
+  bool first = true;
+  for (const TextRow& r : read_text_table(assoc_file)) {
+    // "t_depth depth_path t_rgb rgb_path" (ICL-NUIM order); also accept the
+    // associate.py order "t_rgb rgb_path t_depth depth_path".
+    require_columns(r, 4, assoc_file);
+    std::size_t di = 0, ri = 2;
+    if (r.tokens[1].find("rgb") != std::string::npos && r.tokens[3].find("depth") != std::string::npos)
+      std::swap(di, ri);
+    const double t = parse_number(r.tokens[ri], assoc_file, r.line);
+    parse_number(r.tokens[di], assoc_file, r.line);
+    require_increasing(prev, t, first, assoc_file, r.line);
+    prev = t, first = false;
+    ++listed;
+    SequenceFrame f;
+    f.timestamp = t;
+    f.rgb_path = join(root, r.tokens[ri + 1]);
+    f.depth_path = join(root, r.tokens[di + 1]);
+    bool ok = true;
+    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path), ok = false;
+    if (!fs::exists(f.depth_path)) missing.push_back(f.depth_path), ok = false;
+    if (!ok) continue;
+    if (t == std::round(t)) {
+      const auto it = gt_by_index.find(std::llround(t));
+      if (it != gt_by_index.end()) f.T_world_cam_gt = gt.poses[it->second];
+    }
+    seq.frames.push_back(std::move(f));
+  }
+  warn_missing(assoc_file, missing, 2 * listed);
+  if (seq.frames.empty()) throw InputError(assoc_file, 0, "no frames with existing images");
+  return seq;
+}
+
+Sequence read_folder(const std::string& root) {
+  Sequence seq;
+  seq.root = root;
+  const fs::path dir(root);
+  fs::path img_dir = dir;
+  std::vector<std::string> names = list_images(dir);
+  if (names.empty()) {
+    for (const char* sub : {"rgb", "raw_imgs", "images", "image", "color"}) {
+      if (fs::is_directory(dir / sub) && !(names = list_images(dir / sub)).empty()) {
+        img_dir = dir / sub;
+        break;
+      }
+    }
+  }
+  if (names.empty()) throw InputError(root, 0, "folder holds no images (nor rgb/, raw_imgs/, images/)");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    SequenceFrame f;
+    f.timestamp = static_cast<double>(i);
+    f.rgb_path = (img_dir / names[i]).lexically_normal().string();
+    seq.frames.push_back(std::move(f));
+  }
+
+  // Depth: matched by the number in the file name, else by sorted position.
+  for (const char* sub : {"depth", "depth_imgs"}) {
+    if (!fs::is_directory(dir / sub) || (dir / sub) == img_dir) continue;
+    const std::vector<std::string> dn = list_images(dir / sub);
+    if (dn.empty()) continue;
+    std::map<long long, std::string> by_key;
+    bool keyed = true;
+    for (const auto& n : dn) {
+      const auto k = numeric_key(n);
+      if (!k || !by_key.emplace(*k, n).second) keyed = false;
+    }
+    std::size_t attached = 0;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      std::string d;
+      if (keyed) {
+        const auto k = numeric_key(names[i]);
+        const auto it = k ? by_key.find(*k) : by_key.end();
+        if (it != by_key.end()) d = it->second;
+      } else if (dn.size() == names.size()) {
+        d = dn[i];
+      }
+      if (!d.empty()) seq.frames[i].depth_path = (dir / sub / d).lexically_normal().string(), ++attached;
+    }
+    if (attached < names.size())
+      spdlog::warn("{}: depth found for {} of {} images", (dir / sub).string(), attached, names.size());
+    break;
+  }
+
+  // Optional pose file, line i = image i: "t tx ty tz qx qy qz qw".
+  for (const char* pf : {"truth_cam_poses.txt", "poses.txt", "groundtruth.txt"}) {
+    const std::string file = (dir / pf).string();
+    if (!fs::exists(file)) continue;
+    const PoseList poses = read_pose_list(file);
+    if (poses.poses.size() != names.size())
+      throw InputError(file, 0, std::to_string(poses.poses.size()) + " poses for " + std::to_string(names.size()) +
+                                    " images (need one line per image)");
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      seq.frames[i].timestamp = poses.stamps[i];
+      seq.frames[i].T_world_cam_gt = poses.poses[i];
+    }
+    break;
+  }
+  return seq;
+}
+
+}  // namespace
+
+std::string SequenceFrame::stem() const { return fs::path(rgb_path).stem().string(); }
+
+DatasetFormat parse_dataset_format(const std::string& name) {
+  if (name == "auto") return DatasetFormat::kAuto;
+  if (name == "tum") return DatasetFormat::kTum;
+  if (name == "icl") return DatasetFormat::kIcl;
+  if (name == "folder") return DatasetFormat::kFolder;
+  throw Error("unknown dataset format '" + name + "' (expected auto, tum, icl or folder)");
+}
+
+Sequence read_sequence(const std::string& dir, DatasetFormat fmt) {
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "sequence folder does not exist");
+  if (fmt == DatasetFormat::kAuto) {
+    if (fs::exists(fs::path(dir) / "rgb.txt")) fmt = DatasetFormat::kTum;
+    else if (fs::exists(fs::path(dir) / "associations.txt")) fmt = DatasetFormat::kIcl;
+    else fmt = DatasetFormat::kFolder;
+  }
+  Sequence seq = fmt == DatasetFormat::kTum   ? read_tum(dir)
+                 : fmt == DatasetFormat::kIcl ? read_icl(dir)
+                                              : read_folder(dir);
+  fs::path p = fs::path(dir).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  seq.name = p.filename().string();
+  return seq;
+}
+
+void to_standard_convention(Camera& cam, Sequence& seq) {
+  if (!(cam.fy() < 0)) return;
+  cam = cam.flip_y_convention();
+  const Eigen::Matrix3d F = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  for (SequenceFrame& f : seq.frames) {
+    if (!f.T_world_cam_gt) continue;
+    const SE3& T = *f.T_world_cam_gt;
+    f.T_world_cam_gt = SE3(Eigen::Matrix3d(F * T.rotation() * F), Eigen::Vector3d(F * T.translation()));
+  }
+}
+
+}  // namespace popslam

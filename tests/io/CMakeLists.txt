@@ -1,0 +1,3 @@
+popslam_add_test(test_io
+  SOURCES test_sequence.cpp test_calibration.cpp test_image_io.cpp
+  DEPS popslam_io)
