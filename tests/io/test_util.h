@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "popslam/core/error.h"
+
 namespace popslam::test {
 
 /// A fresh folder under the system temp dir, removed at scope exit.

@@ -6,6 +6,42 @@
 // A dataset whose calibration has fy < 0 (ICL-NUIM) states poses for a camera
 // with y up; to_standard_convention() converts camera and poses together to
 // the x right / y down / z forward camera every later stage assumes.
+//
+// Formats:
+//  - TUM RGB-D: rgb.txt, depth.txt, groundtruth.txt ("#" comments; spaces,
+//    tabs or commas). Frames = rgb/depth pairs associated exactly like TUM's
+//    associate.py (max difference 0.02 s, greedy by smallest difference,
+//    sorted by rgb stamp); without depth.txt every rgb image is a frame.
+//    Ground truth of a frame: the groundtruth pose whose stamp is nearest to
+//    the rgb stamp, if closer than 0.02 s (no interpolation; TUM ground truth
+//    is 100 Hz, so the nearest pose is at most 5 ms away).
+//  - ICL-NUIM: associations.txt "idx depth/idx.png idx rgb/idx.png" and an
+//    index-based groundtruth.txt "idx tx ty tz qx qy qz qw"; the pose with
+//    index k belongs to the frame with index k (checked empirically on kt3:
+//    offsets of +-1 frame reproject worse).
+//  - Folder: images (natural sort by name: 2.png < 10.png) in the folder or
+//    in rgb/, raw_imgs/, images/, image/ or color/; depth from depth/ or
+//    depth_imgs/ matched by the first number in the file name; optional pose
+//    file truth_cam_poses.txt, poses.txt or groundtruth.txt with exactly one
+//    "t tx ty tz qx qy qz qw" line per image (t becomes the frame stamp).
+// Images a list names but that are absent are skipped with ONE warning
+// (count and first names). Malformed lines, non-unit quaternions and
+// non-increasing timestamps throw InputError(file, line).
+//
+// ICL-NUIM convention, verified on icl_office_kt3 (tests/io/test_convention):
+// the GT depth of frame i, back-projected with fx 481.2, fy -480, mapped by
+// the stated T_world_cam(i) and then T_world_cam(j)^-1 and projected, matches
+// frame j's depth with a median relative error of 0.47-0.50 % (frames 60-90
+// apart, 7-15 cm and several degrees of motion; the noise floor of the noisy
+// depth). With fy = +480 and the same poses: 1.4-4.5 %; with inverted poses
+// 14-80 %; assuming no motion 11-21 %. So the stated camera has y UP (x right,
+// z forward: a left-handed frame) and the stated poses are camera-to-world
+// rotations into a mirrored (left-handed) world. to_standard_convention()
+// maps p_cam' = F p_cam and p_world' = F p_world with F = diag(1, -1, 1):
+// camera fy -> +480 (x right, y down, z forward) and T' = F T F, a proper
+// rotation (det +1) in a right-handed world; reprojection is algebraically
+// unchanged (same 0.47-0.50 % after conversion). In the converted ICL world
+// the floor normal is -y' (see eval/gt_planes.h: floor_alignment()).
 #include <optional>
 #include <string>
 #include <vector>
