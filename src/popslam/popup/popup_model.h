@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "popslam/geometry/plane.h"
@@ -35,6 +36,7 @@ struct PopupModel {
   cv::Mat depth_sigma;  // CV_32F standard deviation of depth [m], 0 = none
   cv::Mat labels;       // CV_8U PlaneLabel per pixel
   cv::Mat plane_index;  // CV_16S index into planes, -1 = none
+  std::vector<std::string> warnings;  // degenerate input explained (also logged)
   bool has_ground() const { return !planes.empty() && planes[0].label == PlaneLabel::kGround; }
 };
 

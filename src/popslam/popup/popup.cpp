@@ -1,0 +1,391 @@
+#include "popslam/popup/popup.h"
+
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "popslam/core/error.h"
+#include "popslam/popup/plane_render.h"
+
+namespace popslam {
+
+void PopupOptions::check() const {
+  auto pos = [](double v, const char* name) {
+    if (!(std::isfinite(v) && v > 0)) throw Error(std::string("popup option '") + name + "' must be positive");
+  };
+  auto nonneg = [](double v, const char* name) {
+    if (!(std::isfinite(v) && v >= 0)) throw Error(std::string("popup option '") + name + "' must be >= 0");
+  };
+  pos(ceiling_height, "ceiling_height");
+  pos(wall_height, "wall_height");
+  pos(plane_cam_dist_thre, "plane_cam_dist_thre");
+  pos(max_depth, "max_depth");
+  pos(near_clip, "near_clip");
+  nonneg(min_edge_length, "min_edge_length");
+  nonneg(sigma_px, "sigma_px");
+  nonneg(sigma_roll_deg, "sigma_roll_deg");
+  nonneg(sigma_pitch_deg, "sigma_pitch_deg");
+  nonneg(sigma_height, "sigma_height");
+  if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
+}
+
+namespace {
+
+Eigen::Matrix3d level_rotation() {
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // columns: cam x = x_w, cam y = -z_w, cam z = y_w
+  return R;
+}
+
+// Small right perturbation of the pose in pitch, roll and height, the
+// parameters the pop-up depends on (exact in pitch when roll = 0).
+SE3 perturbed(const SE3& T, double d_pitch, double d_roll, double d_height) {
+  const Eigen::Matrix3d R = T.rotation() * Eigen::AngleAxisd(-d_pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                            Eigen::AngleAxisd(d_roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Vector3d t = T.translation();
+  t.z() += d_height;
+  return SE3(R, t);
+}
+
+// Unit (n, d) of a camera-frame plane oriented like ref.
+Eigen::Vector4d unit_coeffs(const Plane& p, const Eigen::Vector4d& ref) {
+  Eigen::Vector4d c;
+  c << p.normal(), p.offset();
+  if (c.dot(ref) < 0) c = -c;
+  return c;
+}
+
+double xy_distance_to_segment(const Eigen::Vector2d& c, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double t = L2 > 0 ? std::clamp((c - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - c).norm();
+}
+
+Plane ceiling_plane_world(double h) { return Plane(Eigen::Vector4d(0, 0, 1, -h)); }
+
+void warn(PopupModel& m, const std::string& msg) {
+  spdlog::warn("pop-up: {}", msg);
+  m.warnings.push_back(msg);
+}
+
+bool any_corner_below_horizon(const Camera& cam, const SE3& T) {
+  const double W = cam.width() - 1, H = cam.height() - 1;
+  const Eigen::Vector2d corners[4] = {{0, 0}, {W, 0}, {0, H}, {W, H}};
+  for (const auto& c : corners)
+    if (back_project_to_ground(cam, T, c)) return true;
+  return false;
+}
+
+}  // namespace
+
+SE3 pose_from_roll_pitch_height(double roll, double pitch, double height, double yaw) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * level_rotation() *
+                            Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return SE3(R, Eigen::Vector3d(0, 0, height));
+}
+
+RollPitchHeight roll_pitch_height(const SE3& T) {
+  // u_c = R^T e_z = (-sin r cos p, -cos r cos p, -sin p) in this convention.
+  const Eigen::Vector3d u = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  RollPitchHeight o;
+  o.pitch = -std::asin(std::clamp(u.z(), -1.0, 1.0));
+  o.roll = std::atan2(-u.x(), -u.y());
+  o.height = T.translation().z();
+  return o;
+}
+
+Plane ground_plane_cam(const SE3& T_world_cam) { return Plane(Eigen::Vector4d(0, 0, 1, 0)).transformed_to(T_world_cam); }
+
+std::optional<Eigen::Vector3d> back_project_to_ground(const Camera& cam, const SE3& T, const Eigen::Vector2d& uv) {
+  const Eigen::Vector3d t = T.translation();
+  if (!(t.z() > 0)) return std::nullopt;
+  const Eigen::Vector3d r_w = T.rotation() * cam.ray(uv);
+  if (!(r_w.z() < -1e-12)) return std::nullopt;
+  const double lambda = -t.z() / r_w.z();  // eq. (3) with the floor
+  if (!std::isfinite(lambda)) return std::nullopt;
+  Eigen::Vector3d P = t + lambda * r_w;
+  P.z() = 0;
+  return P;
+}
+
+std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const LineSegment& edge_in,
+                                       const PopupOptions& opt) {
+  const LineSegment edge = edge_in.left_to_right();
+  if (!edge.p0.allFinite() || !edge.p1.allFinite()) return std::nullopt;
+  const auto P0 = back_project_to_ground(cam, T, edge.p0);
+  const auto P1 = back_project_to_ground(cam, T, edge.p1);
+  if (!P0 || !P1) return std::nullopt;
+  const Eigen::Vector3d D = *P1 - *P0;
+  if (D.head<2>().norm() < 1e-9) return std::nullopt;
+  const Eigen::Vector3d n_w = Eigen::Vector3d::UnitZ().cross(D);  // eq. (4), world frame
+  PoppedPlane w;
+  w.label = PlaneLabel::kWall;
+  w.ground_edge = edge;
+  w.plane_world = Plane(n_w, -n_w.dot(*P0));
+  w.plane_cam = w.plane_world.transformed_to(T);
+  const double H = opt.use_ceiling ? opt.ceiling_height : opt.wall_height;
+  const Eigen::Vector3d up(0, 0, H);
+  w.polygon_world = {*P0, *P1, *P1 + up, *P0 + up};
+  w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+  const Eigen::Vector3d c = T.translation();
+  w.distance_to_camera = std::abs(w.plane_world.signed_distance(c));
+  w.good = xy_distance_to_segment(c.head<2>(), P0->head<2>(), P1->head<2>()) < opt.plane_cam_dist_thre;
+  return w;
+}
+
+namespace {
+
+// Ground (or ceiling at height h) polygon: the fan from the camera's foot
+// point through the walls' floor endpoints in image order.
+std::vector<Eigen::Vector3d> floor_fan(const SE3& T, const std::vector<PoppedPlane>& walls, double h) {
+  std::vector<Eigen::Vector3d> fan;
+  if (walls.empty()) return fan;
+  const Eigen::Vector3d c = T.translation();
+  fan.emplace_back(c.x(), c.y(), h);
+  for (const auto& w : walls) {
+    fan.push_back(w.polygon_world[0] + Eigen::Vector3d(0, 0, h));
+    fan.push_back(w.polygon_world[1] + Eigen::Vector3d(0, 0, h));
+  }
+  return fan;
+}
+
+// Unit camera-frame plane as a function of (pitch, roll, height) perturbations
+// and, for walls, edge endpoint perturbations.
+Eigen::Vector4d plane_coeffs_perturbed(const Camera& cam, const SE3& T, const PoppedPlane& p, const PopupOptions& opt,
+                                       const Eigen::Matrix<double, 7, 1>& x, const Eigen::Vector4d& ref, bool& ok) {
+  const SE3 Tp = perturbed(T, x(4), x(5), x(6));
+  ok = true;
+  if (p.label == PlaneLabel::kGround) return unit_coeffs(ground_plane_cam(Tp), ref);
+  if (p.label == PlaneLabel::kCeiling) return unit_coeffs(ceiling_plane_world(opt.ceiling_height).transformed_to(Tp), ref);
+  LineSegment e = p.ground_edge;
+  e.p0 += x.segment<2>(0);
+  e.p1 += x.segment<2>(2);
+  const auto w = pop_up_wall(cam, Tp, e, opt);
+  if (!w) {
+    ok = false;
+    return ref;
+  }
+  return unit_coeffs(w->plane_cam, ref);
+}
+
+// Covariance of the unit camera plane (n, d) by central differences.
+Eigen::Matrix4d plane_covariance(const Camera& cam, const SE3& T, const PoppedPlane& p, const PopupOptions& opt) {
+  const double deg = M_PI / 180.0;
+  const Eigen::Matrix<double, 7, 1> sigma =
+      (Eigen::Matrix<double, 7, 1>() << opt.sigma_px, opt.sigma_px, opt.sigma_px, opt.sigma_px,
+       opt.sigma_pitch_deg * deg, opt.sigma_roll_deg * deg, opt.sigma_height)
+          .finished();
+  const Eigen::Matrix<double, 7, 1> step = (Eigen::Matrix<double, 7, 1>() << 0.1, 0.1, 0.1, 0.1, 1e-5, 1e-5, 1e-5).finished();
+  Eigen::Vector4d ref;
+  ref << p.plane_cam.normal(), p.plane_cam.offset();
+  Eigen::Matrix<double, 4, 7> J = Eigen::Matrix<double, 4, 7>::Zero();
+  const int first = p.label == PlaneLabel::kWall ? 0 : 4;
+  for (int k = first; k < 7; ++k) {
+    Eigen::Matrix<double, 7, 1> x = Eigen::Matrix<double, 7, 1>::Zero();
+    x(k) = step(k);
+    bool ok1 = false, ok2 = false;
+    const Eigen::Vector4d a = plane_coeffs_perturbed(cam, T, p, opt, x, ref, ok1);
+    x(k) = -step(k);
+    const Eigen::Vector4d b = plane_coeffs_perturbed(cam, T, p, opt, x, ref, ok2);
+    if (ok1 && ok2) J.col(k) = (a - b) / (2 * step(k));
+  }
+  return J * sigma.array().square().matrix().asDiagonal() * J.transpose();
+}
+
+void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupModel& m) {
+  m.depth_sigma = cv::Mat::zeros(cam.height(), cam.width(), CV_32F);
+  std::vector<Eigen::Matrix4d> cov(m.planes.size());
+  for (std::size_t i = 0; i < m.planes.size(); ++i) cov[i] = plane_covariance(cam, T, m.planes[i], opt);
+  const double sp2 = opt.sigma_px * opt.sigma_px;
+  for (int v = 0; v < cam.height(); ++v) {
+    const float* dep = m.depth.ptr<float>(v);
+    const std::int16_t* idx = m.plane_index.ptr<std::int16_t>(v);
+    float* sig = m.depth_sigma.ptr<float>(v);
+    for (int u = 0; u < cam.width(); ++u) {
+      if (idx[u] < 0) continue;
+      const PoppedPlane& p = m.planes[idx[u]];
+      const Eigen::Vector3d n = p.plane_cam.normal();
+      const Eigen::Vector3d r((u - cam.cx()) / cam.fx(), (v - cam.cy()) / cam.fy(), 1.0);
+      const double s = n.dot(r), z = dep[u];
+      if (s == 0) continue;
+      // z = -d / (n . r): dz/dn = -z r / s, dz/dd = -1 / s, dz/du = -z n_x / (s fx).
+      Eigen::Vector4d g;
+      g << -z * r / s, -1.0 / s;
+      const double ju = -z * n.x() / (s * cam.fx()), jv = -z * n.y() / (s * cam.fy());
+      const double var = g.dot(cov[idx[u]] * g) + sp2 * (ju * ju + jv * jv);
+      sig[u] = static_cast<float>(std::sqrt(std::max(0.0, var)));
+    }
+  }
+}
+
+}  // namespace
+
+PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
+                  const PopupOptions& opt) {
+  opt.check();
+  if (!cam.is_standard())
+    throw Error("pop-up needs a pinhole camera with fy > 0 and no distortion (see io to_standard_convention)");
+  PopupModel m;
+  m.T_world_cam = T;
+  PlaneRender r = empty_render(cam);
+  const auto finish = [&]() {
+    m.depth = r.depth;
+    m.labels = r.labels;
+    m.plane_index = r.plane_index;
+    if (opt.compute_sigma) fill_sigma(cam, T, opt, m);
+    else m.depth_sigma = cv::Mat::zeros(cam.height(), cam.width(), CV_32F);
+    return m;
+  };
+  if (!T.translation().allFinite() || !T.quaternion().coeffs().allFinite()) {
+    warn(m, "pose is not finite: empty model");
+    return finish();
+  }
+  if (!(T.translation().z() > 0)) {
+    warn(m, "camera is not above the floor (height <= 0): empty model");
+    return finish();
+  }
+  if (!any_corner_below_horizon(cam, T)) {
+    warn(m, "no floor visible (the whole image is above the horizon): empty model");
+    return finish();
+  }
+  cv::Mat mask = ground_mask_in;
+  if (!mask.empty() && (mask.cols != cam.width() || mask.rows != cam.height() || mask.type() != CV_8U)) {
+    warn(m, "ground mask of size " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                " (type " + std::to_string(mask.type()) + ") does not match the " + std::to_string(cam.width()) + "x" +
+                std::to_string(cam.height()) + " 8-bit image: ignored");
+    mask = cv::Mat();
+  }
+
+  PoppedPlane ground;
+  ground.label = PlaneLabel::kGround;
+  ground.plane_world = Plane(Eigen::Vector4d(0, 0, 1, 0));
+  ground.plane_cam = ground_plane_cam(T);
+  ground.distance_to_camera = T.translation().z();
+
+  std::vector<PoppedPlane> walls;
+  int rejected = 0;
+  for (const auto& e : ground_edges) {
+    if (!(e.length() >= opt.min_edge_length)) continue;
+    auto w = pop_up_wall(cam, T, e, opt);
+    if (!w) {
+      ++rejected;
+      continue;
+    }
+    walls.push_back(std::move(*w));
+  }
+  std::sort(walls.begin(), walls.end(),
+            [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
+  if (rejected > 0)
+    warn(m, std::to_string(rejected) + " ground edge(s) do not meet the floor in front of the camera: skipped");
+  if (ground_edges.empty()) warn(m, "no ground-wall edges: ground-only model");
+
+  std::vector<PoppedPlane> good_walls;
+  for (auto& w : walls)
+    if (w.good) good_walls.push_back(w);
+  ground.polygon_world = floor_fan(T, good_walls, 0.0);
+  ground.polygon_image = project_polygon(cam, T, ground.polygon_world, opt.near_clip);
+  m.planes.push_back(ground);
+  for (auto& w : walls) m.planes.push_back(std::move(w));
+  if (opt.use_ceiling && !good_walls.empty()) {
+    PoppedPlane ceil;
+    ceil.label = PlaneLabel::kCeiling;
+    ceil.plane_world = ceiling_plane_world(opt.ceiling_height);
+    ceil.plane_cam = ceil.plane_world.transformed_to(T);
+    ceil.polygon_world = floor_fan(T, good_walls, opt.ceiling_height);
+    ceil.polygon_image = project_polygon(cam, T, ceil.polygon_world, opt.near_clip);
+    ceil.distance_to_camera = std::abs(opt.ceiling_height - T.translation().z());
+    m.planes.push_back(ceil);
+  }
+
+  // Dense maps: floor (fan and mask), then walls and ceiling with a z-buffer.
+  if (opt.ground_from_edges && ground.polygon_world.size() >= 3)
+    render_plane(cam, T, ground.plane_cam, ground.polygon_world, PlaneLabel::kGround, 0, opt.near_clip, opt.max_depth, r);
+  if (opt.ground_from_mask && !mask.empty()) {
+    const Eigen::Vector3d n = ground.plane_cam.normal();
+    const double d = ground.plane_cam.offset();
+    for (int v = 0; v < cam.height(); ++v) {
+      const std::uint8_t* mk = mask.ptr<std::uint8_t>(v);
+      float* dep = r.depth.ptr<float>(v);
+      std::uint8_t* lab = r.labels.ptr<std::uint8_t>(v);
+      std::int16_t* idx = r.plane_index.ptr<std::int16_t>(v);
+      const double b = n.y() * (v - cam.cy()) / cam.fy() + n.z() - n.x() * cam.cx() / cam.fx();
+      for (int u = 0; u < cam.width(); ++u) {
+        if (!mk[u] || idx[u] >= 0) continue;
+        const double s = n.x() / cam.fx() * u + b;
+        if (s == 0) continue;
+        const double z = -d / s;
+        if (!(z > opt.near_clip && z <= opt.max_depth)) continue;
+        dep[u] = static_cast<float>(z);
+        lab[u] = static_cast<std::uint8_t>(PlaneLabel::kGround);
+        idx[u] = 0;
+      }
+    }
+  }
+  for (std::size_t i = 1; i < m.planes.size(); ++i) {
+    const PoppedPlane& p = m.planes[i];
+    if (!p.good) continue;
+    render_plane(cam, T, p.plane_cam, p.polygon_world, p.label, static_cast<int>(i), opt.near_clip, opt.max_depth, r);
+  }
+  if (good_walls.empty() && !walls.empty())
+    warn(m, "no wall is within plane_cam_dist_thre of the camera: ground-only model");
+  return finish();
+}
+
+std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam, const SE3& T,
+                                   const PopupOptions& opt) {
+  std::vector<PoppedPlane> out = planes;
+  for (auto& p : out) {
+    switch (p.label) {
+      case PlaneLabel::kGround:
+        p.plane_cam = ground_plane_cam(T);
+        p.distance_to_camera = T.translation().z();
+        break;
+      case PlaneLabel::kCeiling:
+        p.plane_cam = ceiling_plane_world(opt.ceiling_height).transformed_to(T);
+        p.distance_to_camera = std::abs(opt.ceiling_height - T.translation().z());
+        break;
+      case PlaneLabel::kWall: {
+        auto w = pop_up_wall(cam, T, p.ground_edge, opt);
+        if (!w) {
+          p.good = false;
+          break;
+        }
+        p = std::move(*w);
+        break;
+      }
+      case PlaneLabel::kNone:
+        break;
+    }
+  }
+  return out;
+}
+
+std::vector<ColoredPoint> popup_point_cloud(const PopupModel& m, const Camera& cam, const cv::Mat& image, int step) {
+  std::vector<ColoredPoint> pts;
+  if (m.depth.empty()) return pts;
+  step = std::max(1, step);
+  const bool colour = !image.empty() && image.size() == m.depth.size() && image.type() == CV_8UC3;
+  for (int v = 0; v < m.depth.rows; v += step) {
+    for (int u = 0; u < m.depth.cols; u += step) {
+      const float z = m.depth.at<float>(v, u);
+      if (!(z > 0)) continue;
+      const Eigen::Vector3d pw = m.T_world_cam * cam.back_project(Eigen::Vector2d(u, v), z);
+      ColoredPoint cp;
+      cp.p_world = pw.cast<float>();
+      if (colour) {
+        const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+        cp.r = c[2], cp.g = c[1], cp.b = c[0];
+      } else {
+        cp.r = cp.g = cp.b = 200;
+      }
+      pts.push_back(cp);
+    }
+  }
+  return pts;
+}
+
+}  // namespace popslam

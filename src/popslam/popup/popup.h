@@ -1,0 +1,88 @@
+#pragma once
+// Single-image plane pop-up from an arbitrary pose (Pop-up SLAM Sec. III-C).
+//
+// World frame: z up, the floor is pi_gnd,w = (0, 0, 1, 0) (z = 0). Camera:
+// x right, y down, z forward, pose T_world_cam (camera to world). Only roll,
+// pitch and height (t_z) change the result in the camera frame.
+//
+// Walls: each ground-wall edge (u0, u1) is back-projected onto the floor
+// (eq. 3 with the ground plane) to P0, P1; the wall normal is
+// n_wall = n_gnd x (P1 - P0) (eq. 4) and d = -n_wall . P0. With the edge
+// ordered left to right in the image the normal points away from the camera.
+// The wall's 3D polygon is P0, P1, P1 + H e_z, P0 + H e_z (H = ceiling or
+// wall height): its image is bounded by the edge, the projected world
+// verticals through the endpoints and the projected top.
+// Ground: the floor fan from the camera's foot point through all edge
+// endpoints, plus (optionally) the mask pixels below the horizon.
+// Dense depth is the ray-plane intersection of eq. (3) with a z-buffer.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "popslam/geometry/camera.h"
+#include "popslam/popup/popup_model.h"
+#include "popslam/popup/popup_options.h"
+
+namespace popslam {
+
+/// Camera pose at height h with the documented roll/pitch convention:
+/// R_world_cam = Rz_world(yaw) * R_level * Rx(-pitch) * Rz(roll), where
+/// R_level looks along world +y with image x = world x (camera y = -z_w).
+/// pitch > 0 tilts the optical axis down towards the floor; roll > 0 turns the
+/// camera clockwise about its optical axis (seen from behind the camera), so
+/// the image content turns counter-clockwise. Angles in radians.
+SE3 pose_from_roll_pitch_height(double roll, double pitch, double height, double yaw = 0.0);
+
+struct RollPitchHeight {
+  double roll = 0, pitch = 0, height = 0;  // radians, radians, metres
+};
+/// Inverse of pose_from_roll_pitch_height (yaw is dropped).
+RollPitchHeight roll_pitch_height(const SE3& T_world_cam);
+
+/// The floor in the camera frame: pi_gnd,c = T_world_cam^T (0, 0, 1, 0).
+Plane ground_plane_cam(const SE3& T_world_cam);
+
+/// Intersection of the ray through pixel uv with the floor z = 0, in world
+/// coordinates (z set to exactly 0); nullopt when the ray does not hit the
+/// floor in front of the camera (pixel at or above the horizon, camera at or
+/// below the floor).
+std::optional<Eigen::Vector3d> back_project_to_ground(const Camera& cam, const SE3& T_world_cam,
+                                                      const Eigen::Vector2d& uv);
+
+/// Pops up one wall from a ground-wall edge (eq. 3-4). nullopt when an
+/// endpoint does not hit the floor in front of the camera or the two floor
+/// points coincide. The result has label kWall, plane_cam/plane_world,
+/// polygon_world (bounded: up to the ceiling or wall height), polygon_image
+/// (the polygon projected and clipped to the near plane) and good set as in
+/// reference §1.6 (both endpoints in front, xy distance < plane_cam_dist_thre).
+std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam, const LineSegment& edge,
+                                       const PopupOptions& opt);
+
+/// The full pop-up of one image: ground (planes[0] when the floor is visible),
+/// one wall per usable edge, the ceiling when opt.use_ceiling, and the dense
+/// depth, depth_sigma, labels and plane_index maps (camera size).
+/// ground_mask: CV_8U, non-zero = ground; may be empty. A mask of another size
+/// is ignored with a warning. Never throws for image content: degenerate
+/// input (no edges, sky only, walls behind the camera, camera below the
+/// floor) gives an empty or ground-only model listed in model.warnings.
+/// Throws popslam::Error for a non-standard camera (fy < 0 or distortion).
+PopupModel pop_up(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
+                  const cv::Mat& ground_mask, const PopupOptions& opt = {});
+
+/// Re-pop-up (Sec. IV-B): recomputes plane_cam, plane_world, polygon_world,
+/// polygon_image, distance_to_camera and good of each plane from its stored
+/// 2D ground edge at a new pose (ground and ceiling from the pose alone).
+/// Walls that can no longer be popped keep their old values with good = false.
+/// O(1) per plane, no image access.
+std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam,
+                                   const SE3& T_world_cam, const PopupOptions& opt = {});
+
+/// World-frame point cloud of the labelled pixels (every step-th pixel).
+struct ColoredPoint {
+  Eigen::Vector3f p_world;
+  std::uint8_t r, g, b;
+};
+std::vector<ColoredPoint> popup_point_cloud(const PopupModel& model, const Camera& cam, const cv::Mat& image_bgr,
+                                            int step = 1);
+
+}  // namespace popslam

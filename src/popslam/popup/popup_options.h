@@ -1,0 +1,45 @@
+#pragma once
+// Options of the single-image pop-up (Pop-up SLAM Sec. III-C) and of its
+// per-pixel depth uncertainty (Sec. V-A, first-order error propagation).
+#include <string>
+
+namespace popslam {
+
+struct PopupOptions {
+  bool use_ceiling = false;      // the original release has no ceiling in SLAM
+  double ceiling_height = 2.8;   // z of the ceiling plane [m] (reference §1.6)
+  double wall_height = 3.0;      // top of a wall when there is no ceiling [m]
+  double plane_cam_dist_thre = 10.0;  // "good" walls: xy distance camera-edge [m]
+  double max_depth = 15.0;       // pixels deeper than this stay unlabelled [m]
+  double near_clip = 0.05;       // polygons are clipped at this camera z [m]
+  double min_edge_length = 5.0;  // shorter ground edges are ignored [px]
+  bool ground_from_mask = true;  // mask pixels below the horizon are ground
+  bool ground_from_edges = true; // floor fan between the camera and the walls
+  bool compute_sigma = true;     // fill PopupModel::depth_sigma
+  double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
+  double sigma_roll_deg = 0.5;   // std of roll [deg]
+  double sigma_pitch_deg = 0.5;  // std of pitch [deg]
+  double sigma_height = 0.02;    // std of camera height [m]
+
+  template <class V>
+  void visit(V& v) {
+    v("use_ceiling", use_ceiling, "add a horizontal ceiling plane at ceiling_height");
+    v("ceiling_height", ceiling_height, "ceiling height above the floor [m] (walls end there when use_ceiling)");
+    v("wall_height", wall_height, "height of the wall polygons when use_ceiling is false [m]");
+    v("plane_cam_dist_thre", plane_cam_dist_thre, "a wall is 'good' when its ground edge is within this xy distance of the camera [m]");
+    v("max_depth", max_depth, "pixels whose plane depth exceeds this are left unlabelled [m]");
+    v("near_clip", near_clip, "polygons are clipped at this camera-frame depth [m]");
+    v("min_edge_length", min_edge_length, "ground edges shorter than this are ignored [px]");
+    v("ground_from_mask", ground_from_mask, "label ground-mask pixels below the horizon as ground");
+    v("ground_from_edges", ground_from_edges, "label the floor between the camera and the walls as ground");
+    v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
+    v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
+    v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
+    v("sigma_pitch_deg", sigma_pitch_deg, "pitch uncertainty [deg]");
+    v("sigma_height", sigma_height, "camera height uncertainty [m]");
+  }
+  /// Throws popslam::Error on a non-positive or non-finite value.
+  void check() const;
+};
+
+}  // namespace popslam

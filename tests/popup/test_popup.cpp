@@ -1,0 +1,258 @@
+// Pop-up from an arbitrary pose on synthetic scenes with exact answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "popslam/core/error.h"
+#include "popslam/popup/plane_render.h"
+#include "popslam/popup/popup.h"
+
+namespace popslam {
+namespace {
+
+const Camera kCam(500, 500, 319.5, 239.5, 640, 480);
+constexpr double kDeg = M_PI / 180.0;
+
+// The image of a floor segment between world points a and b (z = 0).
+LineSegment project_floor_segment(const SE3& T, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const SE3 Tcw = T.inverse();
+  return LineSegment{*kCam.project(Tcw * a), *kCam.project(Tcw * b)};
+}
+
+// Camera z of the ray through (u, v) hitting a world plane, by direct solve.
+double depth_on_world_plane(const SE3& T, const Plane& pw, double u, double v) {
+  const Eigen::Vector3d r = T.rotation() * kCam.ray({u, v});
+  const double lambda = -pw.signed_distance(T.translation()) / pw.normal().dot(r);
+  return lambda;  // ray.z == 1, so lambda is the camera z
+}
+
+bool all_finite(const cv::Mat& m) { return cv::checkRange(m, true, nullptr, -1e30, 1e30); }
+
+TEST(PopupPose, RollPitchHeightRoundTripAndConvention) {
+  const SE3 T = pose_from_roll_pitch_height(4 * kDeg, 12 * kDeg, 1.3, 33 * kDeg);
+  const auto rph = roll_pitch_height(T);
+  EXPECT_NEAR(rph.roll, 4 * kDeg, 1e-12);
+  EXPECT_NEAR(rph.pitch, 12 * kDeg, 1e-12);
+  EXPECT_NEAR(rph.height, 1.3, 1e-12);
+  // pitch > 0 looks down: the optical axis has a negative world z.
+  EXPECT_LT((T.rotation() * Eigen::Vector3d::UnitZ()).z(), 0);
+  // roll > 0 lowers the camera's right side: camera x has negative world z.
+  EXPECT_LT((T.rotation() * Eigen::Vector3d::UnitX()).z(), 0);
+  // The level camera at height 1 maps camera y to -z_world (reference §1.2).
+  const SE3 L = pose_from_roll_pitch_height(0, 0, 1.0);
+  EXPECT_NEAR((L.rotation() * Eigen::Vector3d::UnitY() - Eigen::Vector3d(0, 0, -1)).norm(), 0, 1e-15);
+}
+
+TEST(PopupWall, RecoversWallPlaneFromItsGroundEdge) {
+  const SE3 T = pose_from_roll_pitch_height(3 * kDeg, 10 * kDeg, 1.2, 20 * kDeg);
+  // Wall y_w = 4 (as seen from a camera at the origin).
+  const LineSegment e = project_floor_segment(T, {-1, 4, 0}, {1.5, 4, 0});
+  const auto w = pop_up_wall(kCam, T, e, PopupOptions{});
+  ASSERT_TRUE(w.has_value());
+  const Plane truth(Eigen::Vector3d(0, 1, 0), -4.0);
+  // Exact up to round-off: the edge is the exact image of the floor line.
+  EXPECT_LT(w->plane_world.error(truth).norm(), 1e-9);
+  // Normal points away from the camera (the camera is on its negative side).
+  EXPECT_LT(w->plane_world.signed_distance(T.translation()), 0);
+  EXPECT_NEAR(w->distance_to_camera, 4.0, 1e-9);
+  EXPECT_TRUE(w->good);
+  // plane_cam is plane_world seen from the camera (eq. 1).
+  EXPECT_LT(w->plane_cam.error(truth.transformed_to(T)).norm(), 1e-9);
+  ASSERT_EQ(w->polygon_world.size(), 4u);
+  EXPECT_NEAR(w->polygon_world[2].z(), 3.0, 1e-12);  // default wall height
+}
+
+TEST(PopupWall, FarWallIsNotGoodAndEdgeAboveHorizonIsRejected) {
+  const SE3 T = pose_from_roll_pitch_height(0, 5 * kDeg, 1.0);
+  const auto far = pop_up_wall(kCam, T, project_floor_segment(T, {-1, 12, 0}, {1, 12, 0}), PopupOptions{});
+  ASSERT_TRUE(far.has_value());
+  EXPECT_FALSE(far->good);  // 12 m > plane_cam_dist_thre = 10 m
+  // A segment above the horizon (v small) does not meet the floor.
+  const LineSegment sky{{100, 5}, {400, 5}};
+  EXPECT_FALSE(pop_up_wall(kCam, T, sky, PopupOptions{}).has_value());
+}
+
+class PopupScene : public ::testing::Test {
+ protected:
+  SE3 T = pose_from_roll_pitch_height(2 * kDeg, 8 * kDeg, 1.1, 0);
+  Plane wall_w{Eigen::Vector3d(0, 1, 0), -3.0};
+  LineSegments edges{project_floor_segment(T, {-1.5, 3, 0}, {1.5, 3, 0})};
+};
+
+TEST_F(PopupScene, DenseDepthIsTheRayPlaneIntersection) {
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{});
+  ASSERT_TRUE(m.has_ground());
+  ASSERT_EQ(m.planes.size(), 2u);
+  EXPECT_TRUE(m.warnings.empty());
+  const LineSegment e = m.planes[1].ground_edge;
+  const double um = 0.5 * (e.p0.x() + e.p1.x());
+  const double vm = 0.5 * (e.p0.y() + e.p1.y());
+  const int u = static_cast<int>(std::lround(um));
+  // Above the edge: wall; below: ground. Depth is float: 1e-5 relative.
+  const int v_wall = static_cast<int>(vm) - 40, v_gnd = static_cast<int>(vm) + 40;
+  EXPECT_EQ(m.labels.at<std::uint8_t>(v_wall, u), static_cast<int>(PlaneLabel::kWall));
+  EXPECT_EQ(m.plane_index.at<std::int16_t>(v_wall, u), 1);
+  EXPECT_NEAR(m.depth.at<float>(v_wall, u), depth_on_world_plane(T, wall_w, u, v_wall), 1e-5 * 3);
+  EXPECT_EQ(m.labels.at<std::uint8_t>(v_gnd, u), static_cast<int>(PlaneLabel::kGround));
+  EXPECT_NEAR(m.depth.at<float>(v_gnd, u), depth_on_world_plane(T, Plane(Eigen::Vector4d(0, 0, 1, 0)), u, v_gnd),
+              1e-5 * 3);
+  // Left of the wall's left vertical and above the horizon: nothing.
+  EXPECT_EQ(m.labels.at<std::uint8_t>(5, 2), 0);
+  EXPECT_EQ(m.depth.at<float>(5, 2), 0.0f);
+  EXPECT_TRUE(all_finite(m.depth));
+  EXPECT_TRUE(all_finite(m.depth_sigma));
+  // Every labelled pixel has a depth and vice versa.
+  EXPECT_EQ(cv::countNonZero(m.labels), cv::countNonZero(m.depth));
+}
+
+TEST_F(PopupScene, WallColumnsFollowProjectedWorldVerticals) {
+  // With roll the world vertical is not the image vertical: the wall region
+  // at the height of the wall top must stay inside the projected verticals.
+  T = pose_from_roll_pitch_height(10 * kDeg, 5 * kDeg, 1.1, 0);
+  edges = {project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{});
+  const SE3 Tcw = T.inverse();
+  const Eigen::Vector2d top_left = *kCam.project(Tcw * Eigen::Vector3d(-1, 3, 2.0));
+  const Eigen::Vector2d top_right = *kCam.project(Tcw * Eigen::Vector3d(1, 3, 2.0));
+  const Eigen::Vector2d mid = 0.5 * (top_left + top_right);
+  EXPECT_EQ(m.labels.at<std::uint8_t>(std::lround(mid.y()), std::lround(mid.x())), 2);
+  // 3 px outside the projected vertical edge at that height: not the wall.
+  const Eigen::Vector2d out = top_left + 3.0 * (top_left - top_right).normalized();
+  EXPECT_NE(m.plane_index.at<std::int16_t>(std::lround(out.y()), std::lround(out.x())), 1);
+}
+
+TEST_F(PopupScene, CeilingTakesPixelsAboveTheWallTop) {
+  PopupOptions opt;
+  opt.use_ceiling = true;
+  opt.ceiling_height = 2.5;
+  T = pose_from_roll_pitch_height(0, -10 * kDeg, 1.1, 0);  // looking up a little
+  edges = {project_floor_segment(T, {-3, 3, 0}, {3, 3, 0})};
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), opt);
+  ASSERT_EQ(m.planes.back().label, PlaneLabel::kCeiling);
+  const Eigen::Vector2d top = *kCam.project(T.inverse() * Eigen::Vector3d(0, 3, 2.5));
+  const int u = std::lround(top.x());
+  const int v_above = std::lround(top.y()) - 10, v_below = std::lround(top.y()) + 10;
+  ASSERT_GE(v_above, 0);
+  EXPECT_EQ(m.labels.at<std::uint8_t>(v_above, u), 3);
+  EXPECT_NEAR(m.depth.at<float>(v_above, u), depth_on_world_plane(T, Plane(Eigen::Vector4d(0, 0, 1, -2.5)), u, v_above),
+              3e-5);
+  EXPECT_EQ(m.labels.at<std::uint8_t>(v_below, u), 2);
+}
+
+TEST_F(PopupScene, RePopUpMatchesAFreshPopUpAtTheNewPose) {
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{});
+  const SE3 T2 = pose_from_roll_pitch_height(-3 * kDeg, 14 * kDeg, 0.9, 0.3);
+  const auto re = re_pop_up(m.planes, kCam, T2, PopupOptions{});
+  ASSERT_EQ(re.size(), m.planes.size());
+  const auto fresh = pop_up_wall(kCam, T2, m.planes[1].ground_edge, PopupOptions{});
+  ASSERT_TRUE(fresh.has_value());
+  EXPECT_LT(re[1].plane_cam.error(fresh->plane_cam).norm(), 1e-12);
+  EXPECT_LT(re[0].plane_cam.error(ground_plane_cam(T2)).norm(), 1e-12);
+  // The 2D edge is kept, so a changed pose changes the wall.
+  EXPECT_GT(re[1].plane_cam.error(m.planes[1].plane_cam).norm(), 1e-3);
+}
+
+TEST_F(PopupScene, DepthFromPlanesReproducesThePopUpDepth) {
+  PopupOptions opt;
+  opt.ground_from_mask = false;
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), opt);
+  const PlaneRender r = depth_from_planes(kCam, T, m.planes, opt.max_depth, opt.near_clip);
+  cv::Mat diff;
+  cv::absdiff(r.depth, m.depth, diff);
+  double mx = 0;
+  cv::minMaxLoc(diff, nullptr, &mx);
+  EXPECT_EQ(mx, 0.0);  // same planes, same rasteriser
+  EXPECT_EQ(cv::countNonZero(r.labels != m.labels), 0);
+}
+
+TEST_F(PopupScene, GroundSigmaFromPixelNoiseGrowsWithDepthSquared) {
+  PopupOptions opt;
+  opt.sigma_roll_deg = opt.sigma_pitch_deg = opt.sigma_height = 0;
+  opt.sigma_px = 1.0;
+  cv::Mat mask(480, 640, CV_8U, cv::Scalar(255));
+  const PopupModel m = pop_up(kCam, T, {}, mask, opt);
+  // Ground: z = -d / (n.r) so dz/du = z^2 n_u / d: sigma / z^2 is one constant.
+  std::vector<double> ratio;
+  for (int v = 300; v < 480; v += 30) {
+    const float z = m.depth.at<float>(v, 320);
+    ASSERT_GT(z, 0);
+    ratio.push_back(m.depth_sigma.at<float>(v, 320) / (z * z));
+  }
+  for (double q : ratio) EXPECT_NEAR(q / ratio.front(), 1.0, 1e-4);  // float maps
+  // Closed form: sigma = z^2 / h * sigma_px * |n_y| / fy with roll ~ 0 terms.
+  const Eigen::Vector3d n = ground_plane_cam(T).normal();
+  const double h = 1.1;
+  const double expect = 1.0 / h * std::hypot(n.x() / 500.0, n.y() / 500.0);
+  EXPECT_NEAR(ratio.front() / expect, 1.0, 1e-4);
+}
+
+TEST_F(PopupScene, GroundSigmaFromHeightNoiseIsLinearInDepth) {
+  PopupOptions opt;
+  opt.sigma_roll_deg = opt.sigma_pitch_deg = opt.sigma_px = 0;
+  opt.sigma_height = 0.05;
+  cv::Mat mask(480, 640, CV_8U, cv::Scalar(255));
+  const PopupModel m = pop_up(kCam, T, {}, mask, opt);
+  for (int v = 300; v < 480; v += 60) {
+    const float z = m.depth.at<float>(v, 100);
+    // Scaling the height scales every floor point: sigma_z = z sigma_h / h.
+    // Numeric Jacobian (central differences) vs closed form: 1e-4 relative.
+    EXPECT_NEAR(m.depth_sigma.at<float>(v, 100), z * 0.05 / 1.1, 1e-4 * z);
+  }
+}
+
+TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
+  const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0);
+  const LineSegments edges{project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};
+  // No edges, no mask: ground plane only, nothing labelled.
+  {
+    const PopupModel m = pop_up(kCam, T, {}, cv::Mat(), PopupOptions{});
+    EXPECT_EQ(m.planes.size(), 1u);
+    EXPECT_TRUE(m.has_ground());
+    EXPECT_FALSE(m.warnings.empty());
+    EXPECT_EQ(cv::countNonZero(m.labels), 0);
+  }
+  // All-zero mask with edges: the wall and the floor fan.
+  {
+    const PopupModel m = pop_up(kCam, T, edges, cv::Mat::zeros(480, 640, CV_8U), PopupOptions{});
+    EXPECT_EQ(m.planes.size(), 2u);
+    EXPECT_GT(cv::countNonZero(m.labels), 0);
+  }
+  // Mask of another size: ignored with a warning.
+  {
+    const PopupModel m = pop_up(kCam, T, edges, cv::Mat(100, 100, CV_8U, cv::Scalar(255)), PopupOptions{});
+    ASSERT_FALSE(m.warnings.empty());
+    EXPECT_NE(m.warnings[0].find("does not match"), std::string::npos);
+    EXPECT_EQ(m.planes.size(), 2u);
+  }
+  // Looking at the sky: no floor in view, empty model, finite maps.
+  {
+    const SE3 up = pose_from_roll_pitch_height(0, -80 * kDeg, 1.0);
+    const PopupModel m = pop_up(kCam, up, edges, cv::Mat(480, 640, CV_8U, cv::Scalar(255)), PopupOptions{});
+    EXPECT_TRUE(m.planes.empty());
+    EXPECT_FALSE(m.warnings.empty());
+    EXPECT_EQ(cv::countNonZero(m.depth), 0);
+    EXPECT_TRUE(all_finite(m.depth_sigma));
+  }
+  // All walls behind the camera: their edges (seen by a camera turned
+  // around) lie above the horizon here, so ground only.
+  {
+    const SE3 back = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0, M_PI);
+    const PopupModel m = pop_up(kCam, back, {LineSegment{{100, 50}, {500, 60}}}, cv::Mat(), PopupOptions{});
+    EXPECT_EQ(m.planes.size(), 1u);
+    EXPECT_FALSE(m.warnings.empty());
+  }
+  // Camera below the floor, NaN pose: empty.
+  {
+    EXPECT_TRUE(pop_up(kCam, pose_from_roll_pitch_height(0, 0.1, -1.0), edges, cv::Mat(), PopupOptions{}).planes.empty());
+    SE3 nan_pose = T;
+    nan_pose.translation().x() = std::nan("");
+    const PopupModel m = pop_up(kCam, nan_pose, edges, cv::Mat(), PopupOptions{});
+    EXPECT_TRUE(m.planes.empty());
+    EXPECT_TRUE(all_finite(m.depth));
+  }
+  // Non-standard camera: a broken contract, not image content.
+  EXPECT_THROW(pop_up(kCam.flip_y_convention(), T, edges, cv::Mat(), PopupOptions{}), Error);
+}
+
+}  // namespace
+}  // namespace popslam
