@@ -1,0 +1,379 @@
+#include "popslam/lines/edge_selection.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+void EdgeSelectionOptions::check() const {
+  const double vals[] = {vertical_deg, min_length,  close_px,  overlap_px,      pre_merge_dist,
+                         pre_merge_angle_deg, curve_border_px, post_short, bind_px, merge_dist,
+                         merge_angle_deg, extend_px};
+  for (double x : vals)
+    if (!(x >= 0) || !std::isfinite(x)) throw Error("edge selection: thresholds must be finite and >= 0");
+  if (vertical_deg >= 90) throw Error("edge selection: vertical_deg must be < 90");
+  if (closing_kernel < 0 || closing_kernel > 201) throw Error("edge selection: closing_kernel must be in [0, 201]");
+}
+
+// ---------------------------------------------------------------- F and O ---
+
+double horizontal_overlap(const LineSegment& a, const LineSegment& b) {
+  return std::max(0.0, std::min(a.u_max(), b.u_max()) - std::max(a.u_min(), b.u_min()));
+}
+
+namespace {
+
+using Interval = std::pair<double, double>;
+
+// Sorted disjoint union of intervals.
+std::vector<Interval> interval_union(std::vector<Interval> iv) {
+  std::sort(iv.begin(), iv.end());
+  std::vector<Interval> out;
+  for (const Interval& i : iv) {
+    if (!out.empty() && i.first <= out.back().second)
+      out.back().second = std::max(out.back().second, i.second);
+    else
+      out.push_back(i);
+  }
+  return out;
+}
+
+// Length of [a, b] already covered by the disjoint union u.
+double covered(const std::vector<Interval>& u, double a, double b) {
+  double c = 0;
+  for (const Interval& i : u) c += std::max(0.0, std::min(b, i.second) - std::max(a, i.first));
+  return c;
+}
+
+}  // namespace
+
+double horizontal_coverage(const LineSegments& edges) {
+  std::vector<Interval> iv;
+  for (const LineSegment& e : edges) iv.emplace_back(e.u_min(), e.u_max());
+  double c = 0;
+  for (const Interval& i : interval_union(iv)) c += i.second - i.first;
+  return c;
+}
+
+double marginal_gain(const LineSegment& e, const LineSegments& S) {
+  std::vector<Interval> iv;
+  for (const LineSegment& s : S) iv.emplace_back(s.u_min(), s.u_max());
+  const auto u = interval_union(iv);
+  return (e.u_max() - e.u_min()) - covered(u, e.u_min(), e.u_max());
+}
+
+std::vector<int> greedy_select(const LineSegments& cand, double overlap_px) {
+  const int n = static_cast<int>(cand.size());
+  std::vector<int> chosen;
+  std::vector<char> used(n, 0), infeasible(n, 0);
+  std::vector<Interval> u;  // union of chosen intervals
+  for (;;) {
+    int best = -1;
+    double best_gain = 0, best_len = 0;
+    for (int i = 0; i < n; ++i) {
+      if (used[i] || infeasible[i]) continue;
+      const double gain = (cand[i].u_max() - cand[i].u_min()) - covered(u, cand[i].u_min(), cand[i].u_max());
+      const double len = cand[i].length();
+      // Strictly positive gain: an edge adding no coverage cannot improve F.
+      if (gain > 1e-9 && (best < 0 || gain > best_gain + 1e-9 ||
+                          (std::abs(gain - best_gain) <= 1e-9 && len > best_len))) {
+        best = i;
+        best_gain = gain;
+        best_len = len;
+      }
+    }
+    if (best < 0) break;
+    used[best] = 1;
+    chosen.push_back(best);
+    u.emplace_back(cand[best].u_min(), cand[best].u_max());
+    u = interval_union(u);
+    // I_ovlp: an edge conflicting with the new one can never be added.
+    for (int i = 0; i < n; ++i)
+      if (!used[i] && !infeasible[i] && horizontal_overlap(cand[i], cand[best]) >= overlap_px)
+        infeasible[i] = 1;
+  }
+  return chosen;
+}
+
+// ------------------------------------------------------------------- xi ----
+
+std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask, int closing_kernel,
+                                                   double border_px) {
+  std::vector<Eigen::Vector2d> out;
+  if (ground_mask.empty() || ground_mask.type() != CV_8UC1) return out;
+  cv::Mat bin;
+  cv::threshold(ground_mask, bin, 127, 255, cv::THRESH_BINARY);
+  if (closing_kernel > 1) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, {closing_kernel, closing_kernel});
+    // Border value 0 outside for the dilation, 255 for the erosion would bias;
+    // replicate keeps regions touching the border touching it.
+    cv::morphologyEx(bin, bin, cv::MORPH_CLOSE, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (contours.empty()) return out;
+  size_t best = 0;
+  double best_area = -1;
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const double a = cv::contourArea(contours[i]);
+    if (a > best_area) best_area = a, best = i;
+  }
+  const double w = ground_mask.cols, h = ground_mask.rows;
+  for (const cv::Point& p : contours[best]) {
+    if (p.x < border_px || p.y < border_px || p.x > w - 1 - border_px || p.y > h - 1 - border_px)
+      continue;
+    out.emplace_back(p.x, p.y);
+  }
+  return out;
+}
+
+namespace {
+
+// Point set with a uniform bucket grid: "is p within r of the curve" for
+// r <= cell in O(points in 3x3 cells).
+class CurveIndex {
+ public:
+  CurveIndex(const std::vector<Eigen::Vector2d>& pts, int w, int h, double cell)
+      : cell_(std::max(cell, 1.0)) {
+    gw_ = static_cast<int>(std::ceil(w / cell_)) + 1;
+    gh_ = static_cast<int>(std::ceil(h / cell_)) + 1;
+    buckets_.assign(static_cast<size_t>(gw_) * gh_, {});
+    for (const auto& p : pts) buckets_[idx(cx(p.x()), cy(p.y()))].push_back(p);
+  }
+  /// Distance to the nearest curve point, capped at cell (returns cell when
+  /// nothing is closer).
+  double capped_distance(const Eigen::Vector2d& p) const {
+    const int x = cx(p.x()), y = cy(p.y());
+    double best2 = cell_ * cell_;
+    for (int j = y - 1; j <= y + 1; ++j)
+      for (int i = x - 1; i <= x + 1; ++i) {
+        if (i < 0 || j < 0 || i >= gw_ || j >= gh_) continue;
+        for (const auto& q : buckets_[idx(i, j)]) best2 = std::min(best2, (q - p).squaredNorm());
+      }
+    return std::sqrt(best2);
+  }
+  /// Max over 11 evenly spaced samples (t = 0, 0.1, ..., 1) of the capped
+  /// distance: dist(e, xi) of Eq. 2.
+  double segment_distance(const LineSegment& s) const {
+    double m = 0;
+    for (int k = 0; k <= 10; ++k) {
+      m = std::max(m, capped_distance(s.p0 + (s.p1 - s.p0) * (k / 10.0)));
+      if (m >= cell_) break;
+    }
+    return m;
+  }
+
+ private:
+  int cx(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell_)), 0, gw_ - 1); }
+  int cy(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell_)), 0, gh_ - 1); }
+  size_t idx(int i, int j) const { return static_cast<size_t>(j) * gw_ + i; }
+  double cell_;
+  int gw_ = 0, gh_ = 0;
+  std::vector<std::vector<Eigen::Vector2d>> buckets_;
+};
+
+double angle_diff_deg(const LineSegment& a, const LineSegment& b) {
+  const double d = std::abs(a.angle_deg() - b.angle_deg());
+  return std::min(d, 180.0 - d);
+}
+
+double point_line_distance(const Eigen::Vector2d& p, const LineSegment& l) {
+  const Eigen::Vector2d d = l.p1 - l.p0;
+  const double n = d.norm();
+  if (n <= 0) return (p - l.p0).norm();
+  return std::abs(d.x() * (p.y() - l.p0.y()) - d.y() * (p.x() - l.p0.x())) / n;
+}
+
+// Point on the segment's infinite line at column x (segment not vertical).
+Eigen::Vector2d at_x(const LineSegment& s, double x) {
+  const double dx = s.p1.x() - s.p0.x();
+  if (std::abs(dx) < 1e-12) return {x, s.p0.y()};
+  const double t = (x - s.p0.x()) / dx;
+  return s.p0 + t * (s.p1 - s.p0);
+}
+
+// Joins left-to-right pieces a then b when they are nearly collinear and the
+// gap end(a)-start(b) is small.
+bool joinable(const LineSegment& a, const LineSegment& b, double dist, double ang) {
+  if (angle_diff_deg(a, b) >= ang) return false;
+  if ((b.p0 - a.p1).norm() >= dist) return false;
+  return point_line_distance(b.p0, a) < dist && point_line_distance(b.p1, a) < dist;
+}
+
+void warn(EdgeSelectionDiagnostics& d, const std::string& msg) {
+  spdlog::warn("select_ground_edges: {}", msg);
+  d.warnings.push_back(msg);
+}
+
+// Where the ray from p along direction d leaves the image [0,w-1]x[0,h-1].
+Eigen::Vector2d to_border(const Eigen::Vector2d& p, const Eigen::Vector2d& d, double w, double h) {
+  double t = std::numeric_limits<double>::infinity();
+  if (d.x() > 1e-12) t = std::min(t, (w - 1 - p.x()) / d.x());
+  if (d.x() < -1e-12) t = std::min(t, -p.x() / d.x());
+  if (d.y() > 1e-12) t = std::min(t, (h - 1 - p.y()) / d.y());
+  if (d.y() < -1e-12) t = std::min(t, -p.y() / d.y());
+  if (!std::isfinite(t) || t < 0) return p;
+  return p + t * d;
+}
+
+}  // namespace
+
+// ----------------------------------------------------------- the pipeline ---
+
+EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
+                                  const EdgeSelectionOptions& opt) {
+  opt.check();
+  EdgeSelection res;
+  auto& dg = res.diag;
+  dg.n_input = static_cast<int>(lines.size());
+  if (ground_mask.empty()) {
+    warn(dg, "empty ground mask");
+    return res;
+  }
+  if (ground_mask.type() != CV_8UC1) {
+    warn(dg, "ground mask must be CV_8UC1 (255 = ground)");
+    return res;
+  }
+  const int w = ground_mask.cols, h = ground_mask.rows;
+  res.boundary = ground_boundary_curve(ground_mask, opt.closing_kernel, opt.curve_border_px);
+  if (res.boundary.empty()) {
+    warn(dg, "no ground boundary in the mask (no ground, or ground everywhere)");
+    return res;
+  }
+  if (lines.empty()) {
+    warn(dg, "no line segments");
+    return res;
+  }
+  const CurveIndex curve(res.boundary, w, h, std::max(opt.close_px, opt.extend_px));
+
+  // Filter: finite, inside the mask, non-vertical, in I_close.
+  LineSegments close;
+  int outside = 0;
+  const double max_abs_angle = 90.0 - opt.vertical_deg;
+  for (const LineSegment& raw : lines) {
+    if (!raw.p0.allFinite() || !raw.p1.allFinite() || raw.length() <= 0) continue;
+    const LineSegment s = raw.left_to_right();
+    if (s.u_min() < -1 || s.u_max() > w || std::min(s.p0.y(), s.p1.y()) < -1 ||
+        std::max(s.p0.y(), s.p1.y()) > h) {
+      ++outside;
+      continue;
+    }
+    if (std::abs(s.angle_deg()) > max_abs_angle) continue;
+    ++dg.n_non_vertical;
+    if (curve.segment_distance(s) < opt.close_px) close.push_back(s);
+  }
+  if (outside > 0) warn(dg, std::to_string(outside) + " segment(s) outside the mask were dropped");
+  dg.n_close = static_cast<int>(close.size());
+
+  // Join broken collinear pieces (each join is checked against I_close again).
+  if (opt.pre_merge) {
+    bool changed = true;
+    for (int pass = 0; changed && pass < 100; ++pass) {
+      changed = false;
+      std::sort(close.begin(), close.end(),
+                [](const LineSegment& a, const LineSegment& b) { return a.p0.x() < b.p0.x(); });
+      for (size_t i = 0; i < close.size() && !changed; ++i)
+        for (size_t j = 0; j < close.size() && !changed; ++j) {
+          if (i == j || !joinable(close[i], close[j], opt.pre_merge_dist, opt.pre_merge_angle_deg)) continue;
+          const LineSegment joined = LineSegment{close[i].p0, close[j].p1}.left_to_right();
+          if (curve.segment_distance(joined) >= opt.close_px) continue;
+          close[i] = joined;
+          close.erase(close.begin() + static_cast<long>(j));
+          changed = true;
+        }
+    }
+  }
+  for (const LineSegment& s : close)
+    if (s.length() >= opt.min_length) res.candidates.push_back(s);
+  dg.n_candidates = static_cast<int>(res.candidates.size());
+  if (res.candidates.empty()) {
+    warn(dg, "no line segment close to the ground boundary");
+    return res;
+  }
+
+  // Greedy maximisation of F = C(S) under I_ovlp.
+  LineSegments S;
+  for (int i : greedy_select(res.candidates, opt.overlap_px)) S.push_back(res.candidates[i]);
+  dg.n_greedy = static_cast<int>(S.size());
+  dg.greedy_coverage_px = horizontal_coverage(S);
+  std::sort(S.begin(), S.end(), [](const LineSegment& a, const LineSegment& b) {
+    return a.u_min() < b.u_min() || (a.u_min() == b.u_min() && a.u_max() < b.u_max());
+  });
+
+  // Post 1: cut the (< overlap_px) residual overlaps at their middle.
+  if (opt.trim_overlaps)
+    for (size_t i = 0; i + 1 < S.size(); ++i) {
+      LineSegment& a = S[i];
+      LineSegment& b = S[i + 1];
+      if (a.u_max() <= b.u_min()) continue;
+      const double m = 0.5 * (a.u_max() + b.u_min());
+      if (m > a.u_min() && m < b.u_max()) {
+        a.p1 = at_x(a, m);
+        b.p0 = at_x(b, m);
+      }
+    }
+  // Post 2: drop tiny edges.
+  std::erase_if(S, [&](const LineSegment& s) { return s.length() < opt.post_short; });
+  // Post 3: merge collinear neighbours.
+  for (size_t i = 0; i + 1 < S.size();) {
+    const LineSegment& a = S[i];
+    const LineSegment& b = S[i + 1];
+    const bool col = angle_diff_deg(a, b) < opt.merge_angle_deg &&
+                     ((point_line_distance(b.p0, a) < opt.merge_dist && point_line_distance(b.p1, a) < opt.merge_dist) ||
+                      (point_line_distance(a.p0, b) < opt.merge_dist && point_line_distance(a.p1, b) < opt.merge_dist));
+    if (col) {
+      S[i] = LineSegment{a.p0, b.p1};
+      S.erase(S.begin() + static_cast<long>(i) + 1);
+    } else {
+      ++i;
+    }
+  }
+  // Post 4: bind close endpoints of neighbours.
+  for (size_t i = 0; i + 1 < S.size(); ++i)
+    if ((S[i].p1 - S[i + 1].p0).norm() < opt.bind_px) {
+      const Eigen::Vector2d mid = 0.5 * (S[i].p1 + S[i + 1].p0);
+      S[i].p1 = mid;
+      S[i + 1].p0 = mid;
+    }
+  // Post 5: extend the outer ends to the image border along the edge.
+  if (opt.extend_px > 0 && !S.empty()) {
+    LineSegment& first = S.front();
+    const Eigen::Vector2d dl = (first.p0 - first.p1).normalized();
+    const LineSegment ext_l{to_border(first.p0, dl, w, h), first.p1};
+    if (curve.segment_distance(ext_l) < opt.extend_px) first = ext_l;
+    LineSegment& last = S.back();
+    const Eigen::Vector2d dr = (last.p1 - last.p0).normalized();
+    const LineSegment ext_r{last.p0, to_border(last.p1, dr, w, h)};
+    if (curve.segment_distance(ext_r) < opt.extend_px) last = ext_r;
+  }
+  for (LineSegment& s : S) s = s.left_to_right();
+  std::erase_if(S, [](const LineSegment& s) { return !(s.length() > 0); });
+  res.edges = std::move(S);
+  dg.coverage_px = horizontal_coverage(res.edges);
+  return res;
+}
+
+cv::Mat draw_edge_selection(const cv::Mat& bgr, const EdgeSelection& sel) {
+  cv::Mat out;
+  if (bgr.channels() == 1)
+    cv::cvtColor(bgr, out, cv::COLOR_GRAY2BGR);
+  else
+    out = bgr.clone();
+  for (const auto& p : sel.boundary) cv::circle(out, {int(p.x()), int(p.y())}, 1, {0, 255, 255}, -1);
+  const auto pt = [](const Eigen::Vector2d& p) { return cv::Point2d(p.x(), p.y()); };
+  for (const auto& s : sel.candidates) cv::line(out, pt(s.p0), pt(s.p1), {160, 160, 160}, 1, cv::LINE_AA);
+  for (const auto& s : sel.edges) {
+    cv::line(out, pt(s.p0), pt(s.p1), {0, 0, 255}, 2, cv::LINE_AA);
+    cv::circle(out, pt(s.p0), 4, {255, 0, 0}, 2);
+    cv::circle(out, pt(s.p1), 4, {0, 255, 0}, 2);
+  }
+  return out;
+}
+
+}  // namespace popslam

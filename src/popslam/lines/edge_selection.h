@@ -1,0 +1,124 @@
+#pragma once
+// Optimal ground-wall boundary selection (Pop-up SLAM Sec. III-B, Eq. 1-5,
+// and the appendix).
+//
+// Given line segments V and a ground mask (255 = ground):
+//  1. xi = the boundary curve of the ground region: the outer contour of the
+//     largest ground component (after a morphological closing), without the
+//     points that lie on the image border.
+//  2. Candidates: non-vertical segments (|angle| <= 90 - vertical_deg) in
+//     I_close (Eq. 2: every sample of the edge within close_px of xi);
+//     broken collinear pieces are joined (the paper's "a long straight line
+//     may be detected as two disconnected segments"), then short ones dropped.
+//  3. Greedy (Eq. 5): starting from S = {}, add the feasible edge with the
+//     largest marginal gain Delta(e|S) = F(S u {e}) - F(S), where F = C(S) is
+//     the horizontal covering length (Eq. 4) and feasibility is I_ovlp (Eq. 3:
+//     pairwise horizontal overlap O(e_i, e_j) < overlap_px), until no
+//     feasible edge has positive gain. F is monotone submodular and I_ovlp an
+//     intersection of k partition matroids, so greedy is within 1/(k+1) of the
+//     optimum (appendix).
+//  4. Post-processing: trim the residual overlaps at their middle, drop tiny
+//     edges, merge collinear neighbours, bind close endpoints, extend the
+//     outer ends to the image border when the extension stays near xi.
+// All thresholds are in EdgeSelectionOptions; defaults are the original
+// release's popup_param.yaml values.
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "popslam/lines/line_segment.h"
+
+namespace popslam {
+
+struct EdgeSelectionOptions {
+  double vertical_deg = 15.0;
+  double min_length = 15.0;
+  double close_px = 50.0;
+  double overlap_px = 20.0;
+  bool pre_merge = true;
+  double pre_merge_dist = 10.0;
+  double pre_merge_angle_deg = 10.0;
+  int closing_kernel = 11;
+  double curve_border_px = 2.0;
+  bool trim_overlaps = true;
+  double post_short = 20.0;
+  double bind_px = 15.0;
+  double merge_dist = 10.0;
+  double merge_angle_deg = 10.0;
+  double extend_px = 50.0;
+
+  template <class V>
+  void visit(V& v) {
+    v("vertical_deg", vertical_deg, "drop segments within this angle of vertical [deg]");
+    v("min_length", min_length, "drop candidate segments shorter than this [px]");
+    v("close_px", close_px, "delta_close of Eq. 2: max distance of every edge sample to the ground boundary xi [px]");
+    v("overlap_px", overlap_px, "delta_ovlp of Eq. 3: max pairwise horizontal overlap of selected edges [px]");
+    v("pre_merge", pre_merge, "join broken collinear pieces before the greedy selection");
+    v("pre_merge_dist", pre_merge_dist, "pre-join: max gap between end and start, and max lateral offset [px]");
+    v("pre_merge_angle_deg", pre_merge_angle_deg, "pre-join: max angle difference [deg]");
+    v("closing_kernel", closing_kernel, "side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)");
+    v("curve_border_px", curve_border_px, "points of the ground contour this close to the image border are not part of xi [px]");
+    v("trim_overlaps", trim_overlaps, "cut horizontally overlapping selected edges at the middle of their overlap");
+    v("post_short", post_short, "post-processing: drop selected edges shorter than this [px]");
+    v("bind_px", bind_px, "post-processing: snap end(i) and start(i+1) to their midpoint when closer than this [px]");
+    v("merge_dist", merge_dist, "post-processing: merge neighbours whose endpoints are this close to the other's line [px]");
+    v("merge_angle_deg", merge_angle_deg, "post-processing: merge neighbours with angle difference below this [deg]");
+    v("extend_px", extend_px, "post-processing: extend the outer ends to the image border if the extended edge stays this close to xi [px] (0 = never)");
+  }
+  /// Throws popslam::Error on negative or non-finite thresholds.
+  void check() const;
+};
+
+struct EdgeSelectionDiagnostics {
+  int n_input = 0;        // segments given
+  int n_non_vertical = 0; // after the length/verticality filter
+  int n_close = 0;        // in I_close
+  int n_candidates = 0;   // after joining and the length filter
+  int n_greedy = 0;       // chosen by the greedy step
+  double greedy_coverage_px = 0;  // F(S) after the greedy step
+  double coverage_px = 0;         // horizontal coverage of the final edges
+  std::vector<std::string> warnings;
+};
+
+struct EdgeSelection {
+  /// xi: ground contour points (pixel centres), in contour order, without
+  /// the points on the image border. Empty when there is no ground.
+  std::vector<Eigen::Vector2d> boundary;
+  /// Candidates given to the greedy step (for display).
+  LineSegments candidates;
+  /// Selected ground-wall edges, sorted left to right, each with p0.x <= p1.x.
+  LineSegments edges;
+  EdgeSelectionDiagnostics diag;
+  bool empty() const { return edges.empty(); }
+};
+
+/// Horizontal overlap O(a, b) of Eq. 3: length of [u_min, u_max] intersection.
+double horizontal_overlap(const LineSegment& a, const LineSegment& b);
+/// Horizontal covering length C(S) of Eq. 4: measure of the union of the
+/// edges' [u_min, u_max] intervals.
+double horizontal_coverage(const LineSegments& edges);
+/// Marginal gain Delta(e | S) = C(S u {e}) - C(S) (appendix).
+double marginal_gain(const LineSegment& e, const LineSegments& S);
+/// The greedy step of Eq. 5 on already-feasible-for-I_close candidates:
+/// indices into candidates, in the order chosen. Ties in gain go to the
+/// longer segment, then the lower index (deterministic).
+std::vector<int> greedy_select(const LineSegments& candidates, double overlap_px);
+
+/// xi of a ground mask (CV_8U, > 127 = ground), as in select_ground_edges.
+std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask,
+                                                   int closing_kernel = 11,
+                                                   double border_px = 2.0);
+
+/// Runs steps 1-4 above. Bad input (empty mask, no ground, no lines, wrong
+/// mask type) gives an empty selection with a warning in diag.warnings (and
+/// in the log), never an exception or NaN. Segments with an endpoint more
+/// than 1 px outside the mask are dropped with a warning.
+EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
+                                  const EdgeSelectionOptions& opt = {});
+
+/// Draws the selection over an image (xi yellow, candidates grey, selected
+/// edges red with endpoints) for inspection.
+cv::Mat draw_edge_selection(const cv::Mat& bgr, const EdgeSelection& sel);
+
+}  // namespace popslam

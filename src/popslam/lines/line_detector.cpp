@@ -1,0 +1,81 @@
+#include "popslam/lines/line_detector.h"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/fast_line_detector.hpp>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+void LineDetectorOptions::check() const {
+  if (method != "lsd" && method != "fld")
+    throw Error("lines.method must be lsd or fld, got '" + method + "'");
+  if (lsd_refine != "none" && lsd_refine != "std" && lsd_refine != "adv")
+    throw Error("lines.lsd_refine must be none, std or adv, got '" + lsd_refine + "'");
+  if (!(border_margin >= 0) || !(min_length >= 0) || !(equalize_below >= 0))
+    throw Error("lines: border_margin, min_length and equalize_below must be >= 0");
+  if (fld_length_threshold < 0 || !(fld_distance_threshold > 0))
+    throw Error("lines: fld_length_threshold must be >= 0 and fld_distance_threshold > 0");
+  if (fld_canny_aperture != 0 && fld_canny_aperture != 3 && fld_canny_aperture != 5 &&
+      fld_canny_aperture != 7)
+    throw Error("lines.fld_canny_aperture must be 0, 3, 5 or 7");
+}
+
+namespace {
+
+// Both endpoints within margin of the same border: the segment runs along
+// the image frame.
+bool hugs_border(const LineSegment& s, int w, int h, double m) {
+  const auto near = [&](auto f) { return f(s.p0) && f(s.p1); };
+  return near([&](const Eigen::Vector2d& p) { return p.x() < m; }) ||
+         near([&](const Eigen::Vector2d& p) { return p.x() > w - 1 - m; }) ||
+         near([&](const Eigen::Vector2d& p) { return p.y() < m; }) ||
+         near([&](const Eigen::Vector2d& p) { return p.y() > h - 1 - m; });
+}
+
+}  // namespace
+
+LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt) {
+  opt.check();
+  if (image.empty()) return {};
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw Error("detect_lines: expected an 8-bit grey or BGR image");
+  cv::Mat gray;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else
+    gray = image;
+  if (opt.equalize_below > 0 && cv::mean(gray)[0] < opt.equalize_below) {
+    cv::Mat eq;
+    cv::equalizeHist(gray, eq);
+    gray = eq;
+  }
+
+  std::vector<cv::Vec4f> raw;
+  if (opt.method == "lsd") {
+    // Created per call: the detector is cheap to build and not thread-safe.
+    cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(
+        opt.lsd_refine == "adv"   ? cv::LSD_REFINE_ADV
+        : opt.lsd_refine == "std" ? cv::LSD_REFINE_STD
+                                  : cv::LSD_REFINE_NONE);
+    lsd->detect(gray, raw);
+  } else {
+    cv::Ptr<cv::ximgproc::FastLineDetector> fld = cv::ximgproc::createFastLineDetector(
+        opt.fld_length_threshold, static_cast<float>(opt.fld_distance_threshold),
+        opt.fld_canny_th1, opt.fld_canny_th2, opt.fld_canny_aperture, opt.fld_do_merge);
+    fld->detect(gray, raw);
+  }
+
+  LineSegments out;
+  out.reserve(raw.size());
+  for (const cv::Vec4f& r : raw) {
+    LineSegment s{{r[0], r[1]}, {r[2], r[3]}};
+    if (!s.p0.allFinite() || !s.p1.allFinite()) continue;
+    if (s.length() < opt.min_length || s.length() <= 0) continue;
+    if (hugs_border(s, gray.cols, gray.rows, opt.border_margin)) continue;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace popslam

@@ -1,0 +1,203 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "popslam/lines/edge_selection.h"
+#include "popslam/lines/line_detector.h"
+
+using namespace popslam;
+
+namespace {
+LineSegment H(double u0, double u1, double v = 100) { return {{u0, v}, {u1, v}}; }
+}  // namespace
+
+TEST(CoverageAndOverlap, HandMadeIntervals) {
+  EXPECT_DOUBLE_EQ(horizontal_overlap(H(0, 100), H(90, 200)), 10);
+  EXPECT_DOUBLE_EQ(horizontal_overlap(H(0, 100), H(150, 200)), 0);
+  EXPECT_DOUBLE_EQ(horizontal_overlap(H(100, 0), H(20, 30)), 10);  // orientation ignored
+  EXPECT_DOUBLE_EQ(horizontal_coverage({}), 0);
+  EXPECT_DOUBLE_EQ(horizontal_coverage({H(0, 100), H(90, 200), H(300, 310)}), 210);
+  EXPECT_DOUBLE_EQ(marginal_gain(H(50, 250), {H(0, 100), H(200, 220)}), 130);
+  // Slanted edges count by their horizontal extent only.
+  EXPECT_DOUBLE_EQ(horizontal_coverage({LineSegment{{10, 0}, {40, 40}}}), 30);
+}
+
+// Appendix: F is monotone and submodular. Checked on random interval sets
+// (seeded) for chains S1 c S2 and every e.
+TEST(CoverageAndOverlap, MonotoneAndSubmodular) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 640), len(5, 200);
+  for (int trial = 0; trial < 200; ++trial) {
+    LineSegments V;
+    for (int i = 0; i < 8; ++i) {
+      const double a = u(rng);
+      V.push_back(H(a, a + len(rng)));
+    }
+    LineSegments S1(V.begin(), V.begin() + 3), S2(V.begin(), V.begin() + 6);
+    EXPECT_LE(horizontal_coverage(S1), horizontal_coverage(S2) + 1e-9);  // monotone
+    for (int e = 6; e < 8; ++e) {
+      const double g1 = marginal_gain(V[e], S1), g2 = marginal_gain(V[e], S2);
+      EXPECT_GE(g1 + 1e-9, g2);  // diminishing returns
+      EXPECT_GE(g2, -1e-9);
+      LineSegments S1e = S1;
+      S1e.push_back(V[e]);
+      EXPECT_NEAR(g1, horizontal_coverage(S1e) - horizontal_coverage(S1), 1e-9);
+    }
+  }
+}
+
+TEST(Greedy, PicksLargestGainThenRespectsOverlap) {
+  // Gains from {}: A 100, B 110, C 100 -> B first. C then overlaps B by 60
+  // (>= 20, infeasible); A overlaps B by 10 (feasible, gain 90) -> A.
+  const LineSegments V{H(0, 100), H(90, 200), H(50, 150)};
+  const std::vector<int> s = greedy_select(V, 20);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0], 1);
+  EXPECT_EQ(s[1], 0);
+}
+
+TEST(Greedy, OverlapAtThresholdIsInfeasible) {
+  // O = 30 >= 20: only the longer one.
+  EXPECT_EQ(greedy_select({H(0, 100), H(70, 170)}, 20), (std::vector<int>{0}));
+  EXPECT_EQ(greedy_select({H(0, 100), H(70, 170)}, 31).size(), 2u);
+  EXPECT_TRUE(greedy_select({}, 20).empty());
+}
+
+TEST(Greedy, ZeroGainEdgeIsNotAdded) {
+  // The short edge lies inside the long one with overlap 10 < 20: feasible
+  // but adds no coverage, so the greedy stops.
+  EXPECT_EQ(greedy_select({H(0, 100), H(40, 50)}, 20), (std::vector<int>{0}));
+}
+
+// The appendix bound F(greedy) >= OPT / (k + 1), k = number of conflicting
+// pairs, against brute force on random small sets (and feasibility always).
+TEST(Greedy, MeetsTheMatroidBoundAgainstBruteForce) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 400), len(10, 150);
+  int strictly_optimal = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    LineSegments V;
+    for (int i = 0; i < 9; ++i) {
+      const double a = u(rng);
+      V.push_back(H(a, a + len(rng)));
+    }
+    const double d = 20;
+    int k = 0;
+    for (size_t i = 0; i < V.size(); ++i)
+      for (size_t j = i + 1; j < V.size(); ++j) k += horizontal_overlap(V[i], V[j]) >= d;
+    double opt = 0;
+    for (int mask = 0; mask < (1 << V.size()); ++mask) {
+      LineSegments S;
+      bool ok = true;
+      for (size_t i = 0; i < V.size() && ok; ++i) {
+        if (!(mask >> i & 1)) continue;
+        for (const auto& s : S) ok = ok && horizontal_overlap(s, V[i]) < d;
+        S.push_back(V[i]);
+      }
+      if (ok) opt = std::max(opt, horizontal_coverage(S));
+    }
+    LineSegments G;
+    for (int i : greedy_select(V, d)) {
+      for (const auto& g : G) EXPECT_LT(horizontal_overlap(g, V[i]), d);
+      G.push_back(V[i]);
+    }
+    const double f = horizontal_coverage(G);
+    EXPECT_GE(f, opt / (k + 1) - 1e-9);
+    EXPECT_LE(f, opt + 1e-9);
+    strictly_optimal += f >= opt - 1e-9;
+  }
+  // Not a bound, a sanity figure: the greedy is optimal on most small sets.
+  EXPECT_GT(strictly_optimal, 50);
+}
+
+namespace {
+// Ground below a two-edge boundary (a corner): (0,300)-(320,250)-(639,320).
+cv::Mat corner_mask() {
+  cv::Mat m(480, 640, CV_8UC1, cv::Scalar(0));
+  std::vector<cv::Point> poly{{0, 300}, {320, 250}, {639, 320}, {639, 479}, {0, 479}};
+  cv::fillPoly(m, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+  return m;
+}
+double dist_to_line(const Eigen::Vector2d& p, Eigen::Vector2d a, Eigen::Vector2d b) {
+  const Eigen::Vector2d d = (b - a).normalized();
+  return std::abs(d.x() * (p.y() - a.y()) - d.y() * (p.x() - a.x()));
+}
+}  // namespace
+
+TEST(SelectGroundEdges, RecoversACornerFromBrokenPiecesAndClutter) {
+  const Eigen::Vector2d L(0, 300), C(320, 250), R(639, 320);
+  auto on = [](Eigen::Vector2d a, Eigen::Vector2d b, double t0, double t1) {
+    return LineSegment{a + t0 * (b - a), a + t1 * (b - a)};
+  };
+  LineSegments lines{
+      on(L, C, 0.05, 0.45), on(L, C, 0.48, 0.98),  // left wall edge, broken
+      on(C, R, 0.02, 0.60), on(C, R, 0.62, 0.97),  // right wall edge, broken
+      {{200, 100}, {400, 110}},                    // far above: not in I_close
+      {{300, 200}, {302, 270}},                    // vertical door edge
+      {{250, 265}, {330, 262}},                    // near the boundary but overlaps both
+      {{20, 400}, {25, 380}},                      // short, steep
+  };
+  const EdgeSelection sel = select_ground_edges(lines, corner_mask());
+  EXPECT_TRUE(sel.diag.warnings.empty());
+  ASSERT_EQ(sel.edges.size(), 2u);
+  EXPECT_LT(sel.edges[0].p0.x(), sel.edges[1].p0.x());  // left to right
+  // Each edge lies on its true boundary line within 2 px (rasterised mask).
+  for (const auto& p : {sel.edges[0].p0, sel.edges[0].p1}) EXPECT_LT(dist_to_line(p, L, C), 2.0);
+  for (const auto& p : {sel.edges[1].p0, sel.edges[1].p1}) EXPECT_LT(dist_to_line(p, C, R), 2.0);
+  // Bound at the corner (gap 0.02 |LC| + 0.02 |CR| = 13 px < bind 15 px) and
+  // extended to both borders: full width coverage.
+  EXPECT_LT((sel.edges[0].p1 - sel.edges[1].p0).norm(), 1e-9);
+  EXPECT_NEAR(sel.edges[0].p0.x(), 0.0, 1e-6);
+  EXPECT_NEAR(sel.edges[1].p1.x(), 639.0, 1e-6);
+  EXPECT_NEAR(sel.diag.coverage_px, 639.0, 1e-6);
+  EXPECT_FALSE(sel.boundary.empty());
+}
+
+TEST(SelectGroundEdges, BadInputGivesEmptyResultWithWarning) {
+  const LineSegments lines{{{0, 300}, {300, 252}}};
+  for (const cv::Mat& m : {cv::Mat(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)),
+                           cv::Mat(480, 640, CV_8UC1, cv::Scalar(255)),
+                           cv::Mat(480, 640, CV_32F, cv::Scalar(1))}) {
+    const EdgeSelection s = select_ground_edges(lines, m);
+    EXPECT_TRUE(s.empty());
+    EXPECT_FALSE(s.diag.warnings.empty());
+  }
+  const EdgeSelection none = select_ground_edges({}, corner_mask());
+  EXPECT_TRUE(none.empty());
+  EXPECT_FALSE(none.diag.warnings.empty());
+  const double nan = std::nan("");
+  const EdgeSelection bad = select_ground_edges({{{nan, 1}, {2, 3}}, {{5000, 300}, {6000, 300}}}, corner_mask());
+  EXPECT_TRUE(bad.empty());
+  EXPECT_FALSE(bad.diag.warnings.empty());
+}
+
+// Real corridor images with their ground masks: every selected edge satisfies
+// I_ovlp, lies near the mask boundary, and the edges cover most of the
+// boundary's horizontal extent.
+TEST(SelectGroundEdges, RealCorridorSamples) {
+  for (const char* id : {"0050", "0115", "0185", "0700"}) {
+    const std::string dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples/";
+    const cv::Mat img = cv::imread(dir + "rgb_" + id + ".png");
+    const cv::Mat mask = cv::imread(dir + "label_" + id + ".png", cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(img.empty() || mask.empty()) << id;
+    const EdgeSelectionOptions opt;
+    const EdgeSelection sel = select_ground_edges(detect_lines(img), mask, opt);
+    ASSERT_FALSE(sel.empty()) << id;
+    for (size_t i = 0; i < sel.edges.size(); ++i) {
+      EXPECT_LE(sel.edges[i].p0.x(), sel.edges[i].p1.x());
+      if (i > 0) {
+        EXPECT_LE(sel.edges[i - 1].u_min(), sel.edges[i].u_min());
+        EXPECT_LT(horizontal_overlap(sel.edges[i - 1], sel.edges[i]), opt.overlap_px);
+      }
+    }
+    double lo = 1e9, hi = -1e9;
+    for (const auto& p : sel.boundary) lo = std::min(lo, p.x()), hi = std::max(hi, p.x());
+    // Measured 0.79-1.05 on the four samples (LSD and FLD; > 1 where edges
+    // are extended past xi to the border); a missed wall drops it below 0.6.
+    EXPECT_GT(sel.diag.coverage_px, 0.75 * (hi - lo)) << id;
+  }
+}
