@@ -32,7 +32,13 @@ void Camera::check(const std::string& source) const {
     if (!std::isfinite(k)) throw InputError(source, 0, "camera distortion must be finite");
 }
 
-Camera Camera::flip_y_convention() const { return Camera(fx_, -fy_, cx_, cy_, width_, height_, dist_); }
+Camera Camera::flip_y_convention() const {
+  // y -> -y mirrors the tangential term p1 (it multiplies odd powers of y in x'
+  // and even ones in y'), so p1 changes sign; k1 k2 k3 p2 are unchanged.
+  Distortion d = dist_;
+  d.p1 = -d.p1;
+  return Camera(fx_, -fy_, cx_, cy_, width_, height_, d);
+}
 
 Camera Camera::undistorted() const { return Camera(fx_, fy_, cx_, cy_, width_, height_); }
 

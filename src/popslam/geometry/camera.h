@@ -37,12 +37,13 @@ class Camera {
   Eigen::Matrix3d K() const;
   Eigen::Matrix3d K_inv() const;
 
-  /// Throws popslam::Error when focal lengths are zero/non-finite or size <= 0.
+  /// Throws popslam::InputError (naming source) when focal lengths are zero/non-finite or size <= 0.
   void check(const std::string& source = "camera") const;
   /// fy > 0 and no distortion: the model every later stage assumes.
   bool is_standard() const { return fy_ > 0 && dist_.is_zero(); }
-  /// Same camera with the y axis flipped (fy -> -fy, cy unchanged): pair it
-  /// with poses conjugated by F = diag(1, -1, 1).
+  /// Same camera with the y axis flipped (fy -> -fy, p1 -> -p1, cy unchanged):
+  /// project(F p) of the result equals project(p) of this camera, F = diag(1, -1, 1);
+  /// pair it with poses conjugated by F.
   Camera flip_y_convention() const;
   /// Same camera with the distortion removed (what undistort() produces).
   Camera undistorted() const;
