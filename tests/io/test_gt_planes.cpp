@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "popslam/eval/gt_planes.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+#include "test_util.h"
+
+using namespace popslam;
+using popslam::test::LogCapture;
+using popslam::test::shared_data;
+
+namespace {
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / M_PI;
+}
+
+// Depth of a world plane seen by cam at T_world_cam (ray/plane intersection).
+cv::Mat render_plane_depth(const Camera& cam, const SE3& T_world_cam, const Plane& plane_world) {
+  const Plane pc = plane_world.transformed_to(T_world_cam);
+  cv::Mat d = cv::Mat::zeros(cam.height(), cam.width(), CV_32F);
+  for (int v = 0; v < cam.height(); ++v)
+    for (int u = 0; u < cam.width(); ++u) {
+      const Eigen::Vector3d r = cam.ray(Eigen::Vector2d(u, v));
+      const double den = pc.normal().dot(r);
+      if (std::abs(den) < 1e-9) continue;
+      const double z = -pc.offset() / den;  // n.(z r) + d = 0
+      if (z > 0 && z < 10) d.at<float>(v, u) = static_cast<float>(z);
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST(GtPlanes, RansacRecoversTwoPlanesDeterministically) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.005);
+  std::uniform_real_distribution<double> U(-2, 2);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(U(rng), U(rng), -1.0 + noise(rng));      // z = -1
+  for (int i = 0; i < 1500; ++i) pts.emplace_back(2.0 + noise(rng), U(rng), U(rng));        // x = 2
+  for (int i = 0; i < 500; ++i) pts.emplace_back(U(rng), U(rng), U(rng));                   // clutter
+  RansacPlaneOptions opt;
+  opt.min_inliers = 400;
+  opt.max_planes = 4;
+  opt.inlier_threshold = 0.02;  // 4 sigma of the 5 mm noise
+  const auto planes = fit_planes_ransac(pts, opt);
+  ASSERT_GE(planes.size(), 2u);
+  // Largest first, oriented towards the origin (d >= 0).
+  EXPECT_LT(angle_deg(planes[0].plane.normal(), Eigen::Vector3d::UnitZ()), 0.5);
+  EXPECT_NEAR(planes[0].plane.offset(), 1.0, 0.005);
+  EXPECT_NEAR(planes[0].plane.normal().z(), 1.0, 1e-4);
+  EXPECT_LT(angle_deg(planes[1].plane.normal(), Eigen::Vector3d::UnitX()), 0.5);
+  EXPECT_NEAR(planes[1].plane.offset(), 2.0, 0.005);
+  EXPECT_NEAR(planes[1].plane.normal().x(), -1.0, 1e-4);
+  // Clutter falls into a 2 cm slab with probability 0.04/4 = 1 %: ~5 points.
+  EXPECT_GE(planes[0].num_inliers, 2990);
+  EXPECT_LE(planes[0].num_inliers, 3030);
+  EXPECT_EQ(planes[0].num_inliers, static_cast<int>(planes[0].inliers.size()));
+  EXPECT_NEAR(planes[0].rms, 0.005, 0.001);
+  // A clutter-only third plane would need 400 of 500 random points: none.
+  EXPECT_EQ(planes.size(), 2u);
+  const auto again = fit_planes_ransac(pts, opt);
+  ASSERT_EQ(again.size(), planes.size());
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    EXPECT_EQ(again[k].plane.coeffs(), planes[k].plane.coeffs());
+    EXPECT_EQ(again[k].inliers, planes[k].inliers);
+  }
+}
+
+TEST(GtPlanes, SyntheticFloorDepthMaskAndLabels) {
+  const Camera cam = load_camera("tum-fr3");
+  // Camera 1.2 m above a z = 0 floor, pitched 40 deg down, x right level.
+  const double pitch = 40 * M_PI / 180;
+  Eigen::Matrix3d R;  // columns: camera x, y, z axes in world
+  R.col(0) = Eigen::Vector3d(1, 0, 0);
+  R.col(2) = Eigen::Vector3d(0, std::cos(pitch), -std::sin(pitch));
+  R.col(1) = R.col(2).cross(R.col(0));
+  const SE3 T(R, Eigen::Vector3d(0.3, -0.2, 1.2));
+  const Plane floor(Eigen::Vector3d::UnitZ(), 0.0);
+  const cv::Mat depth = render_plane_depth(cam, T, floor);
+  const int valid = cv::countNonZero(depth > 0);
+  ASSERT_GT(valid, 100000);
+
+  const auto planes = fit_planes_ransac(depth, cam);
+  ASSERT_EQ(planes.size(), 1u);
+  const Plane in_world = planes[0].plane.transformed_from(T).oriented_towards(Eigen::Vector3d::UnitZ());
+  EXPECT_LT(angle_deg(in_world.normal(), Eigen::Vector3d::UnitZ()), 0.01);  // noise-free: float depth only
+  EXPECT_NEAR(in_world.offset(), 0.0, 1e-4);
+  EXPECT_EQ(cv::countNonZero(planes[0].mask), valid);
+
+  const cv::Mat mask = gt_floor_mask(depth, cam, T, floor, 0.03);
+  EXPECT_EQ(cv::countNonZero(mask), valid);
+  // A floor 10 cm higher is missed entirely (beyond the 3 cm tolerance).
+  EXPECT_EQ(cv::countNonZero(gt_floor_mask(depth, cam, T, Plane(Eigen::Vector3d::UnitZ(), -0.1), 0.03)), 0);
+
+  const PlaneLabels L = gt_plane_labels(depth, cam);
+  ASSERT_EQ(L.planes_cam.size(), 1u);
+  EXPECT_EQ(cv::countNonZero(L.labels == 0), valid);
+  EXPECT_EQ(cv::countNonZero(L.labels == -1), depth.rows * depth.cols - valid);
+  // Camera-frame normal towards the camera, distance 1.2 m.
+  EXPECT_NEAR(L.planes_cam[0].offset(), 1.2, 1e-4);
+  EXPECT_LT(angle_deg(L.planes_cam[0].normal(), R.transpose() * Eigen::Vector3d::UnitZ()), 0.01);
+}
+
+TEST(GtPlanes, IclFloorIsMinusYAfterConversion) {
+  LogCapture quiet;
+  Sequence seq = read_sequence(shared_data("icl_office_kt3"));
+  Camera cam = load_camera("icl");
+  EXPECT_THROW(estimate_floor(seq, cam), Error);  // fy < 0 refused
+  to_standard_convention(cam, seq);
+  const FloorAlignment fa = estimate_floor(seq, cam);
+  // Measured: normal -y' within 0.04 deg, floor at y' = +1.494.
+  EXPECT_EQ(fa.up_axis, 1);
+  EXPECT_EQ(fa.up_sign, -1);
+  EXPECT_LT(fa.axis_angle_deg, 1.0);
+  // n = -y', so -y' + d = 0 at the floor: d = +1.494.
+  EXPECT_NEAR(fa.floor_world.normal().y(), -1.0, 1e-4);
+  EXPECT_NEAR(fa.floor_world.offset(), 1.494, 0.02);
+  EXPECT_LT(fa.rms, 0.02);
+  ASSERT_EQ(fa.camera_heights.size(), seq.frames.size());
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    // Measured 1.494-1.513 m.
+    EXPECT_GT(fa.camera_heights[i], 1.4);
+    EXPECT_LT(fa.camera_heights[i], 1.6);
+    const SE3 Tf = fa.T_floor_world * *seq.frames[i].T_world_cam_gt;
+    EXPECT_NEAR(Tf.translation().z(), fa.camera_heights[i], 1e-9);
+  }
+  const Eigen::Vector3d n_f = fa.T_floor_world.rotation() * fa.floor_world.normal();
+  EXPECT_NEAR(n_f.z(), 1.0, 1e-12);
+  // Frame 1 (index 0) sees floor at the image bottom: measured 13348 pixels.
+  const cv::Mat m = gt_floor_mask(load_depth(seq.frames[0].depth_path), cam, *seq.frames[0].T_world_cam_gt, fa.floor_world);
+  EXPECT_GT(cv::countNonZero(m), 5000);
+  // Floor pixels are in the lower image half (camera upright).
+  EXPECT_EQ(cv::countNonZero(m(cv::Rect(0, 0, m.cols, m.rows / 2))), 0);
+}
+
+TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
+  Sequence seq = read_sequence(shared_data("tum_fr3_cabinet_keyframes"));
+  Camera cam = load_camera("tum-fr3");
+  const FloorAlignment fa = estimate_floor(seq, cam);
+  // Measured: normal 0.65 deg from +z, floor at z = -0.018 m.
+  EXPECT_EQ(fa.up_axis, 2);
+  EXPECT_EQ(fa.up_sign, 1);
+  EXPECT_LT(fa.axis_angle_deg, 2.0);
+  EXPECT_LT(std::abs(fa.floor_world.offset()), 0.05);
+  const Eigen::AngleAxisd aa(fa.T_floor_world.rotation());
+  EXPECT_LT(aa.angle() * 180 / M_PI, 2.0);
+  EXPECT_LT(fa.T_floor_world.translation().norm(), 0.05);
+  // Measured 0.908-1.309 m (handheld camera).
+  for (double h : fa.camera_heights) {
+    EXPECT_GT(h, 0.85);
+    EXPECT_LT(h, 1.4);
+  }
+  int looking_down = 0;
+  for (std::size_t i = 5; i < seq.frames.size(); i += 10) {
+    const SE3 Tf = fa.T_floor_world * *seq.frames[i].T_world_cam_gt;
+    if (Tf.rotation().col(2).z() > -0.3) continue;  // optical axis not pointing down
+    ++looking_down;
+    const cv::Mat m = gt_floor_mask(load_depth(seq.frames[i].depth_path), cam, *seq.frames[i].T_world_cam_gt,
+                                    fa.floor_world);
+    // Measured 101k-212k of 307k pixels on these frames.
+    EXPECT_GT(cv::countNonZero(m), 50000) << i;
+  }
+  EXPECT_GE(looking_down, 4);
+}
