@@ -1,0 +1,184 @@
+#pragma once
+// Plane SLAM factor graph (Pop-up SLAM Sec. IV-B, Fig. 4): camera poses,
+// infinite plane landmarks in Kaess's minimal quaternion form, plane
+// measurements, odometry, a prior on the first pose and a prior tying the
+// ground landmark to z = 0 (Sec. VI-B: the ground is seen by every pose).
+//
+// Solved with Ceres (analytic Jacobians, backend/factors.h; manifolds,
+// backend/manifolds.h), single-threaded and deterministic:
+//  - optimize_incremental(): bounded work per keyframe, a sliding window of
+//    the newest poses and the planes they see; older poses in a "context"
+//    band are held fixed so the window stays anchored (Sec. IV-B "incremental");
+//  - optimize_batch(): everything, for loop closure and the end.
+// The graph never emits NaN: a solve whose result is not finite is undone
+// (SolveSummary::ok = false) and the previous estimate kept.
+//
+// Ids are dense indices in creation order. merge_planes() keeps dropped ids
+// valid: resolve(id) gives the landmark they were merged into.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "popslam/backend/plane_noise.h"
+#include "popslam/geometry/plane.h"
+#include "popslam/geometry/se3.h"
+#include "popslam/popup/popup_model.h"  // PlaneLabel
+
+namespace popslam {
+
+using PoseId = int;
+using PlaneId = int;
+using FactorId = int;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
+struct WindowOptions {
+  int window_poses = 8;
+  int context_poses = 8;
+  int max_iterations = 4;
+  bool fix_ground = true;
+
+  template <class V>
+  void visit(V& v) {
+    v("window_poses", window_poses, "newest poses optimised by each incremental update");
+    v("context_poses", context_poses, "older poses held fixed whose measurements of window planes are kept (anchor)");
+    v("max_iterations", max_iterations, "Levenberg-Marquardt iterations per incremental update");
+    v("fix_ground", fix_ground, "hold planes that have a ground prior fixed in incremental updates (they touch every pose)");
+  }
+  void check() const;
+};
+
+struct BatchOptions {
+  int max_iterations = 50;
+  double function_tolerance = 1e-8;
+
+  template <class V>
+  void visit(V& v) {
+    v("max_iterations", max_iterations, "Levenberg-Marquardt iterations of a batch solve");
+    v("function_tolerance", function_tolerance, "relative cost change that stops a batch solve");
+  }
+  void check() const;
+};
+
+struct PlaneGraphOptions {
+  std::string plane_error = "quaternion";
+  std::string robust_loss = "huber";
+  double robust_scale = 3.0;
+  double min_normal_eigenvalue = 0.05;
+  WindowOptions window;
+  BatchOptions batch;
+
+  template <class V>
+  void visit(V& v) {
+    v("plane_error", plane_error, "plane measurement error: quaternion (Kaess S^3 Log) or normal_offset (GTSAM-like)");
+    v("robust_loss", robust_loss, "loss on plane measurements: none, huber or cauchy");
+    v("robust_scale", robust_scale, "robust loss scale on the whitened residual norm [sigma]");
+    v("min_normal_eigenvalue", min_normal_eigenvalue,
+      "a keyframe is fully constrained when the smallest eigenvalue of sum n n^T of its planes' unit normals exceeds this");
+    v("window", window, "incremental (sliding window) solve");
+    v("batch", batch, "batch solve");
+  }
+  void check() const;
+};
+
+struct SolveSummary {
+  bool ok = true;      ///< false: the solver failed or produced non-finite values; estimate unchanged
+  bool batch = false;
+  int iterations = 0;
+  double initial_cost = 0, final_cost = 0;  ///< 0.5 * sum of squared whitened residuals
+  double time_ms = 0;                       ///< wall time of the whole update (build + solve)
+  int variable_poses = 0, variable_planes = 0, residual_blocks = 0;
+  std::string message;
+};
+
+/// Kaess's "fully constrained" test for one keyframe: the unit world normals
+/// of the planes it measures, A = sum n n^T; translation along the
+/// eigenvector of the smallest eigenvalue is unobserved by planes when that
+/// eigenvalue is ~0 (e.g. a corridor without an end wall, Sec. V).
+struct PoseConstraint {
+  int num_planes = 0;
+  double min_eigenvalue = 0;
+  Eigen::Vector3d weak_direction = Eigen::Vector3d::Zero();  ///< world frame
+  bool fully_constrained = false;
+};
+
+struct GraphStats {
+  int poses = 0;
+  int planes = 0;         ///< alive landmarks
+  int merged_planes = 0;  ///< landmarks merged into others
+  int plane_factors = 0, odometry_factors = 0, prior_factors = 0, factors = 0;
+  int underconstrained_keyframes = 0;  ///< poses failing PoseConstraint at the current estimate
+  int incremental_solves = 0, batch_solves = 0, failed_solves = 0;
+  double last_incremental_ms = 0, mean_incremental_ms = 0, max_incremental_ms = 0;
+  double last_batch_ms = 0, total_batch_ms = 0;
+};
+
+class PlaneGraph {
+ public:
+  explicit PlaneGraph(const PlaneGraphOptions& options = {});
+  ~PlaneGraph();
+  PlaneGraph(PlaneGraph&&) noexcept;
+  PlaneGraph& operator=(PlaneGraph&&) noexcept;
+  PlaneGraph(const PlaneGraph&) = delete;
+  PlaneGraph& operator=(const PlaneGraph&) = delete;
+
+  /// New camera pose node with initial estimate T_world_cam.
+  PoseId add_pose(const SE3& T_world_cam, double stamp);
+  /// New plane landmark with initial estimate pi_world (any sign).
+  PlaneId add_plane(const Plane& plane_world, PlaneLabel label);
+
+  /// Plane measurement z_cam = pi_c seen from pose (Sec. IV-B); sqrt_info is
+  /// L with L^T L = information of the configured error (plane_sqrt_information).
+  FactorId add_plane_measurement(PoseId pose, PlaneId plane, const Plane& z_cam, const Eigen::Matrix3d& sqrt_info);
+  /// Replace a measurement (re-pop-up with optimised poses, reference 1.7 step 7).
+  void set_plane_measurement(FactorId f, const Plane& z_cam, const Eigen::Matrix3d& sqrt_info);
+  void set_plane_measurement(FactorId f, const Plane& z_cam);  ///< keeps the information
+
+  /// Relative pose T_a_b = T_world_a^-1 T_world_b; error Log(T_a_b^-1 T_a^-1 T_b).
+  FactorId add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& sqrt_info);
+  /// Absolute prior on a pose; error Log(prior^-1 T).
+  FactorId add_pose_prior(PoseId pose, const SE3& prior_T_world_cam, const Matrix6d& sqrt_info);
+  /// Absolute prior on a plane; error Log(q(pi) q(prior)^-1).
+  FactorId add_plane_prior(PlaneId plane, const Plane& prior_world, const Eigen::Matrix3d& sqrt_info);
+  /// Prior tying a ground landmark to z = 0, sigma_angle [rad], sigma_offset [m].
+  FactorId add_ground_prior(PlaneId plane, double sigma_angle, double sigma_offset);
+
+  /// Loop closure: every factor of `drop` is re-attached to `keep`, `drop`
+  /// dies and resolve(drop) == keep. A second plane prior is discarded.
+  void merge_planes(PlaneId keep, PlaneId drop);
+  PlaneId resolve(PlaneId id) const;
+
+  SolveSummary optimize_incremental();
+  SolveSummary optimize_batch();
+
+  const SE3& pose(PoseId id) const;
+  double stamp(PoseId id) const;
+  void set_pose(PoseId id, const SE3& T_world_cam);
+  const Plane& plane(PlaneId id) const;  ///< of resolve(id)
+  void set_plane(PlaneId id, const Plane& plane_world);
+  PlaneLabel label(PlaneId id) const;
+  bool is_alive(PlaneId id) const;
+  int num_poses() const;
+  int num_planes() const;  ///< ids handed out, including merged ones
+
+  struct Measurement {
+    PoseId pose = -1;
+    PlaneId plane = -1;
+    Plane z_cam;
+    Eigen::Matrix3d sqrt_info = Eigen::Matrix3d::Identity();
+  };
+  /// Plane measurement f (its current landmark after merges).
+  Measurement measurement(FactorId f) const;
+  /// Plane-measurement factor ids of a pose, in insertion order.
+  std::vector<FactorId> measurements_of_pose(PoseId pose) const;
+
+  PoseConstraint pose_constraint(PoseId pose) const;
+  GraphStats stats() const;
+  const PlaneGraphOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace popslam

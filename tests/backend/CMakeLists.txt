@@ -1,0 +1,3 @@
+popslam_add_test(test_backend
+  SOURCES test_manifolds_factors.cpp test_plane_graph.cpp
+  DEPS popslam_backend)
