@@ -235,3 +235,25 @@ TEST(Sequence, ParseFormat) {
   EXPECT_EQ(parse_dataset_format("auto"), DatasetFormat::kAuto);
   EXPECT_THROW(parse_dataset_format("kitti"), Error);
 }
+
+TEST(FolderSequence, CorridorSamplesGetGroundMasks) {
+  const Sequence seq = read_sequence(shared_data("popup_corridor_samples"));
+  ASSERT_EQ(seq.frames.size(), 4u);  // rgb_* only; label_* are masks
+  EXPECT_EQ(seq.frames[0].stem(), "rgb_0050");
+  EXPECT_EQ(seq.frames[3].stem(), "rgb_0700");
+  for (const auto& f : seq.frames) {
+    EXPECT_TRUE(f.depth_path.empty());
+    EXPECT_FALSE(f.T_world_cam_gt.has_value());
+  }
+  EXPECT_NE(seq.frames[1].mask_path.find("label_0115.png"), std::string::npos) << seq.frames[1].mask_path;
+}
+
+TEST(TumSequence, WithoutDepthListEveryRgbIsAFrame) {
+  ScratchDir d;
+  make_tum(d, 4, 4);
+  std::filesystem::remove(d.file("depth.txt"));
+  const Sequence seq = read_sequence(d.str());
+  ASSERT_EQ(seq.frames.size(), 4u);
+  EXPECT_TRUE(seq.frames[0].depth_path.empty());
+  EXPECT_TRUE(seq.frames[0].T_world_cam_gt.has_value());
+}

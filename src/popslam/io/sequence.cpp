@@ -231,12 +231,61 @@ Sequence read_icl(const std::string& root) {
   return seq;
 }
 
+bool starts_with_ci(const std::string& s, const char* prefix) {
+  for (std::size_t i = 0; prefix[i]; ++i)
+    if (i >= s.size() || std::tolower(static_cast<unsigned char>(s[i])) != prefix[i]) return false;
+  return true;
+}
+
+bool is_depth_name(const std::string& n) { return starts_with_ci(n, "depth"); }
+bool is_mask_name(const std::string& n) { return starts_with_ci(n, "label") || starts_with_ci(n, "mask"); }
+
+// Attaches companion files (depth or masks) to the frames: by the number in
+// the file name when both sides have unique numbers, else by sorted position
+// when the counts agree. Returns how many frames got one.
+std::size_t attach(const std::vector<std::string>& frame_names, const fs::path& dir,
+                   const std::vector<std::string>& files, std::vector<std::string*> targets) {
+  std::map<long long, std::string> by_key;
+  bool keyed = true;
+  for (const auto& n : files) {
+    const auto k = numeric_key(n);
+    if (!k || !by_key.emplace(*k, n).second) keyed = false;
+  }
+  std::map<long long, int> frame_keys;
+  for (const auto& n : frame_names) {
+    const auto k = numeric_key(n);
+    if (!k || frame_keys[*k]++) keyed = false;
+  }
+  std::size_t attached = 0;
+  for (std::size_t i = 0; i < frame_names.size(); ++i) {
+    std::string f;
+    if (keyed) {
+      const auto it = by_key.find(*numeric_key(frame_names[i]));
+      if (it != by_key.end()) f = it->second;
+    } else if (files.size() == frame_names.size()) {
+      f = files[i];
+    }
+    if (!f.empty()) *targets[i] = (dir / f).lexically_normal().string(), ++attached;
+  }
+  return attached;
+}
+
 Sequence read_folder(const std::string& root) {
   Sequence seq;
   seq.root = root;
   const fs::path dir(root);
   fs::path img_dir = dir;
-  std::vector<std::string> names = list_images(dir);
+  std::vector<std::string> names, same_depth, same_mask;
+  for (const auto& n : list_images(dir)) {
+    if (is_depth_name(n)) same_depth.push_back(n);
+    else if (is_mask_name(n)) same_mask.push_back(n);
+    else names.push_back(n);
+  }
+  // "rgb_0050.png" next to "label_0050.png" (Pop-up corridor samples): when
+  // some names start with rgb, only those are frames.
+  if (std::any_of(names.begin(), names.end(), [](const std::string& n) { return starts_with_ci(n, "rgb"); }))
+    names.erase(std::remove_if(names.begin(), names.end(), [](const std::string& n) { return !starts_with_ci(n, "rgb"); }),
+                names.end());
   if (names.empty()) {
     for (const char* sub : {"rgb", "raw_imgs", "images", "image", "color"}) {
       if (fs::is_directory(dir / sub) && !(names = list_images(dir / sub)).empty()) {
@@ -253,33 +302,24 @@ Sequence read_folder(const std::string& root) {
     seq.frames.push_back(std::move(f));
   }
 
-  // Depth: matched by the number in the file name, else by sorted position.
-  for (const char* sub : {"depth", "depth_imgs"}) {
-    if (!fs::is_directory(dir / sub) || (dir / sub) == img_dir) continue;
-    const std::vector<std::string> dn = list_images(dir / sub);
-    if (dn.empty()) continue;
-    std::map<long long, std::string> by_key;
-    bool keyed = true;
-    for (const auto& n : dn) {
-      const auto k = numeric_key(n);
-      if (!k || !by_key.emplace(*k, n).second) keyed = false;
-    }
-    std::size_t attached = 0;
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      std::string d;
-      if (keyed) {
-        const auto k = numeric_key(names[i]);
-        const auto it = k ? by_key.find(*k) : by_key.end();
-        if (it != by_key.end()) d = it->second;
-      } else if (dn.size() == names.size()) {
-        d = dn[i];
-      }
-      if (!d.empty()) seq.frames[i].depth_path = (dir / sub / d).lexically_normal().string(), ++attached;
-    }
-    if (attached < names.size())
-      spdlog::warn("{}: depth found for {} of {} images", (dir / sub).string(), attached, names.size());
-    break;
-  }
+  auto companions = [&](std::initializer_list<const char*> subs, const std::vector<std::string>& same,
+                        std::string SequenceFrame::*member, const char* what) {
+    fs::path cdir = dir;
+    std::vector<std::string> files = same;
+    if (files.empty())
+      for (const char* sub : subs)
+        if (fs::is_directory(dir / sub) && (dir / sub) != img_dir && !(files = list_images(dir / sub)).empty()) {
+          cdir = dir / sub;
+          break;
+        }
+    if (files.empty()) return;
+    std::vector<std::string*> targets;
+    for (auto& f : seq.frames) targets.push_back(&(f.*member));
+    const std::size_t n = attach(names, cdir, files, targets);
+    if (n < names.size()) spdlog::warn("{}: {} found for {} of {} images", cdir.string(), what, n, names.size());
+  };
+  companions({"depth", "depth_imgs"}, same_depth, &SequenceFrame::depth_path, "depth");
+  companions({"labels", "label", "masks", "mask"}, same_mask, &SequenceFrame::mask_path, "ground masks");
 
   // Optional pose file, line i = image i: "t tx ty tz qx qy qz qw".
   for (const char* pf : {"truth_cam_poses.txt", "poses.txt", "groundtruth.txt"}) {

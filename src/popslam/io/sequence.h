@@ -20,8 +20,11 @@
 //    index k belongs to the frame with index k (checked empirically on kt3:
 //    offsets of +-1 frame reproject worse).
 //  - Folder: images (natural sort by name: 2.png < 10.png) in the folder or
-//    in rgb/, raw_imgs/, images/, image/ or color/; depth from depth/ or
-//    depth_imgs/ matched by the first number in the file name; optional pose
+//    in rgb/, raw_imgs/, images/, image/ or color/ (when some names start
+//    with "rgb", only those are frames); depth from depth/ or depth_imgs/ or
+//    depth* files, ground masks (io/image_io.h load_mask) from label*/mask*
+//    files or labels/ masks/, both matched by the first number in the file
+//    name (or by position when numbers are missing/repeated); optional pose
 //    file truth_cam_poses.txt, poses.txt or groundtruth.txt with exactly one
 //    "t tx ty tz qx qy qz qw" line per image (t becomes the frame stamp).
 // Images a list names but that are absent are skipped with ONE warning
@@ -34,7 +37,7 @@
 // frame j's depth with a median relative error of 0.47-0.50 % (frames 60-90
 // apart, 7-15 cm and several degrees of motion; the noise floor of the noisy
 // depth). With fy = +480 and the same poses: 1.4-4.5 %; with inverted poses
-// 14-81 %; assuming no motion 11-21 %. So the stated camera has y UP (x right,
+// 22-81 %; assuming no motion 11-21 %. So the stated camera has y UP (x right,
 // z forward: a left-handed frame) and the stated poses are camera-to-world
 // rotations into a mirrored (left-handed) world. to_standard_convention()
 // maps p_cam' = F p_cam and p_world' = F p_world with F = diag(1, -1, 1):
@@ -55,6 +58,7 @@ struct SequenceFrame {
   double timestamp = 0;           // seconds (frame index for index-based sets)
   std::string rgb_path;           // absolute or relative to the working dir
   std::string depth_path;         // empty when there is no depth
+  std::string mask_path;          // ground mask (255 = ground), folder format only; else empty
   std::optional<SE3> T_world_cam_gt;  // ground truth when known
   std::string stem() const;       // rgb file name without extension
 };
