@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
@@ -112,4 +113,21 @@ TEST(Convention, CabinetKeyframesConsistentWithFr3Preset) {
     EXPECT_GT(ok.pixels, 5000);
     EXPECT_GT(bad.median_rel_err, 4 * ok.median_rel_err) << i;
   }
+  // All 57 consecutive pairs: measured median of the per-pair medians 0.9 %,
+  // worst 3.4 % for keyframes 0-1 (keyframe 0's GT pose is off: its floor
+  // also sits 10 cm above the others', see test_gt_planes).
+  std::vector<double> med;
+  std::vector<cv::Mat> depth;
+  for (const auto& f : seq.frames) depth.push_back(load_depth(f.depth_path));
+  for (std::size_t i = 0; i + 1 < seq.frames.size(); ++i)
+    med.push_back(reprojection(depth[i], depth[i + 1], cam, *seq.frames[i].T_world_cam_gt,
+                               *seq.frames[i + 1].T_world_cam_gt)
+                      .median_rel_err);
+  std::vector<double> sorted = med;
+  std::sort(sorted.begin(), sorted.end());
+  const double median_of_medians = sorted[sorted.size() / 2];
+  std::printf("cabinet consecutive keyframes: median %.4f, max %.4f (pair %td)\n", median_of_medians, sorted.back(),
+              std::max_element(med.begin(), med.end()) - med.begin());
+  EXPECT_LT(median_of_medians, 0.012);
+  EXPECT_LT(sorted.back(), 0.05);
 }
