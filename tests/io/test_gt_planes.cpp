@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <sstream>
+
+#include "popslam/core/yaml_config.h"
 
 #include "popslam/eval/gt_planes.h"
 #include "popslam/io/calibration.h"
@@ -166,4 +169,25 @@ TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
     EXPECT_GT(cv::countNonZero(m), 50000) << i;
   }
   EXPECT_GE(looking_down, 4);
+}
+
+TEST(GtPlanes, OptionsYamlRoundTripAndCheck) {
+  FloorOptions o;
+  EXPECT_EQ(o.ransac.max_planes, 12);  // floor default differs from the per-frame default (6)
+  EXPECT_EQ(RansacPlaneOptions{}.max_planes, 6);
+  o.ransac.seed = 42;
+  o.merge_distance = 0.2;
+  std::ostringstream os;
+  YamlWriter w(os);
+  o.visit(w);
+  FloorOptions back;
+  YamlReader r(YAML::Load(os.str()), "floor.yaml");
+  back.visit(r);
+  r.finish();
+  EXPECT_EQ(back.ransac.seed, 42);
+  EXPECT_EQ(back.ransac.max_planes, 12);
+  EXPECT_DOUBLE_EQ(back.merge_distance, 0.2);
+  back.check();
+  back.ransac.inlier_threshold = 0;
+  EXPECT_THROW(back.check(), Error);
 }
