@@ -140,6 +140,25 @@ TEST(Undistort, MatchesDirectPinholeRendering) {
   EXPECT_LT(mean, 4.0);
 }
 
+// fy < 0 (ICL style) describes the same pixel mapping as its
+// flip_y_convention() twin, so both must undistort an image identically.
+TEST(Undistort, NegativeFyAgreesWithFlippedCamera) {
+  const Camera b = barrel();
+  const Camera neg(b.fx(), -b.fy(), b.cx(), b.cy(), b.width(), b.height(), b.distortion());
+  const cv::Mat img = render_checkerboard(neg);
+  const cv::Mat a = undistort_image(img, neg), c = undistort_image(img, neg.flip_y_convention());
+  cv::Mat diff;
+  cv::absdiff(a, c, diff);
+  // Float maps equal up to rounding; a 1/32 px remap cell flip on an edge
+  // changes one pixel by a few grey levels at most.
+  EXPECT_LT(cv::mean(diff)[0], 0.05);
+  EXPECT_LE(cv::norm(diff, cv::NORM_INF), 16.0);
+  // And the result is straight: the edge x = -0.4 of the neg camera.
+  const LineFit fit = fit_edge(a, neg.undistorted(), -0.4);
+  EXPECT_GT(fit.rows, 150);
+  EXPECT_LT(fit.rms_residual, 0.15);
+}
+
 TEST(Undistort, NoDistortionIsCopyAndBadInputThrows) {
   const Camera pin(300.0, 300.0, 160.0, 120.0, 320, 240);
   const cv::Mat img = render_checkerboard(pin);
