@@ -21,10 +21,19 @@ enum class TrajectoryFormat { kTum, kKitti, kEuroc };
 /// Parses "tum", "kitti", "euroc" (throws popslam::Error otherwise).
 TrajectoryFormat parse_trajectory_format(const std::string& name);
 
-/// Reads a trajectory; malformed lines and non-monotonic timestamps throw
-/// InputError with the file and line. Comments (#) and blank lines skipped;
-/// TUM separators may be spaces, tabs or commas.
+/// Reads a trajectory; malformed lines (wrong column count, non-numbers,
+/// NaN/inf), quaternions with | |q| - 1 | > 0.01 (or KITTI blocks that are not
+/// a rotation within 0.01) and timestamps that go back in time throw
+/// InputError with the file and line. A repeated timestamp (TUM ground truth
+/// has a few, from 0.1 ms rounding) keeps the later line, as the TUM tools do.
+/// Comments (#) and blank lines are skipped; separators may be spaces, tabs or
+/// commas in every format. EuRoC stamps are integer ns, converted to the
+/// nearest double in seconds; extra EuRoC columns are ignored.
+/// An empty file gives an empty trajectory; a missing file is InputError(path, 0).
 Trajectory read_trajectory(const std::string& path, TrajectoryFormat fmt = TrajectoryFormat::kTum);
+/// Writes stamps with %.9f (TUM; EuRoC as integer ns) and every other number
+/// with the shortest text that reads back to the same double. KITTI drops the
+/// stamps. Throws InputError(path, 0) when the file cannot be written.
 void write_trajectory(const std::string& path, const Trajectory& traj,
                       TrajectoryFormat fmt = TrajectoryFormat::kTum);
 

@@ -1,0 +1,58 @@
+#include "popslam/eval/alignment.h"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+AlignMode parse_align_mode(const std::string& name) {
+  if (name == "none") return AlignMode::kNone;
+  if (name == "se3") return AlignMode::kSe3;
+  if (name == "sim3") return AlignMode::kSim3;
+  throw Error("unknown alignment '" + name + "' (expected none, se3 or sim3)");
+}
+
+const char* to_string(AlignMode mode) {
+  switch (mode) {
+    case AlignMode::kNone: return "none";
+    case AlignMode::kSe3: return "se3";
+    case AlignMode::kSim3: return "sim3";
+  }
+  return "?";
+}
+
+PointAlignment align_points(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, AlignMode mode) {
+  if (est.cols() != gt.cols()) throw Error("align_points: point sets differ in size");
+  PointAlignment a;
+  if (mode == AlignMode::kNone) return a;
+  const Eigen::Index n = est.cols();
+  if (n < 3)
+    throw Error(std::string(to_string(mode)) + " alignment needs at least 3 associated poses, got " +
+                std::to_string(n));
+  const Eigen::Vector3d mu_e = est.rowwise().mean();
+  const Eigen::Vector3d mu_g = gt.rowwise().mean();
+  const Eigen::Matrix3Xd de = est.colwise() - mu_e;
+  const Eigen::Matrix3Xd dg = gt.colwise() - mu_g;
+  const Eigen::Matrix3d C = dg * de.transpose() / static_cast<double>(n);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d& U = svd.matrixU();
+  const Eigen::Matrix3d& V = svd.matrixV();
+  Eigen::Vector3d S(1, 1, 1);
+  if (U.determinant() * V.determinant() < 0) S(2) = -1;  // best proper rotation, not a reflection
+  a.R = U * S.asDiagonal() * V.transpose();
+  if (mode == AlignMode::kSim3) {
+    const double var_e = de.squaredNorm() / static_cast<double>(n);
+    // Relative to the GT spread so that the test is unit-free.
+    const double var_g = dg.squaredNorm() / static_cast<double>(n);
+    if (!(var_e > 1e-20 * std::max(1.0, var_g)))
+      throw Error("sim3 alignment: estimated positions do not spread, scale is undetermined");
+    a.s = svd.singularValues().dot(S) / var_e;
+  }
+  a.t = mu_g - a.s * (a.R * mu_e);
+  return a;
+}
+
+}  // namespace popslam

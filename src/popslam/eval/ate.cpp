@@ -1,0 +1,79 @@
+#include "popslam/eval/ate.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <sstream>
+
+#include "popslam/core/error.h"
+#include "popslam/eval/trajectory_match.h"
+
+namespace popslam {
+
+void AteOptions::check() const {
+  parse_align_mode(align);
+  if (!(max_diff > 0)) throw Error("ate: max_diff must be > 0 s");
+}
+
+AteResult compute_ate(const Trajectory& gt, const Trajectory& est, const AteOptions& opt) {
+  opt.check();
+  AteResult r;
+  r.matches = match_trajectories(gt, est, opt.max_diff);
+  const std::size_t n = r.matches.size();
+  Eigen::Matrix3Xd P_gt(3, n), P_est(3, n);
+  for (std::size_t k = 0; k < n; ++k) {
+    P_gt.col(k) = gt[r.matches[k].first].T_world_cam.translation();
+    P_est.col(k) = est[r.matches[k].second].T_world_cam.translation();
+  }
+  r.alignment = align_points(P_est, P_gt, parse_align_mode(opt.align));
+  r.scale = r.alignment.s;
+  r.pairs = n;
+  r.errors.resize(n);
+  for (std::size_t k = 0; k < n; ++k) r.errors[k] = (P_gt.col(k) - r.alignment.apply(P_est.col(k))).norm();
+  for (std::size_t k = 1; k < n; ++k) r.gt_length += (P_gt.col(k) - P_gt.col(k - 1)).norm();
+  r.stats = compute_error_stats(r.errors);
+  return r;
+}
+
+AteResult evaluate_ate_files(const std::string& gt_path, const std::string& est_path, TrajectoryFormat fmt,
+                             const AteOptions& opt) {
+  opt.check();
+  const Trajectory gt = read_trajectory(gt_path, fmt);
+  const Trajectory est = read_trajectory(est_path, fmt);
+  try {
+    return compute_ate(gt, est, opt);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(est_path, 0, std::string(e.what()) + " (ground truth: " + gt_path + ")");
+  }
+}
+
+std::string ate_report(const AteResult& r, bool json) {
+  const ErrorStats& s = r.stats;
+  if (json) {
+    nlohmann::json j = {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},  {"std", s.std},
+                        {"min", s.min},   {"max", s.max},   {"pairs", r.pairs},    {"scale", r.scale},
+                        {"gt_length", r.gt_length}};
+    return j.dump() + "\n";
+  }
+  std::ostringstream os;
+  char buf[128];
+  auto line = [&](const char* k, double v, const char* unit) {
+    std::snprintf(buf, sizeof(buf), "%-10s %.6f%s\n", k, v, unit);
+    os << buf;
+  };
+  line("rmse", s.rmse, " m");
+  line("mean", s.mean, " m");
+  line("median", s.median, " m");
+  line("std", s.std, " m");
+  line("min", s.min, " m");
+  line("max", s.max, " m");
+  std::snprintf(buf, sizeof(buf), "%-10s %zu\n", "pairs", r.pairs);
+  os << buf;
+  line("scale", r.scale, "");
+  line("gt_length", r.gt_length, " m");
+  return os.str();
+}
+
+}  // namespace popslam

@@ -1,0 +1,146 @@
+#include "popslam/eval/rpe.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "popslam/core/error.h"
+#include "popslam/eval/trajectory_match.h"
+
+namespace popslam {
+
+DeltaUnit parse_delta_unit(const std::string& name) {
+  if (name == "f") return DeltaUnit::kFrames;
+  if (name == "s") return DeltaUnit::kSeconds;
+  if (name == "m") return DeltaUnit::kMetres;
+  throw Error("unknown delta unit '" + name + "' (expected f, s or m)");
+}
+
+void RpeOptions::check() const {
+  const DeltaUnit u = parse_delta_unit(delta_unit);
+  if (!(delta > 0) || !std::isfinite(delta)) throw Error("rpe: delta must be > 0");
+  if (u == DeltaUnit::kFrames && delta != std::round(delta))
+    throw Error("rpe: a delta in frames must be an integer");
+  if (!(max_diff > 0)) throw Error("rpe: max_diff must be > 0 s");
+}
+
+namespace {
+// Closest element of the non-decreasing `index` to x; ties go to the lower k.
+std::size_t closest(const std::vector<double>& index, double x) {
+  const auto it = std::lower_bound(index.begin(), index.end(), x);
+  std::size_t k = static_cast<std::size_t>(it - index.begin());
+  if (k == index.size() || (k > 0 && x - index[k - 1] <= index[k] - x)) {
+    // The lower neighbour wins; of a run of equal entries (a pause, unit m) the first.
+    k = static_cast<std::size_t>(std::lower_bound(index.begin(), index.end(), index[k - 1]) - index.begin());
+  }
+  return k;
+}
+}  // namespace
+
+RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOptions& opt) {
+  opt.check();
+  const DeltaUnit unit = parse_delta_unit(opt.delta_unit);
+  auto m = match_trajectories(gt, est, opt.max_diff);
+  std::sort(m.begin(), m.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  const std::size_t n = m.size();
+
+  std::vector<double> index(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    switch (unit) {
+      case DeltaUnit::kFrames: index[k] = static_cast<double>(k); break;
+      case DeltaUnit::kSeconds: index[k] = est[m[k].second].t; break;
+      case DeltaUnit::kMetres:
+        index[k] = k == 0 ? 0.0
+                          : index[k - 1] + (est[m[k].second].T_world_cam.translation() -
+                                            est[m[k - 1].second].T_world_cam.translation())
+                                               .norm();
+        break;
+    }
+  }
+
+  RpeResult r;
+  r.associated = n;
+  std::vector<double> te, re;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = closest(index, index[i] + opt.delta);
+    if (j == n - 1) continue;
+    const SE3& Pi = est[m[i].second].T_world_cam;
+    const SE3& Pj = est[m[j].second].T_world_cam;
+    const SE3& Qi = gt[m[i].first].T_world_cam;
+    const SE3& Qj = gt[m[j].first].T_world_cam;
+    const SE3 E = (Pj.inverse() * Pi).inverse() * (Qj.inverse() * Qi);
+    RpePair p;
+    p.i = i;
+    p.j = j;
+    p.t_i = est[m[i].second].t;
+    p.t_j = est[m[j].second].t;
+    p.trans_error = E.translation().norm();
+    const auto q = E.quaternion();
+    p.rot_error_deg = 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / M_PI;
+    te.push_back(p.trans_error);
+    re.push_back(p.rot_error_deg);
+    r.pairs.push_back(p);
+  }
+  if (r.pairs.empty()) {
+    std::ostringstream os;
+    os << "no pose pair is " << opt.delta << " " << opt.delta_unit << " apart among the " << n
+       << " associated poses (delta too large?)";
+    throw Error(os.str());
+  }
+  r.trans = compute_error_stats(te);
+  r.rot_deg = compute_error_stats(re);
+  return r;
+}
+
+RpeResult evaluate_rpe_files(const std::string& gt_path, const std::string& est_path, TrajectoryFormat fmt,
+                             const RpeOptions& opt) {
+  opt.check();
+  const Trajectory gt = read_trajectory(gt_path, fmt);
+  const Trajectory est = read_trajectory(est_path, fmt);
+  try {
+    return compute_rpe(gt, est, opt);
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(est_path, 0, std::string(e.what()) + " (ground truth: " + gt_path + ")");
+  }
+}
+
+std::string rpe_report(const RpeResult& r, bool json) {
+  const ErrorStats& t = r.trans;
+  const ErrorStats& a = r.rot_deg;
+  if (json) {
+    nlohmann::json j = {{"trans_rmse", t.rmse}, {"trans_mean", t.mean}, {"trans_median", t.median},
+                        {"trans_std", t.std},   {"trans_min", t.min},   {"trans_max", t.max},
+                        {"rot_rmse", a.rmse},   {"rot_mean", a.mean},   {"rot_median", a.median},
+                        {"rot_std", a.std},     {"rot_min", a.min},     {"rot_max", a.max},
+                        {"pairs", r.pairs.size()}};
+    return j.dump() + "\n";
+  }
+  std::ostringstream os;
+  char buf[128];
+  auto line = [&](const char* k, double v, const char* unit) {
+    std::snprintf(buf, sizeof(buf), "%-13s %.6f%s\n", k, v, unit);
+    os << buf;
+  };
+  line("trans_rmse", t.rmse, " m");
+  line("trans_mean", t.mean, " m");
+  line("trans_median", t.median, " m");
+  line("trans_std", t.std, " m");
+  line("trans_min", t.min, " m");
+  line("trans_max", t.max, " m");
+  line("rot_rmse", a.rmse, " deg");
+  line("rot_mean", a.mean, " deg");
+  line("rot_median", a.median, " deg");
+  line("rot_std", a.std, " deg");
+  line("rot_min", a.min, " deg");
+  line("rot_max", a.max, " deg");
+  std::snprintf(buf, sizeof(buf), "%-13s %zu\n", "pairs", r.pairs.size());
+  os << buf;
+  return os.str();
+}
+
+}  // namespace popslam
