@@ -139,6 +139,11 @@ TEST(GtPlanes, IclFloorIsMinusYAfterConversion) {
   EXPECT_GT(cv::countNonZero(m), 5000);
   // Floor pixels are in the lower image half (camera upright).
   EXPECT_EQ(cv::countNonZero(m(cv::Rect(0, 0, m.cols, m.rows / 2))), 0);
+  // ICL poses are exact: the per-frame re-fit changes almost nothing
+  // (measured 13339 vs 13348 px).
+  const cv::Mat mr = gt_floor_mask_refined(load_depth(seq.frames[0].depth_path), cam, *seq.frames[0].T_world_cam_gt,
+                                           fa.floor_world);
+  EXPECT_LT(cv::countNonZero(mr ^ m), 0.02 * cv::countNonZero(m));
 }
 
 TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
@@ -169,6 +174,20 @@ TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
     EXPECT_GT(cv::countNonZero(m), 50000) << i;
   }
   EXPECT_GE(looking_down, 4);
+
+  // Keyframe 0's GT pose puts its floor 10 cm off the fused one: the plain
+  // mask keeps only a corner (measured 31613 px), the per-frame re-fit
+  // recovers the floor (measured 185445 of 307200 px).
+  const cv::Mat d0 = load_depth(seq.frames[0].depth_path);
+  const SE3& T0 = *seq.frames[0].T_world_cam_gt;
+  const int plain = cv::countNonZero(gt_floor_mask(d0, cam, T0, fa.floor_world));
+  Plane refit;
+  const int refined = cv::countNonZero(gt_floor_mask_refined(d0, cam, T0, fa.floor_world, 0.03, 0.15, &refit));
+  EXPECT_LT(plain, 60000);
+  EXPECT_GT(refined, 150000);
+  const Plane refit_world = refit.transformed_from(T0);
+  EXPECT_LT(angle_deg(refit_world.normal(), fa.floor_world.normal()), 5.0);
+  EXPECT_GT(std::abs(refit_world.offset() - fa.floor_world.offset()), 0.05);
 }
 
 TEST(GtPlanes, OptionsYamlRoundTripAndCheck) {

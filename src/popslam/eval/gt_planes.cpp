@@ -238,6 +238,40 @@ cv::Mat gt_floor_mask(const cv::Mat& depth, const Camera& cam, const SE3& T_worl
   return mask;
 }
 
+cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3& T_world_cam,
+                              const Plane& floor_world, double tol, double search_tol, Plane* floor_cam_out,
+                              const RansacPlaneOptions& opt) {
+  require_depth(depth, cam, "gt_floor_mask_refined");
+  opt.check();
+  if (!(tol > 0) || !(search_tol >= tol)) throw Error("gt_floor_mask_refined: need 0 < tol <= search_tol");
+  const Plane predicted = floor_world.transformed_to(T_world_cam);
+  const RayGrid rays(cam);
+  std::vector<Eigen::Vector3d> P;
+  for (int v = 0; v < depth.rows; v += opt.stride)
+    for (int u = 0; u < depth.cols; u += opt.stride) {
+      const float z = depth.at<float>(v, u);
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d p = rays.at(u, v, z);
+      if (std::abs(predicted.signed_distance(p)) < search_tol) P.push_back(p);
+    }
+  RansacPlaneOptions o = opt;
+  o.max_planes = 1;
+  o.inlier_threshold = tol;
+  Plane used = predicted;
+  const std::vector<FittedPlane> fit = fit_points(P, o);
+  if (!fit.empty() && std::abs(fit[0].plane.normal().dot(predicted.normal())) > std::cos(10 * M_PI / 180))
+    used = fit[0].plane;
+  if (floor_cam_out) *floor_cam_out = used.oriented_towards(predicted.normal());
+  cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8U);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) {
+      const float z = depth.at<float>(v, u);
+      if (z > 0 && std::isfinite(z) && std::abs(used.signed_distance(rays.at(u, v, z))) < tol)
+        mask.at<uint8_t>(v, u) = 255;
+    }
+  return mask;
+}
+
 PlaneLabels gt_plane_labels(const cv::Mat& depth, const Camera& cam, const RansacPlaneOptions& opt) {
   const std::vector<FittedPlane> planes = fit_planes_ransac(depth, cam, opt);
   PlaneLabels out;

@@ -124,6 +124,17 @@ FloorAlignment estimate_floor(const Sequence& seq, const Camera& cam, const Floo
 cv::Mat gt_floor_mask(const cv::Mat& depth, const Camera& cam, const SE3& T_world_cam, const Plane& floor_world,
                       double tol = 0.03);
 
+/// As gt_floor_mask, but with the floor re-fitted in this frame first:
+/// RANSAC (opt) on the pixels within search_tol of the predicted floor whose
+/// plane is within 10 deg of it, then tol around the re-fitted plane. Absorbs
+/// per-frame GT pose and depth bias: on TUM cabinet single frames' floors
+/// deviate from the fused one by up to 2 deg / 3 cm (keyframe 0: 10 cm), so
+/// the plain mask loses the far floor. Falls back to the predicted plane
+/// when the re-fit finds no plane. floor_cam (optional) receives the plane used.
+cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3& T_world_cam,
+                              const Plane& floor_world, double tol = 0.03, double search_tol = 0.15,
+                              Plane* floor_cam = nullptr, const RansacPlaneOptions& opt = {});
+
 struct PlaneLabels {
   cv::Mat labels;                // CV_32S, -1 = no plane, k = planes_cam[k]
   std::vector<Plane> planes_cam;  // camera frame, normals towards the camera
