@@ -17,8 +17,10 @@
 //    is 100 Hz, so the nearest pose is at most 5 ms away).
 //  - ICL-NUIM: associations.txt "idx depth/idx.png idx rgb/idx.png" and an
 //    index-based groundtruth.txt "idx tx ty tz qx qy qz qw"; the pose with
-//    index k belongs to the frame with index k (checked empirically on kt3:
-//    offsets of +-1 frame reproject worse).
+//    index k belongs to the frame with index k (checked on kt3 with the
+//    reprojection below: median error 0.47-0.50 % for offset 0, 0.50-0.62 %
+//    for -1, 0.52-0.79 % for +1). Our kt3 copy lists 1..1240 and holds
+//    0..100.png: 0.png is unlisted and not read, 101..1240 are warned about.
 //  - Folder: images (natural sort by name: 2.png < 10.png) in the folder or
 //    in rgb/, raw_imgs/, images/, image/ or color/ (when some names start
 //    with "rgb", only those are frames); depth from depth/ or depth_imgs/ or
@@ -43,8 +45,10 @@
 // maps p_cam' = F p_cam and p_world' = F p_world with F = diag(1, -1, 1):
 // camera fy -> +480 (x right, y down, z forward) and T' = F T F, a proper
 // rotation (det +1) in a right-handed world; reprojection is algebraically
-// unchanged (same 0.47-0.50 % after conversion). In the converted ICL world
-// the floor normal is -y' (see eval/gt_planes.h: floor_alignment()).
+// unchanged (same 0.47-0.50 % after conversion). The stated ICL world is
+// y-up (floor at y = -1.494 m, normal within 0.04 deg of +y); in the
+// converted world the floor normal is -y' and the floor is at y' = +1.494 m
+// (eval/gt_planes.h estimate_floor() gives the map to a z-up world).
 #include <optional>
 #include <string>
 #include <vector>
