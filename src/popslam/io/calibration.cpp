@@ -29,6 +29,7 @@ Camera read_camera_yaml(const std::string& path) {
   static const std::set<std::string> kKnown = {"fx", "fy", "cx", "cy", "width", "height",
                                                "k1", "k2", "p1", "p2", "k3"};
   for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) throw InputError(path, line_of(kv.first), "calibration keys must be plain names");
     const std::string key = kv.first.as<std::string>();
     if (!kKnown.count(key))
       throw InputError(path, line_of(kv.first),
