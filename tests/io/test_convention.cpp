@@ -69,8 +69,10 @@ TEST(Convention, IclStatedPosesNeedNegativeFyAndConversionKeepsConsistency) {
     // Measured 0.47-0.50 %: the noise floor of ICL's noisy depth variant.
     EXPECT_LT(ok.median_rel_err, 0.01) << i << "-" << j;
     EXPECT_GT(ok.pixels, 5000);
-    // Ignoring the sign of fy (measured 1.4-4.5 %) is clearly worse.
+    // Ignoring the sign of fy (measured 1.3-4.3 %) is clearly worse.
     EXPECT_GT(bad.median_rel_err, 2.5 * ok.median_rel_err) << i << "-" << j;
+    std::printf("ICL frames %zu-%zu: fy<0 stated %.4f (%d px), fy>0 %.4f\n", i + 1, j + 1, ok.median_rel_err,
+                ok.pixels, bad.median_rel_err);
     stated.push_back(ok.median_rel_err);
   }
 
@@ -112,6 +114,8 @@ TEST(Convention, CabinetKeyframesConsistentWithFr3Preset) {
     EXPECT_LT(ok.median_rel_err, 0.015) << i;
     EXPECT_GT(ok.pixels, 5000);
     EXPECT_GT(bad.median_rel_err, 4 * ok.median_rel_err) << i;
+    std::printf("cabinet keyframes %zu-%zu: fr3 %.4f (%d px), fy flipped %.4f\n", i, i + 1, ok.median_rel_err,
+                ok.pixels, bad.median_rel_err);
   }
   // All 57 consecutive pairs: measured median of the per-pair medians 0.9 %,
   // worst 3.4 % for keyframes 0-1 (keyframe 0's GT pose is off: its floor

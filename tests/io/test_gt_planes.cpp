@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <random>
 #include <sstream>
 
@@ -16,6 +18,15 @@ using popslam::test::LogCapture;
 using popslam::test::shared_data;
 
 namespace {
+
+void print_floor(const char* name, const FloorAlignment& fa) {
+  const Eigen::Vector3d n = fa.floor_world.normal();
+  const auto [lo, hi] = std::minmax_element(fa.camera_heights.begin(), fa.camera_heights.end());
+  std::printf("%s floor: normal (%.4f %.4f %.4f) offset %.4f m, axis %c%c off by %.3f deg, support %d, rms %.4f m, "
+              "camera heights %.3f-%.3f m\n",
+              name, n.x(), n.y(), n.z(), fa.floor_world.offset(), fa.up_sign > 0 ? '+' : '-', "xyz"[fa.up_axis],
+              fa.axis_angle_deg, fa.support, fa.rms, *lo, *hi);
+}
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized())))) * 180.0 / M_PI;
@@ -116,6 +127,7 @@ TEST(GtPlanes, IclFloorIsMinusYAfterConversion) {
   EXPECT_THROW(estimate_floor(seq, cam), Error);  // fy < 0 refused
   to_standard_convention(cam, seq);
   const FloorAlignment fa = estimate_floor(seq, cam);
+  print_floor("ICL kt3 (converted)", fa);
   // Measured: normal -y' within 0.04 deg, floor at y' = +1.494.
   EXPECT_EQ(fa.up_axis, 1);
   EXPECT_EQ(fa.up_sign, -1);
@@ -150,6 +162,7 @@ TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
   Sequence seq = read_sequence(shared_data("tum_fr3_cabinet_keyframes"));
   Camera cam = load_camera("tum-fr3");
   const FloorAlignment fa = estimate_floor(seq, cam);
+  print_floor("TUM cabinet", fa);
   // Measured: normal 0.65 deg from +z, floor at z = -0.018 m.
   EXPECT_EQ(fa.up_axis, 2);
   EXPECT_EQ(fa.up_sign, 1);
@@ -185,6 +198,7 @@ TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
   const int refined = cv::countNonZero(gt_floor_mask_refined(d0, cam, T0, fa.floor_world, 0.03, 0.15, &refit));
   EXPECT_LT(plain, 60000);
   EXPECT_GT(refined, 150000);
+  std::printf("cabinet keyframe 0 floor mask: plain %d px, refined %d px\n", plain, refined);
   const Plane refit_world = refit.transformed_from(T0);
   EXPECT_LT(angle_deg(refit_world.normal(), fa.floor_world.normal()), 5.0);
   EXPECT_GT(std::abs(refit_world.offset() - fa.floor_world.offset()), 0.05);

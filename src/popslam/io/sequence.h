@@ -38,7 +38,7 @@
 // the stated T_world_cam(i) and then T_world_cam(j)^-1 and projected, matches
 // frame j's depth with a median relative error of 0.47-0.50 % (frames 60-90
 // apart, 7-15 cm and several degrees of motion; the noise floor of the noisy
-// depth). With fy = +480 and the same poses: 1.4-4.5 %; with inverted poses
+// depth). With fy = +480 and the same poses: 1.3-4.3 %; with inverted poses
 // 22-81 %; assuming no motion 11-21 %. So the stated camera has y UP (x right,
 // z forward: a left-handed frame) and the stated poses are camera-to-world
 // rotations into a mirrored (left-handed) world. to_standard_convention()
