@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "popslam/io/calibration.h"
+#include "popslam/io/sequence.h"
 #include "popslam/synth/synth_sequence.h"
 
 using namespace popslam;
@@ -235,21 +237,22 @@ TEST(SynthRender, TumFolderContents) {
       ASSERT_TRUE(id == 0 || known.count(id)) << id;
     }
   EXPECT_EQ(j["planes"][0]["label"], "ground");
-  // groundtruth.txt: t tx ty tz qx qy qz qw, camera to world.
-  std::ifstream gt(fs::path(dir) / "groundtruth.txt");
-  std::vector<std::vector<double>> rows;
-  while (std::getline(gt, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream is(line);
-    std::vector<double> r(8);
-    for (auto& x : r) is >> x;
-    rows.push_back(r);
+  // The project's TUM reader loads it with ground truth; calib.yaml loads.
+  const Sequence rs = read_sequence(dir);
+  ASSERT_EQ(rs.frames.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    ASSERT_TRUE(rs.frames[i].T_world_cam_gt.has_value());
+    EXPECT_NEAR(rs.frames[i].timestamp, seq.frames[i].timestamp, 1e-6);
+    EXPECT_LT((rs.frames[i].T_world_cam_gt->translation() - seq.frames[i].T_world_cam.translation()).norm(), 1e-6);
+    EXPECT_LT(rs.frames[i].T_world_cam_gt->quaternion().angularDistance(seq.frames[i].T_world_cam.quaternion()), 1e-6);
+    EXPECT_FALSE(rs.frames[i].depth_path.empty());
+    EXPECT_EQ(rs.frames[i].stem(), fs::path(entries[i].substr(entries[i].find(' ') + 1)).stem().string());
   }
-  ASSERT_EQ(rows.size(), 5u);
-  const SE3& T = seq.frames[3].T_world_cam;
-  EXPECT_NEAR(rows[3][1], T.translation().x(), 1e-8);
-  EXPECT_NEAR(rows[3][3], T.translation().z(), 1e-8);
-  EXPECT_NEAR(rows[3][7], T.quaternion().w(), 1e-8);
+  const Camera cam = load_camera(dir + "/calib.yaml");
+  EXPECT_DOUBLE_EQ(cam.fx(), seq.camera.fx());
+  EXPECT_DOUBLE_EQ(cam.cy(), seq.camera.cy());
+  EXPECT_EQ(cam.width(), 160);
+  EXPECT_EQ(cam.height(), 120);
   fs::remove_all(dir);
 }
 
@@ -268,4 +271,26 @@ TEST(SynthRender, AntiAliasingSmoothsEdgesOnly) {
   cv::absdiff(fa.rgb, fb.rgb, diff);
   EXPECT_LT(cv::mean(diff)[0], 3.0);
   EXPECT_GT(cv::countNonZero(diff.reshape(1) > 20), 0);  // some edge pixels changed
+}
+
+// `popslam synth --preset loop60` at a small size: the TUM reader loads it and
+// the ground-truth path closes on itself.
+TEST(SynthRender, Loop60FolderLoadsAndClosesTheLoop) {
+  SynthOptions opt;
+  opt.trajectory.speed = 4;  // fewer frames, same loop
+  opt.render = small(64, 48);
+  opt.render.samples = 1;
+  const std::string dir = tmpdir("loop60");
+  const int n = render_to_folder(preset_scene("loop60"), opt, dir);
+  const Sequence rs = read_sequence(dir);
+  ASSERT_EQ(static_cast<int>(rs.frames.size()), n);
+  ASSERT_GT(n, 400);  // 58.6 m at 4 m/s and 30 Hz
+  ASSERT_TRUE(rs.frames.front().T_world_cam_gt && rs.frames.back().T_world_cam_gt);
+  const double gap = (rs.frames.back().T_world_cam_gt->translation() - rs.frames.front().T_world_cam_gt->translation()).norm();
+  EXPECT_LT(gap, 0.2);
+  // It is a loop, not a stand-still: the path goes 15 m away.
+  double far = 0;
+  for (const auto& f : rs.frames) far = std::max(far, (f.T_world_cam_gt->translation() - rs.frames[0].T_world_cam_gt->translation()).norm());
+  EXPECT_GT(far, 15);
+  fs::remove_all(dir);
 }

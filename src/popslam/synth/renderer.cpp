@@ -106,6 +106,15 @@ struct Renderer::Impl {
   std::vector<std::uint8_t> gamma_lut;
   std::vector<float> noise_table;
   double expo_phase[2] = {0, 0};
+  // Per-frame scratch, reused so that frames do not page-fault fresh memory
+  // (a Renderer is therefore not to be shared between threads).
+  struct Scratch {
+    std::vector<FaceView> fvs;
+    std::vector<float> wbuf, rgb;
+    std::vector<int> ibuf;
+    cv::Mat3f lin;
+  };
+  mutable Scratch scratch;
 
   Impl(CompiledScene sc, const RenderOptions& o) : scene(std::move(sc)), opt(o) {
     opt.check();
@@ -314,8 +323,10 @@ struct Renderer::Impl {
   void raster(const View& v, const SE3& T, const std::vector<FaceView>& fvs, std::vector<float>& wbuf,
               std::vector<int>& ibuf) const {
     const std::size_t n = static_cast<std::size_t>(v.w) * v.h;
-    wbuf.assign(n, 0.f);
-    ibuf.assign(n, -1);
+    wbuf.resize(n);
+    ibuf.resize(n);
+    std::fill(wbuf.begin(), wbuf.end(), 0.f);
+    std::fill(ibuf.begin(), ibuf.end(), -1);
     const Eigen::Matrix3d Rt = T.rotation().transpose();
     const Vector3d C = T.translation();
     std::vector<Vector3d> pc, clipped;
@@ -398,7 +409,8 @@ struct Renderer::Impl {
   // Linear BGR radiance of every sample of view v.
   void shade(const View& v, const std::vector<FaceView>& fvs, const std::vector<float>& wbuf,
              const std::vector<int>& ibuf, std::vector<float>& rgb) const {
-    rgb.assign(static_cast<std::size_t>(v.w) * v.h * 3, 0.f);
+    rgb.resize(static_cast<std::size_t>(v.w) * v.h * 3);
+    std::fill(rgb.begin(), rgb.end(), 0.f);
     for (int row = 0; row < v.h; ++row) {
       const float yn = v.ynf[row];
       for (int u = 0; u < v.w; ++u) {
@@ -480,9 +492,9 @@ const Camera& Renderer::camera() const { return impl_->cam; }
 const CompiledScene& Renderer::scene() const { return impl_->scene; }
 
 RenderedFrame Renderer::render_geometry(const SE3& T) const {
-  std::vector<FaceView> fvs;
-  std::vector<float> wbuf;
-  std::vector<int> ibuf;
+  auto& fvs = impl_->scratch.fvs;
+  auto& wbuf = impl_->scratch.wbuf;
+  auto& ibuf = impl_->scratch.ibuf;
   impl_->face_views(T, fvs);
   impl_->raster(impl_->base, T, fvs, wbuf, ibuf);
   return impl_->geometry(impl_->base, fvs, wbuf, ibuf);
@@ -491,14 +503,16 @@ RenderedFrame Renderer::render_geometry(const SE3& T) const {
 RenderedFrame Renderer::render(const SE3& T, double t, int index, const SE3* T_prev) const {
   const Impl& I = *impl_;
   const RenderOptions& o = I.opt;
-  std::vector<FaceView> fvs;
-  std::vector<float> wbuf, rgb;
-  std::vector<int> ibuf;
+  auto& fvs = I.scratch.fvs;
+  auto& wbuf = I.scratch.wbuf;
+  auto& rgb = I.scratch.rgb;
+  auto& ibuf = I.scratch.ibuf;
   I.face_views(T, fvs);
   I.raster(I.base, T, fvs, wbuf, ibuf);
   RenderedFrame out = I.geometry(I.base, fvs, wbuf, ibuf);
   const int W = I.base.w, H = I.base.h, S = o.samples;
-  cv::Mat3f lin(H, W);
+  cv::Mat3f& lin = I.scratch.lin;
+  lin.create(H, W);
   if (S == 1) {
     I.shade(I.base, fvs, wbuf, ibuf, rgb);
     std::copy(rgb.begin(), rgb.end(), reinterpret_cast<float*>(lin.data));
@@ -569,7 +583,7 @@ RenderedFrame Renderer::render(const SE3& T, double t, int index, const SE3* T_p
           val += sigma * I.noise_table[noff];
           noff = (noff + 1) & (kNoiseTable - 1);
         }
-        dst[u][k] = static_cast<std::uint8_t>(std::clamp(std::lround(val), 0L, 255L));
+        dst[u][k] = static_cast<std::uint8_t>(std::clamp(val, 0.f, 255.f) + 0.5f);
       }
     }
   }

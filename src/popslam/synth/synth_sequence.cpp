@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/trajectory.h"
 
 namespace popslam::synth {
 namespace fs = std::filesystem;
@@ -110,29 +112,11 @@ void TumFolderWriter::finish() {
       depth << s << " depth/" << s << ".png\n";
     }
   }
-  {
-    std::ofstream gt = open("groundtruth.txt");
-    gt << "# ground truth trajectory (camera to world, world z up, floor at z = 0)\n"
-       << "# synthetic sequence '" << name_ << "' (popslam synth)\n# timestamp tx ty tz qx qy qz qw\n";
-    char line[256];
-    for (const auto& [t, T] : poses_) {
-      const auto q = T.quaternion();
-      const auto p = T.translation();
-      std::snprintf(line, sizeof line, "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", t, p.x(), p.y(), p.z(), q.x(), q.y(),
-                    q.z(), q.w());
-      gt << line;
-    }
-  }
-  {
-    // Same keys as io/calibration.h (load_camera reads them).
-    std::ofstream c = open("calib.yaml");
-    char buf[512];
-    std::snprintf(buf, sizeof buf,
-                  "# pinhole camera of the synthetic sequence (no distortion)\nfx: %.9g\nfy: %.9g\ncx: %.9g\ncy: %.9g\n"
-                  "width: %d\nheight: %d\nk1: 0\nk2: 0\np1: 0\np2: 0\nk3: 0\n",
-                  camera_.fx(), camera_.fy(), camera_.cx(), camera_.cy(), camera_.width(), camera_.height());
-    c << buf;
-  }
+  // Project writers: the TUM reader (io/sequence.h) and load_camera read these.
+  Trajectory gt;
+  for (const auto& [t, T] : poses_) gt.push_back({t, T});
+  write_trajectory((d / "groundtruth.txt").string(), gt, TrajectoryFormat::kTum);
+  write_camera_yaml((d / "calib.yaml").string(), camera_);
   open("planes.json") << planes_json(planes_) << "\n";
 }
 
