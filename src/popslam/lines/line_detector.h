@@ -17,7 +17,7 @@
 namespace popslam {
 
 struct LineDetectorOptions {
-  std::string method = "lsd";
+  std::string method = "fld";  // 10x faster than lsd at similar quality (bench_lines)
   std::string lsd_refine = "std";  // adv misses long low-contrast lines (corridor rgb_0185)
   double border_margin = 10.0;
   double min_length = 0.0;
@@ -31,7 +31,7 @@ struct LineDetectorOptions {
 
   template <class V>
   void visit(V& v) {
-    v("method", method, "line detector: lsd (OpenCV LSD, refine advanced) | fld (ximgproc FastLineDetector)");
+    v("method", method, "line detector: lsd (OpenCV LSD) | fld (ximgproc FastLineDetector)");
     v("lsd_refine", lsd_refine, "LSD refinement: none | std | adv (LSD_REFINE_*; the original release used adv)");
     v("border_margin", border_margin, "drop segments with both endpoints within this distance of the same image border [px]");
     v("min_length", min_length, "drop segments shorter than this [px] (0 = keep all)");

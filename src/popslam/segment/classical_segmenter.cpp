@@ -1,0 +1,312 @@
+#include "popslam/segment/classical_segmenter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace popslam {
+
+void ClassicalSegmenterOptions::check() const {
+  if (work_width < 16) throw Error("segment.classical.work_width must be >= 16");
+  const auto frac = [](double f) { return f > 0 && f <= 1; };
+  if (!frac(seed_bottom_fraction) || !frac(seed_center_fraction) || !frac(other_top_fraction))
+    throw Error("segment.classical: seed fractions must be in (0, 1]");
+  if (!(floor_uniform > 0 && floor_uniform < 1) || !(other_uniform > 0 && other_uniform <= 1))
+    throw Error("segment.classical: floor_uniform must be in (0, 1), other_uniform in (0, 1]");
+  if (hist_bins < 2 || hist_bins > 64) throw Error("segment.classical.hist_bins must be in [2, 64]");
+  if (!(llr_clip > 0) || !(w_edge >= 0) || !(w_inside_edge >= 0) || !(w_smooth >= 0) || !(jump_cost >= 0) || !(refine_smooth >= 0) ||
+      !(horizon_margin_px >= 0))
+    throw Error("segment.classical: weights must be >= 0 (llr_clip > 0)");
+  if (iterations < 1 || iterations > 20) throw Error("segment.classical.iterations must be in [1, 20]");
+  if (refine_band_px < 0 || refine_band_px > 64) throw Error("segment.classical.refine_band_px must be in [0, 64]");
+}
+
+std::optional<std::vector<double>> floor_horizon_rows(const Camera& cam_in, const SE3& T_world_cam, int width,
+                                                      int height) {
+  Camera cam = cam_in;
+  if (cam.width() != width || cam.height() != height) {
+    if (cam.width() <= 0 || std::abs(cam.width() * height - cam.height() * width) > cam.width()) return std::nullopt;
+    cam = cam.scaled(static_cast<double>(width) / cam.width());
+  }
+  const Eigen::Vector3d up = T_world_cam.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  if (!up.allFinite()) return std::nullopt;
+  // Row v is below the horizon iff up . (x, (v - cy) / fy, 1) < 0. Solving
+  // for v needs up_y / fy < 0 (camera upright); otherwise give up.
+  const double ky = up.y() / cam.fy();
+  if (!(ky < -1e-6)) return std::nullopt;
+  std::vector<double> rows(width);
+  for (int u = 0; u < width; ++u) {
+    const double x = (u - cam.cx()) / cam.fx();
+    // up.x x + up.y (v - cy) / fy + up.z = 0
+    rows[u] = cam.cy() - (up.x() * x + up.z()) / ky;
+  }
+  return rows;
+}
+
+namespace {
+
+constexpr double kInf = 1e30;
+
+// Colour histogram -> log density. The counts are blurred over the 3x3x3
+// neighbouring bins (small lighting changes stay likely), then mixed with a
+// uniform density of weight eps: eps is small for the floor (a colour never
+// seen on the floor is unlikely floor) and large for "other" (anything not
+// floor-like is other), so unseen colours get a negative LLR.
+std::vector<double> log_density(const std::vector<double>& counts, int nb, double eps) {
+  std::vector<double> blur(counts.size(), 0.0);
+  const auto at = [nb](int l, int a, int b) { return (l * nb + a) * nb + b; };
+  for (int l = 0; l < nb; ++l)
+    for (int a = 0; a < nb; ++a)
+      for (int b = 0; b < nb; ++b) {
+        const double c = counts[at(l, a, b)];
+        if (c == 0) continue;
+        for (int dl = -1; dl <= 1; ++dl)
+          for (int da = -1; da <= 1; ++da)
+            for (int db = -1; db <= 1; ++db) {
+              const int L = l + dl, A = a + da, B = b + db;
+              if (L < 0 || A < 0 || B < 0 || L >= nb || A >= nb || B >= nb) continue;
+              // Centre weight 8, faces 4, edges 2, corners 1.
+              const int k = std::abs(dl) + std::abs(da) + std::abs(db);
+              blur[at(L, A, B)] += c * (8 >> k);
+            }
+      }
+  double total = 0;
+  for (double c : blur) total += c;
+  const double uni = 1.0 / counts.size();
+  std::vector<double> out(counts.size());
+  for (size_t i = 0; i < counts.size(); ++i)
+    out[i] = std::log((total > 0 ? (1 - eps) * blur[i] / total : 0.0) + (total > 0 ? eps : 1.0) * uni);
+  return out;
+}
+
+// Exact minimiser of sum_u C_u(b_u) + sum_u min(a |b_u - b_{u+1}|, tau) over
+// b_u in [0, n] (cost[u * (n + 1) + b], kInf = forbidden).
+std::vector<int> dp_columns(const std::vector<double>& cost, int W, int n, double a, double tau) {
+  const int K = n + 1;
+  std::vector<double> D(cost.begin(), cost.begin() + K), M(K), Dn(K);
+  std::vector<int> back(static_cast<size_t>(W) * K, 0), arg(K);
+  for (int u = 1; u < W; ++u) {
+    // M(b) = min_b' D(b') + a |b - b'| by two passes (L1 distance transform).
+    int best = 0;
+    for (int b = 0; b < K; ++b) {
+      M[b] = D[b];
+      arg[b] = b;
+      if (b > 0 && M[b - 1] + a < M[b]) M[b] = M[b - 1] + a, arg[b] = arg[b - 1];
+      if (D[b] < D[best]) best = b;
+    }
+    for (int b = K - 2; b >= 0; --b)
+      if (M[b + 1] + a < M[b]) M[b] = M[b + 1] + a, arg[b] = arg[b + 1];
+    const double jump = D[best] + tau;
+    int* bk = &back[static_cast<size_t>(u) * K];
+    for (int b = 0; b < K; ++b) {
+      const double c = cost[static_cast<size_t>(u) * K + b];
+      if (M[b] <= jump) {
+        Dn[b] = c + M[b];
+        bk[b] = arg[b];
+      } else {
+        Dn[b] = c + jump;
+        bk[b] = best;
+      }
+    }
+    std::swap(D, Dn);
+  }
+  std::vector<int> b(W);
+  b[W - 1] = static_cast<int>(std::min_element(D.begin(), D.end()) - D.begin());
+  for (int u = W - 1; u > 0; --u) b[u - 1] = back[static_cast<size_t>(u) * K + b[u]];
+  return b;
+}
+
+}  // namespace
+
+ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const ClassicalSegmenterOptions& opt,
+                                              const std::optional<Camera>& camera,
+                                              const std::optional<SE3>& T_world_cam) {
+  opt.check();
+  ClassicalSegmentation res;
+  if (input.empty() || input.depth() != CV_8U || (input.channels() != 3 && input.channels() != 1)) return res;
+  cv::Mat bgr;
+  if (input.channels() == 1)
+    cv::cvtColor(input, bgr, cv::COLOR_GRAY2BGR);
+  else
+    bgr = input;
+  const int W = bgr.cols, H = bgr.rows;
+  res.boundary.assign(W, H);
+  res.mask = cv::Mat(H, W, CV_8UC1, cv::Scalar(0));
+  if (W < 4 || H < 4) return res;
+
+  // Horizon bound at full resolution (first allowed floor row per column).
+  std::vector<double> vmin_full(W, 0.0);
+  if (opt.use_horizon && camera && T_world_cam) {
+    if (auto hr = floor_horizon_rows(*camera, *T_world_cam, W, H)) {
+      res.used_horizon = true;
+      for (int u = 0; u < W; ++u) vmin_full[u] = std::clamp((*hr)[u] + opt.horizon_margin_px, 0.0, double(H));
+    }
+  }
+
+  // ---- work resolution
+  const int Ws = std::min(opt.work_width, W);
+  const int Hs = std::max(4, static_cast<int>(std::lround(double(H) * Ws / W)));
+  const double sx = double(W) / Ws, sy = double(H) / Hs;
+  cv::Mat small, lab;
+  cv::resize(bgr, small, {Ws, Hs}, 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
+  std::vector<int> vmin(Ws, 0);  // first allowed floor row (work res)
+  for (int u = 0; u < Ws; ++u) {
+    double m = 0;
+    // The most restrictive full-res column inside this work column.
+    for (int x = int(u * sx); x < std::min(W, int((u + 1) * sx)); ++x) m = std::max(m, vmin_full[x]);
+    vmin[u] = std::clamp(static_cast<int>(std::ceil(m / sy)), 0, Hs);
+  }
+
+  const int nb = opt.hist_bins;
+  std::vector<int> bin(static_cast<size_t>(Ws) * Hs);
+  for (int v = 0; v < Hs; ++v) {
+    const cv::Vec3b* p = lab.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < Ws; ++u)
+      bin[v * Ws + u] = (p[u][0] * nb / 256) * nb * nb + (p[u][1] * nb / 256) * nb + p[u][2] * nb / 256;
+  }
+
+  // Edge strength between rows b-1 and b: summed |Sobel_y| of L, a, b,
+  // normalised by its 95th percentile so w_edge is image-independent.
+  cv::Mat labf, gy;
+  lab.convertTo(labf, CV_32FC3);
+  cv::Sobel(labf, gy, CV_32F, 0, 1, 3);
+  std::vector<float> g(static_cast<size_t>(Ws) * (Hs + 1), 0.f);
+  for (int v = 1; v < Hs; ++v) {
+    const cv::Vec3f* a = gy.ptr<cv::Vec3f>(v - 1);
+    const cv::Vec3f* b = gy.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < Ws; ++u) {
+      // Sobel at rows v-1 and v both see the step between them.
+      float s = 0;
+      for (int c = 0; c < 3; ++c) s += 0.5f * (std::abs(a[u][c]) + std::abs(b[u][c]));
+      g[v * Ws + u] = s;
+    }
+  }
+  {
+    std::vector<float> tmp(g.begin() + Ws, g.begin() + static_cast<long>(Hs) * Ws);
+    const size_t k = tmp.size() * 95 / 100;
+    std::nth_element(tmp.begin(), tmp.begin() + static_cast<long>(k), tmp.end());
+    const float ref = std::max(tmp[k], 8.0f);  // flat images: no edge counts
+    for (float& x : g) x = std::min(x / ref, 1.0f);
+  }
+
+  // Seeds.
+  std::vector<char> is_floor(static_cast<size_t>(Ws) * Hs, 0), is_other(static_cast<size_t>(Ws) * Hs, 0);
+  {
+    const int v0 = static_cast<int>(Hs * (1.0 - opt.seed_bottom_fraction));
+    const int u0 = static_cast<int>(Ws * (0.5 - 0.5 * opt.seed_center_fraction));
+    const int u1 = static_cast<int>(Ws * (0.5 + 0.5 * opt.seed_center_fraction));
+    // The floor seed is the dominant colour of the bottom-centre band: the
+    // band may also hold furniture, the floor is its largest mode. Only
+    // non-edge pixels vote; the seed keeps pixels within one bin of the mode.
+    std::vector<double> band(nb * nb * nb, 0.0);
+    for (int v = v0; v < Hs; ++v)
+      for (int u = u0; u < u1; ++u)
+        if (v >= vmin[u] && g[v * Ws + u] < 0.5f) band[bin[v * Ws + u]] += 1;
+    const std::vector<double> dens = log_density(band, nb, 1e-6);
+    const int mode = static_cast<int>(std::max_element(dens.begin(), dens.end()) - dens.begin());
+    const int ml = mode / (nb * nb), ma = (mode / nb) % nb, mb = mode % nb;
+    for (int v = v0; v < Hs; ++v)
+      for (int u = u0; u < u1; ++u) {
+        const int x = bin[v * Ws + u], l = x / (nb * nb), a = (x / nb) % nb, bb = x % nb;
+        is_floor[v * Ws + u] = v >= vmin[u] && std::abs(l - ml) <= 1 && std::abs(a - ma) <= 1 && std::abs(bb - mb) <= 1;
+      }
+    // With a horizon, "other" is what lies above it (possibly nothing: then
+    // the other density is uniform); without, the top rows.
+    if (res.used_horizon) {
+      for (int u = 0; u < Ws; ++u)
+        for (int v = 0; v < std::min(vmin[u], Hs); ++v) is_other[v * Ws + u] = 1;
+    } else {
+      const int vt = static_cast<int>(Hs * opt.other_top_fraction);
+      for (int v = 0; v < vt; ++v)
+        for (int u = 0; u < Ws; ++u) is_other[v * Ws + u] = 1;
+    }
+  }
+
+  const int K = Hs + 1;
+  std::vector<double> cost(static_cast<size_t>(Ws) * K), llr(static_cast<size_t>(Ws) * Hs);
+  std::vector<int> b;
+  for (int it = 0; it < opt.iterations; ++it) {
+    std::vector<double> cf(nb * nb * nb, 0.0), co(nb * nb * nb, 0.0);
+    for (size_t i = 0; i < bin.size(); ++i) {
+      if (is_floor[i]) cf[bin[i]] += 1;
+      if (is_other[i]) co[bin[i]] += 1;
+    }
+    const auto lf = log_density(cf, nb, opt.floor_uniform), lo = log_density(co, nb, opt.other_uniform);
+    for (size_t i = 0; i < bin.size(); ++i)
+      llr[i] = std::clamp(lf[bin[i]] - lo[bin[i]], -opt.llr_clip, opt.llr_clip);
+    for (int u = 0; u < Ws; ++u) {
+      double* c = &cost[static_cast<size_t>(u) * K];
+      c[Hs] = 0;  // no floor in this column
+      // Floors are low-texture: every edge inside the floor run costs.
+      for (int v = Hs - 1; v >= 0; --v) c[v] = c[v + 1] - llr[v * Ws + u] + opt.w_inside_edge * g[(v + 1) * Ws + u];
+      for (int v = 0; v < Hs; ++v) c[v] -= opt.w_edge * g[v * Ws + u];
+      for (int v = 0; v < std::min(vmin[u], Hs); ++v) c[v] = kInf;
+    }
+    b = dp_columns(cost, Ws, Hs, opt.w_smooth, opt.jump_cost);
+    res.llr.create(Hs, Ws, CV_32F);
+    for (int v = 0; v < Hs; ++v)
+      for (int u = 0; u < Ws; ++u) res.llr.at<float>(v, u) = static_cast<float>(llr[v * Ws + u]);
+    // Re-estimate the colour models, leaving a margin around the boundary.
+    std::fill(is_floor.begin(), is_floor.end(), 0);
+    std::fill(is_other.begin(), is_other.end(), 0);
+    for (int u = 0; u < Ws; ++u)
+      for (int v = 0; v < Hs; ++v) {
+        // Floor-run pixels that the colour model already calls floor: keeps
+        // furniture swallowed by the run from entering the floor model.
+        if (v >= b[u] + 2 && llr[v * Ws + u] > 0) is_floor[v * Ws + u] = 1;
+        if (v < b[u] - 2) is_other[v * Ws + u] = 1;
+      }
+  }
+
+  // ---- full resolution: interpolate, then snap to edges within the band.
+  std::vector<double> B(W);
+  for (int x = 0; x < W; ++x) {
+    const double us = std::clamp((x + 0.5) / sx - 0.5, 0.0, Ws - 1.0);
+    const int u0 = static_cast<int>(us), u1 = std::min(u0 + 1, Ws - 1);
+    const double t = us - u0;
+    const bool n0 = b[u0] >= Hs, n1 = b[u1] >= Hs;
+    if (n0 && n1) B[x] = H;
+    else if (n0 || n1) B[x] = (t < 0.5 ? n0 : n1) ? H : (n0 ? b[u1] : b[u0]) * sy;
+    else B[x] = ((1 - t) * b[u0] + t * b[u1]) * sy;
+  }
+  const int R = opt.refine_band_px;
+  std::vector<int> Bi(W);
+  if (R > 0) {
+    const int KR = 2 * R + 1;
+    std::vector<double> cst(static_cast<size_t>(W) * KR, 0.0);
+    for (int x = 0; x < W; ++x) {
+      if (B[x] >= H) continue;
+      for (int o = -R; o <= R; ++o) {
+        const int r = static_cast<int>(std::lround(B[x])) + o;
+        double& c = cst[static_cast<size_t>(x) * KR + o + R];
+        if (r < 2 || r > H - 2 || r < vmin_full[x]) {
+          c = (r < vmin_full[x]) ? kInf : 0.0;
+          continue;
+        }
+        double s = 0;
+        for (int ch = 0; ch < 3; ++ch) {
+          const auto px = [&](int row) { return double(bgr.at<cv::Vec3b>(row, x)[ch]); };
+          s += std::abs(px(r) + px(r + 1) - px(r - 1) - px(r - 2));
+        }
+        c = -s / 6.0;  // mean |step| per channel, 0..255
+      }
+    }
+    // Offsets from the coarse curve, kept smooth along the curve.
+    std::vector<int> o = dp_columns(cst, W, KR - 1, opt.refine_smooth, kInf);
+    for (int x = 0; x < W; ++x)
+      Bi[x] = B[x] >= H ? H : std::clamp(static_cast<int>(std::lround(B[x])) + o[x] - R, 0, H);
+  } else {
+    for (int x = 0; x < W; ++x) Bi[x] = B[x] >= H ? H : static_cast<int>(std::lround(B[x]));
+  }
+  for (int x = 0; x < W; ++x) {
+    Bi[x] = std::max(Bi[x], static_cast<int>(std::ceil(vmin_full[x])));
+    Bi[x] = std::min(Bi[x], H);
+    res.boundary[x] = Bi[x];
+    for (int v = Bi[x]; v < H; ++v) res.mask.at<uchar>(v, x) = 255;
+  }
+  return res;
+}
+
+}  // namespace popslam

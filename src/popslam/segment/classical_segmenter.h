@@ -1,0 +1,97 @@
+#pragma once
+// Training-free ground segmentation for low-texture indoor images.
+//
+// Model: in each image column the visible floor is one run of rows from the
+// image bottom up to the ground-wall (or ground-object) boundary b(u). The
+// boundary curve is the minimiser, found exactly by dynamic programming over
+// columns, of
+//
+//   E(b) = sum_u [ sum_{v >= b(u)} (-LLR(u, v) + w_inside_edge * G(u, v + 1))
+//                  -  w_edge * G(u, b(u)) ]
+//        + sum_u min(w_smooth * |b(u) - b(u+1)|, jump_cost)
+//
+// where LLR = log p(colour | floor) - log p(colour | other) from two Lab
+// colour histograms, G the normalised vertical intensity gradient at the
+// boundary, and the truncated L1 term keeps the curve coherent while
+// allowing jumps at occluding objects. The histograms are seeded from the
+// bottom-centre of the image (floor) and the upper part (other), then
+// re-estimated from the DP labelling (iterations, as in GrabCut). When the
+// camera and T_world_cam (z-up world, floor at z = 0) are given, the horizon
+// of the floor plane bounds b(u): no floor above it, and the "other" seed
+// is taken above it. The DP runs on an image downscaled to work_width; the
+// curve is then refined at full resolution to the strongest horizontal edge
+// in a small band (a second, band-limited DP), i.e. snapped to edges.
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "popslam/core/error.h"
+#include "popslam/geometry/camera.h"
+#include "popslam/geometry/se3.h"
+
+namespace popslam {
+
+struct ClassicalSegmenterOptions {
+  int work_width = 160;
+  double seed_bottom_fraction = 0.12;
+  double seed_center_fraction = 0.5;
+  double other_top_fraction = 0.35;
+  int hist_bins = 8;
+  double floor_uniform = 0.02;
+  double other_uniform = 0.5;
+  double llr_clip = 3.0;
+  double w_edge = 6.0;
+  double w_inside_edge = 3.0;
+  double w_smooth = 0.6;
+  double jump_cost = 12.0;
+  int iterations = 3;
+  bool use_horizon = true;
+  double horizon_margin_px = 2.0;
+  int refine_band_px = 4;
+  double refine_smooth = 0.5;
+
+  template <class V>
+  void visit(V& v) {
+    v("work_width", work_width, "width of the downscaled image the boundary DP runs on [px]");
+    v("seed_bottom_fraction", seed_bottom_fraction, "floor seed: this bottom fraction of the rows ...");
+    v("seed_center_fraction", seed_center_fraction, "... and this central fraction of the columns");
+    v("other_top_fraction", other_top_fraction, "non-floor seed without a horizon: this top fraction of the rows");
+    v("hist_bins", hist_bins, "bins per Lab channel of the colour histograms");
+    v("floor_uniform", floor_uniform, "weight of the uniform component of the floor colour density");
+    v("other_uniform", other_uniform, "weight of the uniform component of the non-floor colour density");
+    v("llr_clip", llr_clip, "per-pixel log-likelihood ratio clipped to +-this");
+    v("w_edge", w_edge, "weight of the boundary edge strength (per column, in LLR units)");
+    v("w_inside_edge", w_inside_edge, "cost of each edge response inside the floor run (floors are low-texture)");
+    v("w_smooth", w_smooth, "boundary smoothness: cost per row of change between columns (work resolution)");
+    v("jump_cost", jump_cost, "truncation of the smoothness cost (allows jumps at occluders)");
+    v("iterations", iterations, "colour model re-estimations from the DP labelling (>= 1)");
+    v("use_horizon", use_horizon, "bound the floor by the horizon when camera and T_world_cam are given");
+    v("horizon_margin_px", horizon_margin_px, "floor starts this far below the horizon [px, full resolution]");
+    v("refine_band_px", refine_band_px, "full-resolution edge snapping band, +- rows [px] (0 = none)");
+    v("refine_smooth", refine_smooth, "full-resolution snapping: cost per row of change between columns");
+  }
+  void check() const;
+};
+
+/// Horizon of the floor plane: for each image column u, the first row whose
+/// ray points below the horizon, i.e. up_cam . K^-1 (u, v, 1) < 0 with
+/// up_cam = R_world_cam^T e_z. Returns nullopt when the camera looks (almost)
+/// straight down or up (no horizon row in the image geometry sense).
+/// cam must match the image size (it is scaled when only the size differs).
+std::optional<std::vector<double>> floor_horizon_rows(const Camera& cam, const SE3& T_world_cam, int width,
+                                                      int height);
+
+struct ClassicalSegmentation {
+  cv::Mat mask;                  // CV_8U 255 = ground
+  std::vector<double> boundary;  // per full-res column, first ground row (height = none)
+  bool used_horizon = false;
+  cv::Mat llr;  // CV_32F, work resolution: last colour log-likelihood ratio (diagnostics)
+};
+
+/// Runs the method. bgr: CV_8UC3 or CV_8UC1. camera/T_world_cam optional.
+ClassicalSegmentation segment_floor_classical(const cv::Mat& bgr, const ClassicalSegmenterOptions& opt,
+                                              const std::optional<Camera>& camera = std::nullopt,
+                                              const std::optional<SE3>& T_world_cam = std::nullopt);
+
+}  // namespace popslam

@@ -1,0 +1,150 @@
+#include "popslam/segment/segmentation_eval.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "popslam/eval/gt_planes.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+
+namespace popslam {
+
+namespace fs = std::filesystem;
+
+double mask_iou(const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid, double* precision, double* recall) {
+  CV_Assert(pred.size() == gt.size() && pred.type() == CV_8UC1 && gt.type() == CV_8UC1);
+  cv::Mat p = pred > 127, g = gt > 127;
+  if (!valid.empty()) {
+    const cv::Mat v = valid > 127;
+    p &= v;
+    g &= v;
+  }
+  const double inter = cv::countNonZero(p & g), np = cv::countNonZero(p), ng = cv::countNonZero(g);
+  const double uni = np + ng - inter;
+  if (precision) *precision = np > 0 ? inter / np : 1.0;
+  if (recall) *recall = ng > 0 ? inter / ng : 1.0;
+  return uni > 0 ? inter / uni : 1.0;
+}
+
+SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
+                                        const std::string& set_name) {
+  SegmentationScore s;
+  s.set = set_name;
+  double total_ms = 0;
+  for (const auto& smp : samples) {
+    FrameSegmentationScore f;
+    f.name = smp.name;
+    const auto t0 = std::chrono::steady_clock::now();
+    const SegmentationResult r = seg.segment(smp.bgr, smp.hints);
+    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    f.ok = r.ok && r.mask.size() == smp.gt.size() && r.mask.type() == CV_8UC1;
+    if (f.ok) f.iou = mask_iou(r.mask, smp.gt, smp.valid, &f.precision, &f.recall);
+    s.n_failed += !f.ok;
+    s.frames.push_back(f);
+  }
+  if (!s.frames.empty()) {
+    std::vector<double> ious;
+    for (const auto& f : s.frames) {
+      ious.push_back(f.iou);
+      s.mean_iou += f.iou;
+      s.mean_precision += f.precision;
+      s.mean_recall += f.recall;
+    }
+    const double n = static_cast<double>(s.frames.size());
+    s.mean_iou /= n;
+    s.mean_precision /= n;
+    s.mean_recall /= n;
+    std::sort(ious.begin(), ious.end());
+    s.min_iou = ious.front();
+    s.median_iou = ious[ious.size() / 2];
+    s.mean_ms = total_ms / n;
+  }
+  return s;
+}
+
+std::vector<SegmentationSample> load_labelled_samples(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "sample folder not found");
+  std::vector<fs::path> rgbs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string stem = e.path().stem().string();
+    if (e.is_regular_file() && stem.rfind("rgb_", 0) == 0) rgbs.push_back(e.path());
+  }
+  std::sort(rgbs.begin(), rgbs.end());
+  std::vector<SegmentationSample> out;
+  for (const auto& p : rgbs) {
+    const std::string id = p.stem().string().substr(4);
+    const fs::path label = fs::path(dir) / ("label_" + id + ".png");
+    if (!fs::exists(label)) continue;
+    SegmentationSample s;
+    s.name = p.stem().string();
+    s.bgr = load_rgb(p.string());
+    s.gt = load_mask(label.string());
+    require(s.gt.size() == s.bgr.size(), label.string(), 0, "mask size differs from its image");
+    s.hints.stem = s.name;
+    out.push_back(std::move(s));
+  }
+  if (out.empty()) throw InputError(dir, 0, "no rgb_<id> / label_<id>.png pairs");
+  return out;
+}
+
+std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt) {
+  Sequence seq = read_sequence(seq_dir);
+  std::string preset = opt.camera;
+  if (preset.empty()) preset = fs::exists(fs::path(seq_dir) / "associations.txt") &&
+                                       !fs::exists(fs::path(seq_dir) / "rgb.txt")
+                                   ? "icl"
+                                   : "tum-fr3";
+  Camera cam = load_camera(preset);
+  to_standard_convention(cam, seq);
+  const FloorAlignment floor = estimate_floor(seq, cam);
+  std::vector<SegmentationSample> out;
+  for (const auto& fr : seq.frames) {
+    if (opt.max_frames > 0 && static_cast<int>(out.size()) >= opt.max_frames) break;
+    if (fr.depth_path.empty() || !fr.T_world_cam_gt) continue;
+    SegmentationSample s;
+    s.name = fr.stem();
+    s.bgr = load_rgb(fr.rgb_path);
+    const cv::Mat depth = load_depth(fr.depth_path, seq.depth_scale);
+    s.gt = gt_floor_mask(depth, cam, *fr.T_world_cam_gt, floor.floor_world, opt.floor_tol);
+    s.valid = depth > 0;
+    s.hints.camera = cam;
+    s.hints.stem = s.name;
+    s.hints.timestamp = fr.timestamp;
+    if (opt.pose_prior) s.hints.T_world_cam = floor.T_floor_world * *fr.T_world_cam_gt;
+    out.push_back(std::move(s));
+  }
+  if (out.empty()) throw InputError(seq_dir, 0, "no frames with depth and GT pose");
+  return out;
+}
+
+cv::Mat draw_segmentation_overlay(const cv::Mat& bgr, const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid) {
+  cv::Mat out;
+  if (bgr.channels() == 1)
+    cv::cvtColor(bgr, out, cv::COLOR_GRAY2BGR);
+  else
+    out = bgr.clone();
+  for (int v = 0; v < out.rows; ++v)
+    for (int u = 0; u < out.cols; ++u) {
+      cv::Vec3b& px = out.at<cv::Vec3b>(v, u);
+      const bool p = !pred.empty() && pred.at<uchar>(v, u) > 127, g = !gt.empty() && gt.at<uchar>(v, u) > 127;
+      const bool ok = valid.empty() || valid.at<uchar>(v, u) > 127;
+      cv::Vec3b tint(0, 0, 0);
+      if (!ok) {
+        px = px * 0.4;
+        if (p) tint = {0, 160, 0};
+      } else if (p && g) {
+        tint = {0, 200, 0};
+      } else if (g) {
+        tint = {0, 0, 255};
+      } else if (p) {
+        tint = {255, 0, 0};
+      }
+      if (tint != cv::Vec3b(0, 0, 0)) px = px * 0.55 + tint * 0.45;
+    }
+  return out;
+}
+
+}  // namespace popslam

@@ -1,0 +1,68 @@
+#pragma once
+// Measuring ground segmentation: floor IoU of a GroundSegmenter against
+// reference masks (the corridor samples' masks, or ground-truth floor masks
+// derived from GT depth + pose with eval/gt_planes.h).
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "popslam/segment/ground_segmenter.h"
+
+namespace popslam {
+
+struct SegmentationSample {
+  std::string name;
+  cv::Mat bgr;
+  cv::Mat gt;     // CV_8U 255 = ground
+  cv::Mat valid;  // CV_8U 255 = pixel is scored (empty = all)
+  SegmentationHints hints;
+};
+
+struct FrameSegmentationScore {
+  std::string name;
+  double iou = 0, precision = 0, recall = 0;
+  bool ok = false;  // segmenter returned a mask of the right size
+};
+
+struct SegmentationScore {
+  std::string set;
+  std::vector<FrameSegmentationScore> frames;
+  double mean_iou = 0, median_iou = 0, min_iou = 0;
+  double mean_precision = 0, mean_recall = 0;
+  int n_failed = 0;        // frames without a usable mask (scored as IoU 0)
+  double mean_ms = 0;      // wall time per segment() call
+};
+
+/// IoU |P n G| / |P u G| over valid pixels (1 when both are empty);
+/// precision |P n G| / |P| and recall |P n G| / |G| (1 when the divisor is 0).
+double mask_iou(const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid = {}, double* precision = nullptr,
+                double* recall = nullptr);
+
+/// Runs seg on every sample and scores it. Never throws for a bad mask: the
+/// frame counts as failed with IoU 0.
+SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
+                                        const std::string& set_name = "");
+
+/// Images rgb_<id>.<ext> with masks label_<id>.png in one folder (the
+/// popup_corridor_samples layout). No hints besides the stem.
+std::vector<SegmentationSample> load_labelled_samples(const std::string& dir);
+
+struct DepthGtOptions {
+  std::string camera = "";  // preset or calibration file; "" = by folder (icl / tum-fr3)
+  bool pose_prior = true;   // give the GT roll/pitch/height (floor-aligned T_world_cam) as hints
+  double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < tol [m]
+  int max_frames = 0;       // 0 = all
+};
+
+/// A TUM/ICL sequence with GT depth and poses: the floor plane is estimated
+/// from the GT depth (estimate_floor), GT masks are gt_floor_mask, valid =
+/// pixels with depth; hints carry the standard camera and, with pose_prior,
+/// the pose in the floor-aligned world (z up, floor at z = 0).
+std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt = {});
+
+/// Overlay for inspection: prediction in green, missed GT floor in red,
+/// false floor in blue, invalid pixels darkened.
+cv::Mat draw_segmentation_overlay(const cv::Mat& bgr, const cv::Mat& pred, const cv::Mat& gt,
+                                  const cv::Mat& valid = {});
+
+}  // namespace popslam
