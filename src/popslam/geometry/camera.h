@@ -9,7 +9,7 @@
 // up. A camera with fy < 0 is valid here and projects exactly as written, but
 // the rest of popslam expects the usual x right / y down / z forward camera,
 // so readers call Camera::flip_y_convention() and conjugate the poses with
-// F = diag(1, -1, 1) (see io/icl.h). Camera::check() accepts fy < 0;
+// F = diag(1, -1, 1) (see to_standard_convention in io/sequence.h). Camera::check() accepts fy < 0;
 // pop-up and SLAM stages require fy > 0 (Camera::is_standard()).
 #include <Eigen/Core>
 #include <optional>
