@@ -1,4 +1,33 @@
+// popslam run | config --defaults | eval-depth | eval-planes (issue 5).
+#include <iostream>
+
 #include "commands.h"
+#include "popslam/pipeline/run_sequence.h"
+
 namespace popslam::cli {
-void add_run_command(CLI::App& /*app*/) {}  // filled by the SLAM work (issue 5)
+
+void add_run_command(CLI::App& app) {
+  auto cfg = std::make_shared<RunConfig>();
+  auto* run = app.add_subcommand("run", "Pop-up Plane SLAM over a sequence; writes trajectory, planes, cloud, depth, labels, stats");
+  run->add_option("--dataset", cfg->dataset, "sequence folder (TUM, ICL-NUIM or image folder)")->required();
+  run->add_option("--format", cfg->format, "auto | tum | icl | folder")->default_str("auto");
+  run->add_option("--camera", cfg->camera, "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML")->required();
+  run->add_option("--config", cfg->config, "SlamOptions YAML (see `popslam config --defaults`)");
+  run->add_option("--masks", cfg->masks, "folder of <rgb stem>.png ground masks (255 = ground)");
+  run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the first ground-truth pose (metric; as the paper on TUM)");
+  run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config, 10)");
+  run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)");
+  run->add_flag("!--no-progress", cfg->progress, "no progress bar");
+  run->add_option("--out", cfg->out, "output folder")->required();
+  run->callback([cfg] { run_sequence(*cfg); });
+
+  auto* config = app.add_subcommand("config", "print the documented configuration");
+  auto defaults = std::make_shared<bool>(false);
+  config->add_flag("--defaults", *defaults, "print every option with its default and meaning (YAML)");
+  config->callback([defaults] {
+    if (!*defaults) throw CLI::CallForHelp();
+    std::cout << default_config_yaml();
+  });
+}
+
 }  // namespace popslam::cli

@@ -1,0 +1,132 @@
+#include "popslam/pipeline/outputs.h"
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+TimingSummary summarize(std::vector<double> v) {
+  TimingSummary s;
+  s.count = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  s.max = *std::max_element(v.begin(), v.end());
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  return s;
+}
+
+const char* label_name(PlaneLabel l) {
+  switch (l) {
+    case PlaneLabel::kGround: return "ground";
+    case PlaneLabel::kWall: return "wall";
+    case PlaneLabel::kCeiling: return "ceiling";
+    default: return "none";
+  }
+}
+
+cv::Vec3b label_color(PlaneLabel l) {
+  switch (l) {
+    case PlaneLabel::kGround: return {60, 180, 60};
+    case PlaneLabel::kWall: return {200, 120, 40};
+    case PlaneLabel::kCeiling: return {40, 200, 220};
+    default: return {128, 128, 128};
+  }
+}
+
+cv::Vec3b plane_color(int id) {
+  // Golden-angle hue walk: neighbouring ids get well separated colours.
+  const double h = std::fmod(static_cast<double>(id) * 137.508, 360.0);
+  const double s = 0.65, v = 0.9, c = v * s, x = c * (1 - std::abs(std::fmod(h / 60.0, 2.0) - 1)), m = v - c;
+  double r = 0, g = 0, b = 0;
+  if (h < 60) r = c, g = x;
+  else if (h < 120) r = x, g = c;
+  else if (h < 180) g = c, b = x;
+  else if (h < 240) g = x, b = c;
+  else if (h < 300) r = x, b = c;
+  else r = c, b = x;
+  auto u8 = [&](double t) { return static_cast<std::uint8_t>(std::lround(255.0 * (t + m))); };
+  return {u8(b), u8(g), u8(r)};
+}
+
+namespace {
+std::ofstream open_out(const std::string& path, std::ios::openmode mode = std::ios::out) {
+  std::ofstream os(path, mode);
+  if (!os) throw InputError(path, 0, "cannot write file");
+  return os;
+}
+}  // namespace
+
+void write_planes_json(const std::string& path, const std::vector<Landmark>& landmarks) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const Landmark& L : landmarks) {
+    const Plane p = L.plane_world.oriented_towards(L.normal_hint);
+    nlohmann::json poly = nlohmann::json::array();
+    for (const auto& X : L.polygon_world) poly.push_back({X.x(), X.y(), X.z()});
+    const Eigen::Vector3d n = p.normal();
+    arr.push_back({{"id", L.id},
+                   {"label", label_name(L.label)},
+                   {"n", {n.x(), n.y(), n.z()}},
+                   {"d", p.offset()},
+                   {"polygon", poly},
+                   {"observations", L.observations},
+                   {"first_keyframe", L.first_seen},
+                   {"last_keyframe", L.last_seen}});
+  }
+  nlohmann::json root = {{"frame", "world (z up, floor z = 0); plane n.X + d = 0"}, {"planes", arr}};
+  auto os = open_out(path);
+  os << root.dump(1) << "\n";
+}
+
+void write_cloud_ply(const std::string& path, const std::vector<CloudPoint>& cloud) {
+  auto os = open_out(path, std::ios::out | std::ios::binary);
+  os << "ply\nformat binary_little_endian 1.0\n"
+     << "comment popslam dense semantic model (world frame, z up)\n"
+     << "element vertex " << cloud.size() << "\n"
+     << "property float x\nproperty float y\nproperty float z\n"
+     << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+     << "property uchar label\nproperty int plane\nend_header\n";
+  for (const CloudPoint& c : cloud) {
+    os.write(reinterpret_cast<const char*>(c.p.data()), 3 * sizeof(float));
+    const std::uint8_t rgbl[4] = {c.r, c.g, c.b, c.label};
+    os.write(reinterpret_cast<const char*>(rgbl), 4);
+    const std::int32_t pl = c.plane;
+    os.write(reinterpret_cast<const char*>(&pl), 4);
+  }
+}
+
+void write_stats_json(const std::string& path, const SlamStats& s) {
+  nlohmann::json timing = nlohmann::json::object();
+  for (const auto& [name, v] : s.stage_ms) {
+    const TimingSummary t = summarize(v);
+    timing[name] = {{"mean_ms", t.mean}, {"median_ms", t.median}, {"max_ms", t.max}, {"count", t.count}};
+  }
+  nlohmann::json root = {{"timing_per_keyframe", timing},
+                         {"frames", s.frames},
+                         {"keyframes", s.keyframes},
+                         {"poses", s.poses},
+                         {"planes", s.planes},
+                         {"factors", s.factors},
+                         {"keyframes_without_ground", s.keyframes_without_ground},
+                         {"keyframes_without_planes", s.keyframes_without_planes},
+                         {"keyframes_under_constrained", s.keyframes_under_constrained},
+                         {"rejected_solves", s.rejected_solves},
+                         {"degenerate_landmarks", s.degenerate_landmarks},
+                         {"init", s.init}};
+  auto os = open_out(path);
+  os << root.dump(1) << "\n";
+}
+
+void write_labels_png(const std::string& path, const cv::Mat& labels) {
+  if (labels.type() != CV_8U) throw Error("write_labels_png: labels must be CV_8U");
+  if (!cv::imwrite(path, labels)) throw InputError(path, 0, "cannot write PNG");
+}
+
+}  // namespace popslam

@@ -1,0 +1,45 @@
+#pragma once
+// Files written by `popslam run` (the contract other tools rely on):
+//  trajectory.txt  TUM, camera-to-world, one line per keyframe
+//  planes.json     every landmark: id, label, world plane (n, d), 3D polygon,
+//                  observations
+//  cloud.ply       dense coloured semantic model (binary little-endian PLY)
+//  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map
+//  stats.json      SlamStats
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "popslam/mapping/landmark_map.h"
+#include "popslam/pipeline/slam_stats.h"
+
+namespace popslam {
+
+struct CloudPoint {
+  Eigen::Vector3f p;
+  std::uint8_t r = 0, g = 0, b = 0;
+  std::uint8_t label = 0;
+  int plane = -1;
+};
+
+/// The landmarks as renderable planes for popup/plane_render.h
+/// depth_from_planes (plane_world, polygon_world, label); landmarks without
+/// a finite plane or a polygon are left out.
+std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmarks);
+
+/// Label name as written to planes.json: none | ground | wall | ceiling.
+const char* label_name(PlaneLabel l);
+/// Colour (BGR) of a label (ground green, wall blue-ish, ceiling yellow).
+cv::Vec3b label_color(PlaneLabel l);
+/// A distinct deterministic colour (BGR) for a plane id.
+cv::Vec3b plane_color(int id);
+
+void write_planes_json(const std::string& path, const std::vector<Landmark>& landmarks);
+void write_cloud_ply(const std::string& path, const std::vector<CloudPoint>& cloud);
+void write_stats_json(const std::string& path, const SlamStats& stats);
+/// 8-bit label image (PlaneLabel values).
+void write_labels_png(const std::string& path, const cv::Mat& labels);
+
+}  // namespace popslam

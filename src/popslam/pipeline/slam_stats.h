@@ -1,0 +1,31 @@
+#pragma once
+// Run statistics of the SLAM (written to OUT/stats.json): per-stage timings
+// per keyframe and graph sizes, as the paper's Table III.
+#include <map>
+#include <string>
+#include <vector>
+
+namespace popslam {
+
+struct TimingSummary {
+  double mean = 0, median = 0, max = 0;
+  int count = 0;
+};
+TimingSummary summarize(std::vector<double> values_ms);
+
+struct SlamStats {
+  /// Milliseconds per keyframe of each stage: "segmentation", "lines_edges",
+  /// "popup", "association", "optimisation", "total".
+  std::map<std::string, std::vector<double>> stage_ms;
+  int frames = 0;      // input frames read
+  int keyframes = 0;   // frames processed
+  int poses = 0, planes = 0, factors = 0;
+  int keyframes_without_ground = 0;    // no ground visible: motion model only
+  int keyframes_without_planes = 0;    // nothing popped up
+  int keyframes_under_constrained = 0; // observed normals span < 3 directions
+  int rejected_solves = 0;             // optimisations whose result was not finite
+  int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
+  std::string init;                    // "gt" or "vp" or "level"
+};
+
+}  // namespace popslam

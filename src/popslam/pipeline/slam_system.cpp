@@ -1,0 +1,442 @@
+#include "popslam/pipeline/slam_system.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "popslam/core/error.h"
+#include "popslam/popup/plane_render.h"
+#include "popslam/popup/popup.h"
+
+namespace popslam {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool finite_pose(const SE3& T) {
+  for (int i = 0; i < 7; ++i)
+    if (!std::isfinite(T.data()[i])) return false;
+  return true;
+}
+
+// A sampled pop-up pixel of a keyframe, kept for the dense model.
+struct PixelSample {
+  std::uint16_t u, v;
+  std::int32_t landmark;
+  std::uint8_t b, g, r;
+};
+
+struct KeyframeData {
+  PoseId pose = -1;
+  double stamp = 0;
+  std::string stem;
+  std::vector<PoppedPlane> planes;  // measurements sent to the graph
+  std::vector<int> landmark;        // per plane
+  std::vector<FactorId> factor;     // per plane
+  std::vector<PixelSample> pixels;
+};
+
+}  // namespace
+
+void MotionOptions::check() const {
+  auto pos = [](double x) { return std::isfinite(x) && x > 0; };
+  if (!pos(sigma_translation) || !pos(sigma_rotation_deg) || !pos(first_pose_sigma_translation) ||
+      !pos(first_pose_sigma_rotation_deg) || !pos(ground_prior_sigma_deg) || !pos(ground_prior_sigma_offset))
+    throw Error("motion options: every sigma must be > 0");
+  if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
+}
+
+void SlamOptions::check() const {
+  if (init != "gt" && init != "vp") throw Error("slam options: init must be gt or vp, not '" + init + "'");
+  if (!(camera_height > 0 && std::isfinite(camera_height))) throw Error("slam options: camera_height must be > 0");
+  if (keyframe_every < 1) throw Error("slam options: keyframe_every must be >= 1");
+  if (batch_every < 1) throw Error("slam options: batch_every must be >= 1");
+  if (final_iterations < 1) throw Error("slam options: final_iterations must be >= 1");
+  if (cloud_step < 1) throw Error("slam options: cloud_step must be >= 1");
+  if (!(vp_attitude_sigma_deg >= 0)) throw Error("slam options: vp_attitude_sigma_deg must be >= 0");
+  if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
+  if (cloud_color != "label" && cloud_color != "plane" && cloud_color != "image")
+    throw Error("slam options: cloud_color must be label, plane or image");
+  segment.check();
+  lines.check();
+  edges.check();
+  popup.check();
+  association.check();
+  backend.check();
+  plane_noise.check();
+  motion.check();
+  vp.check();
+}
+
+struct SlamSystem::Impl {
+  Camera cam;
+  SlamOptions opt;
+  PlaneErrorModel error_model;
+  PlaneGraph graph;
+  std::unique_ptr<GroundSegmenter> segmenter;
+  LandmarkMap map;
+  std::vector<PlaneId> graph_plane;  // per landmark id
+  std::vector<KeyframeData> kfs;
+  SlamStats stats;
+  bool finished = false;
+
+  Impl(const Camera& c, SlamOptions o)
+      : cam(c), opt(std::move(o)), error_model(parse_plane_error_model(opt.backend.plane_error)), graph(opt.backend),
+        segmenter(make_ground_segmenter(opt.segment)) {}
+
+  Eigen::Matrix3d sqrt_info(const PoppedPlane& p) const {
+    return plane_sqrt_information(p.plane_cam, std::max(p.distance_to_camera, 1e-3), opt.plane_noise, error_model);
+  }
+
+  SE3 initial_pose(const FrameInput& f, const LineSegments& lines) {
+    if (opt.init == "gt") {
+      if (!f.T_world_cam_gt) throw Error("init = gt needs a ground-truth pose for the first keyframe (" + f.stem + ")");
+      stats.init = "gt";
+      return *f.T_world_cam_gt;
+    }
+    if (const auto up = estimate_up_direction(lines, cam, opt.vp)) {
+      stats.init = "vp";
+      spdlog::info("init from the vertical vanishing point ({} segments), camera height {} m", up->inliers,
+                   opt.camera_height);
+      return pose_from_up(up->up_cam, opt.camera_height);
+    }
+    stats.init = "level";
+    spdlog::warn("too few vertical lines for a vanishing point: starting from a level camera at {} m",
+                 opt.camera_height);
+    return pose_from_up(Eigen::Vector3d(0, -1, 0), opt.camera_height);
+  }
+
+  SE3 predict(int k) const {
+    if (k == 1) return graph.pose(kfs[0].pose);
+    const SE3 T1 = graph.pose(kfs[static_cast<std::size_t>(k - 1)].pose);
+    const SE3 T2 = graph.pose(kfs[static_cast<std::size_t>(k - 2)].pose);
+    return T1 * motion(T2, T1);
+  }
+  // Last keyframe motion, damped: exp(damping * log(T2^-1 T1)).
+  SE3 motion(const SE3& T2, const SE3& T1) const {
+    const SE3 d = T2.inverse() * T1;
+    if (opt.motion.damping == 1.0) return d;
+    return SE3::exp(opt.motion.damping * d.log());
+  }
+
+  // Re-pop-up every stored measurement at the current pose estimates
+  // (Sec. IV-B) and update the factors.
+  void re_pop_all() {
+    for (KeyframeData& kf : kfs) {
+      if (kf.planes.empty()) continue;
+      const SE3 T = graph.pose(kf.pose);
+      std::vector<PoppedPlane> fresh = re_pop_up(kf.planes, cam, T, opt.popup);
+      for (std::size_t i = 0; i < fresh.size(); ++i) {
+        const PoppedPlane& p = fresh[i];
+        // A wall that cannot be re-popped keeps its last good measurement.
+        if (!p.good || !p.plane_cam.coeffs().allFinite()) continue;
+        kf.planes[i] = p;
+        graph.set_plane_measurement(kf.factor[i], p.plane_cam, sqrt_info(p));
+      }
+    }
+  }
+
+  void pull_planes() {
+    for (std::size_t id = 0; id < graph_plane.size(); ++id) {
+      const Plane& p = graph.plane(graph_plane[id]);
+      if (!p.coeffs().allFinite()) {
+        ++stats.degenerate_landmarks;
+        continue;
+      }
+      map.set_plane(static_cast<int>(id), p);
+    }
+  }
+
+  // Rebuilds the landmark extents from the re-popped polygons at the current
+  // poses (the first observations used predicted poses).
+  void rebuild_extents() {
+    LandmarkMap fresh;
+    std::vector<std::vector<std::vector<Eigen::Vector3d>>> polys(map.size());
+    std::vector<std::vector<int>> seen(map.size());
+    for (std::size_t k = 0; k < kfs.size(); ++k) {
+      for (std::size_t i = 0; i < kfs[k].planes.size(); ++i) {
+        const auto id = static_cast<std::size_t>(kfs[k].landmark[i]);
+        std::vector<Eigen::Vector3d> poly;
+        for (const auto& X : kfs[k].planes[i].polygon_world) poly.push_back(project_onto(map.at(static_cast<int>(id)).plane_world, X));
+        polys[id].push_back(std::move(poly));
+        seen[id].push_back(static_cast<int>(k));
+      }
+    }
+    for (std::size_t id = 0; id < map.size(); ++id) {
+      const Landmark& L = map.at(static_cast<int>(id));
+      const auto empty = std::vector<Eigen::Vector3d>{};
+      const int nid = fresh.add(L.label, L.plane_world, polys[id].empty() ? empty : polys[id][0],
+                                seen[id].empty() ? L.first_seen : seen[id][0]);
+      for (std::size_t j = 1; j < polys[id].size(); ++j) fresh.observe(nid, polys[id][j], seen[id][j]);
+      if (polys[id].empty()) fresh.set_plane(nid, L.plane_world);
+    }
+    // Keep the first-observation normal sign of the original map.
+    for (std::size_t id = 0; id < map.size(); ++id) fresh.set_plane(static_cast<int>(id), map.at(static_cast<int>(id)).plane_world);
+    map = std::move(fresh);
+  }
+
+  void solve(bool batch, KeyframeResult* r) {
+    const SolveSummary s = batch ? graph.optimize_batch() : graph.optimize_incremental();
+    if (!s.ok) {
+      ++stats.rejected_solves;
+      spdlog::warn("optimisation rejected ({}); keeping the previous estimate", s.message);
+    }
+    (void)r;
+  }
+};
+
+SlamSystem::SlamSystem(const Camera& cam, SlamOptions opt) {
+  cam.check("slam camera");
+  if (!cam.is_standard()) throw Error("SlamSystem needs a standard camera (fy > 0, no distortion)");
+  opt.check();
+  impl_ = std::make_unique<Impl>(cam, std::move(opt));
+}
+
+SlamSystem::~SlamSystem() = default;
+
+KeyframeResult SlamSystem::process(const FrameInput& f) {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("SlamSystem::process after finish()");
+  const auto t_total = std::chrono::steady_clock::now();
+  KeyframeResult r;
+  r.keyframe = static_cast<int>(m.kfs.size());
+  r.timestamp = f.timestamp;
+  const int k = r.keyframe;
+
+  // Lines first: the vanishing-point start needs them before the pose.
+  auto t0 = std::chrono::steady_clock::now();
+  const LineSegments lines = f.rgb.empty() ? LineSegments{} : detect_lines(f.rgb, m.opt.lines);
+  r.ms_lines_edges = ms_since(t0);
+
+  // Pose prediction (constant velocity).
+  SE3 T_pred = k == 0 ? m.initial_pose(f, lines) : m.predict(k);
+  if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
+  r.T_world_cam_predicted = T_pred;
+
+  // 1. Ground mask (the prediction gives the segmenter the horizon).
+  t0 = std::chrono::steady_clock::now();
+  cv::Mat mask;
+  if (m.opt.use_masks_when_given && !f.ground_mask.empty()) {
+    mask = f.ground_mask;
+  } else if (!f.rgb.empty()) {
+    SegmentationHints hints;
+    hints.camera = m.cam;
+    hints.T_world_cam = T_pred;
+    hints.stem = f.stem;
+    hints.timestamp = f.timestamp;
+    SegmentationResult seg = m.segmenter->segment(f.rgb, hints);
+    if (seg.ok) mask = seg.mask;
+  }
+  r.ms_segmentation = ms_since(t0);
+
+  // 2. Ground-wall edges.
+  t0 = std::chrono::steady_clock::now();
+  EdgeSelection sel;
+  if (!mask.empty()) sel = select_ground_edges(lines, mask, m.opt.edges);
+  r.ms_lines_edges += ms_since(t0);
+
+  // 3. Pop-up at the predicted pose.
+  t0 = std::chrono::steady_clock::now();
+  PopupModel model;
+  if (!mask.empty()) model = pop_up(m.cam, T_pred, sel.edges, mask, m.opt.popup);
+  r.ms_popup = ms_since(t0);
+
+  // 4. Association of the good planes.
+  t0 = std::chrono::steady_clock::now();
+  KeyframeData kf;
+  kf.stamp = f.timestamp;
+  kf.stem = f.stem;
+  std::vector<int> plane_of_model(model.planes.size(), -1);  // model index -> kf.planes index
+  std::vector<PlaneObservation> obs;
+  for (std::size_t i = 0; i < model.planes.size(); ++i) {
+    const PoppedPlane& p = model.planes[i];
+    if (!p.good || p.label == PlaneLabel::kNone || !p.plane_cam.coeffs().allFinite() ||
+        !p.plane_world.coeffs().allFinite())
+      continue;
+    plane_of_model[i] = static_cast<int>(kf.planes.size());
+    kf.planes.push_back(p);
+    obs.push_back({p.label, p.plane_world, p.polygon_world});
+  }
+  std::vector<int> assoc = associate_planes(obs, m.map, k, m.opt.association);
+  // A second ground landmark is never created: the floor is one plane.
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    if (obs[i].label == PlaneLabel::kGround && assoc[i] < 0 && m.map.ground_id() >= 0) {
+      const bool taken = std::find(assoc.begin(), assoc.end(), m.map.ground_id()) != assoc.end();
+      if (!taken) assoc[i] = m.map.ground_id();
+    }
+  r.ms_association = ms_since(t0);
+
+  // 5. Graph.
+  t0 = std::chrono::steady_clock::now();
+  kf.pose = m.graph.add_pose(T_pred, f.timestamp);
+  if (k == 0) {
+    const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_translation),
+                                             Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_rotation_deg * kDeg));
+    m.graph.add_pose_prior(kf.pose, T_pred, L);
+  } else {
+    const SE3 vel = k == 1 ? SE3() : m.motion(m.graph.pose(m.kfs[static_cast<std::size_t>(k - 2)].pose),
+                                              m.graph.pose(m.kfs[static_cast<std::size_t>(k - 1)].pose));
+    const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.sigma_translation),
+                                             Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
+    m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
+  }
+  // Optional roll/pitch prior from the vertical vanishing point (not in the paper).
+  if (m.opt.vp_attitude_sigma_deg > 0 && k > 0) {
+    if (const auto up = estimate_up_direction(lines, m.cam, m.opt.vp)) {
+      const Eigen::Vector3d u_pred = T_pred.rotation().transpose() * Eigen::Vector3d::UnitZ();
+      const double ang = std::acos(std::clamp(u_pred.dot(up->up_cam), -1.0, 1.0));
+      if (ang < m.opt.vp_gate_deg * kDeg) {
+        // R_new = R_pred Q with Q^T u_pred = u_vp (the smallest such rotation): yaw kept.
+        const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u_pred, up->up_cam).toRotationMatrix();
+        const SE3 P(Eigen::Matrix3d(T_pred.rotation() * Qt.transpose()), Eigen::Vector3d(T_pred.translation()));
+        // Information only on the body-frame rotations that tilt the up vector.
+        Eigen::Vector3d a = up->up_cam.unitOrthogonal(), b = up->up_cam.cross(a);
+        Matrix6d L = Matrix6d::Zero();
+        L.block<1, 3>(3, 3) = a.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
+        L.block<1, 3>(4, 3) = b.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
+        m.graph.add_pose_prior(kf.pose, P, L);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < kf.planes.size(); ++i) {
+    const PoppedPlane& p = kf.planes[i];
+    int id = assoc[i];
+    if (id < 0) {
+      id = m.map.add(p.label, p.plane_world, p.polygon_world, k);
+      m.graph_plane.push_back(m.graph.add_plane(p.plane_world, p.label));
+      if (p.label == PlaneLabel::kGround && id == m.map.ground_id())
+        m.graph.add_ground_prior(m.graph_plane[static_cast<std::size_t>(id)], m.opt.motion.ground_prior_sigma_deg * kDeg,
+                                 m.opt.motion.ground_prior_sigma_offset);
+      ++r.planes_new;
+    } else {
+      m.map.observe(id, p.polygon_world, k);
+      ++r.planes_associated;
+    }
+    kf.landmark.push_back(id);
+    kf.factor.push_back(m.graph.add_plane_measurement(kf.pose, m.graph_plane[static_cast<std::size_t>(id)], p.plane_cam,
+                                                      m.sqrt_info(p)));
+    if (p.label == PlaneLabel::kGround) r.has_ground = true;
+  }
+  r.planes_measured = static_cast<int>(kf.planes.size());
+
+  // Dense samples for the model (every cloud_step-th pixel of a sent plane).
+  if (!model.plane_index.empty() && !f.rgb.empty()) {
+    const int step = m.opt.cloud_step;
+    for (int v = step / 2; v < model.plane_index.rows; v += step) {
+      const short* row = model.plane_index.ptr<short>(v);
+      const cv::Vec3b* img = f.rgb.ptr<cv::Vec3b>(std::min(v, f.rgb.rows - 1));
+      for (int u = step / 2; u < model.plane_index.cols; u += step) {
+        const int pi = row[u];
+        if (pi < 0 || pi >= static_cast<int>(plane_of_model.size()) || plane_of_model[static_cast<std::size_t>(pi)] < 0) continue;
+        const cv::Vec3b c = img[std::min(u, f.rgb.cols - 1)];
+        kf.pixels.push_back({static_cast<std::uint16_t>(u), static_cast<std::uint16_t>(v),
+                             kf.landmark[static_cast<std::size_t>(plane_of_model[static_cast<std::size_t>(pi)])], c[0], c[1], c[2]});
+      }
+    }
+  }
+  m.kfs.push_back(std::move(kf));
+
+  // 6. Optimisation, 7. re-pop-up.
+  const bool batch = (k + 1) % m.opt.batch_every == 0;
+  m.solve(batch, &r);
+  m.re_pop_all();
+  m.pull_planes();
+  r.ms_optimisation = ms_since(t0);
+
+  r.T_world_cam = m.graph.pose(m.kfs.back().pose);
+  const PoseConstraint pc = m.graph.pose_constraint(m.kfs.back().pose);
+  r.under_constrained = !pc.fully_constrained;
+  if (!r.has_ground) ++m.stats.keyframes_without_ground;
+  if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
+  if (r.under_constrained) ++m.stats.keyframes_under_constrained;
+  r.ms_total = ms_since(t_total);
+  auto& st = m.stats.stage_ms;
+  st["segmentation"].push_back(r.ms_segmentation);
+  st["lines_edges"].push_back(r.ms_lines_edges);
+  st["popup"].push_back(r.ms_popup);
+  st["association"].push_back(r.ms_association);
+  st["optimisation"].push_back(r.ms_optimisation);
+  st["total"].push_back(r.ms_total);
+  ++m.stats.keyframes;
+  return r;
+}
+
+SlamOutput SlamSystem::finish() {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("SlamSystem::finish called twice");
+  m.finished = true;
+  for (int it = 0; it < m.opt.final_iterations; ++it) {
+    m.solve(true, nullptr);
+    m.re_pop_all();
+  }
+  m.pull_planes();
+  m.rebuild_extents();
+
+  SlamOutput out;
+  for (const KeyframeData& kf : m.kfs) {
+    out.trajectory.push_back({kf.stamp, m.graph.pose(kf.pose)});
+    out.stems.push_back(kf.stem);
+  }
+  out.landmarks = m.map.landmarks();
+  // Dense model: each keyframe's pop-up pixels on the optimised planes.
+  for (const KeyframeData& kf : m.kfs) {
+    const SE3 T = m.graph.pose(kf.pose);
+    for (const PixelSample& s : kf.pixels) {
+      const Landmark& L = m.map.at(s.landmark);
+      const Plane pc = L.plane_world.transformed_to(T);
+      const Eigen::Vector3d ray = m.cam.ray(Eigen::Vector2d(s.u, s.v));
+      const double den = pc.normal().dot(ray);
+      if (std::abs(den) < 1e-9) continue;
+      const double z = -pc.offset() / den;
+      if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
+      const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
+      if (!X.allFinite()) continue;
+      CloudPoint c;
+      c.p = X.cast<float>();
+      c.label = static_cast<std::uint8_t>(L.label);
+      c.plane = L.id;
+      cv::Vec3b col = m.opt.cloud_color == "image"   ? cv::Vec3b(s.b, s.g, s.r)
+                      : m.opt.cloud_color == "plane" ? plane_color(L.id)
+                                                     : label_color(L.label);
+      c.b = col[0], c.g = col[1], c.r = col[2];
+      out.cloud.push_back(c);
+    }
+  }
+  const GraphStats gs = m.graph.stats();
+  m.stats.poses = gs.poses;
+  m.stats.planes = gs.planes;
+  m.stats.factors = gs.factors;
+  out.stats = m.stats;
+  return out;
+}
+
+SE3 SlamSystem::pose(int k) const { return impl_->graph.pose(impl_->kfs.at(static_cast<std::size_t>(k)).pose); }
+const LandmarkMap& SlamSystem::map() const { return impl_->map; }
+const Camera& SlamSystem::camera() const { return impl_->cam; }
+int SlamSystem::keyframes() const { return static_cast<int>(impl_->kfs.size()); }
+
+std::vector<PoppedPlane> SlamSystem::map_planes() const { return renderable_planes(impl_->map.landmarks()); }
+
+std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmarks) {
+  std::vector<PoppedPlane> out;
+  for (const Landmark& L : landmarks) {
+    if (!L.plane_world.coeffs().allFinite() || L.polygon_world.size() < 3) continue;
+    PoppedPlane p;
+    p.label = L.label;
+    p.plane_world = L.plane_world;
+    p.polygon_world = L.polygon_world;
+    p.good = true;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace popslam

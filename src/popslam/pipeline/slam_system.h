@@ -1,0 +1,178 @@
+#pragma once
+// Pop-up Plane SLAM over a sequence of keyframes (Pop-up SLAM Sec. IV):
+//
+//  per keyframe k (process):
+//   1. ground mask (segment/), line segments and ground-wall edges (lines/);
+//   2. pose prediction by constant velocity on the optimised keyframe poses,
+//      T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}) (k = 0: the initial pose, k = 1: T_0);
+//   3. pop-up (Sec. III-C) at the predicted pose: ground + good walls;
+//   4. data association (Sec. IV-C, mapping/plane_association.h);
+//   5. factor graph (backend/): pose node, constant-velocity odometry factor,
+//      plane measurement factors (noise grows with the camera-plane distance),
+//      new landmarks from pi_w = T^-T pi_c; a prior on the first pose and on
+//      the ground landmark (z = 0) fix the gauge;
+//   6. optimisation (incremental; a batch solve every batch_every keyframes);
+//   7. re-pop-up (Sec. IV-B): every stored measurement is recomputed from its
+//      2D ground edge at the optimised pose and replaces its factor's value.
+//  finish(): re-pop-up + batch solves to convergence, final map and outputs.
+//
+// Start (k = 0): the ground-truth pose of the first frame (init = "gt"; gives
+// metric scale and the world frame of the ground truth), or roll/pitch from
+// the vertical vanishing point plus camera_height (init = "vp"; yaw = 0, x = y
+// = 0), falling back to a level camera when there are too few vertical lines.
+//
+// Bad input: a keyframe without ground or planes is propagated by the motion
+// model (its pose still enters the graph through the odometry factor); an
+// optimisation that yields non-finite values is rolled back; nothing NaN
+// reaches the outputs. Deterministic: same input, same output.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "popslam/backend/plane_graph.h"
+#include "popslam/backend/plane_noise.h"
+#include "popslam/geometry/camera.h"
+#include "popslam/io/trajectory.h"
+#include "popslam/lines/edge_selection.h"
+#include "popslam/lines/line_detector.h"
+#include "popslam/mapping/landmark_map.h"
+#include "popslam/mapping/plane_association.h"
+#include "popslam/mapping/vertical_vp.h"
+#include "popslam/pipeline/outputs.h"
+#include "popslam/pipeline/slam_stats.h"
+#include "popslam/popup/popup_options.h"
+#include "popslam/segment/ground_segmenter.h"
+
+namespace popslam {
+
+/// Motion model: the odometry factor between consecutive keyframes carries
+/// the constant-velocity prediction with these standard deviations.
+struct MotionOptions {
+  double sigma_translation = 0.3;
+  double sigma_rotation_deg = 10.0;
+  double first_pose_sigma_translation = 0.001;
+  double first_pose_sigma_rotation_deg = 0.05;
+  double ground_prior_sigma_deg = 0.05;
+  double ground_prior_sigma_offset = 0.001;
+  double damping = 1.0;
+
+  template <class V>
+  void visit(V& v) {
+    v("sigma_translation", sigma_translation, "std of the constant-velocity odometry factor, translation [m per keyframe]");
+    v("sigma_rotation_deg", sigma_rotation_deg, "std of the constant-velocity odometry factor, rotation [deg per keyframe]");
+    v("first_pose_sigma_translation", first_pose_sigma_translation, "std of the prior on the first pose, translation [m]");
+    v("first_pose_sigma_rotation_deg", first_pose_sigma_rotation_deg, "std of the prior on the first pose, rotation [deg]");
+    v("ground_prior_sigma_deg", ground_prior_sigma_deg, "std of the prior tying the ground landmark normal to world up [deg]");
+    v("ground_prior_sigma_offset", ground_prior_sigma_offset, "std of the prior tying the ground landmark to z = 0 [m]");
+    v("damping", damping, "fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)");
+  }
+  void check() const;
+};
+
+struct SlamOptions {
+  std::string init = "vp";
+  int keyframe_every = 10;
+  double camera_height = 1.0;
+  int batch_every = 5;
+  int final_iterations = 3;
+  int cloud_step = 4;
+  double vp_attitude_sigma_deg = 0.0;
+  double vp_gate_deg = 10.0;
+  std::string cloud_color = "label";
+  bool use_masks_when_given = true;
+  SegmentOptions segment;
+  LineDetectorOptions lines;
+  EdgeSelectionOptions edges;
+  PopupOptions popup;
+  AssociationOptions association;
+  PlaneGraphOptions backend;
+  PlaneNoiseOptions plane_noise;
+  MotionOptions motion;
+  VerticalVpOptions vp;
+
+  template <class V>
+  void visit(V& v) {
+    v("init", init, "first pose: gt (first ground-truth pose, metric) | vp (vertical vanishing point + camera_height)");
+    v("keyframe_every", keyframe_every, "process every N-th input frame as a keyframe (paper: 10 at 30 Hz)");
+    v("camera_height", camera_height, "camera height above the floor for init = vp [m] (sets the map scale)");
+    v("batch_every", batch_every, "batch optimisation every this many keyframes (incremental otherwise)");
+    v("final_iterations", final_iterations, "re-pop-up + batch solve rounds in finish()");
+    v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
+    v("vp_attitude_sigma_deg", vp_attitude_sigma_deg, "per-keyframe roll/pitch prior from the vertical vanishing point, std [deg] (0 = off, as the paper)");
+    v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
+    v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
+    v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
+    v("segment", segment, "ground segmentation (segment/)");
+    v("lines", lines, "line segment detection (lines/)");
+    v("edges", edges, "ground-wall edge selection (lines/, Sec. III-B)");
+    v("popup", popup, "single-image pop-up (popup/, Sec. III-C)");
+    v("association", association, "plane data association (mapping/, Sec. IV-C)");
+    v("backend", backend, "factor graph and solver (backend/)");
+    v("plane_noise", plane_noise, "plane measurement noise vs camera-plane distance (backend/)");
+    v("motion", motion, "constant-velocity motion model and gauge priors");
+    v("vp", vp, "vertical vanishing point for init = vp (mapping/)");
+  }
+  void check() const;
+};
+
+/// One keyframe handed to the system (value in).
+struct FrameInput {
+  double timestamp = 0;
+  std::string stem;          // rgb file name without extension (output names)
+  cv::Mat rgb;               // 8-bit BGR
+  cv::Mat ground_mask;       // optional CV_8U 255 = ground (masks backend)
+  std::optional<SE3> T_world_cam_gt;  // used only for init = gt on the first keyframe
+};
+
+/// What happened at one keyframe (value out).
+struct KeyframeResult {
+  int keyframe = -1;
+  double timestamp = 0;
+  SE3 T_world_cam_predicted;
+  SE3 T_world_cam;          // after this keyframe's optimisation
+  int planes_measured = 0;  // good planes sent to the graph
+  int planes_associated = 0;
+  int planes_new = 0;
+  bool has_ground = false;
+  bool under_constrained = false;
+  double ms_segmentation = 0, ms_lines_edges = 0, ms_popup = 0, ms_association = 0, ms_optimisation = 0,
+         ms_total = 0;
+};
+
+struct SlamOutput {
+  Trajectory trajectory;               // keyframes, final poses, input timestamps
+  std::vector<std::string> stems;      // rgb stem per keyframe
+  std::vector<Landmark> landmarks;     // final map
+  std::vector<CloudPoint> cloud;       // dense semantic model
+  SlamStats stats;
+};
+
+class SlamSystem {
+ public:
+  /// cam must be standard (fy > 0, no distortion): see io's to_standard_convention.
+  SlamSystem(const Camera& cam, SlamOptions opt);
+  ~SlamSystem();
+  SlamSystem(const SlamSystem&) = delete;
+  SlamSystem& operator=(const SlamSystem&) = delete;
+
+  /// Processes the next keyframe (synchronous, deterministic).
+  KeyframeResult process(const FrameInput& frame);
+  /// Final batch optimisation and map; the system is finished afterwards.
+  SlamOutput finish();
+
+  /// The current estimate of keyframe k's pose.
+  SE3 pose(int k) const;
+  const LandmarkMap& map() const;
+  /// Planes of the current map as renderable PoppedPlanes (plane_world,
+  /// polygon_world, label), e.g. for plane_render's depth_from_planes.
+  std::vector<PoppedPlane> map_planes() const;
+  const Camera& camera() const;
+  int keyframes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace popslam
