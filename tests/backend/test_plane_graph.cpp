@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "popslam/backend/corridor_sim.h"
 #include "popslam/backend/plane_graph.h"
@@ -12,7 +13,7 @@ namespace popslam {
 namespace {
 
 struct Errors {
-  double max_trans = 0, max_rot_deg = 0, max_along = 0;
+  double max_trans = 0, max_rot_deg = 0, max_along = 0, rms_trans = 0;
 };
 
 Errors pose_errors(const PlaneGraph& g, const CorridorData& d) {
@@ -23,7 +24,9 @@ Errors pose_errors(const PlaneGraph& g, const CorridorData& d) {
     e.max_trans = std::max(e.max_trans, dt.norm());
     e.max_along = std::max(e.max_along, std::abs(dt.y()));
     e.max_rot_deg = std::max(e.max_rot_deg, so3_log<double>(D.quaternion()).norm() * 180 / M_PI);
+    e.rms_trans += dt.squaredNorm();
   }
+  e.rms_trans = std::sqrt(e.rms_trans / g.num_poses());
   return e;
 }
 
@@ -123,6 +126,207 @@ TEST(PlaneGraph, CorridorWithoutEndWallStaysOnOdometry) {
     max_xz = std::max(max_xz, std::hypot(dt.x(), dt.z()));
   }
   EXPECT_LT(max_xz, 0.01);
+}
+
+TEST(PlaneGraph, IncrementalWorkIsBounded) {
+  // The window touches the same number of variables and residual blocks
+  // whatever the graph size: compare the last update at 40 and 160 keyframes.
+  CorridorOptions co;
+  co.end_wall = false;
+  const PlaneNoiseOptions noise = tight_noise();
+  SolveSummary last[2];
+  int n = 0;
+  for (int K : {40, 160}) {
+    co.keyframes = K;
+    const CorridorData d = make_corridor(co, noise);
+    PlaneGraph g;
+    feed_corridor(d, co, noise, g, false);
+    last[n++] = g.optimize_incremental();
+    EXPECT_EQ(last[n - 1].variable_poses, g.options().window.window_poses);
+  }
+  EXPECT_TRUE(last[0].ok && last[1].ok);
+  EXPECT_GT(last[0].residual_blocks, 50);
+  // Same corridor geometry at both sizes: within the per-keyframe variation
+  // of visible planes (+-2 per keyframe over 16 keyframes).
+  EXPECT_LE(std::abs(last[1].residual_blocks - last[0].residual_blocks), 32);
+  EXPECT_LE(std::abs(last[1].variable_planes - last[0].variable_planes), 4);
+}
+
+TEST(PlaneGraph, MergePlanesReattachesFactors) {
+  // Split one wall landmark in two (as a front end that failed to associate),
+  // then merge: the result must equal the never-split graph.
+  CorridorOptions co;
+  co.keyframes = 40;
+  const PlaneNoiseOptions noise = tight_noise();
+  const CorridorData d = make_corridor(co, noise);
+  PlaneGraph ref;
+  const std::vector<PlaneId> ids = feed_corridor(d, co, noise, ref, false);
+  ASSERT_TRUE(ref.optimize_batch().ok);
+
+  PlaneGraph g;
+  const int wall = 5;  // a wall segment seen by several keyframes
+  PlaneId first = -1, dup = -1;
+  std::vector<PlaneId> gid(d.true_planes.size(), -1);
+  int seen = 0;
+  for (int k = 0; k < co.keyframes; ++k) {
+    const SE3 init = k == 0 ? d.true_poses[0] : g.pose(k - 1) * d.odometry[k];
+    g.add_pose(init, k);
+    if (k == 0)
+      g.add_pose_prior(0, init, pose_sqrt_information(Eigen::Vector3d::Constant(1e-3), Eigen::Vector3d::Constant(1e-3)));
+    else
+      g.add_odometry(k - 1, k, d.odometry[k],
+                     pose_sqrt_information(Eigen::Vector3d::Constant(co.odom_sigma_xyz),
+                                           Eigen::Vector3d::Constant(co.odom_sigma_rpy_deg * M_PI / 180)));
+    for (const CorridorObservation& ob : d.observations[k]) {
+      PlaneId id = gid[ob.plane];
+      if (ob.plane == wall && seen++ == 3) {
+        dup = g.add_plane(ob.z_cam.transformed_from(init), PlaneLabel::kWall);
+        gid[wall] = dup;
+        id = dup;
+      }
+      if (id < 0) {
+        id = gid[ob.plane] = g.add_plane(ob.z_cam.transformed_from(init), d.labels[ob.plane]);
+        if (ob.plane == 0) g.add_ground_prior(id, 1e-3, 1e-3);
+        if (ob.plane == wall) first = id;
+      }
+      g.add_plane_measurement(k, id, ob.z_cam,
+                              plane_sqrt_information(ob.z_cam, ob.distance, noise,
+                                                     parse_plane_error_model(g.options().plane_error)));
+    }
+  }
+  ASSERT_GE(first, 0);
+  ASSERT_GE(dup, 0);
+  ASSERT_GT(seen, 5);
+  EXPECT_EQ(g.stats().planes, ref.stats().planes + 1);
+  g.merge_planes(first, dup);
+  EXPECT_EQ(g.resolve(dup), first);
+  EXPECT_FALSE(g.is_alive(dup));
+  const GraphStats st = g.stats();
+  EXPECT_EQ(st.planes, ref.stats().planes);
+  EXPECT_EQ(st.merged_planes, 1);
+  EXPECT_EQ(st.plane_factors, ref.stats().plane_factors);
+  for (FactorId f : g.measurements_of_pose(co.keyframes / 2)) EXPECT_NE(g.measurement(f).plane, dup);
+  ASSERT_TRUE(g.optimize_batch().ok);
+  // Same factors, same start up to the split plane: same optimum (solver
+  // tolerance 1e-8 relative in cost => ~1e-6 m in poses).
+  for (int k = 0; k < co.keyframes; ++k)
+    EXPECT_LT((g.pose(k).translation() - ref.pose(k).translation()).norm(), 1e-5) << k;
+  EXPECT_LT(g.plane(dup).error(ref.plane(ids[wall])).norm(), 1e-5);
+}
+
+TEST(PlaneGraph, SetPlaneMeasurementReplaces) {
+  CorridorOptions co;
+  co.keyframes = 30;
+  const PlaneNoiseOptions noise = tight_noise();
+  const CorridorData d = make_corridor(co, noise);
+  PlaneGraph g;
+  feed_corridor(d, co, noise, g, false);
+  ASSERT_TRUE(g.optimize_batch().ok);
+  const double good_cost = g.optimize_batch().final_cost;
+  // Corrupt a wall measurement of pose 10 by 20 cm (40 sigma): cost rises.
+  const std::vector<FactorId> fs = g.measurements_of_pose(10);
+  ASSERT_GE(fs.size(), 3u);
+  const PlaneGraph::Measurement m = g.measurement(fs[1]);
+  const Plane bad(m.z_cam.normal(), m.z_cam.offset() + 0.2);
+  g.set_plane_measurement(fs[1], bad);
+  EXPECT_LT(g.measurement(fs[1]).z_cam.error(bad).norm(), 1e-12);
+  EXPECT_EQ(g.measurement(fs[1]).sqrt_info, m.sqrt_info);  // information kept
+  const SolveSummary s_bad = g.optimize_batch();
+  EXPECT_GT(s_bad.final_cost, good_cost + 10.0);
+  g.set_plane_measurement(fs[1], m.z_cam, m.sqrt_info);
+  EXPECT_NEAR(g.optimize_batch().final_cost, good_cost, 1e-6 * good_cost + 1e-9);
+  EXPECT_THROW(g.set_plane_measurement(0, m.z_cam), Error);  // factor 0 is the pose prior
+}
+
+TEST(PlaneGraph, UnconstrainedPoseStaysFinite) {
+  // A keyframe with no plane and a zero-information odometry link: nothing
+  // observes it at all. The solve must stay finite and keep the estimate.
+  PlaneGraph g;
+  const PoseId a = g.add_pose(SE3(), 0);
+  g.add_pose_prior(a, SE3(), Matrix6d::Identity() * 100.0);
+  const PoseId b = g.add_pose(SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.3, 0, 0)), 1);
+  g.add_odometry(a, b, SE3(), Matrix6d::Zero());
+  for (int i = 0; i < 2; ++i) {
+    const SolveSummary s = i ? g.optimize_batch() : g.optimize_incremental();
+    EXPECT_TRUE(all_finite(g)) << s.message;
+  }
+  EXPECT_EQ(g.stats().underconstrained_keyframes, 2);
+  EXPECT_NEAR(g.pose(b).translation().x(), 0.3, 1e-9);
+}
+
+TEST(PlaneGraph, ErrorModelsCompareOnNoisyCorridor) {
+  // Realistic noise (distance-growing sigmas, noisy measurements) and a poor
+  // start. Both error models carry the same first-order information
+  // (plane_sqrt_information); they differ in how far from the optimum the
+  // linearisation holds. Prints the figures quoted in docs/backend.md.
+  CorridorOptions co;
+  co.keyframes = 80;
+  co.measurement_noise = 1.0;
+  co.odom_sigma_xyz = 0.05;  // a poor start
+  co.odom_sigma_rpy_deg = 1.0;
+  PlaneNoiseOptions noise;
+  const CorridorData d = make_corridor(co, noise);
+  Errors e[2];
+  int iters[2] = {0, 0};
+  int n = 0;
+  for (const char* model : {"quaternion", "normal_offset"}) {
+    PlaneGraphOptions go;
+    go.plane_error = model;
+    PlaneGraph g(go);
+    feed_corridor(d, co, noise, g, false);
+    const SolveSummary s = g.optimize_batch();
+    ASSERT_TRUE(s.ok) << s.message;
+    std::printf("[ model %s ] batch iterations %d, cost %.2f -> %.2f\n", model, s.iterations, s.initial_cost,
+                s.final_cost);
+    iters[n] = s.iterations;
+    e[n++] = pose_errors(g, d);
+  }
+  const Errors dr = dead_reckoning_errors(d);
+  std::printf("[ corridor ] max translation error: quaternion %.3f m, normal_offset %.3f m, dead reckoning %.3f m\n",
+              e[0].max_trans, e[1].max_trans, dr.max_trans);
+  for (const Errors& x : e) EXPECT_LT(x.max_trans, 0.5 * dr.max_trans);  // planes help a lot
+  // The measured comparison behind the default (docs/backend.md, 10 seeds:
+  // normal_offset 6.5 vs 14 iterations, rms 0.108 vs 0.133 m): the noise is
+  // generated on (normal, offset), which the normal_offset error models
+  // exactly and the S^3 error only to first order.
+  EXPECT_LE(iters[1], iters[0]);
+  EXPECT_LT(e[1].rms_trans, e[0].rms_trans);
+}
+
+TEST(PlaneGraph, ErrorModelsOnFarPlanes) {
+  // Reference section 2: on S^3 an offset change dd moves the quaternion by
+  // only ~dd/(1+d^2), so far planes make the quaternion error flat in
+  // translation. With the information mapped exactly (plane_sqrt_information)
+  // both models see the same quadratic cost near the optimum; this checks
+  // that both also converge from 2 m / 10 deg away with planes 15-25 m off.
+  const SE3 truth(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())),
+                  Eigen::Vector3d(1, 2, 1.2));
+  const std::vector<Plane> planes = {
+      Plane(Eigen::Vector3d(1, 0, 0), -20.0), Plane(Eigen::Vector3d(0, 1, 0), -15.0),
+      Plane(Eigen::Vector3d(0, 0, 1), -25.0), Plane(Eigen::Vector3d(1, 1, 0).normalized(), 18.0)};
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << 1.2, -1.0, 1.2, 0.1, -0.08, 0.12;
+  for (const char* model : {"quaternion", "normal_offset"}) {
+    PlaneGraphOptions go;
+    go.plane_error = model;
+    go.robust_loss = "none";
+    PlaneGraph g(go);
+    const PoseId p = g.add_pose(truth * SE3::exp(xi), 0);
+    for (const Plane& pl : planes) {
+      const PlaneId id = g.add_plane(pl, PlaneLabel::kWall);
+      g.add_plane_prior(id, pl, Eigen::Matrix3d::Identity() * 1e6);  // known map
+      const Plane z = pl.transformed_to(truth);
+      g.add_plane_measurement(p, id, z, plane_sqrt_information(z, 0.2 * M_PI / 180, 0.05, go.plane_error == "quaternion"
+                                                                   ? PlaneErrorModel::kQuaternion
+                                                                   : PlaneErrorModel::kNormalOffset));
+    }
+    const SolveSummary s = g.optimize_batch();
+    ASSERT_TRUE(s.ok) << s.message;
+    const double err = (g.pose(p).translation() - truth.translation()).norm();
+    std::printf("[ far planes, %s ] iterations %d, final translation error %.2e m\n", model, s.iterations, err);
+    // Exact measurements: the optimum is the truth (to solver tolerance).
+    EXPECT_LT(err, 1e-4);
+  }
 }
 
 TEST(PlaneGraph, RejectsBadInput) {

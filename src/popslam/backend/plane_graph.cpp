@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <deque>
 #include <unordered_set>
@@ -21,6 +22,9 @@ void WindowOptions::check() const {
   if (window_poses < 1) throw Error("backend.window.window_poses must be >= 1");
   if (context_poses < 0) throw Error("backend.window.context_poses must be >= 0");
   if (max_iterations < 1) throw Error("backend.window.max_iterations must be >= 1");
+  if (linear_solver != "dense_schur" && linear_solver != "dense_normal_cholesky" &&
+      linear_solver != "sparse_normal_cholesky")
+    throw Error("backend.window.linear_solver: unknown '" + linear_solver + "'");
 }
 
 void BatchOptions::check() const {
@@ -35,6 +39,7 @@ void PlaneGraphOptions::check() const {
   if (!(robust_scale > 0)) throw Error("backend.robust_scale must be > 0");
   if (!(min_normal_eigenvalue >= 0 && min_normal_eigenvalue < 1))
     throw Error("backend.min_normal_eigenvalue must be in [0, 1)");
+  noise.check();
   window.check();
   batch.check();
 }
@@ -68,6 +73,11 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 }  // namespace
 
@@ -81,7 +91,7 @@ struct PlaneGraph::Impl {
   std::unique_ptr<ceres::LossFunction> loss;
   backend::PoseManifold pose_manifold;
   backend::PlaneManifold plane_manifold;
-  std::vector<double> incremental_ms;
+  std::vector<double> incremental_ms, incremental_cpu_ms;
   int batch_solves = 0, failed_solves = 0;
   double last_batch_ms = 0, total_batch_ms = 0;
 
@@ -126,6 +136,7 @@ bool finite_plane(const Plane& p) { return p.coeffs().allFinite() && p.coeffs().
 
 SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
   const auto t0 = Clock::now();
+  const double c0 = thread_cpu_ms();
   SolveSummary out;
   out.batch = batch;
   out.variable_poses = static_cast<int>(sel.var_poses.size());
@@ -134,6 +145,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
   if (sel.factor_ids.empty() || (sel.var_poses.empty() && sel.var_planes.empty())) {
     out.message = "nothing to optimise";
     out.time_ms = ms_since(t0);
+    out.cpu_ms = thread_cpu_ms() - c0;
     return out;
   }
 
@@ -190,7 +202,10 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     so.max_num_iterations = opt.batch.max_iterations;
     so.function_tolerance = opt.batch.function_tolerance;
   } else {
-    so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    const std::string& ls = opt.window.linear_solver;
+    so.linear_solver_type = ls == "dense_schur"             ? ceres::DENSE_SCHUR
+                            : ls == "dense_normal_cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
+                                                            : ceres::SPARSE_NORMAL_CHOLESKY;
     so.max_num_iterations = opt.window.max_iterations;
   }
   ceres::Solver::Summary sum;
@@ -215,6 +230,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     for (int i : sel.var_planes) planes[i].p = Plane(planes[i].p.coeffs());
   }
   out.time_ms = ms_since(t0);
+  out.cpu_ms = thread_cpu_ms() - c0;
   return out;
 }
 
@@ -267,6 +283,15 @@ FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Pla
   impl_->poses[pose].factors.push_back(id);
   impl_->planes[plane].factors.push_back(id);
   return id;
+}
+
+FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Plane& z, double distance) {
+  if (!finite_plane(z)) throw Error("PlaneGraph::add_plane_measurement: non-finite measurement");
+  return add_plane_measurement(pose, plane, z, plane_sqrt_info(z, distance));
+}
+
+Eigen::Matrix3d PlaneGraph::plane_sqrt_info(const Plane& z, double distance) const {
+  return plane_sqrt_information(z, distance, impl_->opt.noise, impl_->model);
 }
 
 void PlaneGraph::set_plane_measurement(FactorId fid, const Plane& z, const Eigen::Matrix3d& L) {
@@ -356,6 +381,8 @@ void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
 PlaneId PlaneGraph::resolve(PlaneId id) const { return impl_->resolve(id); }
 
 SolveSummary PlaneGraph::optimize_incremental() {
+  const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_ms();
   Impl& m = *impl_;
   const int N = static_cast<int>(m.poses.size());
   Impl::Selection sel;
@@ -406,14 +433,21 @@ SolveSummary PlaneGraph::optimize_incremental() {
   }
   for (int pl : sel.var_planes)
     for (int fid : m.planes[pl].factors)
-      if (m.factors[fid].alive && m.factors[fid].type == FactorType::kPlanePrior) sel.factor_ids.push_back(fid);
+      if (m.factors[fid].alive && m.factors[fid].type == FactorType::kPlanePrior) {
+        sel.factor_ids.push_back(fid);
+        anchored = true;
+      }
   if (!anchored && !sel.var_poses.empty()) {
     // No prior and no fixed pose: hold the oldest window pose (gauge freedom).
     sel.const_poses.push_back(sel.var_poses.front());
     sel.var_poses.erase(sel.var_poses.begin());
   }
   SolveSummary s = m.solve(sel, false);
+  // Include the selection above in the reported time.
+  s.time_ms = ms_since(t0);
+  s.cpu_ms = thread_cpu_ms() - cpu0;
   m.incremental_ms.push_back(s.time_ms);
+  m.incremental_cpu_ms.push_back(s.cpu_ms);
   return s;
 }
 
@@ -425,7 +459,9 @@ SolveSummary PlaneGraph::optimize_batch() {
     const Factor& f = m.factors[fid];
     if (!f.alive) continue;
     sel.factor_ids.push_back(fid);
-    anchored = anchored || f.type == FactorType::kPosePrior;
+    // Any absolute factor pins the estimate (a ground prior alone leaves x, y
+    // and yaw free, which LM's damping tolerates); else fix pose 0 (gauge).
+    anchored = anchored || f.type == FactorType::kPosePrior || f.type == FactorType::kPlanePrior;
   }
   std::vector<char> seen(m.planes.size(), 0);
   for (int fid : sel.factor_ids) {
@@ -535,6 +571,12 @@ GraphStats PlaneGraph::stats() const {
       s.max_incremental_ms = std::max(s.max_incremental_ms, t);
     }
     s.mean_incremental_ms = sum / m.incremental_ms.size();
+    sum = 0;
+    for (double t : m.incremental_cpu_ms) {
+      sum += t;
+      s.max_incremental_cpu_ms = std::max(s.max_incremental_cpu_ms, t);
+    }
+    s.mean_incremental_cpu_ms = sum / m.incremental_cpu_ms.size();
   }
   s.last_batch_ms = m.last_batch_ms;
   s.total_batch_ms = m.total_batch_ms;

@@ -37,6 +37,7 @@ struct WindowOptions {
   int context_poses = 8;
   int max_iterations = 4;
   bool fix_ground = true;
+  std::string linear_solver = "dense_schur";
 
   template <class V>
   void visit(V& v) {
@@ -44,6 +45,7 @@ struct WindowOptions {
     v("context_poses", context_poses, "older poses held fixed whose measurements of window planes are kept (anchor)");
     v("max_iterations", max_iterations, "Levenberg-Marquardt iterations per incremental update");
     v("fix_ground", fix_ground, "hold planes that have a ground prior fixed in incremental updates (they touch every pose)");
+    v("linear_solver", linear_solver, "Ceres linear solver of the window: dense_schur (planes eliminated), dense_normal_cholesky or sparse_normal_cholesky");
   }
   void check() const;
 };
@@ -61,20 +63,23 @@ struct BatchOptions {
 };
 
 struct PlaneGraphOptions {
-  std::string plane_error = "quaternion";
+  std::string plane_error = "normal_offset";
   std::string robust_loss = "huber";
   double robust_scale = 3.0;
   double min_normal_eigenvalue = 0.05;
+  PlaneNoiseOptions noise;
   WindowOptions window;
   BatchOptions batch;
 
   template <class V>
   void visit(V& v) {
-    v("plane_error", plane_error, "plane measurement error: quaternion (Kaess S^3 Log) or normal_offset (GTSAM-like)");
+    v("plane_error", plane_error,
+      "plane measurement error: normal_offset (GTSAM-like, converges faster, docs/backend.md) or quaternion (Kaess S^3 Log)");
     v("robust_loss", robust_loss, "loss on plane measurements: none, huber or cauchy");
     v("robust_scale", robust_scale, "robust loss scale on the whitened residual norm [sigma]");
     v("min_normal_eigenvalue", min_normal_eigenvalue,
       "a keyframe is fully constrained when the smallest eigenvalue of sum n n^T of its planes' unit normals exceeds this");
+    v("noise", noise, "plane measurement sigmas growing with the camera-plane distance");
     v("window", window, "incremental (sliding window) solve");
     v("batch", batch, "batch solve");
   }
@@ -87,6 +92,7 @@ struct SolveSummary {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;  ///< 0.5 * sum of squared whitened residuals
   double time_ms = 0;                       ///< wall time of the whole update (build + solve)
+  double cpu_ms = 0;                        ///< CPU time of this thread for the same (robust to machine load)
   int variable_poses = 0, variable_planes = 0, residual_blocks = 0;
   std::string message;
 };
@@ -109,7 +115,8 @@ struct GraphStats {
   int plane_factors = 0, odometry_factors = 0, prior_factors = 0, factors = 0;
   int underconstrained_keyframes = 0;  ///< poses failing PoseConstraint at the current estimate
   int incremental_solves = 0, batch_solves = 0, failed_solves = 0;
-  double last_incremental_ms = 0, mean_incremental_ms = 0, max_incremental_ms = 0;
+  double last_incremental_ms = 0, mean_incremental_ms = 0, max_incremental_ms = 0;  ///< wall time
+  double mean_incremental_cpu_ms = 0, max_incremental_cpu_ms = 0;                    ///< thread CPU time
   double last_batch_ms = 0, total_batch_ms = 0;
 };
 
@@ -130,6 +137,12 @@ class PlaneGraph {
   /// Plane measurement z_cam = pi_c seen from pose (Sec. IV-B); sqrt_info is
   /// L with L^T L = information of the configured error (plane_sqrt_information).
   FactorId add_plane_measurement(PoseId pose, PlaneId plane, const Plane& z_cam, const Eigen::Matrix3d& sqrt_info);
+  /// Same with the information of options().noise at the camera-plane
+  /// distance [m] (e.g. PoppedPlane::distance_to_camera), for the configured
+  /// error model. The recommended call.
+  FactorId add_plane_measurement(PoseId pose, PlaneId plane, const Plane& z_cam, double distance);
+  /// sqrt information of options().noise and options().plane_error.
+  Eigen::Matrix3d plane_sqrt_info(const Plane& z_cam, double distance) const;
   /// Replace a measurement (re-pop-up with optimised poses, reference 1.7 step 7).
   void set_plane_measurement(FactorId f, const Plane& z_cam, const Eigen::Matrix3d& sqrt_info);
   void set_plane_measurement(FactorId f, const Plane& z_cam);  ///< keeps the information
