@@ -1,4 +1,182 @@
+// popslam popup | popup-eval: thin wrappers over popup/popup.h and
+// popup/popup_eval.h.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
 #include "commands.h"
+#include "popslam/core/error.h"
+#include "popslam/core/yaml_config.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/lines/edge_selection.h"
+#include "popslam/lines/line_detector.h"
+#include "popslam/popup/popup.h"
+#include "popslam/popup/popup_eval.h"
+#include "popslam/popup/popup_io.h"
+#include "popslam/popup/vanishing_points.h"
+#include "popslam/segment/ground_segmenter.h"
+
 namespace popslam::cli {
-void add_popup_command(CLI::App& /*app*/) {}  // filled by the pop-up work (issue 4)
+namespace {
+
+// Everything `popup` reads from its --config YAML (each block optional).
+struct PopupCommandOptions {
+  PopupOptions popup;
+  LineDetectorOptions lines;
+  EdgeSelectionOptions edges;
+  VanishingPointOptions vp;
+  SegmentOptions segment;
+  template <class V>
+  void visit(V& v) {
+    v("popup", popup, "pop-up geometry and depth uncertainty");
+    v("lines", lines, "line segment detection");
+    v("edges", edges, "ground-wall edge selection");
+    v("vp", vp, "vanishing-point rotation (--pose-from-vp)");
+    v("segment", segment, "ground segmentation when --mask is not given");
+  }
+};
+
+struct PopupArgs {
+  std::string image, camera, mask, pose, out, config;
+  double height = 1.0, roll_deg = 0, pitch_deg = 0;
+  bool pose_from_vp = false;
+  int cloud_step = 2;
+};
+
+SE3 parse_pose(const std::string& s) {
+  std::istringstream is(s);
+  double v[7];
+  for (double& x : v)
+    if (!(is >> x)) throw Error("--pose needs 7 numbers \"tx ty tz qx qy qz qw\"");
+  std::string rest;
+  if (is >> rest) throw Error("--pose: trailing text '" + rest + "'");
+  const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+  if (!(q.norm() > 1e-9)) throw Error("--pose: zero quaternion");
+  return SE3(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+void run_popup(const PopupArgs& a, CLI::App* cmd) {
+  PopupCommandOptions o;
+  load_options(a.config, o);
+  o.popup.check();
+  const Camera cam = load_camera(a.camera);
+  if (!cam.is_standard())
+    throw InputError(a.camera, 0, "pop-up needs fy > 0 and no distortion (undistort first; ICL: use a flipped image)");
+  const cv::Mat rgb = load_rgb(a.image);
+  if (rgb.cols != cam.width() || rgb.rows != cam.height())
+    throw InputError(a.image, 0, "image is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                                     " but the camera is " + std::to_string(cam.width()) + "x" +
+                                     std::to_string(cam.height()));
+  const LineSegments lines = detect_lines(rgb, o.lines);
+
+  SE3 T;
+  if (cmd->count("--pose")) {
+    T = parse_pose(a.pose);
+  } else if (a.pose_from_vp) {
+    const auto vp = estimate_manhattan_rotation(cam, lines, o.vp);
+    if (!vp.ok) throw Error("--pose-from-vp: " + vp.message + " (give --roll/--pitch instead)");
+    T = pose_from_vanishing_points(vp, a.height);
+    const auto rph = roll_pitch_height(T);
+    spdlog::info("VP pose: roll {:.2f} deg, pitch {:.2f} deg, height {:.2f} m ({} inlier lines)",
+                 rph.roll * 180 / M_PI, rph.pitch * 180 / M_PI, rph.height, vp.inliers);
+  } else {
+    T = pose_from_roll_pitch_height(a.roll_deg * M_PI / 180, a.pitch_deg * M_PI / 180, a.height);
+  }
+
+  cv::Mat mask;
+  if (!a.mask.empty()) {
+    mask = load_mask(a.mask);
+  } else {
+    auto seg = make_ground_segmenter(o.segment);
+    SegmentationHints hints;
+    hints.camera = cam;
+    hints.T_world_cam = T;
+    auto r = seg->segment(rgb, hints);
+    if (r.ok) mask = r.mask;
+    else spdlog::warn("segmentation '{}' gave no mask", seg->name());
+  }
+  const EdgeSelection sel = select_ground_edges(lines, mask, o.edges);
+  const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup);
+  write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
+  int walls = 0;
+  for (const auto& p : m.planes) walls += p.label == PlaneLabel::kWall;
+  std::cout << "pop-up: " << lines.size() << " lines, " << sel.edges.size() << " ground edges, " << walls
+            << " walls, ground " << (m.has_ground() ? "yes" : "no") << ", labelled "
+            << 100.0 * cv::countNonZero(m.labels) / m.labels.total() << " % -> " << a.out << "\n";
+}
+
+}  // namespace
+
+void add_popup_command(CLI::App& app) {
+  auto a = std::make_shared<PopupArgs>();
+  auto* cmd = app.add_subcommand(
+      "popup",
+      "single-image pop-up 3D plane model (Pop-up SLAM Sec. III): writes depth.png (16-bit, m*5000, 0 = no plane), "
+      "labels.png (0 none, 1 ground, 2 wall, 3 ceiling), overlay.png, cloud.ply (world frame) and planes.json. "
+      "World: z up, floor at z = 0. Roll/pitch convention: R_world_cam = R_level Rx(-pitch) Rz(roll), R_level "
+      "looking along world +y; pitch > 0 looks down, roll > 0 turns the camera clockwise about its optical axis "
+      "(seen from behind)");
+  cmd->add_option("--image", a->image, "input image")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--camera", a->camera, "camera preset (tum-fr1|tum-fr2|tum-fr3|icl) or calibration YAML")->required();
+  cmd->add_option("--mask", a->mask, "ground mask PNG (255 = ground); default: the configured segmentation");
+  auto* pose = cmd->add_option("--pose", a->pose,
+                               "camera-to-world pose \"tx ty tz qx qy qz qw\" (TUM order) in a z-up world, floor z = 0");
+  auto* vp = cmd->add_flag("--pose-from-vp", a->pose_from_vp,
+                           "roll and pitch from Manhattan vanishing points, height from --height");
+  cmd->add_option("--height", a->height, "camera height above the floor [m]")->capture_default_str();
+  auto* roll = cmd->add_option("--roll", a->roll_deg, "roll [deg] (see convention above)")->capture_default_str();
+  auto* pitch = cmd->add_option("--pitch", a->pitch_deg, "pitch [deg], > 0 looks down")->capture_default_str();
+  pose->excludes(vp)->excludes(roll)->excludes(pitch);
+  vp->excludes(roll)->excludes(pitch);
+  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--config", a->config, "YAML with optional blocks popup, lines, edges, vp, segment");
+  cmd->add_option("--cloud-step", a->cloud_step, "write every n-th pixel to cloud.ply")->capture_default_str();
+  cmd->callback([a, cmd] { run_popup(*a, cmd); });
+
+  auto e = std::make_shared<PopupEvalOptions>();
+  auto ds = std::make_shared<std::string>();
+  auto cam = std::make_shared<std::string>();
+  auto masks = std::make_shared<std::string>();
+  auto cfg = std::make_shared<std::string>();
+  auto synth = std::make_shared<int>(0);
+  auto* ev = app.add_subcommand(
+      "popup-eval",
+      "measure the single-image pop-up on a dataset with GT depth and poses: GT roll/pitch/height in a "
+      "floor-aligned world (RANSAC floor on GT depth); prints mean abs depth error and % within 0.1 m over "
+      "ground+wall pixels, coverage, plane normal error vs GT RANSAC planes, VP rotation error");
+  ev->add_option("--dataset", *ds, "sequence folder (TUM, ICL-NUIM, or folder with depth and poses)");
+  ev->add_option("--camera", *cam, "camera preset or calibration YAML");
+  ev->add_option("--masks", *masks, "folder of ground masks (sets --seg masks)");
+  ev->add_option("--seg", e->ground, "ground source: gt (GT floor masks) | classical | masks | onnx")
+      ->check(CLI::IsMember({"gt", "classical", "masks", "onnx"}))
+      ->capture_default_str();
+  ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
+  ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png of every 10th frame here");
+  ev->add_option("--synthetic-vp", *synth, "instead: VP rotation error on n synthetic Manhattan frames");
+  ev->add_option("--config", *cfg, "YAML with optional blocks popup, lines, edges, vp, segment");
+  ev->callback([=] {
+    PopupCommandOptions o;
+    load_options(*cfg, o);
+    e->vp = o.vp;
+    if (*synth > 0) {
+      std::cout << evaluate_vp_synthetic(*synth, e->vp).to_text();
+      return;
+    }
+    if (ds->empty() || cam->empty()) throw Error("popup-eval needs --dataset and --camera (or --synthetic-vp N)");
+    e->popup = o.popup;
+    e->lines = o.lines;
+    e->edges = o.edges;
+    e->segment = o.segment;
+    if (!masks->empty()) {
+      e->ground = "masks";
+      e->segment.masks.dir = *masks;
+    }
+    std::cout << evaluate_popup_sequence(*ds, *cam, *e).to_text();
+  });
+}
+
 }  // namespace popslam::cli

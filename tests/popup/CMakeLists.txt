@@ -1,1 +1,1 @@
-popslam_add_test(test_popup SOURCES test_popup.cpp test_vanishing_points.cpp DEPS popslam_popup)
+popslam_add_test(test_popup SOURCES test_popup.cpp test_vanishing_points.cpp test_depth_metrics.cpp DEPS popslam_popup)

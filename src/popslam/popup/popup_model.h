@@ -22,7 +22,7 @@ struct PoppedPlane {
   Plane plane_world;  // pi_w = T_world_cam^-T pi_c with the pose used to pop up
   /// Walls: the selected ground-wall edge (image, p0.x <= p1.x) it was popped
   /// from; re-pop-up recomputes plane_cam from it with a new pose.
-  LineSegment ground_edge;
+  LineSegment ground_edge{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   std::vector<Eigen::Vector2d> polygon_image;  // boundary in the image
   std::vector<Eigen::Vector3d> polygon_world;  // 3D extent on the plane
   double distance_to_camera = 0;  // |signed distance| of camera centre (noise model)

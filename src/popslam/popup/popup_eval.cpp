@@ -1,0 +1,183 @@
+#include "popslam/popup/popup_eval.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "popslam/core/error.h"
+#include "popslam/core/progress.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+#include "popslam/popup/popup.h"
+#include "popslam/popup/popup_io.h"
+#include "popslam/popup/synthetic_manhattan.h"
+
+namespace popslam {
+
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / v.size();
+}
+
+}  // namespace
+
+PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::string& camera,
+                                        const PopupEvalOptions& opt) {
+  opt.popup.check();
+  opt.lines.check();
+  opt.edges.check();
+  opt.vp.check();
+  Camera cam = load_camera(camera);
+  Sequence seq = read_sequence(dir);
+  to_standard_convention(cam, seq);
+  if (!cam.is_standard()) throw InputError(camera, 0, "pop-up evaluation needs an undistorted camera");
+  std::unique_ptr<GroundSegmenter> segmenter;
+  if (opt.ground != "gt") {
+    SegmentOptions so = opt.segment;
+    so.backend = opt.ground;
+    segmenter = make_ground_segmenter(so);
+  }
+
+  const FloorAlignment floor = estimate_floor(seq, cam, opt.floor);
+  PopupEvalReport rep;
+  rep.dataset = dir;
+  rep.ground = opt.ground;
+  {
+    std::ostringstream s;
+    s << "floor: support " << floor.support << " pts, rms " << floor.rms << " m, normal vs axis "
+      << floor.axis_angle_deg << " deg";
+    rep.notes.push_back(s.str());
+  }
+  std::vector<double> normal_err, gnd_err, wall_err, vp_err, ms;
+  std::size_t n = seq.frames.size();
+  if (opt.max_frames > 0) n = std::min<std::size_t>(n, opt.max_frames);
+  Progress progress("popup-eval", n);
+  for (std::size_t i = 0; i < n; ++i, progress.step()) {
+    const SequenceFrame& f = seq.frames[i];
+    if (!f.T_world_cam_gt || f.depth_path.empty()) continue;
+    const cv::Mat rgb = load_rgb(f.rgb_path);
+    const cv::Mat gt = load_depth(f.depth_path, seq.depth_scale);
+    const SE3 T = floor.T_floor_world * *f.T_world_cam_gt;
+    cv::Mat mask;
+    if (!segmenter) mask = gt_floor_mask(gt, cam, *f.T_world_cam_gt, floor.floor_world);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (segmenter) {
+      SegmentationHints hints;
+      hints.camera = cam;
+      hints.T_world_cam = T;
+      hints.stem = f.stem();
+      hints.timestamp = f.timestamp;
+      SegmentationResult sr = segmenter->segment(rgb, hints);
+      if (sr.ok) mask = sr.mask;
+    }
+    const LineSegments lines = detect_lines(rgb, opt.lines);
+    const EdgeSelection sel = select_ground_edges(lines, mask, opt.edges);
+    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ++rep.frames;
+
+    rep.depth.add(depth_error_stats(model.depth, model.labels, gt, {1, 2}));
+    int walls = 0;
+    for (const auto& p : model.planes) walls += p.label == PlaneLabel::kWall && p.good;
+    rep.walls_total += walls;
+    if (walls == 0) ++rep.frames_without_walls;
+
+    const PlaneLabels gl = gt_plane_labels(gt, cam, opt.gt_planes);
+    std::vector<Eigen::Vector3d> pn, gn;
+    for (const auto& p : model.planes) pn.push_back(p.plane_cam.normal());
+    for (const auto& p : gl.planes_cam) gn.push_back(p.normal());
+    for (const auto& m : match_plane_normals(model.plane_index, pn, gl.labels, gn, opt.min_plane_overlap)) {
+      normal_err.push_back(m.angle_deg);
+      (model.planes[m.pred_index].label == PlaneLabel::kGround ? gnd_err : wall_err).push_back(m.angle_deg);
+    }
+    if (opt.use_vp) {
+      const auto vp = estimate_manhattan_rotation(cam, lines, opt.vp);
+      if (vp.ok) {
+        ++rep.vp_ok;
+        vp_err.push_back(gravity_angle_error(vp.R_world_cam, T.rotation()) * 180 / M_PI);
+      }
+    }
+    if (!opt.overlay_dir.empty() && opt.overlay_every > 0 && i % opt.overlay_every == 0) {
+      std::filesystem::create_directories(opt.overlay_dir);
+      cv::imwrite((std::filesystem::path(opt.overlay_dir) / ("overlay_" + f.stem() + ".png")).string(),
+                  draw_popup_overlay(rgb, model));
+    }
+  }
+  progress.finish();
+  rep.planes_matched = static_cast<int>(normal_err.size());
+  rep.normal_error_mean_deg = mean_of(normal_err);
+  rep.normal_error_median_deg = median_of(normal_err);
+  rep.ground_normal_error_mean_deg = mean_of(gnd_err);
+  rep.wall_normal_error_mean_deg = mean_of(wall_err);
+  rep.vp_gravity_median_deg = median_of(vp_err);
+  rep.vp_gravity_mean_deg = mean_of(vp_err);
+  rep.popup_ms_mean = mean_of(ms);
+  return rep;
+}
+
+std::string PopupEvalReport::to_text() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(2);
+  s << "dataset: " << dataset << " (ground: " << ground << ")\n";
+  s << "frames: " << frames << " (without a good wall: " << frames_without_walls << ", good walls: " << walls_total
+    << ")\n";
+  s << "depth over ground+wall pixels: mean abs error " << 100 * depth.mean_abs_error() << " cm, within 0.1 m "
+    << 100 * depth.fraction_within() << " %, compared " << depth.compared << " px\n";
+  s << "coverage (labelled ground/wall pixels / image): " << 100 * depth.coverage() << " %\n";
+  s << "plane normal error vs GT RANSAC planes: mean " << normal_error_mean_deg << " deg, median "
+    << normal_error_median_deg << " deg over " << planes_matched << " plane observations (ground mean "
+    << ground_normal_error_mean_deg << ", walls mean " << wall_normal_error_mean_deg << ")\n";
+  s << "VP rotation (gravity direction, roll+pitch) error: median " << vp_gravity_median_deg << " deg, mean "
+    << vp_gravity_mean_deg << " deg (" << vp_ok << "/" << frames << " frames solved)\n";
+  s << "pop-up time (lines + edges + pop-up + dense maps, this run): " << popup_ms_mean << " ms/frame\n";
+  for (const auto& n : notes) s << "note: " << n << "\n";
+  return s.str();
+}
+
+VpSyntheticReport evaluate_vp_synthetic(int n, const VanishingPointOptions& opt) {
+  const Camera cam(500, 500, 319.5, 239.5, 640, 480);
+  VpSyntheticReport r;
+  std::vector<double> g, rot;
+  for (int i = 1; i <= n; ++i) {
+    SyntheticManhattanOptions so;
+    so.seed = static_cast<std::uint32_t>(i);
+    const auto f = make_synthetic_manhattan_frame(cam, so);
+    const auto vp = estimate_manhattan_rotation(cam, f.segments, opt);
+    ++r.frames;
+    if (!vp.ok) continue;
+    ++r.ok;
+    g.push_back(gravity_angle_error(vp.R_world_cam, f.T_world_cam.rotation()) * 180 / M_PI);
+    rot.push_back(manhattan_rotation_error(vp.R_world_cam, f.T_world_cam.rotation()) * 180 / M_PI);
+  }
+  r.gravity_median_deg = median_of(g);
+  r.rotation_median_deg = median_of(rot);
+  r.gravity_max_deg = g.empty() ? 0 : *std::max_element(g.begin(), g.end());
+  return r;
+}
+
+std::string VpSyntheticReport::to_text() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "synthetic VP frames: " << frames << " (" << ok << " solved), gravity error median " << gravity_median_deg
+    << " deg (max " << gravity_max_deg << "), full rotation error (mod 90 deg yaw) median " << rotation_median_deg
+    << " deg\n";
+  return s.str();
+}
+
+}  // namespace popslam

@@ -1,0 +1,71 @@
+#pragma once
+// Measuring the single-image pop-up on a dataset with ground-truth depth and
+// poses (the numbers of `popslam popup-eval`):
+//  - the pose given to the pop-up is the GT pose in a floor-aligned world
+//    (T_floor_world from RANSAC on GT depth, eval/gt_planes.h);
+//  - depth error and fraction within 0.1 m over the pixels labelled ground or
+//    wall, coverage of the image (eval/depth_metrics.h);
+//  - normal error of each popped plane against the GT-depth RANSAC plane
+//    covering most of its pixels;
+//  - rotation from vanishing points (eq. 5) against the GT roll/pitch.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "popslam/eval/depth_metrics.h"
+#include "popslam/eval/gt_planes.h"
+#include "popslam/lines/edge_selection.h"
+#include "popslam/lines/line_detector.h"
+#include "popslam/popup/popup_options.h"
+#include "popslam/popup/vanishing_points.h"
+#include "popslam/segment/ground_segmenter.h"
+
+namespace popslam {
+
+struct PopupEvalOptions {
+  std::string ground = "gt";   // gt (GT floor masks) | a segment backend: classical | masks | onnx
+  SegmentOptions segment;      // backend options when ground != gt (backend is set from ground)
+  int max_frames = 0;          // 0 = all frames
+  int min_plane_overlap = 500; // pixels for a plane normal match
+  std::string overlay_dir;     // if set, overlay_<stem>.png for every overlay_every-th frame
+  int overlay_every = 10;
+  bool use_vp = true;          // also measure the VP rotation
+  PopupOptions popup;
+  LineDetectorOptions lines;
+  EdgeSelectionOptions edges;
+  VanishingPointOptions vp;
+  FloorOptions floor;
+  RansacPlaneOptions gt_planes;
+};
+
+struct PopupEvalReport {
+  std::string dataset, ground;
+  int frames = 0;
+  DepthErrorStats depth;          // ground + wall pixels
+  int planes_matched = 0;
+  double normal_error_mean_deg = 0, normal_error_median_deg = 0;
+  double ground_normal_error_mean_deg = 0, wall_normal_error_mean_deg = 0;
+  int walls_total = 0;            // popped walls (good ones)
+  int frames_without_walls = 0;
+  int vp_ok = 0;
+  double vp_gravity_median_deg = 0, vp_gravity_mean_deg = 0;
+  double popup_ms_mean = 0;       // lines + edges + pop-up, per frame (wall clock)
+  std::vector<std::string> notes;
+  std::string to_text() const;
+};
+
+/// Runs the evaluation over a sequence folder (TUM, ICL or plain folder with
+/// depth and poses, io/sequence.h). camera: a preset or calibration file.
+PopupEvalReport evaluate_popup_sequence(const std::string& dataset_dir, const std::string& camera,
+                                        const PopupEvalOptions& opt);
+
+struct VpSyntheticReport {
+  int frames = 0, ok = 0;
+  double gravity_median_deg = 0, rotation_median_deg = 0, gravity_max_deg = 0;
+  std::string to_text() const;
+};
+/// VP rotation error on n synthetic Manhattan frames (0.5 px noise, 10 %
+/// outliers, seeds 1..n).
+VpSyntheticReport evaluate_vp_synthetic(int n, const VanishingPointOptions& opt = {});
+
+}  // namespace popslam
