@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "popslam/core/yaml_config.h"
 #include "popslam/lines/edge_selection.h"
 #include "popslam/lines/line_detector.h"
 
@@ -200,4 +201,23 @@ TEST(SelectGroundEdges, RealCorridorSamples) {
     // are extended past xi to the border); a missed wall drops it below 0.6.
     EXPECT_GT(sel.diag.coverage_px, 0.75 * (hi - lo)) << id;
   }
+}
+
+TEST(ExampleConfig, LinesAndEdgesReadBackAsDefaults) {
+  const std::string path = POPSLAM_SOURCE_DIR "/configs/segment_lines.yaml";
+  const YAML::Node root = YAML::LoadFile(path);
+  LineDetectorOptions l;
+  l.method = "";
+  YamlReader rl(root["lines"], path);
+  l.visit(rl);
+  rl.finish();
+  EXPECT_EQ(l.method, LineDetectorOptions{}.method);
+  EdgeSelectionOptions e;
+  e.overlap_px = -1;
+  YamlReader re(root["edges"], path);
+  e.visit(re);
+  re.finish();
+  EXPECT_DOUBLE_EQ(e.overlap_px, 20.0);  // the original release's interval_overlap_thre
+  EXPECT_DOUBLE_EQ(e.close_px, 50.0);
+  EXPECT_NO_THROW(e.check());
 }

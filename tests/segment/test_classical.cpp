@@ -95,3 +95,27 @@ TEST(Classical, BadInput) {
   bad.iterations = 0;
   EXPECT_THROW(bad.check(), Error);
 }
+
+// Measured quality on real data (bench_segment --eval prints the full
+// figures): corridor samples mean IoU 0.612, TUM fr3/cabinet first 20
+// keyframes 0.779 with the GT roll/pitch/height prior. The bounds sit ~0.05
+// below, so a regression of the method fails here; they are far from the
+// 0.90 target, which the classical backend does not reach (see the report).
+TEST(Classical, RealDataIoURegression) {
+  auto seg = make_ground_segmenter(SegmentOptions{});
+  const auto corridor = load_labelled_samples(POPSLAM_SHARED_DIR "/data/popup_corridor_samples");
+  const SegmentationScore c = evaluate_segmentation(*seg, corridor, "corridor");
+  EXPECT_EQ(c.n_failed, 0);
+  EXPECT_GT(c.mean_iou, 0.56);
+  DepthGtOptions dg;
+  dg.max_frames = 20;
+  const auto tum = load_depth_gt_samples(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes", dg);
+  ASSERT_EQ(tum.size(), 20u);
+  const SegmentationScore t = evaluate_segmentation(*seg, tum, "tum");
+  EXPECT_EQ(t.n_failed, 0);
+  EXPECT_GT(t.mean_iou, 0.70);
+  for (const auto& f : t.frames) {
+    EXPECT_TRUE(std::isfinite(f.iou));
+    EXPECT_GE(f.iou, 0.0);
+  }
+}

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/core/yaml_config.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/segment/segmentation_eval.h"
 
@@ -167,4 +168,20 @@ TEST_F(OnnxBackend, BadModelFileIsAnInputError) {
   o.floor_classes = {7};  // channel 7 of a 2-class output
   OnnxGroundNet net(o);
   EXPECT_THROW(net.probability(half_blue()), Error);
+}
+
+// configs/segment_lines.yaml holds every option of the three structs with
+// its default: reading it back gives the defaults, and unknown keys would throw.
+TEST(ExampleConfig, ReadsBackAsDefaults) {
+  const std::string path = POPSLAM_SOURCE_DIR "/configs/segment_lines.yaml";
+  const YAML::Node root = YAML::LoadFile(path);
+  SegmentOptions s;
+  s.classical.w_edge = -1;  // must be overwritten by the file
+  YamlReader rs(root["segment"], path);
+  s.visit(rs);
+  rs.finish();
+  EXPECT_EQ(s.backend, "classical");
+  EXPECT_DOUBLE_EQ(s.classical.w_edge, ClassicalSegmenterOptions{}.w_edge);
+  EXPECT_DOUBLE_EQ(s.classical.other_top_fraction, ClassicalSegmenterOptions{}.other_top_fraction);
+  EXPECT_NO_THROW(s.check());
 }

@@ -171,7 +171,9 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
   // normalised by its 95th percentile so w_edge is image-independent.
   cv::Mat labf, gy;
   lab.convertTo(labf, CV_32FC3);
+  cv::Mat gx;
   cv::Sobel(labf, gy, CV_32F, 0, 1, 3);
+  cv::Sobel(labf, gx, CV_32F, 1, 0, 3);
   std::vector<float> g(static_cast<size_t>(Ws) * (Hs + 1), 0.f);
   for (int v = 1; v < Hs; ++v) {
     const cv::Vec3f* a = gy.ptr<cv::Vec3f>(v - 1);
@@ -183,11 +185,30 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
       g[v * Ws + u] = s;
     }
   }
+  // Texture inside the floor run: gradient magnitude in any direction
+  // (objects standing on the floor have vertical edges, the floor has few).
+  std::vector<float> gin(static_cast<size_t>(Ws) * (Hs + 1), 0.f);
+  for (int v = 0; v < Hs; ++v) {
+    const cv::Vec3f* a = gx.ptr<cv::Vec3f>(v);
+    const cv::Vec3f* b = gy.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < Ws; ++u) {
+      float sx = 0, sy = 0;
+      for (int c = 0; c < 3; ++c) sx += std::abs(a[u][c]), sy += std::abs(b[u][c]);
+      gin[v * Ws + u] = std::max(sx, sy);
+    }
+  }
+  {
+    std::vector<float> tmp(gin.begin(), gin.begin() + static_cast<long>(Hs) * Ws);
+    const size_t k = tmp.size() * 99 / 100;
+    std::nth_element(tmp.begin(), tmp.begin() + static_cast<long>(k), tmp.end());
+    const float ref = std::max(tmp[k], 24.0f);
+    for (float& x : gin) x = std::min(x / ref, 1.0f);
+  }
   {
     std::vector<float> tmp(g.begin() + Ws, g.begin() + static_cast<long>(Hs) * Ws);
-    const size_t k = tmp.size() * 95 / 100;
+    const size_t k = tmp.size() * 99 / 100;
     std::nth_element(tmp.begin(), tmp.begin() + static_cast<long>(k), tmp.end());
-    const float ref = std::max(tmp[k], 8.0f);  // flat images: no edge counts
+    const float ref = std::max(tmp[k], 24.0f);  // flat images: no edge counts
     for (float& x : g) x = std::min(x / ref, 1.0f);
   }
 
@@ -240,7 +261,7 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
       double* c = &cost[static_cast<size_t>(u) * K];
       c[Hs] = 0;  // no floor in this column
       // Floors are low-texture: every edge inside the floor run costs.
-      for (int v = Hs - 1; v >= 0; --v) c[v] = c[v + 1] - llr[v * Ws + u] + opt.w_inside_edge * g[(v + 1) * Ws + u];
+      for (int v = Hs - 1; v >= 0; --v) c[v] = c[v + 1] - llr[v * Ws + u] + opt.w_inside_edge * gin[v * Ws + u];
       for (int v = 0; v < Hs; ++v) c[v] -= opt.w_edge * g[v * Ws + u];
       for (int v = 0; v < std::min(vmin[u], Hs); ++v) c[v] = kInf;
     }

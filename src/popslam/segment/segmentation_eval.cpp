@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -108,7 +109,19 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
     s.name = fr.stem();
     s.bgr = load_rgb(fr.rgb_path);
     const cv::Mat depth = load_depth(fr.depth_path, seq.depth_scale);
-    s.gt = gt_floor_mask(depth, cam, *fr.T_world_cam_gt, floor.floor_world, opt.floor_tol);
+    s.gt = cv::Mat(depth.size(), CV_8UC1, cv::Scalar(0));
+    {
+      const SE3& T = *fr.T_world_cam_gt;
+      for (int v = 0; v < depth.rows; ++v)
+        for (int u = 0; u < depth.cols; ++u) {
+          const double z = depth.at<float>(v, u);
+          if (!(z > 0) || !std::isfinite(z)) continue;
+          const double sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+          const double tol = std::max(opt.floor_tol, opt.k_sigma * sz);
+          const Eigen::Vector3d X = T * cam.back_project(Eigen::Vector2d(u, v), z);
+          if (std::abs(floor.floor_world.signed_distance(X)) < tol) s.gt.at<uchar>(v, u) = 255;
+        }
+    }
     s.valid = depth > 0;
     s.hints.camera = cam;
     s.hints.stem = s.name;

@@ -50,13 +50,16 @@ std::vector<SegmentationSample> load_labelled_samples(const std::string& dir);
 struct DepthGtOptions {
   std::string camera = "";  // preset or calibration file; "" = by folder (icl / tum-fr3)
   bool pose_prior = true;   // give the GT roll/pitch/height (floor-aligned T_world_cam) as hints
-  double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < tol [m]
+  double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < max(tol, k_sigma * sigma_z(z)) [m]
+  double k_sigma = 3.0;     // with sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 m, the Kinect axial noise
+                            // model of Nguyen et al. 2012 (far floor would otherwise be missed); 0 = off
   int max_frames = 0;       // 0 = all
 };
 
 /// A TUM/ICL sequence with GT depth and poses: the floor plane is estimated
-/// from the GT depth (estimate_floor), GT masks are gt_floor_mask, valid =
-/// pixels with depth; hints carry the standard camera and, with pose_prior,
+/// from the GT depth (estimate_floor), GT masks are the pixels whose GT 3D
+/// point lies on it within the depth-dependent tolerance, valid = pixels with
+/// depth; hints carry the standard camera and, with pose_prior,
 /// the pose in the floor-aligned world (z up, floor at z = 0).
 std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt = {});
 

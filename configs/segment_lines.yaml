@@ -1,0 +1,125 @@
+# Ground segmentation, line detection and ground-wall edge selection
+# (Pop-up SLAM Sec. III-A/B): the documented defaults. Each top-level map
+# is one options struct: segment = SegmentOptions, lines =
+# LineDetectorOptions, edges = EdgeSelectionOptions.
+segment:
+  # ground segmentation backend: classical | masks | onnx
+  backend: classical
+  # backend 'masks': precomputed masks
+  masks:
+    # folder of 8-bit masks (255 = ground); matched by stem, trailing frame number, or timestamp
+    dir: ""
+    # only files whose name starts with this are masks (e.g. label_; empty = all)
+    prefix: ""
+    # timestamp matching: max |t_frame - t_mask| [s]
+    max_dt: 0.02
+  # backend 'classical': training-free floor boundary
+  classical:
+    # width of the downscaled image the boundary DP runs on [px]
+    work_width: 160
+    # floor seed: this bottom fraction of the rows ...
+    seed_bottom_fraction: 0.12
+    # ... and this central fraction of the columns
+    seed_center_fraction: 0.5
+    # non-floor seed without a horizon: this top fraction of the rows
+    other_top_fraction: 0.35
+    # bins per Lab channel of the colour histograms
+    hist_bins: 16
+    # weight of the uniform component of the floor colour density
+    floor_uniform: 0.02
+    # weight of the uniform component of the non-floor colour density
+    other_uniform: 0.5
+    # per-pixel log-likelihood ratio clipped to +-this
+    llr_clip: 3
+    # weight of the boundary edge strength (per column, in LLR units)
+    w_edge: 6
+    # cost of each edge response inside the floor run (floors are low-texture)
+    w_inside_edge: 6
+    # boundary smoothness: cost per row of change between columns (work resolution)
+    w_smooth: 0.6
+    # truncation of the smoothness cost (allows jumps at occluders)
+    jump_cost: 12
+    # colour model re-estimations from the DP labelling (>= 1)
+    iterations: 1
+    # bound the floor by the horizon when camera and T_world_cam are given
+    use_horizon: true
+    # floor starts this far below the horizon [px, full resolution]
+    horizon_margin_px: 2
+    # full-resolution edge snapping band, +- rows [px] (0 = none)
+    refine_band_px: 4
+    # full-resolution snapping: cost per row of change between columns
+    refine_smooth: 0.5
+  # backend 'onnx': segmentation network via OpenCV dnn
+  onnx:
+    # path of the .onnx file
+    model: ""
+    # network input width [px]
+    input_width: 320
+    # network input height [px]
+    input_height: 240
+    # per-channel mean subtracted from 0..255 values (network channel order)
+    mean: [0, 0, 0]
+    # per-channel divisor applied after the mean (255 = inputs in [0, 1])
+    scale: [255, 255, 255]
+    # feed RGB (true) or BGR (false)
+    swap_rb: true
+    # output channel indices that count as ground
+    floor_classes: [1]
+    # apply softmax (C > 1) or sigmoid (C = 1) to the raw output
+    softmax: true
+    # ground where the ground probability exceeds this
+    threshold: 0.5
+lines:
+  # line detector: lsd (OpenCV LSD) | fld (ximgproc FastLineDetector)
+  method: fld
+  # LSD refinement: none | std | adv (LSD_REFINE_*; the original release used adv)
+  lsd_refine: std
+  # drop segments with both endpoints within this distance of the same image border [px]
+  border_margin: 10
+  # drop segments shorter than this [px] (0 = keep all)
+  min_length: 0
+  # histogram-equalise grey images whose mean intensity is below this [0..255] (0 = never)
+  equalize_below: 90
+  # FLD: minimum segment length [px]
+  fld_length_threshold: 10
+  # FLD: max point-to-line distance when fitting [px]
+  fld_distance_threshold: 1.414
+  # FLD: first Canny hysteresis threshold
+  fld_canny_th1: 50
+  # FLD: second Canny hysteresis threshold
+  fld_canny_th2: 50
+  # FLD: Canny Sobel aperture (3, 5 or 7; 0 = no Canny)
+  fld_canny_aperture: 3
+  # FLD: merge collinear segments
+  fld_do_merge: false
+edges:
+  # drop segments within this angle of vertical [deg]
+  vertical_deg: 15
+  # drop candidate segments shorter than this [px]
+  min_length: 15
+  # delta_close of Eq. 2: max distance of every edge sample to the ground boundary xi [px]
+  close_px: 50
+  # delta_ovlp of Eq. 3: max pairwise horizontal overlap of selected edges [px]
+  overlap_px: 20
+  # join broken collinear pieces before the greedy selection
+  pre_merge: true
+  # pre-join: max gap between end and start, and max lateral offset [px]
+  pre_merge_dist: 10
+  # pre-join: max angle difference [deg]
+  pre_merge_angle_deg: 10
+  # side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)
+  closing_kernel: 11
+  # points of the ground contour this close to the image border are not part of xi [px]
+  curve_border_px: 2
+  # cut horizontally overlapping selected edges at the middle of their overlap
+  trim_overlaps: true
+  # post-processing: drop selected edges shorter than this [px]
+  post_short: 20
+  # post-processing: snap end(i) and start(i+1) to their midpoint when closer than this [px]
+  bind_px: 15
+  # post-processing: merge neighbours whose endpoints are this close to the other's line [px]
+  merge_dist: 10
+  # post-processing: merge neighbours with angle difference below this [deg]
+  merge_angle_deg: 10
+  # post-processing: extend the outer ends to the image border if the extended edge stays this close to xi [px] (0 = never)
+  extend_px: 50
