@@ -126,6 +126,40 @@ TEST(CliEval, RpeJsonKeys) {
   EXPECT_DOUBLE_EQ(j["rot_rmse"].get<double>(), lib.rot_deg.rmse);
 }
 
+TEST(CliEval, EurocAndKittiFormatsGiveTheTumFigures) {
+  const Trajectory gt = read_trajectory(kGt2), est = read_trajectory(kEst2);
+  const fs::path d = temp_dir();
+  write_trajectory((d / "gt.csv").string(), gt, TrajectoryFormat::kEuroc);
+  write_trajectory((d / "est.csv").string(), est, TrajectoryFormat::kEuroc);
+  const CliRun tum = run("eval ate --gt " + quote(kGt2) + " --est " + quote(kEst2) + " --align sim3 --json");
+  const CliRun euroc = run("eval ate --gt " + quote((d / "gt.csv").string()) + " --est " +
+                           quote((d / "est.csv").string()) + " --align sim3 --format euroc --json");
+  ASSERT_EQ(tum.code, 0) << tum.err;
+  ASSERT_EQ(euroc.code, 0) << euroc.err;
+  const auto a = nlohmann::json::parse(tum.out), b = nlohmann::json::parse(euroc.out);
+  EXPECT_EQ(a["pairs"], b["pairs"]);
+  // Same poses (shortest round-trip text); stamps move by < 1 us, which
+  // changes no association at 0.02 s here, so the figures agree to rounding.
+  EXPECT_NEAR(a["rmse"].get<double>(), b["rmse"].get<double>(), 1e-12);
+  EXPECT_NEAR(a["scale"].get<double>(), b["scale"].get<double>(), 1e-12);
+
+  // KITTI has no stamps (pose i at t = i): the associated GT poses, written
+  // one per estimate pose, pair by index.
+  AteOptions opt;
+  opt.align = "sim3";
+  const AteResult lib = compute_ate(gt, est, opt);
+  Trajectory g2, e2;
+  for (const auto& [i, j] : lib.matches) g2.push_back(gt[i]), e2.push_back(est[j]);
+  write_trajectory((d / "gt.kitti").string(), g2, TrajectoryFormat::kKitti);
+  write_trajectory((d / "est.kitti").string(), e2, TrajectoryFormat::kKitti);
+  const CliRun kitti = run("eval ate --gt " + quote((d / "gt.kitti").string()) + " --est " +
+                           quote((d / "est.kitti").string()) + " --align sim3 --format kitti --json");
+  ASSERT_EQ(kitti.code, 0) << kitti.err;
+  const auto k = nlohmann::json::parse(kitti.out);
+  EXPECT_EQ(k["pairs"], a["pairs"]);
+  EXPECT_NEAR(k["rmse"].get<double>(), a["rmse"].get<double>(), 1e-12);
+}
+
 TEST(CliEval, MissingFileExits2NamingIt) {
   const std::string missing = (temp_dir() / "nope.txt").string();
   const CliRun r = run("eval ate --gt " + quote(kGt1) + " --est " + quote(missing));
