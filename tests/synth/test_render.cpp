@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "popslam/io/calibration.h"
@@ -293,4 +294,44 @@ TEST(SynthRender, Loop60FolderLoadsAndClosesTheLoop) {
   for (const auto& f : rs.frames) far = std::max(far, (f.T_world_cam_gt->translation() - rs.frames[0].T_world_cam_gt->translation()).norm());
   EXPECT_GT(far, 15);
   fs::remove_all(dir);
+}
+
+// Vignetting scales linear radiance by 1 - k at the corners; after gamma 2.2
+// the 8-bit corner value is (1 - k)^(1/2.2) times the clean one.
+TEST(SynthRender, VignettingDarkensCornersByItsFactor) {
+  const Scene s = preset_scene("corridor");
+  TrajectoryOptions to;
+  to.frames = 1;
+  const Trajectory t = generate_trajectory(s, to);
+  RenderOptions clean = small().clean(), vig = clean;
+  vig.vignetting = 0.2;
+  const RenderedFrame a = Renderer(compile_scene(s), clean).render(t[0].T_world_cam, 0, 0);
+  const RenderedFrame b = Renderer(compile_scene(s), vig).render(t[0].T_world_cam, 0, 0);
+  const cv::Rect corner(0, 0, 3, 3), centre(78, 58, 4, 4);
+  const double rc = cv::mean(b.rgb(corner))[1] / cv::mean(a.rgb(corner))[1];
+  const double rm = cv::mean(b.rgb(centre))[1] / cv::mean(a.rgb(centre))[1];
+  // The 3x3 corner patch sits at 97-100 % of the corner radius; +-1 level of rounding.
+  EXPECT_NEAR(rc, std::pow(1 - 0.2 * 0.985, 1 / 2.2), 0.015);
+  EXPECT_NEAR(rm, 1.0, 0.01);
+}
+
+// Motion blur smooths the image along the motion and leaves the geometry alone.
+TEST(SynthRender, MotionBlurSmoothsAlongTheMotion) {
+  const Scene s = preset_scene("office");
+  RenderOptions sharp = small(320, 240).clean(), blur = sharp;
+  blur.motion_blur = 1.0;
+  // A fast pan: 3 deg of yaw between frames, about 14 px at f = 262.
+  const SE3 T1 = camera_pose(Eigen::Vector3d(3, 1.5, 1.0), 1.2, 0.15, 0);
+  const SE3 T0 = camera_pose(Eigen::Vector3d(3, 1.5, 1.0), 1.2 + 3 * M_PI / 180, 0.15, 0);
+  const Renderer rs(compile_scene(s), sharp), rb(compile_scene(s), blur);
+  const RenderedFrame a = rs.render(T1, 0, 0, &T0), b = rb.render(T1, 0, 0, &T0);
+  EXPECT_EQ(cv::countNonZero(a.plane_ids != b.plane_ids), 0);
+  auto grad = [](const cv::Mat& img) {
+    cv::Mat g, d;
+    cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+    g.convertTo(g, CV_32F);
+    cv::Mat dx = g(cv::Rect(1, 0, g.cols - 1, g.rows)) - g(cv::Rect(0, 0, g.cols - 1, g.rows));
+    return cv::sum(dx.mul(dx))[0];  // energy: a step spread over L px loses ~L x
+  };
+  EXPECT_LT(grad(b.rgb), 0.3 * grad(a.rgb));  // vertical edges smeared over ~14 px
 }
