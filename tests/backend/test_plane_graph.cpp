@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "popslam/backend/corridor_sim.h"
 #include "popslam/backend/plane_graph.h"
 #include "popslam/core/error.h"
+#include "popslam/core/yaml_config.h"
 
 namespace popslam {
 namespace {
@@ -342,6 +344,42 @@ TEST(PlaneGraph, RejectsBadInput) {
   PlaneGraphOptions bad;
   bad.plane_error = "euler";
   EXPECT_THROW(PlaneGraph{bad}, Error);
+}
+
+}  // namespace
+}  // namespace popslam
+
+namespace popslam {
+namespace {
+
+TEST(PlaneGraphOptions, YamlRoundTripAndCheck) {
+  PlaneGraphOptions o;
+  std::ostringstream os;
+  YamlWriter w(os);
+  o.visit(w);
+  // Documented defaults are written and read back unchanged.
+  const YAML::Node root = YAML::Load(os.str());
+  PlaneGraphOptions back;
+  back.window.window_poses = 99;
+  YamlReader r(root, "defaults.yaml");
+  back.visit(r);
+  r.finish();
+  EXPECT_EQ(back.window.window_poses, o.window.window_poses);
+  EXPECT_EQ(back.plane_error, "normal_offset");
+  EXPECT_DOUBLE_EQ(back.noise.offset_per_m2, o.noise.offset_per_m2);
+  // A typo is an InputError naming the file.
+  YamlReader bad(YAML::Load("window: {window_pose: 3}"), "cfg.yaml");
+  PlaneGraphOptions x;
+  EXPECT_THROW({
+    x.visit(bad);
+    bad.finish();
+  }, InputError);
+  x = PlaneGraphOptions{};
+  x.window.linear_solver = "qr";
+  EXPECT_THROW(x.check(), Error);
+  x = PlaneGraphOptions{};
+  x.noise.offset0 = 0;
+  EXPECT_THROW(x.check(), Error);
 }
 
 }  // namespace
