@@ -58,8 +58,23 @@ void BM_DetectAndSelect(benchmark::State& st, std::string method) {
     benchmark::DoNotOptimize(select_ground_edges(detect_lines(s.gray, opt), s.mask));
   }
 }
+// FLD only in the band around the ground boundary (where I_close can hold).
+// Measured slower than the full image on these samples (the band covers most
+// of the image and xi is extracted twice); kept to show it.
+void BM_DetectAndSelectRoi(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const EdgeSelectionOptions eo;
+  int i = 0;
+  for (auto _ : st) {
+    const Sample& s = sample(i++);
+    const cv::Rect roi = boundary_roi(ground_boundary_curve(s.mask, eo.closing_kernel, eo.curve_border_px),
+                                      s.gray.size(), eo.close_px);
+    benchmark::DoNotOptimize(select_ground_edges(detect_lines(s.gray, {}, roi), s.mask, eo));
+  }
+}
 }  // namespace
 
+BENCHMARK(BM_DetectAndSelectRoi)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectLines, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectLines, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelectEdges)->Unit(benchmark::kMillisecond);

@@ -221,3 +221,21 @@ TEST(ExampleConfig, LinesAndEdgesReadBackAsDefaults) {
   EXPECT_DOUBLE_EQ(e.close_px, 50.0);
   EXPECT_NO_THROW(e.check());
 }
+
+// Searching only the band around xi finds about the same selection on the
+// real corridor images (coverage within 10 % of the width: FLD's Canny
+// hysteresis changes slightly at the ROI edge).
+TEST(SelectGroundEdges, RoiDetectionMatchesFullImage) {
+  for (const char* id : {"0050", "0115", "0185", "0700"}) {
+    const std::string dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples/";
+    const cv::Mat img = cv::imread(dir + "rgb_" + id + ".png", cv::IMREAD_GRAYSCALE);
+    const cv::Mat mask = cv::imread(dir + "label_" + id + ".png", cv::IMREAD_GRAYSCALE);
+    const EdgeSelectionOptions opt;
+    const cv::Rect roi = boundary_roi(ground_boundary_curve(mask), img.size(), opt.close_px);
+    ASSERT_GT(roi.area(), 0);
+    const EdgeSelection full = select_ground_edges(detect_lines(img), mask, opt);
+    const EdgeSelection part = select_ground_edges(detect_lines(img, {}, roi), mask, opt);
+    EXPECT_NEAR(part.diag.coverage_px, full.diag.coverage_px, 0.1 * img.cols) << id;
+  }
+  EXPECT_TRUE(boundary_roi({}, {640, 480}, 50).empty());
+}

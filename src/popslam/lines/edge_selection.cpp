@@ -133,6 +133,15 @@ std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask, i
   return out;
 }
 
+cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& xi, cv::Size image, double margin) {
+  if (xi.empty()) return {};
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& p : xi) x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+  const cv::Rect r(cv::Point(static_cast<int>(std::floor(x0 - margin)), static_cast<int>(std::floor(y0 - margin))),
+                   cv::Point(static_cast<int>(std::ceil(x1 + margin)) + 1, static_cast<int>(std::ceil(y1 + margin)) + 1));
+  return r & cv::Rect(0, 0, image.width, image.height);
+}
+
 namespace {
 
 // Point set with a uniform bucket grid: "is p within r of the curve" for

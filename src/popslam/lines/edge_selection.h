@@ -110,6 +110,11 @@ std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask,
                                                    int closing_kernel = 11,
                                                    double border_px = 2.0);
 
+/// Bounding box of xi grown by margin and clipped to the image: the only
+/// place where edges can satisfy I_close with margin = close_px. Empty when
+/// xi is empty.
+cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& boundary, cv::Size image, double margin);
+
 /// Runs steps 1-4 above. Bad input (empty mask, no ground, no lines, wrong
 /// mask type) gives an empty selection with a warning in diag.warnings (and
 /// in the log), never an exception or NaN. Segments with an endpoint more

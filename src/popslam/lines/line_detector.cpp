@@ -35,7 +35,7 @@ bool hugs_border(const LineSegment& s, int w, int h, double m) {
 
 }  // namespace
 
-LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt) {
+LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt, const cv::Rect& roi_in) {
   opt.check();
   if (image.empty()) return {};
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
@@ -51,6 +51,10 @@ LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt) 
     gray = eq;
   }
 
+  cv::Rect roi(0, 0, gray.cols, gray.rows);
+  if (roi_in.area() > 0) roi &= roi_in;
+  if (roi.width < 2 || roi.height < 2) return {};
+  const cv::Mat sub = gray(roi);
   std::vector<cv::Vec4f> raw;
   if (opt.method == "lsd") {
     // Created per call: the detector is cheap to build and not thread-safe.
@@ -58,18 +62,18 @@ LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt) 
         opt.lsd_refine == "adv"   ? cv::LSD_REFINE_ADV
         : opt.lsd_refine == "std" ? cv::LSD_REFINE_STD
                                   : cv::LSD_REFINE_NONE);
-    lsd->detect(gray, raw);
+    lsd->detect(sub, raw);
   } else {
     cv::Ptr<cv::ximgproc::FastLineDetector> fld = cv::ximgproc::createFastLineDetector(
         opt.fld_length_threshold, static_cast<float>(opt.fld_distance_threshold),
         opt.fld_canny_th1, opt.fld_canny_th2, opt.fld_canny_aperture, opt.fld_do_merge);
-    fld->detect(gray, raw);
+    fld->detect(sub, raw);
   }
 
   LineSegments out;
   out.reserve(raw.size());
   for (const cv::Vec4f& r : raw) {
-    LineSegment s{{r[0], r[1]}, {r[2], r[3]}};
+    LineSegment s{{r[0] + roi.x, r[1] + roi.y}, {r[2] + roi.x, r[3] + roi.y}};
     if (!s.p0.allFinite() || !s.p1.allFinite()) continue;
     if (s.length() < opt.min_length || s.length() <= 0) continue;
     if (hugs_border(s, gray.cols, gray.rows, opt.border_margin)) continue;

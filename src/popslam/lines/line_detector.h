@@ -50,6 +50,10 @@ struct LineDetectorOptions {
 /// Detects line segments in an 8-bit image (grey, or BGR converted to grey).
 /// An empty image or one without lines gives an empty list (never throws for
 /// image content); throws popslam::Error for an unsupported image type.
-LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt = {});
+/// With a non-empty roi, only image(roi) is searched (e.g. the band around
+/// the ground boundary, see boundary_roi() in edge_selection.h); segments are
+/// returned in full-image coordinates and the border filter still refers to
+/// the full image.
+LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt = {}, const cv::Rect& roi = {});
 
 }  // namespace popslam
