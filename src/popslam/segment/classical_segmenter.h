@@ -6,21 +6,32 @@
 // boundary curve is the minimiser, found exactly by dynamic programming over
 // columns, of
 //
-//   E(b) = sum_u [ sum_{v >= b(u)} (-LLR(u, v) + w_inside_edge * G(u, v + 1))
+//   E(b) = sum_u [ sum_{v >= b(u)} (-LLR(u, v) + w_inside_edge * T(u, v))
 //                  -  w_edge * G(u, b(u)) ]
 //        + sum_u min(w_smooth * |b(u) - b(u+1)|, jump_cost)
 //
 // where LLR = log p(colour | floor) - log p(colour | other) from two Lab
-// colour histograms, G the normalised vertical intensity gradient at the
-// boundary, and the truncated L1 term keeps the curve coherent while
-// allowing jumps at occluding objects. The histograms are seeded from the
-// bottom-centre of the image (floor) and the upper part (other), then
-// re-estimated from the DP labelling (iterations, as in GrabCut). When the
+// colour histograms (blurred over neighbouring bins, mixed with a uniform
+// density so that colours never seen on the floor count as "other"), G the
+// normalised vertical colour gradient at the boundary, T the normalised
+// gradient magnitude inside the run (floors are low-texture; objects standing
+// on them have edges), and the truncated L1 term keeps the curve coherent
+// while allowing jumps at occluders. The floor histogram is seeded with the
+// dominant colour of the bottom-centre band (non-edge pixels within one bin
+// of its mode: the band may also hold furniture); "other" with the pixels
+// above the horizon when it is known, else the top rows. With iterations > 1
+// both are re-estimated from the DP labelling (as in GrabCut). When the
 // camera and T_world_cam (z-up world, floor at z = 0) are given, the horizon
-// of the floor plane bounds b(u): no floor above it, and the "other" seed
-// is taken above it. The DP runs on an image downscaled to work_width; the
-// curve is then refined at full resolution to the strongest horizontal edge
-// in a small band (a second, band-limited DP), i.e. snapped to edges.
+// of the floor plane also bounds b(u). The DP runs on an image downscaled to
+// work_width; the curve is then refined at full resolution to the strongest
+// horizontal edge within refine_band_px (a second, band-limited DP on the
+// offsets), i.e. snapped to edges. About 1.4 ms CPU at 640x480.
+//
+// Measured (bench_segment --eval): mean floor IoU 0.61 on the corridor
+// samples, 0.20 on ICL kt3 and 0.80 on TUM fr3/cabinet (with the GT pose
+// prior). Known failure: furniture or walls whose colour matches the floor
+// and that touch the floor run are swallowed (ICL desks and cabinets, bright
+// corridor walls); far, differently lit floor is missed.
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
