@@ -120,6 +120,7 @@ void TrajectoryOptions::check() const {
   if (!(fps > 0)) throw Error("trajectory fps must be > 0");
   if (frames < 0) throw Error("trajectory frames must be >= 0");
   if (std::abs(pitch_deg) >= 89) throw Error("trajectory pitch_deg must be within (-89, 89)");
+  if (!(look_ahead >= 0)) throw Error("trajectory look_ahead must be >= 0");
   for (double j : {roll_jitter_deg, pitch_jitter_deg, yaw_jitter_deg, height_jitter})
     if (!(j >= 0)) throw Error("trajectory jitter must be >= 0");
 }
@@ -161,6 +162,14 @@ Trajectory generate_trajectory(const Scene& scene, const TrajectoryOptions& opt)
     Vector2d xy;
     double heading = 0;
     sample(pieces, s, xy, heading);
+    if (opt.look_ahead > 0) {
+      double sa = s + opt.look_ahead, ha = 0;
+      if (scene.path.closed) sa = std::fmod(sa, total);
+      Vector2d ahead;
+      sample(pieces, sa, ahead, ha);
+      // Near the end of an open path the chord vanishes: keep the tangent.
+      if ((ahead - xy).norm() > 0.25 * opt.look_ahead) heading = heading_of(ahead - xy);
+    }
     const double yaw = heading + scene.path.yaw_offset_deg * deg + opt.yaw_jitter_deg * deg * jy(t);
     const double pitch = opt.pitch_deg * deg + opt.pitch_jitter_deg * deg * jp(t);
     const double roll = opt.roll_jitter_deg * deg * jr(t);

@@ -2,8 +2,9 @@
 // Handheld-like camera walk along a scene's path (docs/synth.md).
 //
 // The camera moves at constant speed along the path polyline with corners
-// rounded by circular arcs, looking along the walking direction (plus the
-// path's yaw offset), pitched down by pitch_deg, at `height` above the floor,
+// rounded by circular arcs, looking towards the path point look_ahead metres
+// ahead (plus the path's yaw offset), so that it turns into a corridor
+// before reaching the corner, pitched down by pitch_deg, at `height` above the floor,
 // with smooth deterministic roll / pitch / yaw / height jitter (sums of
 // sinusoids with seeded frequencies and phases). Poses are T_world_cam
 // (camera x right, y down, z forward; world z up).
@@ -25,6 +26,7 @@ struct TrajectoryOptions {
   double pitch_jitter_deg = 1.5;
   double yaw_jitter_deg = 1.0;
   double height_jitter = 0.015; // std of height jitter [m]
+  double look_ahead = 1.2;      // heading towards the path point this far ahead [m]; 0 = tangent
   double start_time = 0.0;      // timestamp of frame 0 [s]
   int seed = 1;
 
@@ -39,6 +41,7 @@ struct TrajectoryOptions {
     v("pitch_jitter_deg", pitch_jitter_deg, "std of the smooth pitch jitter [deg]");
     v("yaw_jitter_deg", yaw_jitter_deg, "std of the smooth yaw jitter [deg]");
     v("height_jitter", height_jitter, "std of the smooth height jitter [m]");
+    v("look_ahead", look_ahead, "look at the path point this far ahead [m] (turns start early, like a walker); 0 = tangent");
     v("start_time", start_time, "timestamp of the first frame [s]");
     v("seed", seed, "seed of the jitter");
   }
