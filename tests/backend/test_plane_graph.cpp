@@ -341,6 +341,11 @@ TEST(PlaneGraph, RejectsBadInput) {
   nan(0, 0) = std::nan("");
   EXPECT_THROW(g.add_plane_measurement(p, pl, Plane(), nan), Error);
   EXPECT_THROW(g.add_odometry(p, p, SE3(), Matrix6d::Identity()), Error);
+  // The plane at infinity has no normal: not a measurement nor a landmark.
+  const Plane at_infinity(Eigen::Vector4d(0, 0, 0, 1));
+  EXPECT_THROW(g.add_plane(at_infinity, PlaneLabel::kWall), Error);
+  EXPECT_THROW(g.add_plane_measurement(p, pl, at_infinity, Eigen::Matrix3d::Identity()), Error);
+  EXPECT_THROW(g.add_plane_measurement(p, pl, Plane(), std::nan("")), Error);  // distance NaN
   PlaneGraphOptions bad;
   bad.plane_error = "euler";
   EXPECT_THROW(PlaneGraph{bad}, Error);

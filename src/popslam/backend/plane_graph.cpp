@@ -130,7 +130,11 @@ bool finite_se3(const SE3& T) {
     if (!std::isfinite(T.data()[i])) return false;
   return T.quaternion().coeffs().norm() > 0.5;
 }
-bool finite_plane(const Plane& p) { return p.coeffs().allFinite() && p.coeffs().norm() > 0.5; }
+// A plane needs a normal: (0, 0, 0, 1) is the plane at infinity, which no
+// camera measures and whose normal-offset error is undefined.
+bool finite_plane(const Plane& p) {
+  return p.coeffs().allFinite() && p.coeffs().norm() > 0.5 && p.coeffs().head<3>().norm() > 1e-9;
+}
 
 }  // namespace
 
@@ -286,7 +290,8 @@ FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Pla
 }
 
 FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Plane& z, double distance) {
-  if (!finite_plane(z)) throw Error("PlaneGraph::add_plane_measurement: non-finite measurement");
+  if (!finite_plane(z) || !std::isfinite(distance))
+    throw Error("PlaneGraph::add_plane_measurement: non-finite measurement or distance");
   return add_plane_measurement(pose, plane, z, plane_sqrt_info(z, distance));
 }
 
