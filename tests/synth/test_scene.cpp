@@ -96,7 +96,13 @@ TEST(SynthScene, ExampleSceneFilesParse) {
   for (const auto& e : std::filesystem::directory_iterator(std::string(POPSLAM_SOURCE_DIR) + "/configs/scenes")) {
     if (e.path().extension() != ".yaml") continue;
     const Scene s = load_scene(e.path().string());
-    EXPECT_FALSE(compile_scene(s).faces.empty()) << e.path();
+    const CompiledScene c = compile_scene(s);
+    EXPECT_FALSE(c.faces.empty()) << e.path();
+    // The example files are the presets (`popslam synth --preset P --dump-scene`).
+    const CompiledScene p = compile_scene(preset_scene(e.path().stem().string()));
+    ASSERT_EQ(c.planes.size(), p.planes.size()) << e.path();
+    for (std::size_t i = 0; i < c.planes.size(); ++i)
+      EXPECT_LT((c.planes[i].plane.coeffs() - p.planes[i].plane.coeffs()).norm(), 1e-9) << e.path();
     EXPECT_GT(path_length(s.path), 1.0) << e.path();
     ++n;
   }
