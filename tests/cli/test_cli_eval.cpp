@@ -24,10 +24,18 @@ const std::string kEst1 = kDir + "freiburg1_xyz-rgbdslam.txt";
 const std::string kGt2 = kDir + "fr2_desk_groundtruth.txt";
 const std::string kEst2 = kDir + "fr2_desk_ORB_kf_mono.txt";
 
+fs::path own_temp_root() { return fs::temp_directory_path() / ("popslam_cli_" + std::to_string(::getpid())); }
+
+// Removes this process's scratch files when the run ends.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(own_temp_root()); }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 fs::path temp_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() /
-                     ("popslam_cli_" + std::to_string(::getpid()) + "_" + std::string(info->name()));
+  const fs::path d = own_temp_root() / std::string(info->name());
   fs::create_directories(d);
   return d;
 }

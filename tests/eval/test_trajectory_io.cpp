@@ -18,9 +18,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+fs::path own_temp_dir() { return fs::temp_directory_path() / ("popslam_traj_" + std::to_string(::getpid())); }
+
+// Removes this process's scratch files when the run ends.
+class ScratchCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(own_temp_dir()); }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 std::string temp_path(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::temp_directory_path() / ("popslam_traj_" + std::to_string(::getpid()));
+  const fs::path dir = own_temp_dir();
   fs::create_directories(dir);
   return (dir / (std::string(info->name()) + "_" + name)).string();
 }
