@@ -73,7 +73,17 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     const cv::Mat gt = load_depth(f.depth_path, seq.depth_scale);
     const SE3 T = floor.T_floor_world * *f.T_world_cam_gt;
     cv::Mat mask;
-    if (!segmenter) mask = gt_floor_mask(gt, cam, *f.T_world_cam_gt, floor.floor_world);
+    if (!segmenter) {
+      mask = gt_floor_mask(gt, cam, *f.T_world_cam_gt, floor.floor_world);
+      // Sensors miss depth in the bottom rows: a column's missing-depth run
+      // that ends (going up) at a floor pixel is floor too.
+      for (int u = 0; u < mask.cols; ++u) {
+        int v = mask.rows - 1;
+        while (v >= 0 && !(gt.at<float>(v, u) > 0)) --v;
+        if (v >= 0 && mask.at<std::uint8_t>(v, u))
+          for (int w = v + 1; w < mask.rows; ++w) mask.at<std::uint8_t>(w, u) = 255;
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     if (segmenter) {
       SegmentationHints hints;
@@ -101,6 +111,11 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     for (const auto& p : model.planes) pn.push_back(p.plane_cam.normal());
     for (const auto& p : gl.planes_cam) gn.push_back(p.normal());
     for (const auto& m : match_plane_normals(model.plane_index, pn, gl.labels, gn, opt.min_plane_overlap)) {
+      // The GT plane must cover most of the popped plane, else it is not "its" plane.
+      if (m.overlap < 0.5 * m.pred_pixels) {
+        ++rep.planes_unmatched;
+        continue;
+      }
       normal_err.push_back(m.angle_deg);
       (model.planes[m.pred_index].label == PlaneLabel::kGround ? gnd_err : wall_err).push_back(m.angle_deg);
     }
@@ -115,6 +130,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       std::filesystem::create_directories(opt.overlay_dir);
       cv::imwrite((std::filesystem::path(opt.overlay_dir) / ("overlay_" + f.stem() + ".png")).string(),
                   draw_popup_overlay(rgb, model));
+      if (!mask.empty())
+        cv::imwrite((std::filesystem::path(opt.overlay_dir) / ("mask_" + f.stem() + ".png")).string(), mask);
     }
   }
   progress.finish();
@@ -140,7 +157,8 @@ std::string PopupEvalReport::to_text() const {
     << 100 * depth.fraction_within() << " %, compared " << depth.compared << " px\n";
   s << "coverage (labelled ground/wall pixels / image): " << 100 * depth.coverage() << " %\n";
   s << "plane normal error vs GT RANSAC planes: mean " << normal_error_mean_deg << " deg, median "
-    << normal_error_median_deg << " deg over " << planes_matched << " plane observations (ground mean "
+    << normal_error_median_deg << " deg over " << planes_matched << " plane observations (" << planes_unmatched
+    << " more have no GT plane covering half of their pixels; ground mean "
     << ground_normal_error_mean_deg << ", walls mean " << wall_normal_error_mean_deg << ")\n";
   s << "VP rotation (gravity direction, roll+pitch) error: median " << vp_gravity_median_deg << " deg, mean "
     << vp_gravity_mean_deg << " deg (" << vp_ok << "/" << frames << " frames solved)\n";

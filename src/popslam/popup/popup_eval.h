@@ -42,7 +42,7 @@ struct PopupEvalReport {
   std::string dataset, ground;
   int frames = 0;
   DepthErrorStats depth;          // ground + wall pixels
-  int planes_matched = 0;
+  int planes_matched = 0, planes_unmatched = 0;
   double normal_error_mean_deg = 0, normal_error_median_deg = 0;
   double ground_normal_error_mean_deg = 0, wall_normal_error_mean_deg = 0;
   int walls_total = 0;            // popped walls (good ones)

@@ -15,6 +15,7 @@ struct PopupOptions {
   double min_edge_length = 5.0;  // shorter ground edges are ignored [px]
   bool ground_from_mask = true;  // mask pixels below the horizon are ground
   bool ground_from_edges = true; // floor fan between the camera and the walls
+  bool mask_over_walls = true;   // mask ground pixels stay ground even behind a wall
   bool compute_sigma = true;     // fill PopupModel::depth_sigma
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
@@ -31,7 +32,8 @@ struct PopupOptions {
     v("near_clip", near_clip, "polygons are clipped at this camera-frame depth [m]");
     v("min_edge_length", min_edge_length, "ground edges shorter than this are ignored [px]");
     v("ground_from_mask", ground_from_mask, "label ground-mask pixels below the horizon as ground");
-    v("ground_from_edges", ground_from_edges, "label the floor between the camera and the walls as ground");
+    v("mask_over_walls", mask_over_walls, "ground-mask pixels below the horizon stay ground even where a wall plane is nearer (a wall edge inside the floor is spurious there)");
+    v("ground_from_edges", ground_from_edges, "without a mask: label the floor fan between the camera and the walls as ground");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
