@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "popslam/pipeline/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 
 namespace popslam::cli {
@@ -28,6 +29,28 @@ void add_run_command(CLI::App& app) {
     if (!*defaults) throw CLI::CallForHelp();
     std::cout << default_config_yaml();
   });
+
+  struct EvalArgs {
+    std::string dataset, format = "auto", camera, pred;
+    bool json = false;
+  };
+  auto ed = std::make_shared<EvalArgs>();
+  auto* edc = app.add_subcommand("eval-depth", "depth error of a run's depth/ against GT depth (mean abs error, % within 0.1 m, coverage)");
+  edc->add_option("--dataset", ed->dataset, "sequence folder with GT depth")->required();
+  edc->add_option("--format", ed->format, "auto | tum | icl | folder");
+  edc->add_option("--camera", ed->camera, "camera preset or calibration YAML")->required();
+  edc->add_option("--pred", ed->pred, "folder of predicted depth PNGs (OUT/depth)")->required();
+  edc->add_flag("--json", ed->json, "one JSON object");
+  edc->callback([ed] { std::cout << depth_eval_report(evaluate_depth_dir(ed->dataset, ed->format, ed->camera, ed->pred), ed->json); });
+
+  auto ep = std::make_shared<EvalArgs>();
+  auto* epc = app.add_subcommand("eval-planes", "normal error of a run's planes against RANSAC planes of the GT depth");
+  epc->add_option("--dataset", ep->dataset, "sequence folder with GT depth")->required();
+  epc->add_option("--format", ep->format, "auto | tum | icl | folder");
+  epc->add_option("--camera", ep->camera, "camera preset or calibration YAML")->required();
+  epc->add_option("--run", ep->pred, "output folder of popslam run (planes.json, trajectory.txt)")->required();
+  epc->add_flag("--json", ep->json, "one JSON object");
+  epc->callback([ep] { std::cout << plane_eval_report(evaluate_planes_dir(ep->dataset, ep->format, ep->camera, ep->pred), ep->json); });
 }
 
 }  // namespace popslam::cli

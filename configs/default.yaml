@@ -12,10 +12,26 @@ batch_every: 5
 final_iterations: 3
 # cloud.ply keeps every cloud_step-th pixel in x and y
 cloud_step: 4
-# per-keyframe roll/pitch prior from the vertical vanishing point, std [deg] (0 = off, as the paper)
+# roll/pitch from vanishing points at every keyframe: corrects the prediction and adds a prior with this std [deg] (0 = off, as the paper)
 vp_attitude_sigma_deg: 0
+# up direction for the attitude prior and init = vp: vertical (vertical VP only) | manhattan (3 orthogonal VPs, popup/)
+vp_method: vertical
+# Manhattan vanishing points for vp_method = manhattan (popup/)
+manhattan:
+  # RANSAC hypotheses (line pair + third line)
+  iterations: 1500
+  # max angle between a segment and the direction to its vanishing point [deg]
+  inlier_deg: 2
+  # segments shorter than this are ignored [px]
+  min_length: 25
+  # prior: the vertical vanishing direction is within this angle of camera -y [deg]
+  max_tilt_deg: 45
+  # Gauss-Newton refinement steps
+  refine_iterations: 10
+  # random seed of the RANSAC sampling
+  seed: 7
 # ignore a vanishing-point attitude farther than this from the prediction [deg]
-vp_gate_deg: 10
+vp_gate_deg: 5
 # cloud.ply colour: label | plane | image
 cloud_color: label
 # a frame that comes with a ground mask uses it instead of the segmenter
@@ -43,7 +59,7 @@ segment:
     # non-floor seed without a horizon: this top fraction of the rows
     other_top_fraction: 0.34999999999999998
     # bins per Lab channel of the colour histograms
-    hist_bins: 8
+    hist_bins: 16
     # weight of the uniform component of the floor colour density
     floor_uniform: 0.02
     # weight of the uniform component of the non-floor colour density
@@ -53,13 +69,13 @@ segment:
     # weight of the boundary edge strength (per column, in LLR units)
     w_edge: 6
     # cost of each edge response inside the floor run (floors are low-texture)
-    w_inside_edge: 3
+    w_inside_edge: 6
     # boundary smoothness: cost per row of change between columns (work resolution)
     w_smooth: 0.59999999999999998
     # truncation of the smoothness cost (allows jumps at occluders)
     jump_cost: 12
     # colour model re-estimations from the DP labelling (>= 1)
-    iterations: 3
+    iterations: 1
     # bound the floor by the horizon when camera and T_world_cam are given
     use_horizon: true
     # floor starts this far below the horizon [px, full resolution]
@@ -162,7 +178,9 @@ popup:
   min_edge_length: 5
   # label ground-mask pixels below the horizon as ground
   ground_from_mask: true
-  # label the floor between the camera and the walls as ground
+  # ground-mask pixels below the horizon stay ground even where a wall plane is nearer (a wall edge inside the floor is spurious there)
+  mask_over_walls: true
+  # without a mask: label the floor fan between the camera and the walls as ground
   ground_from_edges: true
   # compute the per-pixel depth standard deviation
   compute_sigma: true
@@ -194,14 +212,28 @@ association:
   w_overlap: 1
 # factor graph and solver (backend/)
 backend:
-  # plane measurement error: quaternion (Kaess S^3 Log) or normal_offset (GTSAM-like)
-  plane_error: quaternion
+  # plane measurement error: normal_offset (GTSAM-like, converges faster, docs/backend.md) or quaternion (Kaess S^3 Log)
+  plane_error: normal_offset
   # loss on plane measurements: none, huber or cauchy
   robust_loss: huber
   # robust loss scale on the whitened residual norm [sigma]
   robust_scale: 3
   # a keyframe is fully constrained when the smallest eigenvalue of sum n n^T of its planes' unit normals exceeds this
   min_normal_eigenvalue: 0.050000000000000003
+  # plane measurement sigmas growing with the camera-plane distance
+  noise:
+    # normal sigma at zero distance [deg]
+    angle0_deg: 1
+    # normal sigma growth per metre of camera-plane distance [deg/m]
+    angle_per_m_deg: 0.5
+    # offset sigma at zero distance [m]
+    offset0: 0.02
+    # offset sigma growth per squared metre of distance (~ pitch sigma / camera height) [1/m]
+    offset_per_m2: 0.01
+    # distances are clamped to at least this [m]
+    min_distance: 0.5
+    # distances are clamped to at most this [m]
+    max_distance: 10
   # incremental (sliding window) solve
   window:
     # newest poses optimised by each incremental update

@@ -63,6 +63,8 @@ void SlamOptions::check() const {
   if (cloud_step < 1) throw Error("slam options: cloud_step must be >= 1");
   if (!(vp_attitude_sigma_deg >= 0)) throw Error("slam options: vp_attitude_sigma_deg must be >= 0");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
+  if (vp_method != "vertical" && vp_method != "manhattan") throw Error("slam options: vp_method must be vertical or manhattan");
+  manhattan.check();
   if (cloud_color != "label" && cloud_color != "plane" && cloud_color != "image")
     throw Error("slam options: cloud_color must be label, plane or image");
   segment.check();
@@ -96,13 +98,22 @@ struct SlamSystem::Impl {
     return plane_sqrt_information(p.plane_cam, std::max(p.distance_to_camera, 1e-3), opt.plane_noise, error_model);
   }
 
+  std::optional<VerticalVpResult> up_direction(const LineSegments& lines) const {
+    if (opt.vp_method == "manhattan") {
+      const VanishingPointResult r = estimate_manhattan_rotation(cam, lines, opt.manhattan);
+      if (!r.ok) return std::nullopt;
+      return VerticalVpResult{r.R_world_cam.row(2).transpose().normalized(), r.inliers};
+    }
+    return estimate_up_direction(lines, cam, opt.vp);
+  }
+
   SE3 initial_pose(const FrameInput& f, const LineSegments& lines) {
     if (opt.init == "gt") {
       if (!f.T_world_cam_gt) throw Error("init = gt needs a ground-truth pose for the first keyframe (" + f.stem + ")");
       stats.init = "gt";
       return *f.T_world_cam_gt;
     }
-    if (const auto up = estimate_up_direction(lines, cam, opt.vp)) {
+    if (const auto up = up_direction(lines)) {
       stats.init = "vp";
       spdlog::info("init from the vertical vanishing point ({} segments), camera height {} m", up->inliers,
                    opt.camera_height);
@@ -219,6 +230,33 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // Pose prediction (constant velocity).
   SE3 T_pred = k == 0 ? m.initial_pose(f, lines) : m.predict(k);
   if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
+  // Optional roll/pitch from vanishing points (not in the paper, which has no
+  // attitude measurement): corrects the prediction and adds a prior.
+  std::optional<std::pair<SE3, Matrix6d>> vp_prior;
+  if (m.opt.vp_attitude_sigma_deg > 0 && k > 0) {
+    if (const auto up = m.up_direction(lines)) {
+      const Eigen::Vector3d u_pred = T_pred.rotation().transpose() * Eigen::Vector3d::UnitZ();
+      const double ang = std::acos(std::clamp(u_pred.dot(up->up_cam), -1.0, 1.0));
+      if (f.T_world_cam_gt) {
+        const Eigen::Vector3d u_gt = f.T_world_cam_gt->rotation().transpose() * Eigen::Vector3d::UnitZ();
+        spdlog::debug("kf {} vp: {} inliers, vs prediction {:.2f} deg, vs gt {:.2f} deg (prediction vs gt {:.2f})", k,
+                      up->inliers, ang / kDeg, std::acos(std::clamp(u_gt.dot(up->up_cam), -1.0, 1.0)) / kDeg,
+                      std::acos(std::clamp(u_gt.dot(u_pred), -1.0, 1.0)) / kDeg);
+      }
+      if (ang < m.opt.vp_gate_deg * kDeg) {
+        // R_new = R_pred Q with Q^T u_pred = u_vp (the smallest such rotation): yaw kept.
+        const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u_pred, up->up_cam).toRotationMatrix();
+        const SE3 P(Eigen::Matrix3d(T_pred.rotation() * Qt.transpose()), Eigen::Vector3d(T_pred.translation()));
+        // Information only on the body-frame rotations that tilt the up vector.
+        const Eigen::Vector3d a = up->up_cam.unitOrthogonal(), b = up->up_cam.cross(a);
+        Matrix6d L = Matrix6d::Zero();
+        L.block<1, 3>(3, 3) = a.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
+        L.block<1, 3>(4, 3) = b.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
+        vp_prior.emplace(P, L);
+        T_pred = P;
+      }
+    }
+  }
   r.T_world_cam_predicted = T_pred;
 
   // 1. Ground mask (the prediction gives the segmenter the horizon).
@@ -273,6 +311,17 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (!taken) assoc[i] = m.map.ground_id();
     }
   r.ms_association = ms_since(t0);
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const Eigen::Vector3d n = obs[i].plane_world.normal();
+    std::string metrics;
+    if (assoc[i] >= 0)
+      if (const auto mm = match_plane(obs[i], m.map.at(assoc[i]), m.opt.association))
+        metrics = fmt::format("angle {:.1f} dist {:.2f} overlap {:.2f} score {:.2f}", mm->angle_deg, mm->distance,
+                              mm->overlap, mm->score);
+    spdlog::debug("kf {} plane {} label {} n ({:.2f} {:.2f} {:.2f}) d {:.2f} dist_cam {:.2f} -> landmark {} {}", k, i,
+                  static_cast<int>(obs[i].label), n.x(), n.y(), n.z(), obs[i].plane_world.offset(),
+                  kf.planes[i].distance_to_camera, assoc[i], metrics);
+  }
 
   // 5. Graph.
   t0 = std::chrono::steady_clock::now();
@@ -288,24 +337,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
-  // Optional roll/pitch prior from the vertical vanishing point (not in the paper).
-  if (m.opt.vp_attitude_sigma_deg > 0 && k > 0) {
-    if (const auto up = estimate_up_direction(lines, m.cam, m.opt.vp)) {
-      const Eigen::Vector3d u_pred = T_pred.rotation().transpose() * Eigen::Vector3d::UnitZ();
-      const double ang = std::acos(std::clamp(u_pred.dot(up->up_cam), -1.0, 1.0));
-      if (ang < m.opt.vp_gate_deg * kDeg) {
-        // R_new = R_pred Q with Q^T u_pred = u_vp (the smallest such rotation): yaw kept.
-        const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u_pred, up->up_cam).toRotationMatrix();
-        const SE3 P(Eigen::Matrix3d(T_pred.rotation() * Qt.transpose()), Eigen::Vector3d(T_pred.translation()));
-        // Information only on the body-frame rotations that tilt the up vector.
-        Eigen::Vector3d a = up->up_cam.unitOrthogonal(), b = up->up_cam.cross(a);
-        Matrix6d L = Matrix6d::Zero();
-        L.block<1, 3>(3, 3) = a.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
-        L.block<1, 3>(4, 3) = b.transpose() / (m.opt.vp_attitude_sigma_deg * kDeg);
-        m.graph.add_pose_prior(kf.pose, P, L);
-      }
-    }
-  }
+  if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
   for (std::size_t i = 0; i < kf.planes.size(); ++i) {
     const PoppedPlane& p = kf.planes[i];
     int id = assoc[i];

@@ -42,6 +42,7 @@
 #include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_stats.h"
 #include "popslam/popup/popup_options.h"
+#include "popslam/popup/vanishing_points.h"
 #include "popslam/segment/ground_segmenter.h"
 
 namespace popslam {
@@ -78,7 +79,9 @@ struct SlamOptions {
   int final_iterations = 3;
   int cloud_step = 4;
   double vp_attitude_sigma_deg = 0.0;
-  double vp_gate_deg = 10.0;
+  double vp_gate_deg = 5.0;
+  std::string vp_method = "vertical";
+  VanishingPointOptions manhattan;
   std::string cloud_color = "label";
   bool use_masks_when_given = true;
   SegmentOptions segment;
@@ -99,7 +102,9 @@ struct SlamOptions {
     v("batch_every", batch_every, "batch optimisation every this many keyframes (incremental otherwise)");
     v("final_iterations", final_iterations, "re-pop-up + batch solve rounds in finish()");
     v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
-    v("vp_attitude_sigma_deg", vp_attitude_sigma_deg, "per-keyframe roll/pitch prior from the vertical vanishing point, std [deg] (0 = off, as the paper)");
+    v("vp_attitude_sigma_deg", vp_attitude_sigma_deg, "roll/pitch from vanishing points at every keyframe: corrects the prediction and adds a prior with this std [deg] (0 = off, as the paper)");
+    v("vp_method", vp_method, "up direction for the attitude prior and init = vp: vertical (vertical VP only) | manhattan (3 orthogonal VPs, popup/)");
+    v("manhattan", manhattan, "Manhattan vanishing points for vp_method = manhattan (popup/)");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
