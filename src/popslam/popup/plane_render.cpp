@@ -75,11 +75,13 @@ void scan_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
 
 int render_plane(const Camera& cam, const SE3& T_world_cam, const Plane& plane_cam,
                  const std::vector<Eigen::Vector3d>& polygon_world, PlaneLabel label, int index, double near_clip,
-                 double max_depth, PlaneRender& out) {
+                 double max_depth, PlaneRender& out, const cv::Mat& locked) {
   const int W = cam.width(), H = cam.height();
   const Eigen::Vector3d n = plane_cam.normal();
   const double d = plane_cam.offset();
   if (!std::isfinite(d) || !n.allFinite()) return 0;
+  if (d == 0) return 0;  // plane through the camera centre: seen edge-on
+  const double neg_inv_d = -1.0 / d, inv_max = 1.0 / max_depth, inv_near = 1.0 / near_clip;
   const double a = n.x() / cam.fx();
   const double fy = cam.fy(), cy = cam.cy(), cxa = -cam.cx() * a;
   int written = 0;
@@ -87,13 +89,16 @@ int render_plane(const Camera& cam, const SE3& T_world_cam, const Plane& plane_c
     float* dep = out.depth.ptr<float>(v);
     std::uint8_t* lab = out.labels.ptr<std::uint8_t>(v);
     std::int16_t* idx = out.plane_index.ptr<std::int16_t>(v);
+    const std::uint8_t* lock = locked.empty() ? nullptr : locked.ptr<std::uint8_t>(v);
     const double b = cxa + n.y() * (v - cy) / fy + n.z();
-    for (int u = u0; u <= u1; ++u) {
-      const double s = a * u + b;  // n . K^-1 (u, v, 1)
-      if (s == 0) continue;
-      const double z = -d / s;    // eq. (3): camera z of the intersection
-      if (!(z > near_clip && z <= max_depth)) continue;
-      if (dep[u] > 0 && dep[u] <= z) continue;
+    double s = a * u0 + b;  // n . K^-1 (u, v, 1), linear in u
+    for (int u = u0; u <= u1; ++u, s += a) {
+      // eq. (3): z = -d / s; tested as inverse depth to keep the division
+      // out of rejected pixels.
+      const double invz = s * neg_inv_d;
+      if (!(invz >= inv_max && invz < inv_near)) continue;
+      const double z = 1.0 / invz;
+      if ((dep[u] > 0 && dep[u] <= z) || (lock && lock[u])) continue;
       dep[u] = static_cast<float>(z);
       lab[u] = static_cast<std::uint8_t>(label);
       idx[u] = static_cast<std::int16_t>(index);

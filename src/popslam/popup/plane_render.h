@@ -29,10 +29,11 @@ std::vector<Eigen::Vector2d> project_polygon(const Camera& cam, const SE3& T_wor
 /// convex or star-shaped from vertex 0; each triangle is clipped at near_clip)
 /// whose ray meets plane_cam at near_clip < z <= max_depth (eq. 3) nearer than
 /// the current depth. An empty polygon means the whole image. Returns the
-/// number of pixels written.
+/// number of pixels written. Pixels where locked (CV_8U, optional) is
+/// non-zero are never written.
 int render_plane(const Camera& cam, const SE3& T_world_cam, const Plane& plane_cam,
                  const std::vector<Eigen::Vector3d>& polygon_world, PlaneLabel label, int index, double near_clip,
-                 double max_depth, PlaneRender& out);
+                 double max_depth, PlaneRender& out, const cv::Mat& locked = cv::Mat());
 
 /// Renders planes (plane_world, polygon_world, label; an empty polygon_world is
 /// unbounded) at T_world_cam. Planes with good == false are skipped.

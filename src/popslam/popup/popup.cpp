@@ -329,17 +329,11 @@ PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_ed
   }
   cv::Mat keep;  // mask-ground pixels protected from walls
   if (opt.mask_over_walls && opt.ground_from_mask && !mask.empty()) keep = r.plane_index == 0;
-  PlaneRender saved;
-  if (!keep.empty()) saved = PlaneRender{r.depth.clone(), r.labels.clone(), r.plane_index.clone()};
   for (std::size_t i = 1; i < m.planes.size(); ++i) {
     const PoppedPlane& p = m.planes[i];
     if (!p.good) continue;
-    render_plane(cam, T, p.plane_cam, p.polygon_world, p.label, static_cast<int>(i), opt.near_clip, opt.max_depth, r);
-  }
-  if (!keep.empty()) {
-    saved.depth.copyTo(r.depth, keep);
-    saved.labels.copyTo(r.labels, keep);
-    saved.plane_index.copyTo(r.plane_index, keep);
+    render_plane(cam, T, p.plane_cam, p.polygon_world, p.label, static_cast<int>(i), opt.near_clip, opt.max_depth, r,
+                 keep);
   }
   if (good_walls.empty() && !walls.empty())
     warn(m, "no wall is within plane_cam_dist_thre of the camera: ground-only model");
