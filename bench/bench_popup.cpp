@@ -39,11 +39,12 @@ void BM_PopupFullChain(benchmark::State& st) {
   const Frame& f = frame();
   PopupOptions po;
   po.compute_sigma = st.range(0) != 0;
+  PopupModel m;
   for (auto _ : st) {
     const auto seg = segment_floor_classical(f.rgb, ClassicalSegmenterOptions{}, f.cam, f.T);
     const auto lines = detect_lines(f.rgb);
     const auto sel = select_ground_edges(lines, seg.mask);
-    auto m = pop_up(f.cam, f.T, sel.edges, seg.mask, po);
+    pop_up_into(f.cam, f.T, sel.edges, seg.mask, po, m);  // buffers reused as a SLAM loop would
     benchmark::DoNotOptimize(m.depth.data);
   }
 }
@@ -75,7 +76,11 @@ void BM_PopUpDense(benchmark::State& st) {
   const auto sel = select_ground_edges(detect_lines(f.rgb), seg.mask);
   PopupOptions po;
   po.compute_sigma = st.range(0) != 0;
-  for (auto _ : st) benchmark::DoNotOptimize(pop_up(f.cam, f.T, sel.edges, seg.mask, po).depth.data);
+  PopupModel m;
+  for (auto _ : st) {
+    pop_up_into(f.cam, f.T, sel.edges, seg.mask, po, m);
+    benchmark::DoNotOptimize(m.depth.data);
+  }
   st.counters["edges"] = static_cast<double>(sel.edges.size());
 }
 BENCHMARK(BM_PopUpDense)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);

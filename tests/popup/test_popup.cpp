@@ -165,6 +165,19 @@ TEST_F(PopupScene, DepthFromPlanesReproducesThePopUpDepth) {
   EXPECT_EQ(cv::countNonZero(r.labels != m.labels), 0);
 }
 
+TEST_F(PopupScene, PopUpIntoReusedBuffersEqualsAFreshPopUp) {
+  PopupModel reused = pop_up(kCam, T, {}, cv::Mat(480, 640, CV_8U, cv::Scalar(255)), PopupOptions{});
+  const float* before = reused.depth.ptr<float>();
+  pop_up_into(kCam, T, edges, cv::Mat(), PopupOptions{}, reused);
+  const PopupModel fresh = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{});
+  EXPECT_EQ(reused.depth.ptr<float>(), before);  // same buffer
+  EXPECT_EQ(reused.planes.size(), fresh.planes.size());
+  EXPECT_EQ(cv::countNonZero(reused.depth != fresh.depth), 0);
+  EXPECT_EQ(cv::countNonZero(reused.labels != fresh.labels), 0);
+  EXPECT_EQ(cv::countNonZero(reused.depth_sigma != fresh.depth_sigma), 0);
+  EXPECT_EQ(reused.warnings.size(), fresh.warnings.size());
+}
+
 TEST_F(PopupScene, GroundSigmaFromPixelNoiseGrowsWithDepthSquared) {
   PopupOptions opt;
   opt.sigma_roll_deg = opt.sigma_pitch_deg = opt.sigma_height = 0;

@@ -197,7 +197,8 @@ Eigen::Matrix4d plane_covariance(const Camera& cam, const SE3& T, const PoppedPl
 }
 
 void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupModel& m) {
-  m.depth_sigma = cv::Mat::zeros(cam.height(), cam.width(), CV_32F);
+  m.depth_sigma.create(cam.height(), cam.width(), CV_32F);
+  m.depth_sigma.setTo(0);
   std::vector<Eigen::Matrix4d> cov(m.planes.size());
   for (std::size_t i = 0; i < m.planes.size(); ++i) cov[i] = plane_covariance(cam, T, m.planes[i], opt);
   const double sp2 = opt.sigma_px * opt.sigma_px;
@@ -224,33 +225,54 @@ void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupM
 
 }  // namespace
 
-PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
+PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask,
                   const PopupOptions& opt) {
+  PopupModel m;
+  pop_up_into(cam, T, ground_edges, ground_mask, opt, m);
+  return m;
+}
+
+void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
+                 const PopupOptions& opt, PopupModel& m) {
   opt.check();
   if (!cam.is_standard())
     throw Error("pop-up needs a pinhole camera with fy > 0 and no distortion (see io to_standard_convention)");
-  PopupModel m;
   m.T_world_cam = T;
-  PlaneRender r = empty_render(cam);
+  m.planes.clear();
+  m.warnings.clear();
+  // Reuse the caller's buffers: fresh 1 MB images cost page faults.
+  PlaneRender r{m.depth, m.labels, m.plane_index};
+  r.depth.create(cam.height(), cam.width(), CV_32F);
+  r.depth.setTo(0);
+  r.labels.create(cam.height(), cam.width(), CV_8U);
+  r.labels.setTo(0);
+  r.plane_index.create(cam.height(), cam.width(), CV_16S);
+  r.plane_index.setTo(-1);
   const auto finish = [&]() {
     m.depth = r.depth;
     m.labels = r.labels;
     m.plane_index = r.plane_index;
-    if (opt.compute_sigma) fill_sigma(cam, T, opt, m);
-    else m.depth_sigma = cv::Mat::zeros(cam.height(), cam.width(), CV_32F);
-    return m;
+    if (opt.compute_sigma) {
+      fill_sigma(cam, T, opt, m);
+    } else {
+      m.depth_sigma.create(cam.height(), cam.width(), CV_32F);
+      m.depth_sigma.setTo(0);
+    }
   };
   if (!T.translation().allFinite() || !T.quaternion().coeffs().allFinite()) {
     warn(m, "pose is not finite: empty model");
-    return finish();
+    finish();
+    return;
   }
   if (!(T.translation().z() > 0)) {
     warn(m, "camera is not above the floor (height <= 0): empty model");
-    return finish();
+    finish();
+    return;
   }
   if (!any_corner_below_horizon(cam, T)) {
     warn(m, "no floor visible (the whole image is above the horizon): empty model");
-    return finish();
+    finish();
+    return;
   }
   cv::Mat mask = ground_mask_in;
   if (!mask.empty() && (mask.cols != cam.width() || mask.rows != cam.height() || mask.type() != CV_8U)) {
@@ -337,7 +359,7 @@ PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_ed
   }
   if (good_walls.empty() && !walls.empty())
     warn(m, "no wall is within plane_cam_dist_thre of the camera: ground-only model");
-  return finish();
+  finish();
 }
 
 std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam, const SE3& T,

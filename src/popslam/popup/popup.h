@@ -69,6 +69,12 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam
 PopupModel pop_up(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
                   const cv::Mat& ground_mask, const PopupOptions& opt = {});
 
+/// The same into an existing model, reusing its image buffers when their
+/// size matches (no page faults per frame; any cv::Mat sharing those buffers
+/// sees them overwritten).
+void pop_up_into(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
+                 const cv::Mat& ground_mask, const PopupOptions& opt, PopupModel& out);
+
 /// Re-pop-up (Sec. IV-B): recomputes plane_cam, plane_world, polygon_world,
 /// polygon_image, distance_to_camera and good of each plane from its stored
 /// 2D ground edge at a new pose (ground and ceiling from the pose alone).
