@@ -182,6 +182,18 @@ popup:
   mask_over_walls: true
   # without a mask: label the floor fan between the camera and the walls as ground
   ground_from_edges: true
+  # with a mask: a wall with floor visible above its edge is an object face, cut at the height where the floor reappears
+  bound_walls_by_floor: true
+  # rows just above a wall's edge skipped before looking for floor above it [px]
+  floor_gap_px: 4
+  # consecutive ground-mask rows above the edge that count as floor reappearing
+  floor_run_px: 3
+  # a wall is an object face when floor reappears above it in at least this fraction of its columns
+  object_min_fraction: 0.20000000000000001
+  # quantile of the per-column heights (of the wall point where floor reappears) used as the object top
+  object_height_quantile: 0.25
+  # object tops below this height are ignored as mask noise at the edge [m]
+  min_object_height: 0.050000000000000003
   # compute the per-pixel depth standard deviation
   compute_sigma: true
   # pixel noise of edge endpoints and pixels [px]

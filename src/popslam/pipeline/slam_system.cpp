@@ -273,6 +273,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     SegmentationResult seg = m.segmenter->segment(f.rgb, hints);
     if (seg.ok) mask = seg.mask;
   }
+  // No ground pixel: no ground-wall boundary, nothing to pop up.
+  if (!mask.empty() && cv::countNonZero(mask) == 0) mask.release();
   r.ms_segmentation = ms_since(t0);
 
   // 2. Ground-wall edges.

@@ -1,0 +1,171 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "popslam/core/yaml_config.h"
+#include "popslam/eval/ate.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+#include "popslam/pipeline/run_sequence.h"
+#include "popslam/pipeline/slam_system.h"
+#include "popslam/synth/synth_sequence.h"
+
+using namespace popslam;
+
+namespace {
+
+synth::SynthSequence small_room(int frames) {
+  synth::TrajectoryOptions t;
+  t.frames = frames;
+  synth::RenderOptions r;
+  r.width = 320;
+  r.height = 240;
+  r.samples = 1;
+  return synth::render_sequence(synth::preset_scene("room"), t, r);
+}
+
+// RMS distance of the GT keyframe positions from the first one: the ATE of an
+// estimate that never moves (the motion model alone, started at rest, from
+// the GT first pose). A SLAM that uses its plane measurements must beat it.
+double stay_at_start_rmse(const Trajectory& gt) {
+  double s = 0;
+  for (const auto& p : gt) s += (p.T_world_cam.translation() - gt[0].T_world_cam.translation()).squaredNorm();
+  return std::sqrt(s / static_cast<double>(gt.size()));
+}
+
+bool finite(const SE3& T) {
+  for (int i = 0; i < 7; ++i)
+    if (!std::isfinite(T.data()[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
+  const synth::SynthSequence seq = small_room(30);
+  SlamOptions opt;
+  opt.init = "gt";
+  SlamSystem slam(seq.camera, opt);
+  Trajectory gt;
+  for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
+    const auto& f = seq.frames[i];
+    FrameInput in{f.timestamp, "f" + std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam};
+    const KeyframeResult r = slam.process(in);
+    EXPECT_TRUE(r.has_ground);
+    EXPECT_GE(r.planes_measured, 2);  // the floor and at least one wall or box face
+    gt.push_back({f.timestamp, f.T_world_cam});
+  }
+  const SlamOutput out = slam.finish();
+  ASSERT_EQ(out.trajectory.size(), gt.size());
+  AteOptions ao;
+  ao.align = "none";
+  const AteResult ate = compute_ate(gt, out.trajectory, ao);
+  const double baseline = stay_at_start_rmse(gt);
+  // Measured 0.03-0.1 m here against a baseline of ~0.3 m; half the
+  // baseline leaves room for the roll/pitch drift the paper's model has.
+  EXPECT_LT(ate.stats.rmse, 0.5 * baseline) << "baseline " << baseline;
+  // The first pose is held by its prior (sigma 1 mm).
+  EXPECT_LT((out.trajectory[0].T_world_cam.translation() - gt[0].T_world_cam.translation()).norm(), 0.01);
+  // One ground landmark, on z = 0 (held by the ground prior, sigma 1 mm).
+  int grounds = 0;
+  for (const Landmark& L : out.landmarks) {
+    EXPECT_TRUE(L.plane_world.coeffs().allFinite());
+    if (L.label == PlaneLabel::kGround) {
+      ++grounds;
+      EXPECT_NEAR(std::abs(L.plane_world.offset()), 0.0, 0.01);
+      EXPECT_NEAR(std::abs(L.plane_world.normal().z()), 1.0, 1e-3);
+    }
+  }
+  EXPECT_EQ(grounds, 1);
+  EXPECT_FALSE(out.cloud.empty());
+  for (const auto& c : out.cloud) ASSERT_TRUE(c.p.allFinite());
+}
+
+TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
+  const synth::SynthSequence seq = small_room(30);
+  SlamOptions opt;
+  opt.init = "gt";
+  SlamSystem slam(seq.camera, opt);
+  const cv::Mat no_ground(seq.frames[0].ground_mask.size(), CV_8U, cv::Scalar(0));
+  const cv::Mat black(seq.frames[0].rgb.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  int k = 0;
+  for (std::size_t i = 0; i < seq.frames.size(); i += 5, ++k) {
+    const auto& f = seq.frames[i];
+    // Keyframes 2 and 3: no ground in the mask; keyframe 4: a black image.
+    const bool blind = k == 2 || k == 3;
+    FrameInput in{f.timestamp, "f", k == 4 ? black : f.rgb, blind ? no_ground : f.ground_mask, f.T_world_cam};
+    const KeyframeResult r = slam.process(in);
+    EXPECT_TRUE(finite(r.T_world_cam));
+    if (blind) EXPECT_FALSE(r.has_ground);
+    if (blind) EXPECT_TRUE(r.under_constrained);
+  }
+  const SlamOutput out = slam.finish();
+  EXPECT_GE(out.stats.keyframes_without_ground, 2);
+  EXPECT_GE(out.stats.keyframes_under_constrained, 2);
+  for (const auto& p : out.trajectory) EXPECT_TRUE(finite(p.T_world_cam));
+}
+
+TEST(SlamSystem, RejectsBadSetup) {
+  SlamOptions opt;
+  opt.keyframe_every = 0;
+  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), opt), Error);
+  EXPECT_THROW(SlamSystem(Camera(500, -500, 160, 120, 320, 240), SlamOptions{}), Error);
+  // init = gt without a GT pose on the first keyframe.
+  SlamOptions g;
+  g.init = "gt";
+  SlamSystem slam(Camera(500, 500, 160, 120, 320, 240), g);
+  EXPECT_THROW(slam.process(FrameInput{}), Error);
+}
+
+TEST(SlamOptions, DefaultConfigParsesBack) {
+  const std::string yaml = default_config_yaml();
+  const std::string path = (std::filesystem::temp_directory_path() / "popslam_test_default.yaml").string();
+  {
+    std::ofstream os(path);
+    os << yaml;
+  }
+  SlamOptions o;
+  o.camera_height = 7;
+  EXPECT_NO_THROW(load_options(path, o));
+  EXPECT_EQ(o.camera_height, 1.0);  // the file states the default
+  {
+    std::ofstream os(path);
+    os << "association:\n  max_angel_deg: 3\n";  // typo
+  }
+  EXPECT_THROW(load_options(path, o), InputError);
+}
+
+// Real data: the first keyframes of TUM fr3/cabinet with the classical
+// segmenter, started from the first GT pose.
+TEST(RunSequence, CabinetKeyframesOutputs) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto out = std::filesystem::temp_directory_path() / "popslam_test_cabinet";
+  std::filesystem::remove_all(out);
+  // A copy of the first 6 keyframes' list would need files; instead run the
+  // full folder with keyframe_every 10 (6 keyframes: 0, 10, ..., 50).
+  RunConfig cfg;
+  cfg.dataset = data;
+  cfg.camera = "tum-fr3";
+  cfg.out = out.string();
+  cfg.init_from_gt = true;
+  cfg.keyframe_every = 10;
+  cfg.progress = false;
+  const RunSummary s = run_sequence(cfg);
+  EXPECT_EQ(s.frames, 58);
+  EXPECT_EQ(s.keyframes, 6);
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+  ASSERT_EQ(est.size(), 6u);
+  ASSERT_EQ(gt.size(), 6u);
+  for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
+  // First pose = GT first pose (prior sigma 1 mm).
+  EXPECT_LT((est[0].T_world_cam.translation() - gt[0].T_world_cam.translation()).norm(), 0.01);
+  for (const char* f : {"planes.json", "cloud.ply", "stats.json"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  const cv::Mat d = load_depth((out / "depth" / "0000_rgb_raw.png").string());
+  EXPECT_EQ(d.cols, 640);
+  EXPECT_EQ(d.rows, 480);
+  EXPECT_TRUE(std::filesystem::exists(out / "labels" / "0000_rgb_raw.png"));
+}
