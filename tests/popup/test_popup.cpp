@@ -213,6 +213,79 @@ TEST_F(PopupScene, GroundSigmaFromHeightNoiseIsLinearInDepth) {
   }
 }
 
+// Ray-cast ground-truth floor mask of a scene: a box [x0,x1] x [y0,y1] x
+// [0,hb] standing on the floor in front of a wall y = yw (height 3 m).
+cv::Mat box_scene_floor_mask(const SE3& T, double x0, double x1, double y0, double y1, double hb, double yw) {
+  cv::Mat mask(kCam.height(), kCam.width(), CV_8U, cv::Scalar(0));
+  const Eigen::Vector3d c = T.translation();
+  for (int v = 0; v < kCam.height(); ++v)
+    for (int u = 0; u < kCam.width(); ++u) {
+      const Eigen::Vector3d r = T.rotation() * kCam.ray({double(u), double(v)});
+      if (!(r.z() < 0)) continue;
+      const double t_floor = -c.z() / r.z();
+      double t_hit = 1e30;
+      // Box faces: slab intersection of the ray with the axis-aligned box.
+      double tmin = 0, tmax = 1e30;
+      bool hit = true;
+      const double lo[3] = {x0, y0, 0}, hi[3] = {x1, y1, hb};
+      for (int k = 0; k < 3 && hit; ++k) {
+        if (std::abs(r(k)) < 1e-15) {
+          hit = c(k) >= lo[k] && c(k) <= hi[k];
+          continue;
+        }
+        double a = (lo[k] - c(k)) / r(k), b = (hi[k] - c(k)) / r(k);
+        if (a > b) std::swap(a, b);
+        tmin = std::max(tmin, a);
+        tmax = std::min(tmax, b);
+        hit = tmin <= tmax;
+      }
+      if (hit) t_hit = tmin;
+      if (r.y() > 0) t_hit = std::min(t_hit, (yw - c.y()) / r.y());
+      if (t_floor < t_hit) mask.at<std::uint8_t>(v, u) = 255;
+    }
+  return mask;
+}
+
+TEST(PopupObjects, BoxFaceIsBoundedAndTheWallBehindKeepsItsDepth) {
+  // Camera 1.2 m high looking down 15 deg at a 0.5 m box 2 m away, wall at 6 m
+  // (floor visible between the box top and the wall: y in [4.29, 6]).
+  const SE3 T = pose_from_roll_pitch_height(0, 15 * kDeg, 1.2);
+  const double hb = 0.5, yb = 2.0, yb1 = 2.5, yw = 6.0;
+  const cv::Mat mask = box_scene_floor_mask(T, -0.6, 0.6, yb, yb1, hb, yw);
+  const LineSegments edges{project_floor_segment(T, {-0.6, yb, 0}, {0.6, yb, 0}),
+                           project_floor_segment(T, {-3, yw, 0}, {3, yw, 0})};
+  const PopupModel m = pop_up(kCam, T, edges, mask, PopupOptions{});
+  ASSERT_EQ(m.planes.size(), 3u);
+  // planes sorted by the edge's left end: the back wall (x = -3) comes first.
+  const int box = m.planes[1].ground_edge.p0.x() > m.planes[2].ground_edge.p0.x() ? 1 : 2;
+  const int wall = 3 - box;
+  // The floor reappears above the box's top back edge (y = 2.5, z = 0.5): on
+  // the front plane y = 2 that ray is at z = 1.2 - 0.7 * 2 / 2.5 = 0.64 m, an
+  // upper bound of the face top (it includes the top face); the lowest
+  // columns (near the box's sides, seen obliquely) give a little less.
+  EXPECT_GT(m.planes[box].top_height, hb - 0.02);
+  EXPECT_LT(m.planes[box].top_height, 0.65);
+  EXPECT_EQ(m.planes[wall].top_height, 0.0);  // nothing above the wall: full height
+  // The box front face at mid height: the box plane.
+  const Eigen::Vector2d face = *kCam.project(T.inverse() * Eigen::Vector3d(0, yb, 0.25));
+  EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(face.y()), std::lround(face.x())), box);
+  // The wall 1 m above the floor, right behind the box (hidden by a 3 m box
+  // "wall" before): the back wall plane and its depth (float: 1e-5 relative).
+  const Eigen::Vector2d back = *kCam.project(T.inverse() * Eigen::Vector3d(0, yw, 1.0));
+  const int u = std::lround(back.x()), v = std::lround(back.y());
+  EXPECT_EQ(m.plane_index.at<std::int16_t>(v, u), wall);
+  EXPECT_NEAR(m.depth.at<float>(v, u), depth_on_world_plane(T, Plane(Eigen::Vector3d(0, 1, 0), -yw), u, v), 4e-5 * 4);
+  // Re-pop-up keeps the object's height.
+  const auto re = re_pop_up(m.planes, kCam, pose_from_roll_pitch_height(0, 14 * kDeg, 1.25), PopupOptions{});
+  EXPECT_EQ(re[box].top_height, m.planes[box].top_height);
+  EXPECT_NEAR(re[box].polygon_world[2].z(), m.planes[box].top_height, 1e-12);
+  // The option off: the old 3 m wall hides the back wall there.
+  PopupOptions off;
+  off.bound_walls_by_floor = false;
+  const PopupModel m0 = pop_up(kCam, T, edges, mask, off);
+  EXPECT_EQ(m0.plane_index.at<std::int16_t>(v, u), box);
+}
+
 TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
   const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0);
   const LineSegments edges{project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};

@@ -28,6 +28,13 @@ void PopupOptions::check() const {
   nonneg(sigma_roll_deg, "sigma_roll_deg");
   nonneg(sigma_pitch_deg, "sigma_pitch_deg");
   nonneg(sigma_height, "sigma_height");
+  nonneg(floor_gap_px, "floor_gap_px");
+  if (floor_run_px < 1) throw Error("popup option 'floor_run_px' must be >= 1");
+  if (!(object_min_fraction > 0 && object_min_fraction <= 1))
+    throw Error("popup option 'object_min_fraction' must be in (0, 1]");
+  if (!(object_height_quantile >= 0 && object_height_quantile <= 1))
+    throw Error("popup option 'object_height_quantile' must be in [0, 1]");
+  nonneg(min_object_height, "min_object_height");
   if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
 }
 
@@ -131,6 +138,7 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const Li
   const Eigen::Vector3d up(0, 0, H);
   w.polygon_world = {*P0, *P1, *P1 + up, *P0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+  w.top_height = 0;
   const Eigen::Vector3d c = T.translation();
   w.distance_to_camera = std::abs(w.plane_world.signed_distance(c));
   w.good = xy_distance_to_segment(c.head<2>(), P0->head<2>(), P1->head<2>()) < opt.plane_cam_dist_thre;
@@ -138,6 +146,76 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const Li
 }
 
 namespace {
+
+// Lowers a wall's polygon top to height h above the floor.
+void set_wall_top(const Camera& cam, const SE3& T, double h, const PopupOptions& opt, PoppedPlane& w) {
+  const Eigen::Vector3d up(0, 0, h);
+  const Eigen::Vector3d P0 = w.polygon_world[0], P1 = w.polygon_world[1];
+  w.polygon_world = {P0, P1, P1 + up, P0 + up};
+  w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+  w.top_height = h;
+}
+
+// Object face test (rule: a wall hides everything above its edge up to its
+// top, so floor seen above the edge inside the wall's column span means the
+// plane ends below that floor). Per column of the edge: go up from the edge,
+// skip floor (the edge may lie inside the mask), then the face, and find the
+// first run of floor_run_px mask rows; the height on the wall plane of the
+// last face row is an upper bound of the face's top. Returns the
+// object_height_quantile of these bounds when enough columns have one.
+std::optional<double> object_top_height(const Camera& cam, const SE3& T, const PoppedPlane& w, const cv::Mat& mask,
+                                        const PopupOptions& opt) {
+  const double H = opt.use_ceiling ? opt.ceiling_height : opt.wall_height;
+  const Eigen::Vector3d n = w.plane_cam.normal();
+  const double d = w.plane_cam.offset();
+  const Eigen::Matrix3d R = T.rotation();
+  const Eigen::Vector3d t = T.translation();
+  // Height above the floor of the wall point seen at (u, v); nullopt when the
+  // ray misses the plane in front of the camera.
+  const auto height_at = [&](double u, double v) -> std::optional<double> {
+    const Eigen::Vector3d r((u - cam.cx()) / cam.fx(), (v - cam.cy()) / cam.fy(), 1.0);
+    const double s = n.dot(r);
+    if (std::abs(s) < 1e-12) return std::nullopt;
+    const double lambda = -d / s;
+    if (!(lambda > 0)) return std::nullopt;
+    return (R * (lambda * r) + t).z();
+  };
+  const LineSegment& e = w.ground_edge;
+  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  const int u1 = std::min(cam.width() - 1, static_cast<int>(std::floor(e.u_max())));
+  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return std::nullopt;
+  std::vector<double> tops;
+  int columns = 0;
+  for (int u = u0; u <= u1; ++u) {
+    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
+    int v = std::min(cam.height() - 1, static_cast<int>(std::floor(ve - opt.floor_gap_px)));
+    if (v < 0) continue;
+    ++columns;
+    const auto on = [&](int row) { return mask.at<std::uint8_t>(row, u) != 0; };
+    while (v >= 0 && on(v)) --v;  // floor just above the edge (edge inside the mask)
+    int face = 0, run = 0, last_face = -1;
+    for (; v >= 0; --v) {
+      if (on(v)) {
+        if (face >= opt.floor_run_px && ++run >= opt.floor_run_px) break;
+        if (face < opt.floor_run_px) face = 0;  // a few face rows are mask noise
+      } else {
+        ++face;
+        run = 0;
+        last_face = v;
+        const auto h = height_at(u, v);
+        if (!h || *h > H) break;  // above the wall's full height: nothing to bound
+      }
+    }
+    if (v < 0 || run < opt.floor_run_px || last_face < 0) continue;
+    if (const auto h = height_at(u, last_face - 0.5)) tops.push_back(std::max(0.0, *h));
+  }
+  if (columns == 0 || tops.size() < opt.object_min_fraction * columns) return std::nullopt;
+  const std::size_t k = static_cast<std::size_t>(std::floor(opt.object_height_quantile * (tops.size() - 1)));
+  std::nth_element(tops.begin(), tops.begin() + static_cast<long>(k), tops.end());
+  const double top = tops[k];
+  if (top < opt.min_object_height || top >= H) return std::nullopt;
+  return top;
+}
 
 // Ground (or ceiling at height h) polygon: the fan from the camera's foot
 // point through the walls' floor endpoints in image order.
@@ -299,6 +377,9 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     }
     walls.push_back(std::move(*w));
   }
+  if (opt.bound_walls_by_floor && !mask.empty())
+    for (auto& w : walls)
+      if (const auto top = object_top_height(cam, T, w, mask, opt)) set_wall_top(cam, T, *top, opt, w);
   std::sort(walls.begin(), walls.end(),
             [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
   if (rejected > 0)
@@ -381,7 +462,9 @@ std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const
           p.good = false;
           break;
         }
+        const double top = p.top_height;
         p = std::move(*w);
+        if (top > 0) set_wall_top(cam, T, top, opt, p);
         break;
       }
       case PlaneLabel::kNone:

@@ -26,6 +26,10 @@ struct PoppedPlane {
   std::vector<Eigen::Vector2d> polygon_image;  // boundary in the image
   std::vector<Eigen::Vector3d> polygon_world;  // 3D extent on the plane
   double distance_to_camera = 0;  // |signed distance| of camera centre (noise model)
+  /// Walls: height of the polygon top above the floor [m]; 0 = the option's
+  /// default (ceiling or wall_height). Set lower when the image shows the
+  /// plane is an object face (floor visible above it), kept by re-pop-up.
+  double top_height = 0;
   bool good = true;               // sent to SLAM (Sec. III-C "good" planes)
 };
 

@@ -17,6 +17,15 @@ struct PopupOptions {
   bool ground_from_edges = true; // floor fan between the camera and the walls
   bool mask_over_walls = true;   // mask ground pixels stay ground even behind a wall
   bool compute_sigma = true;     // fill PopupModel::depth_sigma
+  // Object faces: with a mask, floor visible above a wall's edge (within its
+  // column span) means the "wall" is the front of an object standing on the
+  // floor, whose top is below where the floor reappears.
+  bool bound_walls_by_floor = true;  // cut such walls at the height the image supports
+  double floor_gap_px = 4.0;         // rows above the edge skipped before looking for floor [px]
+  int floor_run_px = 3;              // consecutive mask rows that count as floor reappearing
+  double object_min_fraction = 0.2;  // fraction of the wall's columns with floor above it
+  double object_height_quantile = 0.25;  // quantile of the per-column heights used as the top
+  double min_object_height = 0.05;   // lower tops are ignored (mask noise at the edge) [m]
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -34,6 +43,12 @@ struct PopupOptions {
     v("ground_from_mask", ground_from_mask, "label ground-mask pixels below the horizon as ground");
     v("mask_over_walls", mask_over_walls, "ground-mask pixels below the horizon stay ground even where a wall plane is nearer (a wall edge inside the floor is spurious there)");
     v("ground_from_edges", ground_from_edges, "without a mask: label the floor fan between the camera and the walls as ground");
+    v("bound_walls_by_floor", bound_walls_by_floor, "with a mask: a wall with floor visible above its edge is an object face, cut at the height where the floor reappears");
+    v("floor_gap_px", floor_gap_px, "rows just above a wall's edge skipped before looking for floor above it [px]");
+    v("floor_run_px", floor_run_px, "consecutive ground-mask rows above the edge that count as floor reappearing");
+    v("object_min_fraction", object_min_fraction, "a wall is an object face when floor reappears above it in at least this fraction of its columns");
+    v("object_height_quantile", object_height_quantile, "quantile of the per-column heights (of the wall point where floor reappears) used as the object top");
+    v("min_object_height", min_object_height, "object tops below this height are ignored as mask noise at the edge [m]");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
