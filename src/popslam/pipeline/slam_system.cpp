@@ -313,7 +313,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (!taken) assoc[i] = m.map.ground_id();
     }
   r.ms_association = ms_since(t0);
-  for (std::size_t i = 0; i < obs.size(); ++i) {
+  for (std::size_t i = 0; spdlog::should_log(spdlog::level::debug) && i < obs.size(); ++i) {
     const Eigen::Vector3d n = obs[i].plane_world.normal();
     std::string metrics;
     if (assoc[i] >= 0)
