@@ -35,6 +35,11 @@ void PopupOptions::check() const {
   if (!(object_height_quantile >= 0 && object_height_quantile <= 1))
     throw Error("popup option 'object_height_quantile' must be in [0, 1]");
   nonneg(min_object_height, "min_object_height");
+  if (!(top_line_min_overlap > 0 && top_line_min_overlap <= 1))
+    throw Error("popup option 'top_line_min_overlap' must be in (0, 1]");
+  if (!(top_line_max_slope_deg >= 0 && top_line_max_slope_deg < 90))
+    throw Error("popup option 'top_line_max_slope_deg' must be in [0, 90)");
+  nonneg(top_line_min_height, "top_line_min_height");
   if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
 }
 
@@ -217,6 +222,65 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
   return top;
 }
 
+// Top edge of an object face from the image lines: the lowest segment that,
+// back-projected on the wall plane, is a horizontal 3D line (slope below
+// top_line_max_slope_deg) between top_line_min_height and the wall top,
+// overlapping top_line_min_overlap of the edge's columns.
+std::optional<double> top_line_height(const Camera& cam, const SE3& T, const PoppedPlane& w,
+                                      const LineSegments& lines, const PopupOptions& opt) {
+  const double H = w.top_height > 0 ? w.top_height : (opt.use_ceiling ? opt.ceiling_height : opt.wall_height);
+  const Eigen::Vector3d n = w.plane_cam.normal();
+  const double d = w.plane_cam.offset();
+  const auto on_plane = [&](const Eigen::Vector2d& uv) -> std::optional<Eigen::Vector3d> {
+    const Eigen::Vector3d r = cam.ray(uv);
+    const double s = n.dot(r);
+    if (std::abs(s) < 1e-12) return std::nullopt;
+    const double lambda = -d / s;
+    if (!(lambda > opt.near_clip)) return std::nullopt;
+    return T * (lambda * r);
+  };
+  const LineSegment& e = w.ground_edge;
+  const double span = e.u_max() - e.u_min();
+  if (!(span > 0)) return std::nullopt;
+  const double max_slope = std::tan(opt.top_line_max_slope_deg * M_PI / 180.0);
+  struct Piece {
+    double h, u0, u1;
+  };
+  std::vector<Piece> pieces;
+  for (const LineSegment& l : lines) {
+    if (!l.p0.allFinite() || !l.p1.allFinite()) continue;
+    const double u0 = std::max(l.u_min(), e.u_min()), u1 = std::min(l.u_max(), e.u_max());
+    if (u1 <= u0) continue;
+    const auto A = on_plane(l.p0), B = on_plane(l.p1);
+    if (!A || !B) continue;
+    const double horiz = (*B - *A).head<2>().norm();
+    if (!(horiz > 0) || std::abs(B->z() - A->z()) > max_slope * horiz) continue;
+    const double h = 0.5 * (A->z() + B->z());
+    if (h < opt.top_line_min_height || h >= H) continue;
+    pieces.push_back({h, u0, u1});
+  }
+  // A top edge is often detected in pieces (broken at drawers, objects on
+  // top): pieces at the same height (within the slope tolerance over the
+  // wall's width) add up their column overlap.
+  std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) { return a.h < b.h; });
+  const double width = (w.polygon_world[1] - w.polygon_world[0]).head<2>().norm();
+  const double tol = std::max(0.02, max_slope * width);
+  for (const Piece& p : pieces) {
+    std::vector<std::pair<double, double>> iv;
+    for (const Piece& q : pieces)
+      if (std::abs(q.h - p.h) <= tol) iv.emplace_back(q.u0, q.u1);
+    std::sort(iv.begin(), iv.end());
+    double cover = 0, end = -1e300;
+    for (const auto& [a, b] : iv) {
+      if (b <= end) continue;
+      cover += b - std::max(a, end);
+      end = b;
+    }
+    if (cover >= opt.top_line_min_overlap * span) return p.h;
+  }
+  return std::nullopt;
+}
+
 // Ground (or ceiling at height h) polygon: the fan from the camera's foot
 // point through the walls' floor endpoints in image order.
 std::vector<Eigen::Vector3d> floor_fan(const SE3& T, const std::vector<PoppedPlane>& walls, double h) {
@@ -304,14 +368,14 @@ void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupM
 }  // namespace
 
 PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask,
-                  const PopupOptions& opt) {
+                  const PopupOptions& opt, const LineSegments& image_lines) {
   PopupModel m;
-  pop_up_into(cam, T, ground_edges, ground_mask, opt, m);
+  pop_up_into(cam, T, ground_edges, ground_mask, opt, m, image_lines);
   return m;
 }
 
 void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
-                 const PopupOptions& opt, PopupModel& m) {
+                 const PopupOptions& opt, PopupModel& m, const LineSegments& image_lines) {
   opt.check();
   if (!cam.is_standard())
     throw Error("pop-up needs a pinhole camera with fy > 0 and no distortion (see io to_standard_convention)");
@@ -380,6 +444,9 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   if (opt.bound_walls_by_floor && !mask.empty())
     for (auto& w : walls)
       if (const auto top = object_top_height(cam, T, w, mask, opt)) set_wall_top(cam, T, *top, opt, w);
+  if (opt.bound_walls_by_lines && !image_lines.empty())
+    for (auto& w : walls)
+      if (const auto top = top_line_height(cam, T, w, image_lines, opt)) set_wall_top(cam, T, *top, opt, w);
   std::sort(walls.begin(), walls.end(),
             [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
   if (rejected > 0)

@@ -66,14 +66,18 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam
 /// input (no edges, sky only, walls behind the camera, camera below the
 /// floor) gives an empty or ground-only model listed in model.warnings.
 /// Throws popslam::Error for a non-standard camera (fy < 0 or distortion).
+/// image_lines (optional, all detected segments): with opt.bound_walls_by_lines
+/// a wall is cut at the lowest line that lies on it as a horizontal 3D line
+/// parallel to its ground edge (an object's top edge, see popup_options.h).
 PopupModel pop_up(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
-                  const cv::Mat& ground_mask, const PopupOptions& opt = {});
+                  const cv::Mat& ground_mask, const PopupOptions& opt = {}, const LineSegments& image_lines = {});
 
 /// The same into an existing model, reusing its image buffers when their
 /// size matches (no page faults per frame; any cv::Mat sharing those buffers
 /// sees them overwritten).
 void pop_up_into(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
-                 const cv::Mat& ground_mask, const PopupOptions& opt, PopupModel& out);
+                 const cv::Mat& ground_mask, const PopupOptions& opt, PopupModel& out,
+                 const LineSegments& image_lines = {});
 
 /// Re-pop-up (Sec. IV-B): recomputes plane_cam, plane_world, polygon_world,
 /// polygon_image, distance_to_camera and good of each plane from its stored

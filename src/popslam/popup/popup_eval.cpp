@@ -96,7 +96,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     }
     const LineSegments lines = detect_lines(rgb, opt.lines);
     const EdgeSelection sel = select_ground_edges(lines, mask, opt.edges);
-    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup);
+    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup, lines);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ++rep.frames;
 

@@ -26,6 +26,13 @@ struct PopupOptions {
   double object_min_fraction = 0.2;  // fraction of the wall's columns with floor above it
   double object_height_quantile = 0.25;  // quantile of the per-column heights used as the top
   double min_object_height = 0.05;   // lower tops are ignored (mask noise at the edge) [m]
+  // With the image's line segments: a segment above a wall's edge that lies
+  // on the wall as a horizontal 3D line parallel to the edge is the top of
+  // an object face (cabinet, desk front); the wall is cut at the lowest one.
+  bool bound_walls_by_lines = true;   // only when pop_up is given image_lines
+  double top_line_min_overlap = 0.5;  // its column overlap / the edge's column span
+  double top_line_max_slope_deg = 8.0;  // max 3D angle to the horizontal on the plane [deg]
+  double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -49,6 +56,10 @@ struct PopupOptions {
     v("object_min_fraction", object_min_fraction, "a wall is an object face when floor reappears above it in at least this fraction of its columns");
     v("object_height_quantile", object_height_quantile, "quantile of the per-column heights (of the wall point where floor reappears) used as the object top");
     v("min_object_height", min_object_height, "object tops below this height are ignored as mask noise at the edge [m]");
+    v("bound_walls_by_lines", bound_walls_by_lines, "given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)");
+    v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
+    v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
+    v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
