@@ -1,10 +1,27 @@
 #!/usr/bin/env bash
 # The main job on a bundled example; needs only a built ./build.
+#  1. renders a short synthetic low-texture room (no external data needed),
+#  2. runs Pop-up Plane SLAM on it, started from the first ground-truth pose,
+#  3. scores trajectory, depth and planes against the exact ground truth,
+#  4. with ../shared present, also scores the shared TUM trajectories.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${POPSLAM_BIN:-build/apps/popslam}  # override to use another build dir
 OUT=${POPSLAM_OUT:-build/example}
 mkdir -p "$OUT"
+
+SEQ=$OUT/room
+RUN=$OUT/run
+echo "example: synthetic room -> $SEQ"
+$BIN synth --preset room --frames 60 --out "$SEQ"
+echo "example: Pop-up Plane SLAM -> $RUN"
+$BIN run --dataset "$SEQ" --camera "$SEQ/calib.yaml" --masks "$SEQ/masks" \
+         --init-from-gt --keyframe-every 5 --no-progress --out "$RUN"
+echo "example: ATE of the keyframe trajectory (no alignment)"
+$BIN eval ate --gt "$SEQ/groundtruth.txt" --est "$RUN/trajectory.txt" --align none
+echo "example: depth of the final map against the rendered depth"
+$BIN eval-depth --dataset "$SEQ" --camera "$SEQ/calib.yaml" --pred "$RUN/depth"
+
 if [ -d ../shared/data/trajectories ]; then
   T=../shared/data/trajectories
   echo "example: ATE of RGBD-SLAM on TUM fr1/xyz"
