@@ -286,6 +286,29 @@ TEST(PopupObjects, BoxFaceIsBoundedAndTheWallBehindKeepsItsDepth) {
   EXPECT_EQ(m0.plane_index.at<std::int16_t>(v, u), box);
 }
 
+TEST(PopupObjects, TopEdgeLineOnTheFaceBoundsIt) {
+  // Wall at 4 m: no floor is visible beyond the 0.5 m box (the floor test
+  // cannot bound it), but the image line of its top front edge can.
+  const SE3 T = pose_from_roll_pitch_height(0, 15 * kDeg, 1.2);
+  const cv::Mat mask = box_scene_floor_mask(T, -0.6, 0.6, 2.0, 2.5, 0.5, 4.0);
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0})};
+  const SE3 Tcw = T.inverse();
+  const LineSegment top{*kCam.project(Tcw * Eigen::Vector3d(-0.6, 2.0, 0.5)),
+                        *kCam.project(Tcw * Eigen::Vector3d(0.6, 2.0, 0.5))};
+  // A line on the face that is not horizontal in 3D (rises 0.3 m over 1.2 m).
+  const LineSegment slanted{*kCam.project(Tcw * Eigen::Vector3d(-0.6, 2.0, 0.3)),
+                            *kCam.project(Tcw * Eigen::Vector3d(0.6, 2.0, 0.6))};
+  EXPECT_EQ(pop_up(kCam, T, edges, mask, PopupOptions{}).planes[1].top_height, 0.0);
+  EXPECT_EQ(pop_up(kCam, T, edges, mask, PopupOptions{}, {slanted}).planes[1].top_height, 0.0);
+  const PopupModel m = pop_up(kCam, T, edges, mask, PopupOptions{}, {slanted, top});
+  // Exact: the line is the image of the face's top edge (round-off only).
+  EXPECT_NEAR(m.planes[1].top_height, 0.5, 1e-9);
+  const Eigen::Vector2d above = *kCam.project(Tcw * Eigen::Vector3d(0, 2.0, 0.6));
+  EXPECT_NE(m.plane_index.at<std::int16_t>(std::lround(above.y()), std::lround(above.x())), 1);
+  const Eigen::Vector2d below = *kCam.project(Tcw * Eigen::Vector3d(0, 2.0, 0.4));
+  EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(below.y()), std::lround(below.x())), 1);
+}
+
 TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
   const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0);
   const LineSegments edges{project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};

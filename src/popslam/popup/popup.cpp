@@ -40,6 +40,7 @@ void PopupOptions::check() const {
   if (!(top_line_max_slope_deg >= 0 && top_line_max_slope_deg < 90))
     throw Error("popup option 'top_line_max_slope_deg' must be in [0, 90)");
   nonneg(top_line_min_height, "top_line_min_height");
+  nonneg(top_line_group_tol, "top_line_group_tol");
   if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
 }
 
@@ -260,11 +261,10 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
     pieces.push_back({h, u0, u1});
   }
   // A top edge is often detected in pieces (broken at drawers, objects on
-  // top): pieces at the same height (within the slope tolerance over the
-  // wall's width) add up their column overlap.
+  // top): pieces within top_line_group_tol in height add up their column
+  // overlap.
   std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) { return a.h < b.h; });
-  const double width = (w.polygon_world[1] - w.polygon_world[0]).head<2>().norm();
-  const double tol = std::max(0.02, max_slope * width);
+  const double tol = opt.top_line_group_tol;
   for (const Piece& p : pieces) {
     std::vector<std::pair<double, double>> iv;
     for (const Piece& q : pieces)

@@ -30,9 +30,10 @@ struct PopupOptions {
   // on the wall as a horizontal 3D line parallel to the edge is the top of
   // an object face (cabinet, desk front); the wall is cut at the lowest one.
   bool bound_walls_by_lines = true;   // only when pop_up is given image_lines
-  double top_line_min_overlap = 0.5;  // its column overlap / the edge's column span
+  double top_line_min_overlap = 0.9;  // its column overlap / the edge's column span
   double top_line_max_slope_deg = 8.0;  // max 3D angle to the horizontal on the plane [deg]
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
+  double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -60,6 +61,7 @@ struct PopupOptions {
     v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
+    v("top_line_group_tol", top_line_group_tol, "collinear pieces of a top edge: max height difference on the wall [m]");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
