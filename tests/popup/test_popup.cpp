@@ -309,6 +309,27 @@ TEST(PopupObjects, TopEdgeLineOnTheFaceBoundsIt) {
   EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(below.y()), std::lround(below.x())), 1);
 }
 
+TEST(PopupObjects, EdgeWithoutFloorBelowIsNotAWallFoot) {
+  // The box's top back edge borders the floor seen behind the box (floor
+  // above it in the image, the box top below): an edge selector may return
+  // it, but it is not where a wall meets the floor.
+  const SE3 T = pose_from_roll_pitch_height(0, 15 * kDeg, 1.2);
+  const cv::Mat mask = box_scene_floor_mask(T, -0.6, 0.6, 2.0, 2.5, 0.5, 6.0);
+  const SE3 Tcw = T.inverse();
+  const LineSegment back_top{*kCam.project(Tcw * Eigen::Vector3d(-0.6, 2.5, 0.5)),
+                             *kCam.project(Tcw * Eigen::Vector3d(0.6, 2.5, 0.5))};
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0}), back_top};
+  const PopupModel m = pop_up(kCam, T, edges, mask, PopupOptions{});
+  ASSERT_EQ(m.planes.size(), 2u);  // ground + the box face
+  EXPECT_LT((m.planes[1].ground_edge.p0 - edges[0].left_to_right().p0).norm(), 1e-12);
+  bool warned = false;
+  for (const auto& w : m.warnings) warned |= w.find("no floor below") != std::string::npos;
+  EXPECT_TRUE(warned);
+  PopupOptions off;
+  off.require_floor_below = false;
+  EXPECT_EQ(pop_up(kCam, T, edges, mask, off).planes.size(), 3u);
+}
+
 TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
   const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0);
   const LineSegments edges{project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};

@@ -41,6 +41,9 @@ void PopupOptions::check() const {
     throw Error("popup option 'top_line_max_slope_deg' must be in [0, 90)");
   nonneg(top_line_min_height, "top_line_min_height");
   nonneg(top_line_group_tol, "top_line_group_tol");
+  nonneg(floor_below_px, "floor_below_px");
+  if (!(floor_below_fraction >= 0 && floor_below_fraction <= 1))
+    throw Error("popup option 'floor_below_fraction' must be in [0, 1]");
   if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
 }
 
@@ -221,6 +224,34 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
   const double top = tops[k];
   if (top < opt.min_object_height || top >= H) return std::nullopt;
   return top;
+}
+
+// True when at least floor_below_fraction of the edge's columns have a run
+// of floor_run_px mask rows within floor_below_px below the edge (columns
+// whose search leaves the image count as floor: nothing contradicts it).
+bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt) {
+  const int W = mask.cols, Hh = mask.rows;
+  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.u_max())));
+  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return true;
+  int columns = 0, ok = 0;
+  for (int u = u0; u <= u1; ++u) {
+    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
+    ++columns;
+    const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
+    const int v1 = static_cast<int>(std::ceil(ve + opt.floor_below_px));
+    if (v0 + opt.floor_run_px > Hh - 1) {
+      ++ok;
+      continue;
+    }
+    int run = 0;
+    for (int v = v0; v <= std::min(v1, Hh - 1); ++v) {
+      run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
+      if (run >= opt.floor_run_px) break;
+    }
+    if (run >= opt.floor_run_px) ++ok;
+  }
+  return ok >= opt.floor_below_fraction * columns;
 }
 
 // Top edge of an object face from the image lines: the lowest segment that,
@@ -441,7 +472,15 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     }
     walls.push_back(std::move(*w));
   }
-  if (opt.bound_walls_by_floor && !mask.empty())
+  // An all-zero mask says nothing about where the floor is: no floor tests.
+  const bool mask_has_floor = !mask.empty() && cv::countNonZero(mask) > 0;
+  if (opt.require_floor_below && mask_has_floor) {
+    const std::size_t before = walls.size();
+    std::erase_if(walls, [&](const PoppedPlane& w) { return !floor_below_edge(w.ground_edge, mask, opt); });
+    if (walls.size() < before)
+      warn(m, std::to_string(before - walls.size()) + " ground edge(s) have no floor below them (object top/back edges): skipped");
+  }
+  if (opt.bound_walls_by_floor && mask_has_floor)
     for (auto& w : walls)
       if (const auto top = object_top_height(cam, T, w, mask, opt)) set_wall_top(cam, T, *top, opt, w);
   if (opt.bound_walls_by_lines && !image_lines.empty())

@@ -26,6 +26,12 @@ struct PopupOptions {
   double object_min_fraction = 0.2;  // fraction of the wall's columns with floor above it
   double object_height_quantile = 0.25;  // quantile of the per-column heights used as the top
   double min_object_height = 0.05;   // lower tops are ignored (mask noise at the edge) [m]
+  // A ground-wall edge has floor right below it: an edge with something else
+  // below it (the top/back edge of an object, floor seen behind it) is not
+  // a wall's foot and is dropped.
+  bool require_floor_below = true;   // with a mask
+  double floor_below_px = 25.0;      // search depth below the edge for a floor run [px]
+  double floor_below_fraction = 0.5; // fraction of the edge's columns that must find it
   // With the image's line segments: a segment above a wall's edge that lies
   // on the wall as a horizontal 3D line parallel to the edge is the top of
   // an object face (cabinet, desk front); the wall is cut at the lowest one.
@@ -57,6 +63,9 @@ struct PopupOptions {
     v("object_min_fraction", object_min_fraction, "a wall is an object face when floor reappears above it in at least this fraction of its columns");
     v("object_height_quantile", object_height_quantile, "quantile of the per-column heights (of the wall point where floor reappears) used as the object top");
     v("min_object_height", min_object_height, "object tops below this height are ignored as mask noise at the edge [m]");
+    v("require_floor_below", require_floor_below, "with a mask: drop walls whose edge has no floor just below it (object top/back edges)");
+    v("floor_below_px", floor_below_px, "how far below the edge a floor run is looked for [px]");
+    v("floor_below_fraction", floor_below_fraction, "fraction of the edge's columns that must have floor below it");
     v("bound_walls_by_lines", bound_walls_by_lines, "given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)");
     v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
