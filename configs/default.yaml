@@ -32,6 +32,8 @@ manhattan:
   seed: 7
 # ignore a vanishing-point attitude farther than this from the prediction [deg]
 vp_gate_deg: 5
+# drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)
+min_wall_view_angle_deg: 10
 # cloud.ply colour: label | plane | image
 cloud_color: label
 # a frame that comes with a ground mask uses it instead of the segmenter
@@ -194,6 +196,22 @@ popup:
   object_height_quantile: 0.25
   # object tops below this height are ignored as mask noise at the edge [m]
   min_object_height: 0.050000000000000003
+  # with a mask: drop walls whose edge has no floor just below it (object top/back edges)
+  require_floor_below: true
+  # how far below the edge a floor run is looked for [px]
+  floor_below_px: 25
+  # fraction of the edge's columns that must have floor below it
+  floor_below_fraction: 0.5
+  # given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)
+  bound_walls_by_lines: true
+  # a top line must overlap this fraction of the wall edge's column span
+  top_line_min_overlap: 0.90000000000000002
+  # a top line back-projected on the wall is within this angle of horizontal [deg]
+  top_line_max_slope_deg: 8
+  # top lines lower than this above the floor are ignored [m]
+  top_line_min_height: 0.20000000000000001
+  # collinear pieces of a top edge: max height difference on the wall [m]
+  top_line_group_tol: 0.029999999999999999
   # compute the per-pixel depth standard deviation
   compute_sigma: true
   # pixel noise of edge endpoints and pixels [px]
@@ -207,9 +225,9 @@ popup:
 # plane data association (mapping/, Sec. IV-C)
 association:
   # reject a match whose world normals differ by more than this [deg]
-  max_angle_deg: 35
+  max_angle_deg: 10
   # reject a match whose measured polygon centre is farther than this from the landmark plane [m]
-  max_distance: 2
+  max_distance: 0.69999999999999996
   # reject a wall match whose projected overlap is below this [0..1] (< 0 = off)
   min_overlap: -1
   # reject a wall match whose projected extents are farther apart than this along the wall [m] (< 0 = off)

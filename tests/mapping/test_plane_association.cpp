@@ -81,7 +81,9 @@ TEST(PlaneAssociation, MetricsOfARotatedShiftedWall) {
   // Same wall rotated 10 deg about its centre and 0.3 m further away.
   auto m = wall({0, 3.3}, {2, 3.3}, rotz({0, 1, 0}, 10));
   m.plane_world = Plane::from_point_normal(Eigen::Vector3d(1, 3.3, 0), rotz({0, 1, 0}, 10));
-  const AssociationOptions opt;
+  AssociationOptions opt;  // the former wide gates, so that 10 deg is inside
+  opt.max_angle_deg = 35;
+  opt.max_distance = 2.0;
   const auto r = match_plane(m, map.at(0), opt);
   ASSERT_TRUE(r.has_value());
   EXPECT_NEAR(r->angle_deg, 10.0, 1e-9);
@@ -96,11 +98,16 @@ TEST(PlaneAssociation, ThresholdsPrune) {
   const auto w = wall({0, 3}, {2, 3}, {0, 1, 0});
   map.add(w.label, w.plane_world, w.polygon_world, 0);
   AssociationOptions opt;
-  // 40 deg > 35 deg.
-  EXPECT_FALSE(match_plane(wall({0, 3}, {2, 3}, rotz({0, 1, 0}, 40)), map.at(0), opt).has_value());
+  // Default gates 10 deg / 0.7 m: 8 deg passes, 12 deg does not (a box face
+  // 34 deg off a wall was merged on TUM cabinet with the former 35 deg).
+  EXPECT_TRUE(match_plane(wall({0, 3}, {2, 3}, rotz({0, 1, 0}, 8)), map.at(0), opt).has_value());
+  EXPECT_FALSE(match_plane(wall({0, 3}, {2, 3}, rotz({0, 1, 0}, 12)), map.at(0), opt).has_value());
+  // Parallel walls 0.5 m apart match, 0.9 m apart do not.
+  EXPECT_TRUE(match_plane(wall({0, 3.5}, {2, 3.5}, {0, 1, 0}), map.at(0), opt).has_value());
+  EXPECT_FALSE(match_plane(wall({0, 3.9}, {2, 3.9}, {0, 1, 0}), map.at(0), opt).has_value());
   // Opposite normal (the other side of a corridor faces the other way).
   EXPECT_FALSE(match_plane(wall({0, 3}, {2, 3}, {0, -1, 0}), map.at(0), opt).has_value());
-  // 2.5 m away > 2 m.
+  // 2.5 m away.
   EXPECT_FALSE(match_plane(wall({0, 5.5}, {2, 5.5}, {0, 1, 0}), map.at(0), opt).has_value());
   // Collinear but 3 m further along the wall: gap 1 m < 1.5 m passes, 2 m does not.
   EXPECT_TRUE(match_plane(wall({3, 3}, {4, 3}, {0, 1, 0}), map.at(0), opt).has_value());

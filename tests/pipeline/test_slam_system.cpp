@@ -169,3 +169,31 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   EXPECT_EQ(d.rows, 480);
   EXPECT_TRUE(std::filesystem::exists(out / "labels" / "0000_rgb_raw.png"));
 }
+
+// A wall x = 1 with its ground edge from y = 2.5 to 3.5 seen from the origin:
+// perpendicular distance 1 m, range to the polygon centre ~ |(1, 3, 1.25)|.
+TEST(SlamSystem, ObliqueWallRangeAndRejection) {
+  PoppedPlane w;
+  w.label = PlaneLabel::kWall;
+  w.plane_world = Plane::from_point_normal(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0));
+  w.polygon_world = {{1, 2.5, 0}, {1, 3.5, 0}, {1, 3.5, 2.5}, {1, 2.5, 2.5}};
+  w.distance_to_camera = 1.0;
+  const SE3 T;  // camera at the origin
+  const double range = std::sqrt(1.0 + 9.0 + 1.25 * 1.25);
+  EXPECT_NEAR(measurement_range(w, T), range, 1e-12);
+  // Viewing angle asin(1 / 3.40) = 17.1 deg: kept at a 10 deg gate, dropped at 20.
+  EXPECT_FALSE(wall_too_oblique(w, T, 10.0));
+  EXPECT_TRUE(wall_too_oblique(w, T, 20.0));
+  EXPECT_FALSE(wall_too_oblique(w, T, 0.0));  // gate off
+  // A wall through the camera centre (seen exactly edge-on) is always dropped.
+  PoppedPlane edge_on = w;
+  edge_on.distance_to_camera = 0.0;
+  EXPECT_TRUE(wall_too_oblique(edge_on, T, 1.0));
+  // The ground keeps its own distance (camera height) and is never dropped.
+  PoppedPlane g;
+  g.label = PlaneLabel::kGround;
+  g.distance_to_camera = 1.2;
+  g.polygon_world = {{-1, 1, -1.2}, {1, 1, -1.2}, {1, 3, -1.2}};
+  EXPECT_DOUBLE_EQ(measurement_range(g, T), 1.2);
+  EXPECT_FALSE(wall_too_oblique(g, T, 89.0));
+}

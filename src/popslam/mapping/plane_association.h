@@ -25,8 +25,13 @@
 namespace popslam {
 
 struct AssociationOptions {
-  double max_angle_deg = 35.0;
-  double max_distance = 2.0;
+  // 10 deg / 0.7 m: wider gates (35 deg / 2 m) merged object faces and
+  // other walls into a landmark (seen on TUM cabinet: 34 deg, 0 overlap
+  // accepted), which drags the pose (cabinet ATE 14.7 m -> 1.5 m); pop-ups
+  // of one wall at the true pose agree to ~5 deg and ~0.3 m there, and 0.5 m
+  // broke the synthetic room (far walls drift more than that, 0.23 -> 0.89 m).
+  double max_angle_deg = 10.0;
+  double max_distance = 0.7;
   double min_overlap = -1.0;
   double max_gap = 1.5;
   int max_age = 1000;

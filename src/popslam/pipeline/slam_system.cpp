@@ -21,6 +21,26 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+}  // namespace
+
+double measurement_range(const PoppedPlane& p, const SE3& T_world_cam) {
+  if (p.label != PlaneLabel::kWall || p.polygon_world.empty()) return p.distance_to_camera;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& X : p.polygon_world) c += X;
+  c /= static_cast<double>(p.polygon_world.size());
+  const double range = (c - T_world_cam.translation()).norm();
+  return std::isfinite(range) ? std::max(range, p.distance_to_camera) : p.distance_to_camera;
+}
+
+bool wall_too_oblique(const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg) {
+  if (p.label != PlaneLabel::kWall || min_view_angle_deg <= 0) return false;
+  const double range = measurement_range(p, T_world_cam);
+  if (!(range > 0)) return true;
+  return p.distance_to_camera / range < std::sin(min_view_angle_deg * M_PI / 180.0);
+}
+
+namespace {
+
 bool finite_pose(const SE3& T) {
   for (int i = 0; i < 7; ++i)
     if (!std::isfinite(T.data()[i])) return false;
@@ -62,6 +82,8 @@ void SlamOptions::check() const {
   if (final_iterations < 1) throw Error("slam options: final_iterations must be >= 1");
   if (cloud_step < 1) throw Error("slam options: cloud_step must be >= 1");
   if (!(vp_attitude_sigma_deg >= 0)) throw Error("slam options: vp_attitude_sigma_deg must be >= 0");
+  if (!(min_wall_view_angle_deg >= 0 && min_wall_view_angle_deg < 90))
+    throw Error("slam options: min_wall_view_angle_deg must be in [0, 90)");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
   if (vp_method != "vertical" && vp_method != "manhattan") throw Error("slam options: vp_method must be vertical or manhattan");
   manhattan.check();
@@ -94,8 +116,13 @@ struct SlamSystem::Impl {
       : cam(c), opt(std::move(o)), error_model(parse_plane_error_model(opt.backend.plane_error)), graph(opt.backend),
         segmenter(make_ground_segmenter(opt.segment)) {}
 
-  Eigen::Matrix3d sqrt_info(const PoppedPlane& p) const {
-    return plane_sqrt_information(p.plane_cam, std::max(p.distance_to_camera, 1e-3), opt.plane_noise, error_model);
+  // The noise grows with how far the plane's image support is from the camera
+  // (Sec. IV-B), i.e. the range to its polygon, not the perpendicular
+  // camera-plane distance: a wall seen obliquely is near the camera's plane
+  // but its ground edge is metres away (the perpendicular distance gave such
+  // walls the information of a wall at 0.5 m and they dragged the yaw).
+  Eigen::Matrix3d sqrt_info(const PoppedPlane& p, const SE3& T) const {
+    return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T), 1e-3), opt.plane_noise, error_model);
   }
 
   std::optional<VerticalVpResult> up_direction(const LineSegments& lines) const {
@@ -150,7 +177,7 @@ struct SlamSystem::Impl {
         // A wall that cannot be re-popped keeps its last good measurement.
         if (!p.good || !p.plane_cam.coeffs().allFinite()) continue;
         kf.planes[i] = p;
-        graph.set_plane_measurement(kf.factor[i], p.plane_cam, sqrt_info(p));
+        graph.set_plane_measurement(kf.factor[i], p.plane_cam, sqrt_info(p, T));
       }
     }
   }
@@ -301,6 +328,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     if (!p.good || p.label == PlaneLabel::kNone || !p.plane_cam.coeffs().allFinite() ||
         !p.plane_world.coeffs().allFinite())
       continue;
+    if (wall_too_oblique(p, T_pred, m.opt.min_wall_view_angle_deg)) {
+      ++r.planes_oblique;
+      continue;
+    }
     plane_of_model[i] = static_cast<int>(kf.planes.size());
     kf.planes.push_back(p);
     obs.push_back({p.label, p.plane_world, p.polygon_world});
@@ -356,7 +387,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     }
     kf.landmark.push_back(id);
     kf.factor.push_back(m.graph.add_plane_measurement(kf.pose, m.graph_plane[static_cast<std::size_t>(id)], p.plane_cam,
-                                                      m.sqrt_info(p)));
+                                                      m.sqrt_info(p, T_pred)));
     if (p.label == PlaneLabel::kGround) r.has_ground = true;
   }
   r.planes_measured = static_cast<int>(kf.planes.size());

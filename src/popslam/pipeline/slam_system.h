@@ -80,6 +80,7 @@ struct SlamOptions {
   int cloud_step = 4;
   double vp_attitude_sigma_deg = 0.0;
   double vp_gate_deg = 5.0;
+  double min_wall_view_angle_deg = 10.0;
   std::string vp_method = "vertical";
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
@@ -106,6 +107,7 @@ struct SlamOptions {
     v("vp_method", vp_method, "up direction for the attitude prior and init = vp: vertical (vertical VP only) | manhattan (3 orthogonal VPs, popup/)");
     v("manhattan", manhattan, "Manhattan vanishing points for vp_method = manhattan (popup/)");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
+    v("min_wall_view_angle_deg", min_wall_view_angle_deg, "drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
     v("segment", segment, "ground segmentation (segment/)");
@@ -139,6 +141,7 @@ struct KeyframeResult {
   int planes_measured = 0;  // good planes sent to the graph
   int planes_associated = 0;
   int planes_new = 0;
+  int planes_oblique = 0;   // walls dropped as seen nearly edge-on
   bool has_ground = false;
   bool under_constrained = false;
   double ms_segmentation = 0, ms_lines_edges = 0, ms_popup = 0, ms_association = 0, ms_optimisation = 0,
@@ -152,6 +155,15 @@ struct SlamOutput {
   std::vector<CloudPoint> cloud;       // dense semantic model
   SlamStats stats;
 };
+
+/// Range [m] from the camera centre to a wall's polygon centre (at least the
+/// perpendicular distance); other planes: their distance_to_camera. The
+/// plane measurement noise grows with it (Sec. IV-B).
+double measurement_range(const PoppedPlane& p, const SE3& T_world_cam);
+/// True for a wall whose sine of the viewing angle, distance_to_camera /
+/// measurement_range, is below sin(min_view_angle_deg): seen nearly edge-on,
+/// its pop-up normal is ill-conditioned.
+bool wall_too_oblique(const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg);
 
 class SlamSystem {
  public:
