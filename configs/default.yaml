@@ -310,6 +310,8 @@ motion:
   ground_prior_sigma_deg: 0.050000000000000003
   # std of the prior tying the ground landmark to z = 0 [m]
   ground_prior_sigma_offset: 0.001
+  # extrapolate the roll/pitch rate too (false: the prediction keeps the last keyframe's roll and pitch, with the constant-velocity heading and translation)
+  attitude_velocity: false
   # fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)
   damping: 1
 # vertical vanishing point for init = vp (mapping/)

@@ -156,7 +156,21 @@ struct SlamSystem::Impl {
     if (k == 1) return graph.pose(kfs[0].pose);
     const SE3 T1 = graph.pose(kfs[static_cast<std::size_t>(k - 1)].pose);
     const SE3 T2 = graph.pose(kfs[static_cast<std::size_t>(k - 2)].pose);
-    return T1 * motion(T2, T1);
+    const SE3 T = T1 * motion(T2, T1);
+    if (opt.motion.attitude_velocity) return T;
+    // Roll and pitch of a hand-held or walking camera oscillate about level:
+    // extrapolating their rate doubles every tilt error or jitter (synthetic
+    // walk: 1-1.5 deg jitter became 2-8 deg prediction errors). Keep the last
+    // pose's up direction and the predicted heading and translation.
+    return with_up_of(T, T1);
+  }
+  // T with the camera-frame up direction of U (smallest rotation of T's
+  // orientation; its heading and translation are kept).
+  static SE3 with_up_of(const SE3& T, const SE3& U) {
+    const Eigen::Vector3d u = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d target = U.rotation().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u, target).toRotationMatrix();
+    return SE3(Eigen::Matrix3d(T.rotation() * Qt.transpose()), Eigen::Vector3d(T.translation()));
   }
   // Last keyframe motion, damped: exp(damping * log(T2^-1 T1)).
   SE3 motion(const SE3& T2, const SE3& T1) const {
@@ -364,8 +378,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                              Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_rotation_deg * kDeg));
     m.graph.add_pose_prior(kf.pose, T_pred, L);
   } else {
-    const SE3 vel = k == 1 ? SE3() : m.motion(m.graph.pose(m.kfs[static_cast<std::size_t>(k - 2)].pose),
-                                              m.graph.pose(m.kfs[static_cast<std::size_t>(k - 1)].pose));
+    // The motion model's relative motion (the same as the prediction's).
+    const SE3 vel = m.graph.pose(m.kfs.back().pose).inverse() * m.predict(k);
     const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.sigma_translation),
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);

@@ -4,7 +4,8 @@
 //  per keyframe k (process):
 //   1. ground mask (segment/), line segments and ground-wall edges (lines/);
 //   2. pose prediction by constant velocity on the optimised keyframe poses,
-//      T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}) (k = 0: the initial pose, k = 1: T_0);
+//      T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}) (k = 0: the initial pose, k = 1: T_0),
+//      roll and pitch kept at T_{k-1}'s unless motion.attitude_velocity;
 //   3. pop-up (Sec. III-C) at the predicted pose: ground + good walls;
 //   4. data association (Sec. IV-C, mapping/plane_association.h);
 //   5. factor graph (backend/): pose node, constant-velocity odometry factor,
@@ -57,6 +58,7 @@ struct MotionOptions {
   double ground_prior_sigma_deg = 0.05;
   double ground_prior_sigma_offset = 0.001;
   double damping = 1.0;
+  bool attitude_velocity = false;
 
   template <class V>
   void visit(V& v) {
@@ -66,6 +68,7 @@ struct MotionOptions {
     v("first_pose_sigma_rotation_deg", first_pose_sigma_rotation_deg, "std of the prior on the first pose, rotation [deg]");
     v("ground_prior_sigma_deg", ground_prior_sigma_deg, "std of the prior tying the ground landmark normal to world up [deg]");
     v("ground_prior_sigma_offset", ground_prior_sigma_offset, "std of the prior tying the ground landmark to z = 0 [m]");
+    v("attitude_velocity", attitude_velocity, "extrapolate the roll/pitch rate too (false: the prediction keeps the last keyframe's roll and pitch, with the constant-velocity heading and translation)");
     v("damping", damping, "fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)");
   }
   void check() const;
