@@ -14,9 +14,7 @@ final_iterations: 3
 cloud_step: 4
 # roll/pitch from vanishing points at every keyframe: corrects the prediction and adds a prior with this std [deg] (0 = off, as the paper)
 vp_attitude_sigma_deg: 0
-# up direction for the attitude prior and init = vp: vertical (vertical VP only) | manhattan (3 orthogonal VPs, popup/)
-vp_method: vertical
-# Manhattan vanishing points for vp_method = manhattan (popup/)
+# Manhattan vanishing points (popup/): world up for init = vp and the attitude prior
 manhattan:
   # RANSAC hypotheses (line pair + third line)
   iterations: 1500
@@ -314,19 +312,3 @@ motion:
   attitude_velocity: false
   # fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)
   damping: 1
-# vertical vanishing point for init = vp (mapping/)
-vp:
-  # use segments within this angle of the image vertical [deg]
-  vertical_tolerance_deg: 20
-  # use segments at least this long [px]
-  min_length: 20
-  # a segment supports a direction when its interpretation plane is within this angle of it [deg]
-  inlier_deg: 1.5
-  # fewer supporting segments means no estimate
-  min_inliers: 4
-  # RANSAC iterations (pairs of segments)
-  iterations: 200
-  # reject an up direction tilted more than this from the camera -y axis [deg]
-  max_tilt_deg: 45
-  # RANSAC random seed
-  seed: 1

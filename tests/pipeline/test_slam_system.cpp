@@ -197,3 +197,18 @@ TEST(SlamSystem, ObliqueWallRangeAndRejection) {
   EXPECT_DOUBLE_EQ(measurement_range(g, T), 1.2);
   EXPECT_FALSE(wall_too_oblique(g, T, 89.0));
 }
+
+TEST(SlamSystem, LevelCameraPoseFromUpMatchesConvention) {
+  // docs: a level camera at 1 m is R_wc = [[1,0,0],[0,0,1],[0,-1,0]].
+  const SE3 T = pose_from_up(Eigen::Vector3d(0, -1, 0), 1.0);
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  EXPECT_NEAR((T.rotation() - R).norm(), 0, 1e-12);
+  EXPECT_NEAR((T.translation() - Eigen::Vector3d(0, 0, 1)).norm(), 0, 1e-12);
+  // A camera pitched down 10 deg: its up vector has a -z (backward) part;
+  // the pose maps it back to world up.
+  const double a = 10 * M_PI / 180;
+  const Eigen::Vector3d up(0, -std::cos(a), -std::sin(a));
+  const SE3 P = pose_from_up(up, 1.4);
+  EXPECT_NEAR((P.rotation() * up - Eigen::Vector3d::UnitZ()).norm(), 0, 1e-12);
+}

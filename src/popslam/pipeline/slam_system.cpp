@@ -23,6 +23,19 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+SE3 pose_from_up(const Eigen::Vector3d& up_cam, double height) {
+  const Eigen::Vector3d z = up_cam.normalized();
+  Eigen::Vector3d y = Eigen::Vector3d::UnitZ() - z.z() * z;  // camera forward on the floor
+  if (y.norm() < 1e-6) y = Eigen::Vector3d::UnitY() - z.y() * z;
+  y.normalize();
+  const Eigen::Vector3d x = y.cross(z);
+  Eigen::Matrix3d Rt;  // R_wc^T: columns are the world axes in the camera frame
+  Rt.col(0) = x;
+  Rt.col(1) = y;
+  Rt.col(2) = z;
+  return SE3(Eigen::Matrix3d(Rt.transpose()), Eigen::Vector3d(0, 0, height));
+}
+
 double measurement_range(const PoppedPlane& p, const SE3& T_world_cam) {
   if (p.label != PlaneLabel::kWall || p.polygon_world.empty()) return p.distance_to_camera;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -85,7 +98,6 @@ void SlamOptions::check() const {
   if (!(min_wall_view_angle_deg >= 0 && min_wall_view_angle_deg < 90))
     throw Error("slam options: min_wall_view_angle_deg must be in [0, 90)");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
-  if (vp_method != "vertical" && vp_method != "manhattan") throw Error("slam options: vp_method must be vertical or manhattan");
   manhattan.check();
   if (cloud_color != "label" && cloud_color != "plane" && cloud_color != "image")
     throw Error("slam options: cloud_color must be label, plane or image");
@@ -97,7 +109,6 @@ void SlamOptions::check() const {
   backend.check();
   plane_noise.check();
   motion.check();
-  vp.check();
 }
 
 struct SlamSystem::Impl {
@@ -125,13 +136,19 @@ struct SlamSystem::Impl {
     return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T), 1e-3), opt.plane_noise, error_model);
   }
 
-  std::optional<VerticalVpResult> up_direction(const LineSegments& lines) const {
-    if (opt.vp_method == "manhattan") {
-      const VanishingPointResult r = estimate_manhattan_rotation(cam, lines, opt.manhattan);
-      if (!r.ok) return std::nullopt;
-      return VerticalVpResult{r.R_world_cam.row(2).transpose().normalized(), r.inliers};
-    }
-    return estimate_up_direction(lines, cam, opt.vp);
+  struct UpDirection {
+    Eigen::Vector3d up_cam;  // unit world up in the camera frame
+    int inliers = 0;
+  };
+  // World up from the Manhattan vanishing points (popup/). Measured vs the
+  // former vertical-VP-only estimator (median / 90th percentile error vs GT,
+  // frames with an estimate): TUM cabinet 0.48 / 2.1 deg on 57 of 58 frames
+  // (vertical only: 0.49 / 2.5 deg on 25), ICL kt3 0.17 / 0.30 deg (0.38 /
+  // 0.73), so the one estimator serves both init = vp and the attitude prior.
+  std::optional<UpDirection> up_direction(const LineSegments& lines) const {
+    const VanishingPointResult r = estimate_manhattan_rotation(cam, lines, opt.manhattan);
+    if (!r.ok) return std::nullopt;
+    return UpDirection{r.R_world_cam.row(2).transpose().normalized(), r.inliers};
   }
 
   SE3 initial_pose(const FrameInput& f, const LineSegments& lines) {

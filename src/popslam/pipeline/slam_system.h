@@ -39,7 +39,6 @@
 #include "popslam/lines/line_detector.h"
 #include "popslam/mapping/landmark_map.h"
 #include "popslam/mapping/plane_association.h"
-#include "popslam/mapping/vertical_vp.h"
 #include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_stats.h"
 #include "popslam/popup/popup_options.h"
@@ -84,7 +83,6 @@ struct SlamOptions {
   double vp_attitude_sigma_deg = 0.0;
   double vp_gate_deg = 5.0;
   double min_wall_view_angle_deg = 10.0;
-  std::string vp_method = "vertical";
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
   bool use_masks_when_given = true;
@@ -96,7 +94,6 @@ struct SlamOptions {
   PlaneGraphOptions backend;
   PlaneNoiseOptions plane_noise;
   MotionOptions motion;
-  VerticalVpOptions vp;
 
   template <class V>
   void visit(V& v) {
@@ -107,8 +104,7 @@ struct SlamOptions {
     v("final_iterations", final_iterations, "re-pop-up + batch solve rounds in finish()");
     v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
     v("vp_attitude_sigma_deg", vp_attitude_sigma_deg, "roll/pitch from vanishing points at every keyframe: corrects the prediction and adds a prior with this std [deg] (0 = off, as the paper)");
-    v("vp_method", vp_method, "up direction for the attitude prior and init = vp: vertical (vertical VP only) | manhattan (3 orthogonal VPs, popup/)");
-    v("manhattan", manhattan, "Manhattan vanishing points for vp_method = manhattan (popup/)");
+    v("manhattan", manhattan, "Manhattan vanishing points (popup/): world up for init = vp and the attitude prior");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
     v("min_wall_view_angle_deg", min_wall_view_angle_deg, "drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
@@ -121,7 +117,6 @@ struct SlamOptions {
     v("backend", backend, "factor graph and solver (backend/)");
     v("plane_noise", plane_noise, "plane measurement noise vs camera-plane distance (backend/)");
     v("motion", motion, "constant-velocity motion model and gauge priors");
-    v("vp", vp, "vertical vanishing point for init = vp (mapping/)");
   }
   void check() const;
 };
@@ -158,6 +153,11 @@ struct SlamOutput {
   std::vector<CloudPoint> cloud;       // dense semantic model
   SlamStats stats;
 };
+
+/// T_world_cam in a z-up world with yaw 0 (world y = camera forward projected
+/// onto the floor), camera at (0, 0, height): R_wc^T e_z = up_cam (the start
+/// for init = vp; up_cam from the vertical vanishing point, Sec. III-C eq. (4)).
+SE3 pose_from_up(const Eigen::Vector3d& up_cam, double height);
 
 /// Range [m] from the camera centre to a wall's polygon centre (at least the
 /// perpendicular distance); other planes: their distance_to_camera. The
