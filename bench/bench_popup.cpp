@@ -87,7 +87,6 @@ BENCHMARK(BM_PopUpDense)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_RePopUp300(benchmark::State& st) {
   const Camera cam(535.4, 539.2, 320.1, 247.6, 640, 480);
-  const SE3 T = pose_from_roll_pitch_height(0.02, 0.2, 1.1);
   std::vector<PoppedPlane> planes;
   for (int i = 0; i < 300; ++i) {
     PoppedPlane p;

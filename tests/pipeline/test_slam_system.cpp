@@ -99,8 +99,10 @@ TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
     FrameInput in{f.timestamp, "f", k == 4 ? black : f.rgb, blind ? no_ground : f.ground_mask, f.T_world_cam};
     const KeyframeResult r = slam.process(in);
     EXPECT_TRUE(finite(r.T_world_cam));
-    if (blind) EXPECT_FALSE(r.has_ground);
-    if (blind) EXPECT_TRUE(r.under_constrained);
+    if (blind) {
+      EXPECT_FALSE(r.has_ground);
+      EXPECT_TRUE(r.under_constrained);
+    }
   }
   const SlamOutput out = slam.finish();
   EXPECT_GE(out.stats.keyframes_without_ground, 2);
