@@ -98,15 +98,8 @@ RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOpti
 RpeResult evaluate_rpe_files(const std::string& gt_path, const std::string& est_path, TrajectoryFormat fmt,
                              const RpeOptions& opt) {
   opt.check();
-  const Trajectory gt = read_trajectory(gt_path, fmt);
-  const Trajectory est = read_trajectory(est_path, fmt);
-  try {
-    return compute_rpe(gt, est, opt);
-  } catch (const InputError&) {
-    throw;
-  } catch (const Error& e) {
-    throw InputError(est_path, 0, std::string(e.what()) + " (ground truth: " + gt_path + ")");
-  }
+  return evaluate_trajectory_files(gt_path, est_path, fmt,
+                                   [&](const Trajectory& gt, const Trajectory& est) { return compute_rpe(gt, est, opt); });
 }
 
 std::string rpe_report(const RpeResult& r, bool json) {
