@@ -43,29 +43,17 @@ AteResult evaluate_ate_files(const std::string& gt_path, const std::string& est_
 }
 
 std::string ate_report(const AteResult& r, bool json) {
-  const ErrorStats& s = r.stats;
   if (json) {
-    nlohmann::json j = {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},  {"std", s.std},
-                        {"min", s.min},   {"max", s.max},   {"pairs", r.pairs},    {"scale", r.scale},
-                        {"gt_length", r.gt_length}};
+    nlohmann::json j = {{"pairs", r.pairs}, {"scale", r.scale}, {"gt_length", r.gt_length}};
+    put_error_stats(j, "", r.stats);
     return j.dump() + "\n";
   }
   std::ostringstream os;
+  print_error_stats(os, "", r.stats, " m", 10);
   char buf[128];
-  auto line = [&](const char* k, double v, const char* unit) {
-    std::snprintf(buf, sizeof(buf), "%-10s %.6f%s\n", k, v, unit);
-    os << buf;
-  };
-  line("rmse", s.rmse, " m");
-  line("mean", s.mean, " m");
-  line("median", s.median, " m");
-  line("std", s.std, " m");
-  line("min", s.min, " m");
-  line("max", s.max, " m");
-  std::snprintf(buf, sizeof(buf), "%-10s %zu\n", "pairs", r.pairs);
+  std::snprintf(buf, sizeof(buf), "%-10s %zu\n%-10s %.6f\n%-10s %.6f m\n", "pairs", r.pairs, "scale", r.scale,
+                "gt_length", r.gt_length);
   os << buf;
-  line("scale", r.scale, "");
-  line("gt_length", r.gt_length, " m");
   return os.str();
 }
 

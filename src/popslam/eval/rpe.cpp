@@ -103,34 +103,16 @@ RpeResult evaluate_rpe_files(const std::string& gt_path, const std::string& est_
 }
 
 std::string rpe_report(const RpeResult& r, bool json) {
-  const ErrorStats& t = r.trans;
-  const ErrorStats& a = r.rot_deg;
   if (json) {
-    nlohmann::json j = {{"trans_rmse", t.rmse}, {"trans_mean", t.mean}, {"trans_median", t.median},
-                        {"trans_std", t.std},   {"trans_min", t.min},   {"trans_max", t.max},
-                        {"rot_rmse", a.rmse},   {"rot_mean", a.mean},   {"rot_median", a.median},
-                        {"rot_std", a.std},     {"rot_min", a.min},     {"rot_max", a.max},
-                        {"pairs", r.pairs.size()}};
+    nlohmann::json j = {{"pairs", r.pairs.size()}};
+    put_error_stats(j, "trans_", r.trans);
+    put_error_stats(j, "rot_", r.rot_deg);
     return j.dump() + "\n";
   }
   std::ostringstream os;
-  char buf[128];
-  auto line = [&](const char* k, double v, const char* unit) {
-    std::snprintf(buf, sizeof(buf), "%-13s %.6f%s\n", k, v, unit);
-    os << buf;
-  };
-  line("trans_rmse", t.rmse, " m");
-  line("trans_mean", t.mean, " m");
-  line("trans_median", t.median, " m");
-  line("trans_std", t.std, " m");
-  line("trans_min", t.min, " m");
-  line("trans_max", t.max, " m");
-  line("rot_rmse", a.rmse, " deg");
-  line("rot_mean", a.mean, " deg");
-  line("rot_median", a.median, " deg");
-  line("rot_std", a.std, " deg");
-  line("rot_min", a.min, " deg");
-  line("rot_max", a.max, " deg");
+  print_error_stats(os, "trans_", r.trans, " m", 13);
+  print_error_stats(os, "rot_", r.rot_deg, " deg", 13);
+  char buf[64];
   std::snprintf(buf, sizeof(buf), "%-13s %zu\n", "pairs", r.pairs.size());
   os << buf;
   return os.str();
