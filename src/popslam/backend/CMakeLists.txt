@@ -7,5 +7,5 @@ else()
   list(APPEND _backend_deps opencv_core)
 endif()
 popslam_add_stage(backend
-  SOURCES lie_jacobians.cpp manifolds.cpp factors.cpp plane_noise.cpp plane_graph.cpp corridor_sim.cpp
+  SOURCES lie_jacobians.cpp manifolds.cpp factors.cpp ground_edge_factor.cpp plane_noise.cpp plane_graph.cpp corridor_sim.cpp
   DEPS ${_backend_deps})

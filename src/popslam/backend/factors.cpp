@@ -22,8 +22,8 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Eigen::Vector3d& n) {
   return B;
 }
 
-Eigen::Vector3d plane_measurement_error(const SE3& T, const Plane& pw, const Plane& z, PlaneErrorModel model,
-                                        Mat36* J_pose, Eigen::Matrix3d* J_plane) {
+Eigen::Vector4d plane_to_camera(const SE3& T, const Plane& pw, Eigen::Matrix<double, 4, 6>* du_dxi,
+                                Eigen::Matrix<double, 4, 3>* du_dd) {
   const Eigen::Vector4d& pi = pw.coeffs();
   const Eigen::Vector3d n = pi.head<3>();
   const Eigen::Matrix3d R = T.rotation();
@@ -32,20 +32,27 @@ Eigen::Vector3d plane_measurement_error(const SE3& T, const Plane& pw, const Pla
   const Eigen::Vector3d nc = R.transpose() * n;
   Eigen::Vector4d u;
   u << nc, n.dot(t) + pi(3);
-
   // du/dxi (right perturbation): n_c' = Exp(-w) R^T n ~ n_c + [n_c]x w, d_c' = d_c + n_c . rho.
+  if (du_dxi) {
+    du_dxi->setZero();
+    du_dxi->block<3, 3>(0, 3) = hat<double>(nc);
+    du_dxi->block<1, 3>(3, 0) = nc.transpose();
+  }
   // du/ddelta = M PlusJacobian(pi), M = [R^T 0; t^T 1].
+  if (du_dd) {
+    const Eigen::Matrix<double, 4, 3> P = plane_plus_jacobian(pi.data());
+    du_dd->topRows<3>() = R.transpose() * P.topRows<3>();
+    du_dd->row(3) = t.transpose() * P.topRows<3>() + P.row(3);
+  }
+  return u;
+}
+
+Eigen::Vector3d plane_measurement_error(const SE3& T, const Plane& pw, const Plane& z, PlaneErrorModel model,
+                                        Mat36* J_pose, Eigen::Matrix3d* J_plane) {
   Eigen::Matrix<double, 4, 6> du_dxi;
   Eigen::Matrix<double, 4, 3> du_dd;
   const bool want = J_pose || J_plane;
-  if (want) {
-    du_dxi.setZero();
-    du_dxi.block<3, 3>(0, 3) = hat<double>(nc);
-    du_dxi.block<1, 3>(3, 0) = nc.transpose();
-    const Eigen::Matrix<double, 4, 3> P = plane_plus_jacobian(pi.data());
-    du_dd.topRows<3>() = R.transpose() * P.topRows<3>();
-    du_dd.row(3) = t.transpose() * P.topRows<3>() + P.row(3);
-  }
+  const Eigen::Vector4d u = plane_to_camera(T, pw, want ? &du_dxi : nullptr, want ? &du_dd : nullptr);
 
   Eigen::Vector3d e;
   Eigen::Matrix<double, 3, 4> de_du;
@@ -113,6 +120,19 @@ Eigen::Vector3d plane_prior_error(const Plane& pi, const Plane& prior, Eigen::Ma
   return e;
 }
 
+double vertical_error(const Plane& pi, Eigen::Matrix<double, 1, 3>* J) {
+  const Eigen::Vector3d v = pi.coeffs().head<3>();
+  const double nv = v.norm();
+  const double e = v.z() / nv;
+  if (J) {
+    // d(v_z / |v|)/dv = (e_z - e v / |v|)^T / |v|; the offset does not enter.
+    Eigen::Matrix<double, 1, 4> de_dpi = Eigen::Matrix<double, 1, 4>::Zero();
+    de_dpi.head<3>() = (Eigen::Vector3d::UnitZ() - e * v / nv).transpose() / nv;
+    *J = de_dpi * plane_plus_jacobian(pi.data());
+  }
+  return e;
+}
+
 static Plane plane_from(const double* p) { return Plane(Eigen::Vector4d(p[0], p[1], p[2], p[3])); }
 
 bool PlaneMeasurementCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
@@ -157,6 +177,16 @@ bool PlanePriorCost::Evaluate(double const* const* parameters, double* residuals
   Eigen::Map<Eigen::Vector3d>{residuals} = L_ * e;
   if (j) Eigen::Map<RowMat34>{jacobians[0]} = L_ * J * plane_minus_jacobian(p.data());
   return e.allFinite();
+}
+
+bool VerticalPriorCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const Plane p = plane_from(parameters[0]);
+  Eigen::Matrix<double, 1, 3> J;
+  const bool j = jacobians && jacobians[0];
+  const double e = vertical_error(p, j ? &J : nullptr);
+  residuals[0] = w_ * e;
+  if (j) Eigen::Map<Eigen::Matrix<double, 1, 4>>{jacobians[0]} = w_ * J * plane_minus_jacobian(p.data());
+  return std::isfinite(e);
 }
 
 }  // namespace popslam::backend

@@ -42,6 +42,16 @@ Vec6 pose_prior_error(const SE3& T, const SE3& P, Mat6* J = nullptr);
 /// Plane prior e = Log(q(pi) q(prior)^-1), de/ddelta = J_l^-1(e) (SO(3)).
 Eigen::Vector3d plane_prior_error(const Plane& pi, const Plane& prior, Eigen::Matrix3d* J = nullptr);
 
+/// u = T_world_cam^T pi_world (eq. (1), unnormalised) and its Jacobians
+/// w.r.t. the right pose perturbation (4x6) and the plane's left tangent (4x3).
+Eigen::Vector4d plane_to_camera(const SE3& T_world_cam, const Plane& plane_world,
+                                Eigen::Matrix<double, 4, 6>* du_dxi = nullptr,
+                                Eigen::Matrix<double, 4, 3>* du_dd = nullptr);
+
+/// Verticality of a wall: e = n_z of its unit normal (0 for a vertical wall),
+/// de/ddelta (1x3).
+double vertical_error(const Plane& pi, Eigen::Matrix<double, 1, 3>* J = nullptr);
+
 /// Orthonormal basis (3x2) of the plane orthogonal to unit n.
 Eigen::Matrix<double, 3, 2> tangent_basis(const Eigen::Vector3d& n);
 
@@ -93,6 +103,17 @@ class PlanePriorCost final : public ceres::SizedCostFunction<3, 4> {
  private:
   Plane P_;
   Eigen::Matrix3d L_;
+};
+
+/// Residual = e / sigma with e = vertical_error (walls are vertical,
+/// Sec. III-C; a prior for landmarks measured only through their ground edge).
+class VerticalPriorCost final : public ceres::SizedCostFunction<1, 4> {
+ public:
+  explicit VerticalPriorCost(double sigma) : w_(1.0 / sigma) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  double w_;
 };
 
 }  // namespace popslam::backend

@@ -13,6 +13,7 @@
 #include <unordered_set>
 
 #include "popslam/backend/factors.h"
+#include "popslam/backend/ground_edge_factor.h"
 #include "popslam/backend/manifolds.h"
 #include "popslam/core/error.h"
 
@@ -46,7 +47,9 @@ void PlaneGraphOptions::check() const {
 
 namespace {
 
-enum class FactorType { kPlane, kOdometry, kPosePrior, kPlanePrior };
+// kEdge: pose + plane like kPlane; kVertical: a plane constraint that, unlike
+// kPlanePrior, does not mark the plane as the (fixed) ground.
+enum class FactorType { kPlane, kEdge, kOdometry, kPosePrior, kPlanePrior, kVertical };
 
 struct PoseNode {
   SE3 T;
@@ -60,6 +63,7 @@ struct PlaneNode {
   int merged_into = -1;  // -1: alive
   std::vector<int> factors;
   int prior_factors = 0;
+  int vertical_factors = 0;
 };
 
 struct Factor {
@@ -183,6 +187,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     Factor& f = factors[fid];
     switch (f.type) {
       case FactorType::kPlane:
+      case FactorType::kEdge:
         problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data());
         break;
       case FactorType::kOdometry:
@@ -192,6 +197,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
         problem.AddResidualBlock(f.cost.get(), nullptr, poses[f.pose_a].T.data());
         break;
       case FactorType::kPlanePrior:
+      case FactorType::kVertical:
         problem.AddResidualBlock(f.cost.get(), nullptr, planes[f.plane].p.data());
         break;
     }
@@ -312,6 +318,37 @@ void PlaneGraph::set_plane_measurement(FactorId fid, const Plane& z) {
   set_plane_measurement(fid, z, c->sqrt_info());
 }
 
+FactorId PlaneGraph::add_ground_edge(PoseId pose, PlaneId wall, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                                     const Eigen::Vector4d& K, double sigma_px) {
+  impl_->check_pose(pose);
+  wall = impl_->resolve(wall);
+  if (!p0.allFinite() || !p1.allFinite() || !K.allFinite() || !(K(0) > 0) || !(K(1) > 0))
+    throw Error("PlaneGraph::add_ground_edge: non-finite edge or bad intrinsics");
+  if (!(sigma_px > 0)) throw Error("PlaneGraph::add_ground_edge: sigma_px must be > 0");
+  Factor f;
+  f.type = FactorType::kEdge;
+  f.pose_a = pose;
+  f.plane = wall;
+  f.cost = std::make_unique<backend::GroundEdgeCost>(p0, p1, K, sigma_px);
+  const int id = impl_->add_factor(std::move(f));
+  impl_->poses[pose].factors.push_back(id);
+  impl_->planes[wall].factors.push_back(id);
+  return id;
+}
+
+FactorId PlaneGraph::add_vertical_prior(PlaneId plane, double sigma) {
+  plane = impl_->resolve(plane);
+  if (!(sigma > 0)) throw Error("PlaneGraph::add_vertical_prior: sigma must be > 0");
+  Factor f;
+  f.type = FactorType::kVertical;
+  f.plane = plane;
+  f.cost = std::make_unique<backend::VerticalPriorCost>(sigma);
+  const int id = impl_->add_factor(std::move(f));
+  impl_->planes[plane].factors.push_back(id);
+  ++impl_->planes[plane].vertical_factors;
+  return id;
+}
+
 FactorId PlaneGraph::add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& L) {
   impl_->check_pose(a);
   impl_->check_pose(b);
@@ -370,16 +407,19 @@ void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
   for (int fid : d.factors) {
     Factor& f = impl_->factors[fid];
     if (!f.alive) continue;
-    if (f.type == FactorType::kPlanePrior && k.prior_factors > 0) {
+    if ((f.type == FactorType::kPlanePrior && k.prior_factors > 0) ||
+        (f.type == FactorType::kVertical && k.vertical_factors > 0)) {
       f.alive = false;  // one prior per landmark: a second would double-count
       continue;
     }
     f.plane = keep;
     if (f.type == FactorType::kPlanePrior) ++k.prior_factors;
+    if (f.type == FactorType::kVertical) ++k.vertical_factors;
     k.factors.push_back(fid);
   }
   d.factors.clear();
   d.prior_factors = 0;
+  d.vertical_factors = 0;
   d.merged_into = keep;
 }
 
@@ -401,7 +441,7 @@ SolveSummary PlaneGraph::optimize_incremental() {
   for (int i = w0; i < N; ++i)
     for (int fid : m.poses[i].factors) {
       const Factor& f = m.factors[fid];
-      if (!f.alive || f.type != FactorType::kPlane || plane_state[f.plane]) continue;
+      if (!f.alive || (f.type != FactorType::kPlane && f.type != FactorType::kEdge) || plane_state[f.plane]) continue;
       const bool fixed = m.opt.window.fix_ground && m.planes[f.plane].prior_factors > 0;
       plane_state[f.plane] = fixed ? 2 : 1;
       (fixed ? sel.const_planes : sel.var_planes).push_back(f.plane);
@@ -416,6 +456,7 @@ SolveSummary PlaneGraph::optimize_incremental() {
       bool take = false;
       switch (f.type) {
         case FactorType::kPlane:
+        case FactorType::kEdge:
           take = plane_state[f.plane] == 1 || (in_window && plane_state[f.plane] == 2);
           break;
         case FactorType::kOdometry: {
@@ -428,6 +469,7 @@ SolveSummary PlaneGraph::optimize_incremental() {
           anchored = anchored || take;
           break;
         case FactorType::kPlanePrior:
+        case FactorType::kVertical:
           break;
       }
       if (take) {
@@ -441,6 +483,8 @@ SolveSummary PlaneGraph::optimize_incremental() {
       if (m.factors[fid].alive && m.factors[fid].type == FactorType::kPlanePrior) {
         sel.factor_ids.push_back(fid);
         anchored = true;
+      } else if (m.factors[fid].alive && m.factors[fid].type == FactorType::kVertical) {
+        sel.factor_ids.push_back(fid);
       }
   if (!anchored && !sel.var_poses.empty()) {
     // No prior and no fixed pose: hold the oldest window pose (gauge freedom).
@@ -536,9 +580,11 @@ PoseConstraint PlaneGraph::pose_constraint(PoseId pose) const {
   impl_->check_pose(pose);
   PoseConstraint c;
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  std::unordered_set<int> counted;  // a wall with a plane and an edge factor is one plane
   for (int fid : impl_->poses[pose].factors) {
     const Factor& f = impl_->factors[fid];
-    if (!f.alive || f.type != FactorType::kPlane) continue;
+    if (!f.alive || (f.type != FactorType::kPlane && f.type != FactorType::kEdge)) continue;
+    if (!counted.insert(f.plane).second) continue;
     const Eigen::Vector3d n = impl_->planes[f.plane].p.normal();
     A += n * n.transpose();
     ++c.num_planes;
@@ -560,6 +606,7 @@ GraphStats PlaneGraph::stats() const {
     if (!f.alive) continue;
     ++s.factors;
     if (f.type == FactorType::kPlane) ++s.plane_factors;
+    else if (f.type == FactorType::kEdge) ++s.edge_factors;
     else if (f.type == FactorType::kOdometry) ++s.odometry_factors;
     else ++s.prior_factors;
   }

@@ -112,7 +112,7 @@ struct GraphStats {
   int poses = 0;
   int planes = 0;         ///< alive landmarks
   int merged_planes = 0;  ///< landmarks merged into others
-  int plane_factors = 0, odometry_factors = 0, prior_factors = 0, factors = 0;
+  int plane_factors = 0, edge_factors = 0, odometry_factors = 0, prior_factors = 0, factors = 0;
   int underconstrained_keyframes = 0;  ///< poses failing PoseConstraint at the current estimate
   int incremental_solves = 0, batch_solves = 0, failed_solves = 0;
   double last_incremental_ms = 0, mean_incremental_ms = 0, max_incremental_ms = 0;  ///< wall time
@@ -146,6 +146,16 @@ class PlaneGraph {
   /// Replace a measurement (re-pop-up with optimised poses, reference 1.7 step 7).
   void set_plane_measurement(FactorId f, const Plane& z_cam, const Eigen::Matrix3d& sqrt_info);
   void set_plane_measurement(FactorId f, const Plane& z_cam);  ///< keeps the information
+
+  /// Ground-edge reprojection (backend/ground_edge_factor.h): the wall's line
+  /// on the floor z = 0 must project through the edge p0-p1 [px] detected in
+  /// the image of `pose` (intrinsics K = fx fy cx cy), sigma_px per endpoint.
+  /// Uses the configured robust loss.
+  FactorId add_ground_edge(PoseId pose, PlaneId wall, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                           const Eigen::Vector4d& K, double sigma_px);
+  /// Prior that a plane is vertical (normal z = 0), sigma on n_z (~ the tilt
+  /// angle [rad]). One per landmark (merges keep one).
+  FactorId add_vertical_prior(PlaneId plane, double sigma);
 
   /// Relative pose T_a_b = T_world_a^-1 T_world_b; error Log(T_a_b^-1 T_a^-1 T_b).
   FactorId add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& sqrt_info);

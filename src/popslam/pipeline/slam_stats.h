@@ -14,7 +14,7 @@ struct TimingSummary {
 TimingSummary summarize(std::vector<double> values_ms);
 
 struct SlamStats {
-  /// Milliseconds per keyframe of each stage: "segmentation", "lines_edges",
+  /// Milliseconds per keyframe of each stage: "odometry", "segmentation", "lines_edges",
   /// "popup", "association", "optimisation", "total".
   std::map<std::string, std::vector<double>> stage_ms;
   int frames = 0;      // input frames read
@@ -22,6 +22,7 @@ struct SlamStats {
   int poses = 0, planes = 0, factors = 0;
   int keyframes_without_ground = 0;    // no ground visible: motion model only
   int keyframes_without_planes = 0;    // nothing popped up
+  int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_under_constrained = 0; // observed normals span < 3 directions
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected

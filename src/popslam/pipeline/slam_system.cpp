@@ -73,8 +73,9 @@ struct KeyframeData {
   std::string stem;
   std::vector<PoppedPlane> planes;  // measurements sent to the graph
   std::vector<int> landmark;        // per plane
-  std::vector<FactorId> factor;     // per plane
+  std::vector<FactorId> factor;     // per plane, -1 = no plane factor (wall by edge only)
   std::vector<PixelSample> pixels;
+  FeatureFrame features;            // plane = index into planes (odometry = features)
 };
 
 }  // namespace
@@ -98,6 +99,13 @@ void SlamOptions::check() const {
   if (!(min_wall_view_angle_deg >= 0 && min_wall_view_angle_deg < 90))
     throw Error("slam options: min_wall_view_angle_deg must be in [0, 90)");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
+  if (odometry != "features" && odometry != "constant_velocity")
+    throw Error("slam options: odometry must be features or constant_velocity, not '" + odometry + "'");
+  features.check();
+  if (wall_factor != "plane" && wall_factor != "edge" && wall_factor != "both")
+    throw Error("slam options: wall_factor must be plane, edge or both, not '" + wall_factor + "'");
+  if (!(edge_sigma_px > 0) || !(wall_vertical_sigma_deg > 0))
+    throw Error("slam options: edge_sigma_px and wall_vertical_sigma_deg must be > 0");
   manhattan.check();
   if (cloud_color != "label" && cloud_color != "plane" && cloud_color != "image")
     throw Error("slam options: cloud_color must be label, plane or image");
@@ -119,6 +127,10 @@ struct SlamSystem::Impl {
   std::unique_ptr<GroundSegmenter> segmenter;
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
+  std::vector<PlaneId> vertical;     // graph planes with a vertical prior
+  bool has_vertical_prior(PlaneId id) const {
+    return std::find(vertical.begin(), vertical.end(), graph.resolve(id)) != vertical.end();
+  }
   std::vector<KeyframeData> kfs;
   SlamStats stats;
   bool finished = false;
@@ -208,7 +220,7 @@ struct SlamSystem::Impl {
         // A wall that cannot be re-popped keeps its last good measurement.
         if (!p.good || !p.plane_cam.coeffs().allFinite()) continue;
         kf.planes[i] = p;
-        graph.set_plane_measurement(kf.factor[i], p.plane_cam, sqrt_info(p, T));
+        if (kf.factor[i] >= 0) graph.set_plane_measurement(kf.factor[i], p.plane_cam, sqrt_info(p, T));
       }
     }
   }
@@ -285,8 +297,27 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   const LineSegments lines = f.rgb.empty() ? LineSegments{} : detect_lines(f.rgb, m.opt.lines);
   r.ms_lines_edges = ms_since(t0);
 
-  // Pose prediction (constant velocity).
-  SE3 T_pred = k == 0 ? m.initial_pose(f, lines) : m.predict(k);
+  // Pose prediction: feature odometry, else constant velocity.
+  t0 = std::chrono::steady_clock::now();
+  FeatureFrame features;
+  std::optional<OdometryEstimate> odo;
+  if (m.opt.odometry == "features" && !f.rgb.empty()) {
+    features = extract_features(f.rgb, m.opt.features);
+    if (k > 0) {
+      const KeyframeData& prev = m.kfs.back();
+      std::vector<Plane> planes_cam;
+      for (const PoppedPlane& p : prev.planes) planes_cam.push_back(p.plane_cam);
+      OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
+                                             features, m.opt.features);
+      r.odometry_inliers = e.inliers;
+      if (e.ok) odo = e;
+    }
+  }
+  r.odometry_ok = odo.has_value();
+  r.ms_odometry = ms_since(t0);
+  SE3 T_pred = k == 0 ? m.initial_pose(f, lines)
+               : odo  ? m.graph.pose(m.kfs.back().pose) * odo->T_prev_cur
+                      : m.predict(k);
   if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
   // Optional roll/pitch from vanishing points (not in the paper, which has no
   // attitude measurement): corrects the prediction and adds a prior.
@@ -394,6 +425,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_translation),
                                              Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_rotation_deg * kDeg));
     m.graph.add_pose_prior(kf.pose, T_pred, L);
+  } else if (odo) {
+    m.graph.add_odometry(m.kfs.back().pose, kf.pose, odo->T_prev_cur, odo->sqrt_info);
   } else {
     // The motion model's relative motion (the same as the prediction's).
     const SE3 vel = m.graph.pose(m.kfs.back().pose).inverse() * m.predict(k);
@@ -417,8 +450,20 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       ++r.planes_associated;
     }
     kf.landmark.push_back(id);
-    kf.factor.push_back(m.graph.add_plane_measurement(kf.pose, m.graph_plane[static_cast<std::size_t>(id)], p.plane_cam,
-                                                      m.sqrt_info(p, T_pred)));
+    const PlaneId gid = m.graph_plane[static_cast<std::size_t>(id)];
+    const bool wall = p.label == PlaneLabel::kWall;
+    const bool edge = wall && m.opt.wall_factor != "plane" && (p.ground_edge.p1 - p.ground_edge.p0).norm() > 1.0;
+    if (edge) {
+      if (!m.has_vertical_prior(gid)) {
+        m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
+        m.vertical.push_back(gid);
+      }
+      m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,
+                              Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()), m.opt.edge_sigma_px);
+    }
+    const bool plane_factor = !edge || m.opt.wall_factor == "both";
+    kf.factor.push_back(plane_factor ? m.graph.add_plane_measurement(kf.pose, gid, p.plane_cam, m.sqrt_info(p, T_pred))
+                                     : -1);
     if (p.label == PlaneLabel::kGround) r.has_ground = true;
   }
   r.planes_measured = static_cast<int>(kf.planes.size());
@@ -438,6 +483,15 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       }
     }
   }
+  // Features remember the plane they lie on (kf.planes index) for the next
+  // keyframe's odometry; only the newest keyframe's are kept.
+  if (!features.keypoints.empty()) {
+    assign_planes(features, model.plane_index);
+    for (int& pl : features.plane)
+      pl = pl >= 0 && pl < static_cast<int>(plane_of_model.size()) ? plane_of_model[static_cast<std::size_t>(pl)] : -1;
+    kf.features = std::move(features);
+  }
+  if (!m.kfs.empty()) m.kfs.back().features = FeatureFrame{};
   m.kfs.push_back(std::move(kf));
 
   // 6. Optimisation, 7. re-pop-up.
@@ -452,9 +506,11 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.under_constrained = !pc.fully_constrained;
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
   if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
+  if (r.odometry_ok) ++m.stats.keyframes_feature_odometry;
   if (r.under_constrained) ++m.stats.keyframes_under_constrained;
   r.ms_total = ms_since(t_total);
   auto& st = m.stats.stage_ms;
+  st["odometry"].push_back(r.ms_odometry);
   st["segmentation"].push_back(r.ms_segmentation);
   st["lines_edges"].push_back(r.ms_lines_edges);
   st["popup"].push_back(r.ms_popup);

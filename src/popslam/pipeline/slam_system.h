@@ -3,12 +3,15 @@
 //
 //  per keyframe k (process):
 //   1. ground mask (segment/), line segments and ground-wall edges (lines/);
-//   2. pose prediction by constant velocity on the optimised keyframe poses,
+//   2. pose prediction: feature odometry against the previous keyframe (ORB
+//      + PnP on its pop-up depth, direct/feature_odometry.h) when it
+//      succeeds, else constant velocity on the optimised keyframe poses,
 //      T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}) (k = 0: the initial pose, k = 1: T_0),
 //      roll and pitch kept at T_{k-1}'s unless motion.attitude_velocity;
 //   3. pop-up (Sec. III-C) at the predicted pose: ground + good walls;
 //   4. data association (Sec. IV-C, mapping/plane_association.h);
-//   5. factor graph (backend/): pose node, constant-velocity odometry factor,
+//   5. factor graph (backend/): pose node, odometry factor (features or
+//      constant velocity), ground-edge factors of the walls,
 //      plane measurement factors (noise grows with the camera-plane distance),
 //      new landmarks from pi_w = T^-T pi_c; a prior on the first pose and on
 //      the ground landmark (z = 0) fix the gauge;
@@ -33,6 +36,7 @@
 
 #include "popslam/backend/plane_graph.h"
 #include "popslam/backend/plane_noise.h"
+#include "popslam/direct/feature_odometry.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/io/trajectory.h"
 #include "popslam/lines/edge_selection.h"
@@ -83,6 +87,10 @@ struct SlamOptions {
   double vp_attitude_sigma_deg = 0.0;
   double vp_gate_deg = 5.0;
   double min_wall_view_angle_deg = 10.0;
+  std::string odometry = "features";
+  std::string wall_factor = "both";
+  double edge_sigma_px = 2.0;
+  double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
   bool use_masks_when_given = true;
@@ -94,6 +102,7 @@ struct SlamOptions {
   PlaneGraphOptions backend;
   PlaneNoiseOptions plane_noise;
   MotionOptions motion;
+  FeatureOdometryOptions features;
 
   template <class V>
   void visit(V& v) {
@@ -107,6 +116,10 @@ struct SlamOptions {
     v("manhattan", manhattan, "Manhattan vanishing points (popup/): world up for init = vp and the attitude prior");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
     v("min_wall_view_angle_deg", min_wall_view_angle_deg, "drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)");
+    v("odometry", odometry, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)");
+    v("wall_factor", wall_factor, "how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both");
+    v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
+    v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
     v("segment", segment, "ground segmentation (segment/)");
@@ -117,6 +130,7 @@ struct SlamOptions {
     v("backend", backend, "factor graph and solver (backend/)");
     v("plane_noise", plane_noise, "plane measurement noise vs camera-plane distance (backend/)");
     v("motion", motion, "constant-velocity motion model and gauge priors");
+    v("features", features, "feature odometry (odometry = features)");
   }
   void check() const;
 };
@@ -140,8 +154,11 @@ struct KeyframeResult {
   int planes_associated = 0;
   int planes_new = 0;
   int planes_oblique = 0;   // walls dropped as seen nearly edge-on
+  bool odometry_ok = false; // the feature odometry gave the motion (else the motion model)
+  int odometry_inliers = 0;
   bool has_ground = false;
   bool under_constrained = false;
+  double ms_odometry = 0;
   double ms_segmentation = 0, ms_lines_edges = 0, ms_popup = 0, ms_association = 0, ms_optimisation = 0,
          ms_total = 0;
 };

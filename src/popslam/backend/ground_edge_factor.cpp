@@ -1,0 +1,72 @@
+#include "popslam/backend/ground_edge_factor.h"
+
+#include <cmath>
+#include <limits>
+
+#include "popslam/backend/factors.h"
+#include "popslam/backend/lie_jacobians.h"
+
+namespace popslam::backend {
+
+Eigen::Vector2d ground_edge_error(const SE3& T, const Plane& wall, const Eigen::Vector2d& p0,
+                                  const Eigen::Vector2d& p1, const Intrinsics& K, Eigen::Matrix<double, 2, 6>* J_pose,
+                                  Eigen::Matrix<double, 2, 3>* J_plane) {
+  static const Plane kFloor(Eigen::Vector4d(0, 0, 1, 0));
+  const bool want = J_pose || J_plane;
+  Eigen::Matrix<double, 4, 6> Aw_xi, Ag_xi;
+  Eigen::Matrix<double, 4, 3> Aw_dd;
+  const Eigen::Vector4d uw = plane_to_camera(T, wall, want ? &Aw_xi : nullptr, want ? &Aw_dd : nullptr);
+  const Eigen::Vector4d ug = plane_to_camera(T, kFloor, want ? &Ag_xi : nullptr, nullptr);
+  const Eigen::Vector3d nw = uw.head<3>(), ng = ug.head<3>();
+  const double dw = uw(3), dg = ug(3);
+  const Eigen::Vector3d m = dg * nw - dw * ng;
+
+  const double fx = K(0), fy = K(1), cx = K(2), cy = K(3);
+  Eigen::Matrix3d KinvT;  // l = K^-T m
+  KinvT << 1 / fx, 0, 0, 0, 1 / fy, 0, -cx / fx, -cy / fy, 1;
+  const Eigen::Vector3d l = KinvT * m;
+  const double s = std::hypot(l(0), l(1));
+  // |l_xy| relative to |l| ~ 0 means the projected line is at infinity.
+  if (!(s > 1e-12 * (l.norm() + 1e-300)) || !std::isfinite(s)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan};
+  }
+  const Eigen::Vector3d q0(p0.x(), p0.y(), 1), q1(p1.x(), p1.y(), 1);
+  const Eigen::Vector2d e(l.dot(q0) / s, l.dot(q1) / s);
+  if (want) {
+    Eigen::Matrix<double, 2, 3> de_dl;
+    const Eigen::RowVector3d lxy(l(0), l(1), 0);
+    de_dl.row(0) = q0.transpose() / s - e(0) * lxy / (s * s);
+    de_dl.row(1) = q1.transpose() / s - e(1) * lxy / (s * s);
+    const Eigen::Matrix<double, 2, 3> de_dm = de_dl * KinvT;
+    if (J_pose) {
+      // dm = dg dnw + nw ddg - dw dng - ng ddw.
+      const Eigen::Matrix<double, 3, 6> dm_dxi = dg * Aw_xi.topRows<3>() + nw * Ag_xi.row(3) -
+                                                 dw * Ag_xi.topRows<3>() - ng * Aw_xi.row(3);
+      *J_pose = de_dm * dm_dxi;
+    }
+    if (J_plane) {
+      const Eigen::Matrix3d dm_dd = dg * Aw_dd.topRows<3>() - ng * Aw_dd.row(3);
+      *J_plane = de_dm * dm_dd;
+    }
+  }
+  return e;
+}
+
+bool GroundEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const SE3 T = SE3::from_data(parameters[0]);
+  const Plane wall(Eigen::Vector4d(parameters[1][0], parameters[1][1], parameters[1][2], parameters[1][3]));
+  Eigen::Matrix<double, 2, 6> Jx;
+  Eigen::Matrix<double, 2, 3> Jp;
+  const bool jx = jacobians && jacobians[0], jp = jacobians && jacobians[1];
+  const Eigen::Vector2d e = ground_edge_error(T, wall, p0_, p1_, K_, jx ? &Jx : nullptr, jp ? &Jp : nullptr);
+  if (!e.allFinite()) return false;
+  Eigen::Map<Eigen::Vector2d>{residuals} = w_ * e;
+  using RowMat27 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
+  using RowMat24 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
+  if (jx) Eigen::Map<RowMat27>{jacobians[0]} = w_ * Jx * pose_minus_jacobian(parameters[0]);
+  if (jp) Eigen::Map<RowMat24>{jacobians[1]} = w_ * Jp * plane_minus_jacobian(wall.data());
+  return true;
+}
+
+}  // namespace popslam::backend

@@ -1,0 +1,149 @@
+#include "popslam/direct/feature_odometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+void FeatureOdometryOptions::check() const {
+  if (max_features < 10) throw Error("odometry.max_features must be >= 10");
+  if (pyramid_levels < 1 || pyramid_levels > 12) throw Error("odometry.pyramid_levels must be in [1, 12]");
+  if (fast_threshold < 1) throw Error("odometry.fast_threshold must be >= 1");
+  if (!(ratio > 0 && ratio <= 1)) throw Error("odometry.ratio must be in (0, 1]");
+  if (max_hamming < 1 || max_hamming > 256) throw Error("odometry.max_hamming must be in [1, 256]");
+  if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("odometry: bad RANSAC settings");
+  if (min_inliers < 6) throw Error("odometry.min_inliers must be >= 6 (PnP)");
+  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("odometry.min_inlier_ratio must be in [0, 1]");
+  if (!(max_depth > 0) || !(sigma_translation > 0) || !(sigma_rotation_deg > 0) || reference_inliers < 1)
+    throw Error("odometry: max_depth, sigmas and reference_inliers must be > 0");
+}
+
+FeatureFrame extract_features(const cv::Mat& image, const FeatureOdometryOptions& opt) {
+  FeatureFrame f;
+  if (image.empty()) return f;
+  cv::Mat gray;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else
+    gray = image;
+  auto orb = cv::ORB::create(opt.max_features, 1.2f, opt.pyramid_levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31,
+                             opt.fast_threshold);
+  orb->detectAndCompute(gray, cv::noArray(), f.keypoints, f.descriptors);
+  f.plane.assign(f.keypoints.size(), -1);
+  return f;
+}
+
+void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index) {
+  frame.plane.assign(frame.keypoints.size(), -1);
+  if (plane_index.empty() || plane_index.type() != CV_16S) return;
+  for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
+    const int u = static_cast<int>(std::lround(frame.keypoints[i].pt.x));
+    const int v = static_cast<int>(std::lround(frame.keypoints[i].pt.y));
+    if (u < 0 || v < 0 || u >= plane_index.cols || v >= plane_index.rows) continue;
+    frame.plane[i] = plane_index.at<short>(v, u);
+  }
+}
+
+namespace {
+
+// Lowe-ratio matches prev -> cur, mutually best (one match per keypoint).
+std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
+  std::vector<cv::DMatch> out;
+  if (prev.descriptors.empty() || cur.descriptors.empty() || cur.descriptors.rows < 2) return out;
+  cv::BFMatcher bf(cv::NORM_HAMMING);
+  std::vector<std::vector<cv::DMatch>> knn;
+  bf.knnMatch(prev.descriptors, cur.descriptors, knn, 2);
+  std::vector<cv::DMatch> back;
+  bf.match(cur.descriptors, prev.descriptors, back);
+  for (const auto& m : knn) {
+    if (m.size() < 2) continue;
+    if (m[0].distance > opt.max_hamming || m[0].distance > opt.ratio * m[1].distance) continue;
+    if (back[static_cast<std::size_t>(m[0].trainIdx)].trainIdx != m[0].queryIdx) continue;
+    out.push_back(m[0]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& f, const std::vector<Plane>& planes) {
+  std::vector<double> z(f.keypoints.size(), 0.0);
+  for (std::size_t i = 0; i < f.keypoints.size() && i < f.plane.size(); ++i) {
+    const int pl = f.plane[i];
+    if (pl < 0 || pl >= static_cast<int>(planes.size())) continue;
+    const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(f.keypoints[i].pt.x, f.keypoints[i].pt.y));
+    const double den = planes[static_cast<std::size_t>(pl)].normal().dot(ray);
+    if (std::abs(den) < 1e-9) continue;
+    const double d = -planes[static_cast<std::size_t>(pl)].offset() / den;  // camera z (ray has z = 1)
+    if (std::isfinite(d) && d > 0) z[i] = d;
+  }
+  return z;
+}
+
+OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,
+                                   const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
+  OdometryEstimate est;
+  const std::vector<cv::DMatch> matches = match(prev, cur, opt);
+  est.matches = static_cast<int>(matches.size());
+  std::vector<cv::Point3d> X;
+  std::vector<cv::Point2d> x;
+  for (const cv::DMatch& m : matches) {
+    const auto qi = static_cast<std::size_t>(m.queryIdx);
+    if (qi >= depth.size()) continue;
+    const double z = depth[qi];
+    if (!(z > 0.1 && z < opt.max_depth)) continue;
+    const cv::Point2f& p = prev.keypoints[qi].pt;
+    const Eigen::Vector3d P = z * cam.ray(Eigen::Vector2d(p.x, p.y));
+    X.emplace_back(P.x(), P.y(), P.z());
+    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
+    x.emplace_back(q.x, q.y);
+  }
+  est.with_depth = static_cast<int>(X.size());
+  if (est.with_depth < opt.min_inliers) return est;
+
+  const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
+  cv::Mat rvec, tvec;
+  std::vector<int> inl;
+  // cv::solvePnPRansac seeds its sampler with a fixed state: deterministic.
+  const bool ok = cv::solvePnPRansac(X, x, K, cv::noArray(), rvec, tvec, false, opt.ransac_iterations,
+                                     static_cast<float>(opt.ransac_reprojection_px), 0.999, inl, cv::SOLVEPNP_EPNP);
+  if (!ok || static_cast<int>(inl.size()) < opt.min_inliers ||
+      inl.size() < opt.min_inlier_ratio * static_cast<double>(X.size()))
+    return est;
+  // Refine on the inliers (Levenberg-Marquardt on the reprojection error).
+  std::vector<cv::Point3d> Xi;
+  std::vector<cv::Point2d> xi;
+  for (int i : inl) {
+    Xi.push_back(X[static_cast<std::size_t>(i)]);
+    xi.push_back(x[static_cast<std::size_t>(i)]);
+  }
+  cv::solvePnPRefineLM(Xi, xi, K, cv::noArray(), rvec, tvec);
+  std::vector<cv::Point2d> proj;
+  cv::projectPoints(Xi, rvec, tvec, K, cv::noArray(), proj);
+  double ss = 0;
+  for (std::size_t i = 0; i < proj.size(); ++i) ss += std::pow(cv::norm(proj[i] - xi[i]), 2);
+  est.rms_px = std::sqrt(ss / static_cast<double>(proj.size()));
+
+  cv::Matx33d Rm;
+  cv::Rodrigues(rvec, Rm);
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = Rm(r, c);
+  const SE3 T_cur_prev(R, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+  est.T_prev_cur = T_cur_prev.inverse();
+  for (int i = 0; i < 7; ++i)
+    if (!std::isfinite(est.T_prev_cur.data()[i])) return est;
+  est.inliers = static_cast<int>(inl.size());
+  const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / est.inliers);
+  const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;
+  est.sqrt_info.diagonal() << 1 / st, 1 / st, 1 / st, 1 / sr, 1 / sr, 1 / sr;
+  est.ok = true;
+  return est;
+}
+
+}  // namespace popslam

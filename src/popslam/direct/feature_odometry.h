@@ -1,0 +1,90 @@
+#pragma once
+// Keyframe-to-keyframe visual odometry with pop-up depth (popslam's
+// replacement for the paper's constant-velocity motion model in Pop-up Plane
+// SLAM; the paper's point-plane fusion uses LSD-SLAM for the same purpose).
+//
+// ORB features of the previous keyframe that fall on one of its pop-up planes
+// get metric depth from that plane (ray-plane intersection, Sec. III-C eq. 3)
+// at the previous keyframe's current pose estimate; matched to the current
+// keyframe's ORB features, PnP + RANSAC gives T_prev_cur with metric scale.
+// Low-texture scenes give few features: the estimate then reports ok = false
+// and the caller keeps its motion model.
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "popslam/geometry/camera.h"
+#include "popslam/geometry/plane.h"
+#include "popslam/geometry/se3.h"
+
+namespace popslam {
+
+struct FeatureOdometryOptions {
+  int max_features = 1500;
+  int pyramid_levels = 4;
+  int fast_threshold = 3;
+  double ratio = 0.8;
+  int max_hamming = 64;
+  double ransac_reprojection_px = 3.0;
+  int ransac_iterations = 200;
+  int min_inliers = 15;
+  double min_inlier_ratio = 0.3;
+  double max_depth = 10.0;
+  double sigma_translation = 0.03;
+  double sigma_rotation_deg = 1.0;
+  int reference_inliers = 100;
+
+  template <class V>
+  void visit(V& v) {
+    v("max_features", max_features, "ORB features per keyframe");
+    v("pyramid_levels", pyramid_levels, "ORB pyramid levels (scale 1.2)");
+    v("fast_threshold", fast_threshold, "FAST corner threshold of ORB (low: low-texture scenes)");
+    v("ratio", ratio, "Lowe ratio test of the best to the second-best Hamming distance");
+    v("max_hamming", max_hamming, "largest Hamming distance of a match [bits of 256]");
+    v("ransac_reprojection_px", ransac_reprojection_px, "PnP RANSAC inlier threshold [px]");
+    v("ransac_iterations", ransac_iterations, "PnP RANSAC iterations");
+    v("min_inliers", min_inliers, "fewer PnP inliers: no estimate (the motion model is kept)");
+    v("min_inlier_ratio", min_inlier_ratio, "fewer inliers than this fraction of the 3D-2D matches: no estimate");
+    v("max_depth", max_depth, "features whose plane depth exceeds this are not used [m]");
+    v("sigma_translation", sigma_translation, "odometry factor std, translation, at reference_inliers inliers [m]");
+    v("sigma_rotation_deg", sigma_rotation_deg, "odometry factor std, rotation, at reference_inliers inliers [deg]");
+    v("reference_inliers", reference_inliers, "the sigmas scale with sqrt(reference_inliers / inliers)");
+  }
+  void check() const;
+};
+
+/// ORB keypoints and descriptors of one image, and per keypoint the index of
+/// the plane it lies on (-1 = none), filled by the caller from the pop-up.
+struct FeatureFrame {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;        // CV_8U, one row per keypoint
+  std::vector<int> plane;     // per keypoint
+};
+
+/// Detects ORB features (deterministic for the same image and options).
+FeatureFrame extract_features(const cv::Mat& image, const FeatureOdometryOptions& opt);
+
+/// Sets frame.plane from a pop-up plane index image (CV_16S, -1 = none).
+void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index);
+
+struct OdometryEstimate {
+  bool ok = false;
+  SE3 T_prev_cur;     // relative pose, metric
+  int matches = 0;    // descriptor matches that passed the ratio test
+  int with_depth = 0; // of which the previous keypoint had a plane depth
+  int inliers = 0;
+  double rms_px = 0;  // reprojection RMS of the inliers
+  Eigen::Matrix<double, 6, 6> sqrt_info = Eigen::Matrix<double, 6, 6>::Zero();  // for Log(Z^-1 T_a^-1 T_b)
+};
+
+/// prev_depth: camera-z depth [m] per keypoint of prev (<= 0: unknown).
+OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& prev_depth,
+                                   const FeatureFrame& cur, const FeatureOdometryOptions& opt);
+
+/// Depth per keypoint from the plane it lies on: prev_planes_cam are the
+/// previous keyframe's planes in its camera frame (at its current pose
+/// estimate), indexed by FeatureFrame::plane.
+std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& frame, const std::vector<Plane>& planes_cam);
+
+}  // namespace popslam

@@ -1,0 +1,179 @@
+// Ground-edge reprojection factor and the wall vertical prior: zero residual
+// on exact data, pixel geometry, Jacobians vs central differences, and that
+// edges make camera roll, pitch and height observable in the graph.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "popslam/backend/factors.h"
+#include "popslam/backend/ground_edge_factor.h"
+#include "popslam/backend/plane_graph.h"
+
+namespace popslam {
+namespace {
+
+using backend::ground_edge_error;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+const backend::Intrinsics kK(525.0, 520.0, 319.5, 239.5);
+
+Eigen::Vector2d project(const SE3& T_world_cam, const Eigen::Vector3d& Xw) {
+  const Eigen::Vector3d Xc = T_world_cam.inverse() * Xw;
+  return {kK(0) * Xc.x() / Xc.z() + kK(2), kK(1) * Xc.y() / Xc.z() + kK(3)};
+}
+
+// A level camera 1.2 m above the floor looking along world +y, yawed and tilted
+// by small angles; a wall 3 m ahead (normal -y, slightly rotated).
+SE3 camera(double roll, double pitch, double yaw, double height) {
+  Eigen::Matrix3d R0;  // camera x right = world x, y down = -z, z forward = +y
+  R0 << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitY()))
+                                .toRotationMatrix() *
+                            R0;
+  return SE3(R, Eigen::Vector3d(0.1, -0.2, height));
+}
+
+Plane wall(double yaw, double dist) {
+  const Eigen::Vector3d n(std::sin(yaw), -std::cos(yaw), 0);
+  return Plane::from_point_normal(-dist * n, n);
+}
+
+// Two floor points on the wall's base line, inside the image.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> base_points(const Plane& w) {
+  const Eigen::Vector3d n = w.normal();
+  const Eigen::Vector3d along = Eigen::Vector3d::UnitZ().cross(n).normalized();
+  const Eigen::Vector3d c = -w.offset() * n;  // foot of the origin, z = 0
+  return {c - 0.8 * along, c + 0.8 * along};
+}
+
+TEST(GroundEdgeFactor, ZeroOnExactEdgeAndPixelDistanceOtherwise) {
+  const SE3 T = camera(0.02, -0.25, 0.1, 1.2);
+  const Plane w = wall(0.05, 3.0);
+  const auto [A, B] = base_points(w);
+  const Eigen::Vector2d a = project(T, A), b = project(T, B);
+  ASSERT_GT(a.y(), 0);
+  ASSERT_LT(a.y(), 480);
+  EXPECT_LT(ground_edge_error(T, w, a, b, kK).norm(), 1e-9);
+  // Any point of the projected line gives zero (endpoints need not match).
+  const Eigen::Vector2d mid = 0.3 * a + 0.7 * b;
+  EXPECT_LT(std::abs(ground_edge_error(T, w, mid, b, kK)(0)), 1e-9);
+  // Moving an endpoint 2 px along the line's normal gives 2 px.
+  const Eigen::Vector2d dir = (b - a).normalized(), nrm(-dir.y(), dir.x());
+  const Eigen::Vector2d e = ground_edge_error(T, w, a + 2.0 * nrm, b - 3.0 * nrm, kK);
+  EXPECT_NEAR(std::abs(e(0)), 2.0, 1e-9);
+  EXPECT_NEAR(std::abs(e(1)), 3.0, 1e-9);
+  EXPECT_LT(e(0) * e(1), 0);  // opposite sides
+  // The wall's sign flips the residuals' sign only (the cost is the same).
+  const Plane w_neg(Eigen::Vector4d(-w.coeffs()));
+  EXPECT_LT((ground_edge_error(T, w_neg, a + nrm, b, kK) + ground_edge_error(T, w, a + nrm, b, kK)).norm(), 1e-9);
+}
+
+TEST(GroundEdgeFactor, JacobiansMatchCentralDifferences) {
+  // h = 1e-6 on residuals of O(100 px) per unit of tangent: truncation ~h^2 *
+  // third derivative and rounding ~1e-16 * 1e3 / h, both << 1e-4 px.
+  constexpr double kH = 1e-6;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const SE3 T = camera(0.1 * u(rng), -0.3 + 0.2 * u(rng), 0.5 * u(rng), 1.0 + 0.4 * u(rng));
+    const Plane w(Eigen::Vector3d(u(rng), -1.0, 0.2 * u(rng)), 2.0 + u(rng));
+    const Eigen::Vector2d p0(100 + 50 * u(rng), 300 + 50 * u(rng)), p1(500 + 50 * u(rng), 320 + 50 * u(rng));
+    Eigen::Matrix<double, 2, 6> Jx;
+    Eigen::Matrix<double, 2, 3> Jp;
+    ground_edge_error(T, w, p0, p1, kK, &Jx, &Jp);
+    for (int c = 0; c < 6; ++c) {
+      Vec6 d = Vec6::Zero();
+      d(c) = kH;
+      const Eigen::Vector2d num =
+          (ground_edge_error(T * SE3::exp(d), w, p0, p1, kK) - ground_edge_error(T * SE3::exp(-d), w, p0, p1, kK)) /
+          (2 * kH);
+      EXPECT_LT((num - Jx.col(c)).norm(), 1e-4 * (1 + num.norm())) << "pose col " << c;
+    }
+    for (int c = 0; c < 3; ++c) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d(c) = kH;
+      const Eigen::Vector2d num =
+          (ground_edge_error(T, w.retract(d), p0, p1, kK) - ground_edge_error(T, w.retract(-d), p0, p1, kK)) / (2 * kH);
+      EXPECT_LT((num - Jp.col(c)).norm(), 1e-4 * (1 + num.norm())) << "plane col " << c;
+    }
+  }
+}
+
+TEST(GroundEdgeFactor, LineAtInfinityIsNaNNotACrash) {
+  // m = 0 when the wall's floor line passes through the camera centre: a
+  // camera on the floor (height 0) inside the wall's plane.
+  const SE3 T(Eigen::Matrix3d(camera(0, 0, 0, 1).rotation()), Eigen::Vector3d(0, 0, 0));
+  const Plane w = wall(0.0, 0.0);
+  const Eigen::Vector2d e = ground_edge_error(T, w, {10, 10}, {20, 20}, kK);
+  EXPECT_FALSE(e.allFinite());
+  backend::GroundEdgeCost cost({10, 10}, {20, 20}, kK, 1.0);
+  const double* params[2] = {T.data(), w.data()};
+  double r[2];
+  EXPECT_FALSE(cost.Evaluate(params, r, nullptr));
+}
+
+TEST(VerticalPrior, ErrorAndJacobian) {
+  const Plane w(Eigen::Vector3d(0.6, -0.8, 0.1), 2.0);
+  Eigen::Matrix<double, 1, 3> J;
+  const double e = backend::vertical_error(w, &J);
+  EXPECT_NEAR(e, 0.1 / std::sqrt(1.01), 1e-12);
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(c) = 1e-6;
+    const double num = (backend::vertical_error(w.retract(d)) - backend::vertical_error(w.retract(-d))) / 2e-6;
+    EXPECT_NEAR(num, J(c), 1e-7);
+  }
+  EXPECT_NEAR(backend::vertical_error(wall(0.3, 2.0)), 0.0, 1e-15);
+}
+
+// Two walls (a corner) seen from three poses; the poses' initial roll, pitch
+// and height are wrong by 2 deg / 2 deg / 10 cm and the odometry is weak:
+// the edges alone pull them back to the truth.
+TEST(GroundEdgeFactor, GraphRecoversAttitudeAndHeight) {
+  const std::vector<Plane> walls = {wall(0.0, 3.0), wall(M_PI / 2, 2.0)};  // front (+y 3 m), right (+x 2 m)
+  const std::vector<SE3> truth = {camera(0.0, -0.3, 0.3, 1.2), camera(0.01, -0.28, 0.4, 1.21),
+                                  camera(-0.01, -0.32, 0.5, 1.19)};
+  PlaneGraphOptions opt;
+  opt.robust_loss = "none";
+  PlaneGraph g(opt);
+  std::vector<PoseId> ids;
+  std::mt19937_64 rng(3);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const SE3 wrong = truth[k] * SE3::exp((Vec6() << 0, 0.1, 0, 0.035, 0, 0.035).finished());
+    ids.push_back(g.add_pose(k == 0 ? truth[k] : wrong, static_cast<double>(k)));
+  }
+  Matrix6d L0 = Matrix6d::Identity() * 1e3;
+  g.add_pose_prior(ids[0], truth[0], L0);
+  for (std::size_t k = 1; k < truth.size(); ++k)
+    g.add_odometry(ids[k - 1], ids[k], truth[k - 1].inverse() * truth[k], Matrix6d::Identity() * 1.0);  // weak
+  std::vector<PlaneId> pid;
+  for (const Plane& w : walls) {
+    pid.push_back(g.add_plane(w.retract(Eigen::Vector3d(0.02, -0.01, 0.03)), PlaneLabel::kWall));
+    g.add_vertical_prior(pid.back(), 0.01);
+  }
+  int edges = 0;
+  for (std::size_t k = 0; k < truth.size(); ++k)
+    for (std::size_t j = 0; j < walls.size(); ++j) {
+      const auto [A, B] = base_points(walls[j]);
+      g.add_ground_edge(ids[k], pid[j], project(truth[k], A), project(truth[k], B), kK, 1.0);
+      ++edges;
+    }
+  EXPECT_EQ(g.stats().edge_factors, edges);
+  const SolveSummary s = g.optimize_batch();
+  ASSERT_TRUE(s.ok) << s.message;
+  // Exact data: the optimum is the truth; LM to 1e-8 relative cost change
+  // leaves far less than 1 mm / 0.01 deg.
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const Vec6 err = (truth[k].inverse() * g.pose(ids[k])).log();
+    EXPECT_LT(err.head<3>().norm(), 1e-3) << k;
+    EXPECT_LT(err.tail<3>().norm(), 2e-4) << k;
+  }
+  for (std::size_t j = 0; j < walls.size(); ++j) EXPECT_LT(g.plane(pid[j]).error(walls[j]).norm(), 1e-3);
+  // Counted as plane support of the pose (one corner = two normals).
+  EXPECT_EQ(g.pose_constraint(ids[1]).num_planes, 2);
+}
+
+}  // namespace
+}  // namespace popslam

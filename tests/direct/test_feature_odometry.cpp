@@ -1,0 +1,85 @@
+// Feature odometry on real images: TUM fr3/cabinet keyframe pairs with the
+// ground-truth depth as the "pop-up" depth, scored against ground truth.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "popslam/direct/feature_odometry.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+
+namespace popslam {
+namespace {
+
+const std::string kCabinet = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+
+std::vector<double> gt_depths(const FeatureFrame& f, const cv::Mat& depth) {
+  std::vector<double> z(f.keypoints.size(), 0.0);
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+    if (u >= 0 && v >= 0 && u < depth.cols && v < depth.rows) z[i] = depth.at<float>(v, u);
+  }
+  return z;
+}
+
+TEST(FeatureOdometry, CabinetConsecutiveKeyframesWithTrueDepth) {
+  const Sequence seq = read_sequence(kCabinet);
+  const Camera cam = load_camera("tum-fr3");
+  FeatureOdometryOptions opt;
+  int ok = 0, n = 0;
+  std::vector<double> et, er;
+  for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 3) {
+    const auto& a = seq.frames[k];
+    const auto& b = seq.frames[k + 1];
+    const FeatureFrame fa = extract_features(load_rgb(a.rgb_path), opt);
+    const FeatureFrame fb = extract_features(load_rgb(b.rgb_path), opt);
+    const OdometryEstimate e = estimate_odometry(cam, fa, gt_depths(fa, load_depth(a.depth_path)), fb, opt);
+    ++n;
+    if (!e.ok) continue;
+    ++ok;
+    const SE3 gt = a.T_world_cam_gt->inverse() * *b.T_world_cam_gt;
+    const Eigen::Matrix<double, 6, 1> err = (gt.inverse() * e.T_prev_cur).log();
+    et.push_back(err.head<3>().norm());
+    er.push_back(err.tail<3>().norm() * 180 / M_PI);
+  }
+  ASSERT_GT(n, 15);
+  std::sort(et.begin(), et.end());
+  std::sort(er.begin(), er.end());
+  std::printf("cabinet odometry: %d / %d pairs, median error %.4f m %.3f deg, max %.4f m %.3f deg\n", ok, n,
+              et[et.size() / 2], er[er.size() / 2], et.back(), er.back());
+  // Bounds from the data: keyframes are ~0.14 m / ~5 deg apart; the Kinect
+  // depth of fr3 has ~1-2 cm noise at 1-2 m, ORB keypoints ~1 px: the median
+  // relative pose error of PnP on ~100 inliers is then ~1 cm / ~0.5 deg; a
+  // broken estimator (wrong frame, inverse, scale) is off by the motion itself.
+  EXPECT_GE(ok, n * 3 / 4);
+  EXPECT_LT(et[et.size() / 2], 0.03);
+  EXPECT_LT(er[er.size() / 2], 1.0);
+}
+
+TEST(FeatureOdometry, NoTextureNoEstimate) {
+  const cv::Mat flat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  FeatureOdometryOptions opt;
+  const FeatureFrame f = extract_features(flat, opt);
+  EXPECT_TRUE(f.keypoints.empty());
+  const OdometryEstimate e = estimate_odometry(load_camera("tum-fr3"), f, {}, f, opt);
+  EXPECT_FALSE(e.ok);
+  EXPECT_EQ(e.inliers, 0);
+}
+
+TEST(FeatureOdometry, PlaneDepthIsRayPlaneIntersection) {
+  const Camera cam(500, 500, 320, 240, 640, 480);
+  FeatureFrame f;
+  f.keypoints = {cv::KeyPoint(320, 400, 7), cv::KeyPoint(100, 300, 7), cv::KeyPoint(50, 50, 7)};
+  f.plane = {0, 0, -1};
+  // Floor 1.5 m below a level camera (camera y down): plane y = 1.5.
+  const std::vector<Plane> planes = {Plane(Eigen::Vector3d(0, 1, 0), -1.5)};
+  const std::vector<double> z = plane_depths(cam, f, planes);
+  EXPECT_NEAR(z[0], 1.5 * 500 / 160.0, 1e-9);  // y = (v - cy) z / fy = 1.5
+  EXPECT_NEAR(z[1], 1.5 * 500 / 60.0, 1e-9);
+  EXPECT_EQ(z[2], 0.0);
+}
+
+}  // namespace
+}  // namespace popslam
