@@ -32,6 +32,14 @@ manhattan:
 vp_gate_deg: 5
 # drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)
 min_wall_view_angle_deg: 10
+# keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)
+odometry: features
+# how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both
+wall_factor: plane
+# std of a ground-edge endpoint's distance to the projected wall-floor line [px]
+edge_sigma_px: 5
+# std of the prior that a wall landmark measured by edges is vertical [deg]
+wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image
 cloud_color: label
 # a frame that comes with a ground mask uses it instead of the segmenter
@@ -312,3 +320,37 @@ motion:
   attitude_velocity: false
   # fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)
   damping: 1
+# feature odometry (odometry = features)
+features:
+  # ORB features per keyframe
+  max_features: 1500
+  # ORB pyramid levels (scale 1.2)
+  pyramid_levels: 4
+  # FAST corner threshold of ORB (low: low-texture scenes)
+  fast_threshold: 3
+  # Lowe ratio test of the best to the second-best Hamming distance
+  ratio: 0.80000000000000004
+  # largest Hamming distance of a match [bits of 256]
+  max_hamming: 64
+  # a feature is matched only to features within this image distance (0 = anywhere) [px]
+  search_radius_px: 160
+  # PnP RANSAC inlier threshold [px]
+  ransac_reprojection_px: 3
+  # PnP RANSAC iterations
+  ransac_iterations: 200
+  # fewer PnP inliers: no estimate (the motion model is kept)
+  min_inliers: 15
+  # fewer inliers than this fraction of the 3D-2D matches: no estimate
+  min_inlier_ratio: 0.29999999999999999
+  # features whose plane depth exceeds this are not used [m]
+  max_depth: 10
+  # a keyframe-to-keyframe motion larger than this is rejected as a wrong PnP solution [m]
+  max_translation: 1
+  # a keyframe-to-keyframe rotation larger than this is rejected [deg]
+  max_rotation_deg: 30
+  # odometry factor std, translation, at reference_inliers inliers [m]
+  sigma_translation: 0.029999999999999999
+  # odometry factor std, rotation, at reference_inliers inliers [deg]
+  sigma_rotation_deg: 1
+  # the sigmas scale with sqrt(reference_inliers / inliers)
+  reference_inliers: 100

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -52,7 +54,7 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   Trajectory gt;
   for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
     const auto& f = seq.frames[i];
-    FrameInput in{f.timestamp, "f" + std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam};
+    FrameInput in{f.timestamp, std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam};
     const KeyframeResult r = slam.process(in);
     EXPECT_TRUE(r.has_ground);
     EXPECT_GE(r.planes_measured, 2);  // the floor and at least one wall or box face
@@ -213,4 +215,44 @@ TEST(SlamSystem, LevelCameraPoseFromUpMatchesConvention) {
   const Eigen::Vector3d up(0, -std::cos(a), -std::sin(a));
   const SE3 P = pose_from_up(up, 1.4);
   EXPECT_NEAR((P.rotation() * up - Eigen::Vector3d::UnitZ()).norm(), 0, 1e-12);
+}
+
+// Real data: ICL-NUIM office kt3, every 3rd frame (34 keyframes), classical
+// segmentation, from the first GT pose. The rendered office has enough
+// texture for ORB: the feature odometry must carry (almost) every keyframe
+// and beat the paper's constant-velocity model. Measured when written:
+// features 0.100 m ATE with 33/33 odometry keyframes, constant velocity
+// 0.847 m; the assertion keeps a factor 2 between them.
+TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/icl_office_kt3";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_icl_odometry";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  auto run = [&](const std::string& odometry) {
+    const auto cfg_path = root / (odometry + ".yaml");
+    std::ofstream(cfg_path) << "odometry: " << odometry << "\n";
+    RunConfig cfg;
+    cfg.dataset = data;
+    cfg.camera = "icl";
+    cfg.config = cfg_path.string();
+    cfg.out = (root / odometry).string();
+    cfg.init_from_gt = true;
+    cfg.keyframe_every = 3;
+    cfg.progress = false;
+    run_sequence(cfg);
+    const Trajectory est = read_trajectory((root / odometry / "trajectory.txt").string());
+    const Trajectory gt = read_trajectory((root / odometry / "groundtruth_keyframes.txt").string());
+    for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
+    AteOptions ao;
+    ao.align = "none";
+    return compute_ate(gt, est, ao).stats.rmse;
+  };
+  const double ate_features = run("features");
+  const double ate_cv = run("constant_velocity");
+  std::ifstream stats(root / "features" / "stats.json");
+  const nlohmann::json js = nlohmann::json::parse(stats);
+  EXPECT_EQ(js.at("keyframes").get<int>(), 34);
+  // Every keyframe but the first has a previous one; allow 3 of 33 to fail.
+  EXPECT_GE(js.at("keyframes_feature_odometry").get<int>(), 30);
+  EXPECT_LT(ate_features, 0.5 * ate_cv) << "features " << ate_features << " m, constant velocity " << ate_cv << " m";
 }

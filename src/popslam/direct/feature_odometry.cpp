@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,10 +17,12 @@ void FeatureOdometryOptions::check() const {
   if (pyramid_levels < 1 || pyramid_levels > 12) throw Error("odometry.pyramid_levels must be in [1, 12]");
   if (fast_threshold < 1) throw Error("odometry.fast_threshold must be >= 1");
   if (!(ratio > 0 && ratio <= 1)) throw Error("odometry.ratio must be in (0, 1]");
+  if (!(search_radius_px >= 0)) throw Error("odometry.search_radius_px must be >= 0");
   if (max_hamming < 1 || max_hamming > 256) throw Error("odometry.max_hamming must be in [1, 256]");
   if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("odometry: bad RANSAC settings");
   if (min_inliers < 6) throw Error("odometry.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("odometry.min_inlier_ratio must be in [0, 1]");
+  if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("odometry: max_translation and max_rotation_deg must be > 0");
   if (!(max_depth > 0) || !(sigma_translation > 0) || !(sigma_rotation_deg > 0) || reference_inliers < 1)
     throw Error("odometry: max_depth, sigmas and reference_inliers must be > 0");
 }
@@ -51,20 +55,60 @@ void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index) {
 
 namespace {
 
-// Lowe-ratio matches prev -> cur, mutually best (one match per keypoint).
+// Lowe-ratio matches prev -> cur, mutually best, among keypoints within
+// search_radius_px of each other (keyframes move a bounded amount; the
+// radius also turns the O(N^2) descriptor comparison into a local one).
 std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
   std::vector<cv::DMatch> out;
-  if (prev.descriptors.empty() || cur.descriptors.empty() || cur.descriptors.rows < 2) return out;
-  cv::BFMatcher bf(cv::NORM_HAMMING);
-  std::vector<std::vector<cv::DMatch>> knn;
-  bf.knnMatch(prev.descriptors, cur.descriptors, knn, 2);
-  std::vector<cv::DMatch> back;
-  bf.match(cur.descriptors, prev.descriptors, back);
-  for (const auto& m : knn) {
-    if (m.size() < 2) continue;
-    if (m[0].distance > opt.max_hamming || m[0].distance > opt.ratio * m[1].distance) continue;
-    if (back[static_cast<std::size_t>(m[0].trainIdx)].trainIdx != m[0].queryIdx) continue;
-    out.push_back(m[0]);
+  const int np = prev.descriptors.rows, nc = cur.descriptors.rows;
+  if (np == 0 || nc < 2 || prev.descriptors.cols != cur.descriptors.cols) return out;
+  const int bytes = prev.descriptors.cols;
+  const double r2 = opt.search_radius_px > 0 ? opt.search_radius_px * opt.search_radius_px : 1e300;
+  // Grid of cur keypoints (cells of the search radius) for the local search.
+  const double cell = opt.search_radius_px > 0 ? opt.search_radius_px : 1e9;
+  std::map<std::pair<int, int>, std::vector<int>> grid;
+  for (int j = 0; j < nc; ++j) {
+    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+    grid[{static_cast<int>(std::floor(q.x / cell)), static_cast<int>(std::floor(q.y / cell))}].push_back(j);
+  }
+  constexpr int kNone = 1 << 30;
+  std::vector<int> best_back(static_cast<std::size_t>(nc), kNone), best_back_i(static_cast<std::size_t>(nc), -1);
+  std::vector<int> best(static_cast<std::size_t>(np), kNone), second(static_cast<std::size_t>(np), kNone),
+      best_j(static_cast<std::size_t>(np), -1);
+  for (int i = 0; i < np; ++i) {
+    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
+    const uchar* a = prev.descriptors.ptr<uchar>(i);
+    const int gx = static_cast<int>(std::floor(p.x / cell)), gy = static_cast<int>(std::floor(p.y / cell));
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto it = grid.find({gx + dx, gy + dy});
+        if (it == grid.end()) continue;
+        for (int j : it->second) {
+          const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+          if ((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) > r2) continue;
+          const int d = cv::hal::normHamming(a, cur.descriptors.ptr<uchar>(j), bytes);
+          const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+          if (d < best[ui]) {
+            second[ui] = best[ui];
+            best[ui] = d;
+            best_j[ui] = j;
+          } else if (d < second[ui]) {
+            second[ui] = d;
+          }
+          if (d < best_back[uj] || (d == best_back[uj] && i < best_back_i[uj])) {
+            best_back[uj] = d;
+            best_back_i[uj] = i;
+          }
+        }
+      }
+  }
+  for (int i = 0; i < np; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const int j = best_j[ui];
+    if (j < 0 || best[ui] > opt.max_hamming) continue;
+    if (second[ui] < kNone && best[ui] > opt.ratio * second[ui]) continue;
+    if (best_back_i[static_cast<std::size_t>(j)] != i) continue;
+    out.emplace_back(i, j, static_cast<float>(best[ui]));
   }
   return out;
 }
@@ -128,6 +172,9 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   double ss = 0;
   for (std::size_t i = 0; i < proj.size(); ++i) ss += std::pow(cv::norm(proj[i] - xi[i]), 2);
   est.rms_px = std::sqrt(ss / static_cast<double>(proj.size()));
+  // The refinement can slide to a wrong minimum on near-degenerate (e.g.
+  // coplanar, clustered) inliers: its inliers must still fit.
+  if (!(est.rms_px <= opt.ransac_reprojection_px)) return est;
 
   cv::Matx33d Rm;
   cv::Rodrigues(rvec, Rm);
@@ -138,6 +185,9 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   est.T_prev_cur = T_cur_prev.inverse();
   for (int i = 0; i < 7; ++i)
     if (!std::isfinite(est.T_prev_cur.data()[i])) return est;
+  const Eigen::Matrix<double, 6, 1> motion = est.T_prev_cur.log();
+  if (motion.head<3>().norm() > opt.max_translation || motion.tail<3>().norm() > opt.max_rotation_deg * M_PI / 180.0)
+    return est;
   est.inliers = static_cast<int>(inl.size());
   const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / est.inliers);
   const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;

@@ -1,0 +1,73 @@
+// Feature odometry (direct/feature_odometry.h) on TUM fr3/cabinet keyframe
+// pairs, one core: ORB extraction and matching + PnP, per keyframe.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include "popslam/direct/feature_odometry.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/sequence.h"
+
+using namespace popslam;
+
+namespace {
+
+struct Pair {
+  cv::Mat a, b, depth_a;
+};
+const std::vector<Pair>& pairs() {
+  static const std::vector<Pair> p = [] {
+    const Sequence seq = read_sequence(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes");
+    std::vector<Pair> v;
+    for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 6)
+      v.push_back({load_rgb(seq.frames[k].rgb_path), load_rgb(seq.frames[k + 1].rgb_path),
+                   load_depth(seq.frames[k].depth_path)});
+    return v;
+  }();
+  return p;
+}
+
+std::vector<double> depths(const FeatureFrame& f, const cv::Mat& d) {
+  std::vector<double> z(f.keypoints.size(), 0.0);
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = d.at<float>(cvRound(f.keypoints[i].pt.y), cvRound(f.keypoints[i].pt.x));
+  return z;
+}
+
+void BM_ExtractFeatures(benchmark::State& st) {
+  cv::setNumThreads(1);
+  FeatureOdometryOptions opt;
+  opt.max_features = static_cast<int>(st.range(0));
+  std::size_t i = 0, n = 0;
+  for (auto _ : st) {
+    const FeatureFrame f = extract_features(pairs()[i++ % pairs().size()].a, opt);
+    n += f.keypoints.size();
+  }
+  st.counters["keypoints"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
+}
+
+void BM_MatchAndPnP(benchmark::State& st) {
+  cv::setNumThreads(1);
+  FeatureOdometryOptions opt;
+  opt.max_features = static_cast<int>(st.range(0));
+  const Camera cam = load_camera("tum-fr3");
+  std::vector<std::pair<FeatureFrame, FeatureFrame>> ff;
+  std::vector<std::vector<double>> z;
+  for (const Pair& p : pairs()) {
+    ff.emplace_back(extract_features(p.a, opt), extract_features(p.b, opt));
+    z.push_back(depths(ff.back().first, p.depth_a));
+  }
+  std::size_t i = 0;
+  double ok = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ % ff.size();
+    ok += estimate_odometry(cam, ff[k].first, z[k], ff[k].second, opt).ok;
+  }
+  st.counters["ok"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
+}
+
+}  // namespace
+
+BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchAndPnP)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
