@@ -141,7 +141,7 @@ TEST(GroundEdgeFactor, GraphRecoversAttitudeAndHeight) {
   std::vector<PoseId> ids;
   std::mt19937_64 rng(3);
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const SE3 wrong = truth[k] * SE3::exp((Vec6() << 0, 0.1, 0, 0.035, 0, 0.035).finished());
+    const SE3 wrong = truth[k] * SE3::exp((Vec6() << 0.05, 0.1, -0.05, 0.035, 0.05, 0.035).finished());
     ids.push_back(g.add_pose(k == 0 ? truth[k] : wrong, static_cast<double>(k)));
   }
   Matrix6d L0 = Matrix6d::Identity() * 1e3;

@@ -504,6 +504,21 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.ms_optimisation = ms_since(t0);
 
   r.T_world_cam = m.graph.pose(m.kfs.back().pose);
+  if (spdlog::should_log(spdlog::level::debug)) {
+    auto ypr = [](const SE3& T) {  // yaw of the optical axis, tilt of the up vector [deg]
+      const Eigen::Vector3d z = T.rotation().col(2), up = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
+      return Eigen::Vector2d(std::atan2(z.y(), z.x()) / kDeg, std::acos(std::clamp(-up.y(), -1.0, 1.0)) / kDeg);
+    };
+    const Eigen::Vector3d tp = T_pred.translation(), to = r.T_world_cam.translation();
+    std::string gt;
+    if (f.T_world_cam_gt) {
+      const Eigen::Vector3d tg = f.T_world_cam_gt->translation();
+      gt = fmt::format(" gt ({:.3f} {:.3f} {:.3f}) yaw {:.1f} tilt {:.1f}", tg.x(), tg.y(), tg.z(), ypr(*f.T_world_cam_gt)(0),
+                       ypr(*f.T_world_cam_gt)(1));
+    }
+    spdlog::debug("kf {} pose: predicted ({:.3f} {:.3f} {:.3f}) optimised ({:.3f} {:.3f} {:.3f}) yaw {:.1f} tilt {:.1f}{}", k,
+                  tp.x(), tp.y(), tp.z(), to.x(), to.y(), to.z(), ypr(r.T_world_cam)(0), ypr(r.T_world_cam)(1), gt);
+  }
   const PoseConstraint pc = m.graph.pose_constraint(m.kfs.back().pose);
   r.under_constrained = !pc.fully_constrained;
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
