@@ -9,5 +9,6 @@ void add_eval_commands(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_popup_command(CLI::App& app);
 void add_run_command(CLI::App& app);
+void add_segment_command(CLI::App& app);
 
 }  // namespace popslam::cli

@@ -23,8 +23,18 @@ segment:
     seed_center_fraction: 0.5
     # non-floor seed without a horizon: this top fraction of the rows
     other_top_fraction: 0.35
+    # floor seed mode: passes of the 3x3x3 bin blur before taking the peak (noisy floors)
+    seed_mode_blur: 1
+    # floor seed: bins within this many L bins (and one a, b bin) of the mode (shading)
+    seed_lightness_bins: 1
+    # floor seed: also bins connected to the mode through blurred band density >= this x the mode's (0 = off)
+    seed_flood_fraction: 0
+    # floor seed: a second colour peak joins when its density is >= this x the mode's (0 = off)
+    seed_second_mode_fraction: 0
     # bins per Lab channel of the colour histograms
     hist_bins: 16
+    # a and b histogram bins span 128 +- this (8-bit Lab; 128 = full range)
+    chroma_range: 128
     # weight of the uniform component of the floor colour density
     floor_uniform: 0.02
     # weight of the uniform component of the non-floor colour density
@@ -40,7 +50,7 @@ segment:
     # truncation of the smoothness cost (allows jumps at occluders)
     jump_cost: 12
     # colour model re-estimations from the DP labelling (>= 1)
-    iterations: 1
+    iterations: 2
     # bound the floor by the horizon when camera and T_world_cam are given
     use_horizon: true
     # floor starts this far below the horizon [px, full resolution]
@@ -49,6 +59,12 @@ segment:
     refine_band_px: 4
     # full-resolution snapping: cost per row of change between columns
     refine_smooth: 0.5
+    # floor blobs above the curve (behind occluders): min area, fraction of the image (0 = off)
+    extra_min_area: 0.01
+    # ... whose 5x5-smoothed colour LLR exceeds this ...
+    extra_min_llr: 1
+    # ... and whose 5x5-smoothed normalised gradient stays below this
+    extra_max_texture: 0.5
   # backend 'onnx': segmentation network via OpenCV dnn
   onnx:
     # path of the .onnx file

@@ -77,6 +77,77 @@ TEST(Classical, SyntheticRoomWithAndWithoutHorizon) {
   EXPECT_GT(mask_iou(c.mask, gt), 0.98);
 }
 
+// Floor seen again above an occluder: wall above row 200, floor below, a
+// differently coloured box standing on the floor (rows 260..400) hides the
+// floor in its columns, which reappears behind it (rows 200..260). The one-run
+// DP cannot hold that strip; the extra-blob step must add it.
+TEST(Classical, FloorBehindOccluderIsAdded) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(205, 210, 215)), gt(480, 640, CV_8UC1, cv::Scalar(0));
+  img(cv::Rect(0, 200, 640, 280)).setTo(cv::Scalar(90, 100, 110));
+  gt(cv::Rect(0, 200, 640, 280)).setTo(255);
+  img(cv::Rect(220, 260, 200, 140)).setTo(cv::Scalar(40, 60, 150));
+  gt(cv::Rect(220, 260, 200, 140)).setTo(0);
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 6);
+  img += noise;
+  const cv::Rect behind(236, 208, 168, 44);  // the hidden strip minus a margin of a few work pixels
+  // Blobs are only added below a known horizon: camera pitched so that it
+  // lies at row 150, above the strip (the wall above it is the "other" seed).
+  const SE3 T = pitched_camera(std::atan((240.0 - 150.0) / 500.0), 1.0);
+  ClassicalSegmenterOptions opt;
+  const ClassicalSegmentation with = segment_floor_classical(img, opt, kCam, T);
+  ASSERT_TRUE(with.used_horizon);
+  EXPECT_GT(cv::countNonZero(with.mask(behind)), 0.95 * behind.area());
+  // Remaining errors are the blob's coarse (4 px) outline: IoU > 0.97.
+  EXPECT_GT(mask_iou(with.mask, gt), 0.97);
+  opt.extra_min_area = 0;
+  const ClassicalSegmentation without = segment_floor_classical(img, opt, kCam, T);
+  EXPECT_LT(cv::countNonZero(without.mask(behind)), 0.05 * behind.area());
+  // Without a horizon the step is off (floor-coloured walls would join).
+  opt.extra_min_area = ClassicalSegmenterOptions{}.extra_min_area;
+  EXPECT_LT(cv::countNonZero(segment_floor_classical(img, opt).mask(behind)), 0.05 * behind.area());
+}
+
+TEST(SegmentationDataset, LabelledFolderGetsCameraWhereSizesMatch) {
+  SegmentDatasetOptions o;
+  o.camera = "tum-fr3";  // 640x480: fits rgb_0115/0185/0700, not rgb_0050 (640x512)
+  o.level_height = 1.0;
+  const auto s = load_segmentation_dataset(POPSLAM_SHARED_DIR "/data/popup_corridor_samples", o);
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_FALSE(s[0].hints.camera);
+  EXPECT_FALSE(s[0].hints.T_world_cam);
+  for (size_t i = 1; i < 4; ++i) {
+    ASSERT_TRUE(s[i].hints.camera);
+    ASSERT_TRUE(s[i].hints.T_world_cam);
+    EXPECT_DOUBLE_EQ(s[i].hints.T_world_cam->translation().z(), 1.0);
+    // Level camera: the horizon is the row through cy.
+    const auto h = floor_horizon_rows(*s[i].hints.camera, *s[i].hints.T_world_cam, 640, 480);
+    ASSERT_TRUE(h);
+    EXPECT_NEAR((*h)[320], s[i].hints.camera->cy(), 1e-9);
+  }
+  o.level_height = 0;
+  o.camera.clear();
+  EXPECT_FALSE(load_segmentation_dataset(POPSLAM_SHARED_DIR "/data/popup_corridor_samples", o)[1].hints.camera);
+  EXPECT_THROW(load_segmentation_dataset("/nonexistent/popslam", o), InputError);
+}
+
+TEST(SegmentationScore, SummarizeSubsets) {
+  std::vector<FrameSegmentationScore> f(4);
+  const double iou[] = {0.2, 0.9, 0.5, 0.7};
+  for (int i = 0; i < 4; ++i) f[i].iou = iou[i], f[i].precision = 1, f[i].recall = iou[i], f[i].ok = i != 3;
+  const SegmentationScore all = summarize_segmentation(f);
+  EXPECT_NEAR(all.mean_iou, 0.575, 1e-12);
+  EXPECT_NEAR(all.median_iou, 0.7, 1e-12);  // upper median of 4
+  EXPECT_NEAR(all.min_iou, 0.2, 1e-12);
+  EXPECT_EQ(all.n_failed, 1);
+  const SegmentationScore even = summarize_segmentation(f, "even", [](size_t i) { return i % 2 == 0; });
+  ASSERT_EQ(even.frames.size(), 2u);
+  EXPECT_NEAR(even.mean_iou, 0.35, 1e-12);
+  EXPECT_EQ(even.n_failed, 0);
+  EXPECT_EQ(summarize_segmentation({}).frames.size(), 0u);
+}
+
 TEST(Classical, BadInput) {
   auto seg = make_ground_segmenter(SegmentOptions{});
   const SegmentationResult e = seg->segment(cv::Mat());
@@ -97,25 +168,46 @@ TEST(Classical, BadInput) {
 }
 
 // Measured quality on real data (bench_segment --eval prints the full
-// figures): corridor samples mean IoU 0.612, TUM fr3/cabinet first 20
-// keyframes 0.779 with the GT roll/pitch/height prior. The bounds sit ~0.05
-// below, so a regression of the method fails here; they are far from the
-// 0.90 target, which the classical backend does not reach (see the report).
+// figures). The method is deterministic; each bound is the measured mean
+// minus two standard errors of the per-frame IoU (sd / sqrt(N)), i.e. how far
+// the mean may move for an equally good method on another N frames, so a real
+// regression fails while a harmless change of a few frames does not:
+//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.911, sd 0.052, SE 0.007 -> 0.89
+//   ICL kt3, 100 frames, GT pose prior:           0.190, sd 0.093, SE 0.009 -> 0.17
+// (GT floor re-fitted per frame, DepthGtOptions::refine_per_frame.) The
+// corridor set has 4 frames (SE 0.11), too few for that rule: its bounds sit
+// 0.05 below the measured 0.604 (0.662 with a level camera 1 m up, the set's
+// documented setup) as plain regression guards. Only TUM reaches the 0.90
+// target (see classical_segmenter.h for the failure modes).
 TEST(Classical, RealDataIoURegression) {
   auto seg = make_ground_segmenter(SegmentOptions{});
-  const auto corridor = load_labelled_samples(POPSLAM_SHARED_DIR "/data/popup_corridor_samples");
-  const SegmentationScore c = evaluate_segmentation(*seg, corridor, "corridor");
+  const std::string corridor_dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples";
+  const SegmentationScore c = evaluate_segmentation(*seg, load_labelled_samples(corridor_dir), "corridor");
   EXPECT_EQ(c.n_failed, 0);
-  EXPECT_GT(c.mean_iou, 0.56);
-  DepthGtOptions dg;
-  dg.max_frames = 20;
-  const auto tum = load_depth_gt_samples(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes", dg);
-  ASSERT_EQ(tum.size(), 20u);
+  EXPECT_GT(c.mean_iou, 0.554);
+  {
+    // Level camera 1 m up with the intrinsics of data/README.md.
+    auto s = load_labelled_samples(corridor_dir);
+    for (auto& smp : s) {
+      smp.hints.camera = smp.bgr.rows == 512 ? Camera(371.975, 372.164, 315.632, 250.593, 640, 512)
+                                             : Camera(570.3422, 570.3422, 319.5, 239.5, 640, 480);
+      smp.hints.T_world_cam = pitched_camera(0, 1.0);
+    }
+    const SegmentationScore l = evaluate_segmentation(*seg, s, "corridor_level");
+    EXPECT_GT(l.mean_iou, 0.61);
+  }
+  const auto tum = load_depth_gt_samples(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes");
+  ASSERT_EQ(tum.size(), 58u);
   const SegmentationScore t = evaluate_segmentation(*seg, tum, "tum");
   EXPECT_EQ(t.n_failed, 0);
-  EXPECT_GT(t.mean_iou, 0.70);
+  EXPECT_GT(t.mean_iou, 0.89);
   for (const auto& f : t.frames) {
     EXPECT_TRUE(std::isfinite(f.iou));
     EXPECT_GE(f.iou, 0.0);
   }
+  const auto icl = load_depth_gt_samples(POPSLAM_SHARED_DIR "/data/icl_office_kt3");
+  ASSERT_EQ(icl.size(), 100u);
+  const SegmentationScore i = evaluate_segmentation(*seg, icl, "icl");
+  EXPECT_EQ(i.n_failed, 0);
+  EXPECT_GT(i.mean_iou, 0.17);
 }

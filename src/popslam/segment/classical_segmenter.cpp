@@ -14,6 +14,14 @@ void ClassicalSegmenterOptions::check() const {
     throw Error("segment.classical: seed fractions must be in (0, 1]");
   if (!(floor_uniform > 0 && floor_uniform < 1) || !(other_uniform > 0 && other_uniform <= 1))
     throw Error("segment.classical: floor_uniform must be in (0, 1), other_uniform in (0, 1]");
+  if (!(chroma_range >= 4 && chroma_range <= 128)) throw Error("segment.classical.chroma_range must be in [4, 128]");
+  if (seed_mode_blur < 0 || seed_mode_blur > 8) throw Error("segment.classical.seed_mode_blur must be in [0, 8]");
+  if (!(extra_min_area >= 0 && extra_min_area <= 1) || !(extra_max_texture >= 0))
+    throw Error("segment.classical: extra_min_area must be in [0, 1], extra_max_texture >= 0");
+  if (!(seed_flood_fraction >= 0 && seed_flood_fraction <= 1)) throw Error("segment.classical.seed_flood_fraction must be in [0, 1]");
+  if (!(seed_second_mode_fraction >= 0 && seed_second_mode_fraction <= 1))
+    throw Error("segment.classical.seed_second_mode_fraction must be in [0, 1]");
+  if (seed_lightness_bins < 1 || seed_lightness_bins > 64) throw Error("segment.classical.seed_lightness_bins must be in [1, 64]");
   if (hist_bins < 2 || hist_bins > 64) throw Error("segment.classical.hist_bins must be in [2, 64]");
   if (!(llr_clip > 0) || !(w_edge >= 0) || !(w_inside_edge >= 0) || !(w_smooth >= 0) || !(jump_cost >= 0) || !(refine_smooth >= 0) ||
       !(horizon_margin_px >= 0))
@@ -48,12 +56,8 @@ namespace {
 
 constexpr double kInf = 1e30;
 
-// Colour histogram -> log density. The counts are blurred over the 3x3x3
-// neighbouring bins (small lighting changes stay likely), then mixed with a
-// uniform density of weight eps: eps is small for the floor (a colour never
-// seen on the floor is unlikely floor) and large for "other" (anything not
-// floor-like is other), so unseen colours get a negative LLR.
-std::vector<double> log_density(const std::vector<double>& counts, int nb, double eps) {
+// Histogram counts blurred over the 3x3x3 neighbouring bins.
+std::vector<double> blur_counts(const std::vector<double>& counts, int nb) {
   std::vector<double> blur(counts.size(), 0.0);
   const auto at = [nb](int l, int a, int b) { return (l * nb + a) * nb + b; };
   for (int l = 0; l < nb; ++l)
@@ -71,6 +75,16 @@ std::vector<double> log_density(const std::vector<double>& counts, int nb, doubl
               blur[at(L, A, B)] += c * (8 >> k);
             }
       }
+  return blur;
+}
+
+// Colour histogram -> log density. The counts are blurred over the 3x3x3
+// neighbouring bins (small lighting changes stay likely), then mixed with a
+// uniform density of weight eps: eps is small for the floor (a colour never
+// seen on the floor is unlikely floor) and large for "other" (anything not
+// floor-like is other), so unseen colours get a negative LLR.
+std::vector<double> log_density(const std::vector<double>& counts, int nb, double eps) {
+  const std::vector<double> blur = blur_counts(counts, nb);
   double total = 0;
   for (double c : blur) total += c;
   const double uni = 1.0 / counts.size();
@@ -160,11 +174,18 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
   }
 
   const int nb = opt.hist_bins;
+  // Indoor chroma lies close to grey (8-bit Lab a, b near 128): the a, b bins
+  // span only 128 +- chroma_range so that e.g. a brown desk and a grey carpet
+  // of the same lightness fall into different bins.
+  const double chroma_scale = nb / (2.0 * opt.chroma_range);
+  const auto chroma_bin = [&](int x) {
+    return std::clamp(static_cast<int>(std::floor((x - 128) * chroma_scale + nb / 2.0)), 0, nb - 1);
+  };
   std::vector<int> bin(static_cast<size_t>(Ws) * Hs);
   for (int v = 0; v < Hs; ++v) {
     const cv::Vec3b* p = lab.ptr<cv::Vec3b>(v);
     for (int u = 0; u < Ws; ++u)
-      bin[v * Ws + u] = (p[u][0] * nb / 256) * nb * nb + (p[u][1] * nb / 256) * nb + p[u][2] * nb / 256;
+      bin[v * Ws + u] = (p[u][0] * nb / 256) * nb * nb + chroma_bin(p[u][1]) * nb + chroma_bin(p[u][2]);
   }
 
   // Edge strength between rows b-1 and b: summed |Sobel_y| of L, a, b,
@@ -225,14 +246,69 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     for (int v = v0; v < Hs; ++v)
       for (int u = u0; u < u1; ++u)
         if (v >= vmin[u] && g[v * Ws + u] < 0.5f) band[bin[v * Ws + u]] += 1;
-    const std::vector<double> dens = log_density(band, nb, 1e-6);
+    std::vector<double> dens = band;
+    for (int k = 0; k < opt.seed_mode_blur; ++k) dens = blur_counts(dens, nb);
     const int mode = static_cast<int>(std::max_element(dens.begin(), dens.end()) - dens.begin());
     const int ml = mode / (nb * nb), ma = (mode / nb) % nb, mb = mode % nb;
-    for (int v = v0; v < Hs; ++v)
-      for (int u = u0; u < u1; ++u) {
-        const int x = bin[v * Ws + u], l = x / (nb * nb), a = (x / nb) % nb, bb = x % nb;
-        is_floor[v * Ws + u] = v >= vmin[u] && std::abs(l - ml) <= 1 && std::abs(a - ma) <= 1 && std::abs(bb - mb) <= 1;
+    // Seed colours: the bins near the mode, plus (seed_flood_fraction > 0)
+    // every bin reachable from the mode through bins whose blurred density
+    // stays above that fraction of the mode's: a shaded or mottled floor is
+    // one connected blob in colour space, a distinct object another.
+    std::vector<char> seed_bin(dens.size(), 0);
+    for (int l = 0; l < nb; ++l)
+      for (int a = 0; a < nb; ++a)
+        for (int bb = 0; bb < nb; ++bb)
+          seed_bin[(l * nb + a) * nb + bb] =
+              std::abs(l - ml) <= opt.seed_lightness_bins && std::abs(a - ma) <= 1 && std::abs(bb - mb) <= 1;
+    if (opt.seed_flood_fraction > 0) {
+      const double thr = opt.seed_flood_fraction * dens[mode];
+      std::vector<int> stack{mode};
+      std::vector<char> seen(dens.size(), 0);
+      seen[mode] = 1;
+      while (!stack.empty()) {
+        const int x = stack.back();
+        stack.pop_back();
+        seed_bin[x] = 1;
+        const int l = x / (nb * nb), a = (x / nb) % nb, bb = x % nb;
+        for (int dl = -1; dl <= 1; ++dl)
+          for (int da = -1; da <= 1; ++da)
+            for (int db = -1; db <= 1; ++db) {
+              const int L = l + dl, A = a + da, B = bb + db;
+              if (L < 0 || A < 0 || B < 0 || L >= nb || A >= nb || B >= nb) continue;
+              const int y = (L * nb + A) * nb + B;
+              if (!seen[y] && dens[y] >= thr) seen[y] = 1, stack.push_back(y);
+            }
       }
+    }
+    // Two-coloured floors (tiles): the strongest peak outside the seed bins
+    // joins when its density reaches seed_second_mode_fraction of the mode's.
+    if (opt.seed_second_mode_fraction > 0) {
+      int m2 = -1;
+      for (size_t x = 0; x < dens.size(); ++x) {
+        if (seed_bin[x]) continue;
+        const int l = x / (nb * nb), a = (x / nb) % nb, bb = x % nb;
+        // Only bins clear of the seed (not its blurred shoulder).
+        bool near = false;
+        for (int dl = -1; dl <= 1 && !near; ++dl)
+          for (int da = -1; da <= 1 && !near; ++da)
+            for (int db = -1; db <= 1 && !near; ++db) {
+              const int L = l + dl, A = a + da, B = bb + db;
+              if (L < 0 || A < 0 || B < 0 || L >= nb || A >= nb || B >= nb) continue;
+              near = seed_bin[(L * nb + A) * nb + B];
+            }
+        if (!near && (m2 < 0 || dens[x] > dens[m2])) m2 = static_cast<int>(x);
+      }
+      if (m2 >= 0 && dens[m2] >= opt.seed_second_mode_fraction * dens[mode]) {
+        const int l2 = m2 / (nb * nb), a2 = (m2 / nb) % nb, b2 = m2 % nb;
+        for (int l = 0; l < nb; ++l)
+          for (int a = 0; a < nb; ++a)
+            for (int bb = 0; bb < nb; ++bb)
+              if (std::abs(l - l2) <= opt.seed_lightness_bins && std::abs(a - a2) <= 1 && std::abs(bb - b2) <= 1)
+                seed_bin[(l * nb + a) * nb + bb] = 1;
+      }
+    }
+    for (int v = v0; v < Hs; ++v)
+      for (int u = u0; u < u1; ++u) is_floor[v * Ws + u] = v >= vmin[u] && seed_bin[bin[v * Ws + u]];
     // With a horizon, "other" is what lies above it (possibly nothing: then
     // the other density is uniform); without, the top rows.
     if (res.used_horizon) {
@@ -326,6 +402,48 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     Bi[x] = std::min(Bi[x], H);
     res.boundary[x] = Bi[x];
     for (int v = Bi[x]; v < H; ++v) res.mask.at<uchar>(v, x) = 255;
+  }
+
+  // Floor seen again above an occluder (behind a cabinet): the one-run model
+  // cannot hold it. Blobs above the curve and below the horizon whose colour
+  // is clearly floor-like (smoothed LLR of the final model) and that are
+  // low-texture join the mask when large enough to be more than noise. Only
+  // with a horizon: without one, floor-coloured walls would join too.
+  if (opt.extra_min_area > 0 && res.used_horizon) {
+    cv::Mat L(Hs, Ws, CV_32F), T(Hs, Ws, CV_32F);
+    for (int v = 0; v < Hs; ++v)
+      for (int u = 0; u < Ws; ++u) {
+        L.at<float>(v, u) = static_cast<float>(llr[v * Ws + u]);
+        T.at<float>(v, u) = gin[v * Ws + u];
+      }
+    cv::blur(L, L, {5, 5});
+    cv::blur(T, T, {5, 5});
+    cv::Mat cand(Hs, Ws, CV_8U, cv::Scalar(0));
+    for (int u = 0; u < Ws; ++u)
+      for (int v = vmin[u]; v < b[u] - 1; ++v)
+        if (L.at<float>(v, u) > opt.extra_min_llr && T.at<float>(v, u) < opt.extra_max_texture) cand.at<uchar>(v, u) = 255;
+    cv::Mat lab_cc, stats, cents;
+    const int n = cv::connectedComponentsWithStats(cand, lab_cc, stats, cents, 4, CV_32S);
+    const double min_px = opt.extra_min_area * Ws * Hs;
+    std::vector<uchar> big(n, 0);
+    bool any = false;
+    for (int k = 1; k < n; ++k) any |= (big[k] = stats.at<int>(k, cv::CC_STAT_AREA) >= min_px) != 0;
+    if (any) {
+      cv::Mat keep(Hs, Ws, CV_8U);
+      for (int v = 0; v < Hs; ++v) {
+        const int* l = lab_cc.ptr<int>(v);
+        uchar* o = keep.ptr<uchar>(v);
+        for (int u = 0; u < Ws; ++u) o[u] = big[l[u]] ? 255 : 0;
+      }
+      cv::Mat up;
+      cv::resize(keep, up, {W, H}, 0, 0, cv::INTER_LINEAR);
+      for (int v = 0; v < H; ++v) {
+        const uchar* q = up.ptr<uchar>(v);
+        uchar* m = res.mask.ptr<uchar>(v);
+        for (int x = 0; x < W; ++x)
+          if (q[x] > 127 && v >= vmin_full[x]) m[x] = 255;
+      }
+    }
   }
   return res;
 }

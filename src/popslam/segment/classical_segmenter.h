@@ -25,13 +25,19 @@
 // of the floor plane also bounds b(u). The DP runs on an image downscaled to
 // work_width; the curve is then refined at full resolution to the strongest
 // horizontal edge within refine_band_px (a second, band-limited DP on the
-// offsets), i.e. snapped to edges. About 1.4 ms CPU at 640x480.
+// offsets), i.e. snapped to edges. Floor seen again above an occluder (behind
+// a cabinet), which one run per column cannot hold, is added afterwards as
+// large low-texture blobs of clearly floor-like colour between the curve and
+// the horizon (extra_*). About 1.5 ms CPU at 640x480.
 //
-// Measured (bench_segment --eval): mean floor IoU 0.61 on the corridor
-// samples, 0.20 on ICL kt3 and 0.80 on TUM fr3/cabinet (with the GT pose
-// prior). Known failure: furniture or walls whose colour matches the floor
-// and that touch the floor run are swallowed (ICL desks and cabinets, bright
-// corridor walls); far, differently lit floor is missed.
+// Measured (bench_segment --eval, all frames, GT pose prior for ICL/TUM, GT
+// floor re-fitted per frame): mean floor IoU 0.60 on the corridor samples
+// (0.66 with a level-camera hint), 0.19 on ICL kt3 and 0.91 on TUM
+// fr3/cabinet. Known failures: furniture whose colour matches the floor and
+// that touches the floor run is swallowed (ICL: the desk dominates the bottom
+// band, so the seed *is* the desk colour; bright corridor walls);
+// multi-coloured floors (corridor rgb_0700 tiles) keep only the seed colour
+// unless seed_second_mode_fraction is set; far, differently lit floor is missed.
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -48,7 +54,12 @@ struct ClassicalSegmenterOptions {
   double seed_bottom_fraction = 0.12;
   double seed_center_fraction = 0.5;
   double other_top_fraction = 0.35;
+  int seed_mode_blur = 1;
+  int seed_lightness_bins = 1;
+  double seed_flood_fraction = 0.0;
+  double seed_second_mode_fraction = 0.0;
   int hist_bins = 16;
+  double chroma_range = 128;
   double floor_uniform = 0.02;
   double other_uniform = 0.5;
   double llr_clip = 3.0;
@@ -56,19 +67,27 @@ struct ClassicalSegmenterOptions {
   double w_inside_edge = 6.0;
   double w_smooth = 0.6;
   double jump_cost = 12.0;
-  int iterations = 1;
+  int iterations = 2;
   bool use_horizon = true;
   double horizon_margin_px = 2.0;
   int refine_band_px = 4;
   double refine_smooth = 0.5;
+  double extra_min_area = 0.01;
+  double extra_min_llr = 1.0;
+  double extra_max_texture = 0.5;
 
   template <class V>
   void visit(V& v) {
     v("work_width", work_width, "width of the downscaled image the boundary DP runs on [px]");
     v("seed_bottom_fraction", seed_bottom_fraction, "floor seed: this bottom fraction of the rows ...");
     v("seed_center_fraction", seed_center_fraction, "... and this central fraction of the columns");
+    v("seed_mode_blur", seed_mode_blur, "floor seed mode: passes of the 3x3x3 bin blur before taking the peak (noisy floors)");
+    v("seed_lightness_bins", seed_lightness_bins, "floor seed: bins within this many L bins (and one a, b bin) of the mode (shading)");
+    v("seed_flood_fraction", seed_flood_fraction, "floor seed: also bins connected to the mode through blurred band density >= this x the mode's (0 = off)");
+    v("seed_second_mode_fraction", seed_second_mode_fraction, "floor seed: a second colour peak joins when its density is >= this x the mode's (0 = off)");
     v("other_top_fraction", other_top_fraction, "non-floor seed without a horizon: this top fraction of the rows");
     v("hist_bins", hist_bins, "bins per Lab channel of the colour histograms");
+    v("chroma_range", chroma_range, "a and b histogram bins span 128 +- this (8-bit Lab; 128 = full range)");
     v("floor_uniform", floor_uniform, "weight of the uniform component of the floor colour density");
     v("other_uniform", other_uniform, "weight of the uniform component of the non-floor colour density");
     v("llr_clip", llr_clip, "per-pixel log-likelihood ratio clipped to +-this");
@@ -81,6 +100,9 @@ struct ClassicalSegmenterOptions {
     v("horizon_margin_px", horizon_margin_px, "floor starts this far below the horizon [px, full resolution]");
     v("refine_band_px", refine_band_px, "full-resolution edge snapping band, +- rows [px] (0 = none)");
     v("refine_smooth", refine_smooth, "full-resolution snapping: cost per row of change between columns");
+    v("extra_min_area", extra_min_area, "floor blobs above the curve (behind occluders): min area, fraction of the image (0 = off)");
+    v("extra_min_llr", extra_min_llr, "... whose 5x5-smoothed colour LLR exceeds this ...");
+    v("extra_max_texture", extra_max_texture, "... and whose 5x5-smoothed normalised gradient stays below this");
   }
   void check() const;
 };

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "popslam/eval/gt_planes.h"
 #include "popslam/io/calibration.h"
@@ -30,6 +32,31 @@ double mask_iou(const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid, do
   return uni > 0 ? inter / uni : 1.0;
 }
 
+SegmentationScore summarize_segmentation(const std::vector<FrameSegmentationScore>& frames,
+                                         const std::string& set_name, const std::function<bool(size_t)>& keep) {
+  SegmentationScore s;
+  s.set = set_name;
+  for (size_t i = 0; i < frames.size(); ++i)
+    if (!keep || keep(i)) s.frames.push_back(frames[i]);
+  if (s.frames.empty()) return s;
+  std::vector<double> ious;
+  for (const auto& f : s.frames) {
+    ious.push_back(f.iou);
+    s.mean_iou += f.iou;
+    s.mean_precision += f.precision;
+    s.mean_recall += f.recall;
+    s.n_failed += !f.ok;
+  }
+  const double n = static_cast<double>(s.frames.size());
+  s.mean_iou /= n;
+  s.mean_precision /= n;
+  s.mean_recall /= n;
+  std::sort(ious.begin(), ious.end());
+  s.min_iou = ious.front();
+  s.median_iou = ious[ious.size() / 2];
+  return s;
+}
+
 SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
                                         const std::string& set_name) {
   SegmentationScore s;
@@ -43,26 +70,10 @@ SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     f.ok = r.ok && r.mask.size() == smp.gt.size() && r.mask.type() == CV_8UC1;
     if (f.ok) f.iou = mask_iou(r.mask, smp.gt, smp.valid, &f.precision, &f.recall);
-    s.n_failed += !f.ok;
     s.frames.push_back(f);
   }
-  if (!s.frames.empty()) {
-    std::vector<double> ious;
-    for (const auto& f : s.frames) {
-      ious.push_back(f.iou);
-      s.mean_iou += f.iou;
-      s.mean_precision += f.precision;
-      s.mean_recall += f.recall;
-    }
-    const double n = static_cast<double>(s.frames.size());
-    s.mean_iou /= n;
-    s.mean_precision /= n;
-    s.mean_recall /= n;
-    std::sort(ious.begin(), ious.end());
-    s.min_iou = ious.front();
-    s.median_iou = ious[ious.size() / 2];
-    s.mean_ms = total_ms / n;
-  }
+  s = summarize_segmentation(s.frames, set_name);
+  if (!s.frames.empty()) s.mean_ms = total_ms / static_cast<double>(s.frames.size());
   return s;
 }
 
@@ -92,7 +103,7 @@ std::vector<SegmentationSample> load_labelled_samples(const std::string& dir) {
 }
 
 std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt) {
-  Sequence seq = read_sequence(seq_dir);
+  Sequence seq = read_sequence(seq_dir, parse_dataset_format(opt.format));
   std::string preset = opt.camera;
   if (preset.empty()) preset = fs::exists(fs::path(seq_dir) / "associations.txt") &&
                                        !fs::exists(fs::path(seq_dir) / "rgb.txt")
@@ -111,15 +122,20 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
     const cv::Mat depth = load_depth(fr.depth_path, seq.depth_scale);
     s.gt = cv::Mat(depth.size(), CV_8UC1, cv::Scalar(0));
     {
+      // The floor plane in this camera: the fused one moved by the GT pose,
+      // or (refine_per_frame) re-fitted to this frame's depth near it.
       const SE3& T = *fr.T_world_cam_gt;
+      Plane floor_cam = floor.floor_world.transformed_to(T);
+      if (opt.refine_per_frame)
+        gt_floor_mask_refined(depth, cam, T, floor.floor_world, opt.floor_tol, 0.15, &floor_cam);
       for (int v = 0; v < depth.rows; ++v)
         for (int u = 0; u < depth.cols; ++u) {
           const double z = depth.at<float>(v, u);
           if (!(z > 0) || !std::isfinite(z)) continue;
           const double sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
           const double tol = std::max(opt.floor_tol, opt.k_sigma * sz);
-          const Eigen::Vector3d X = T * cam.back_project(Eigen::Vector2d(u, v), z);
-          if (std::abs(floor.floor_world.signed_distance(X)) < tol) s.gt.at<uchar>(v, u) = 255;
+          const Eigen::Vector3d X = cam.back_project(Eigen::Vector2d(u, v), z);
+          if (std::abs(floor_cam.signed_distance(X)) < tol) s.gt.at<uchar>(v, u) = 255;
         }
     }
     s.valid = depth > 0;
@@ -131,6 +147,69 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
   }
   if (out.empty()) throw InputError(seq_dir, 0, "no frames with depth and GT pose");
   return out;
+}
+
+std::vector<SegmentationSample> load_segmentation_dataset(const std::string& dir, const SegmentDatasetOptions& opt) {
+  if (!fs::is_directory(dir)) throw InputError(dir, 0, "dataset folder not found");
+  if (!(opt.level_height >= 0)) throw Error("level height must be >= 0");
+  bool labelled = false;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename().string().rfind("label_", 0) == 0) labelled = true;
+  if (!labelled) {
+    DepthGtOptions dg;
+    dg.camera = opt.camera;
+    dg.format = opt.format;
+    dg.pose_prior = opt.pose_prior;
+    dg.max_frames = opt.max_frames;
+    return load_depth_gt_samples(dir, dg);
+  }
+  std::vector<SegmentationSample> out = load_labelled_samples(dir);
+  if (opt.max_frames > 0 && static_cast<int>(out.size()) > opt.max_frames) out.resize(opt.max_frames);
+  if (opt.level_height > 0 && opt.camera.empty())
+    throw Error("a level camera prior needs --camera (the horizon row comes from the intrinsics)");
+  if (!opt.camera.empty()) {
+    const Camera cam = load_camera(opt.camera);
+    // Level camera (x right, y down, z forward) in the z-up floor world.
+    Eigen::Matrix3d R;
+    R << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+    const SE3 level(Eigen::Quaterniond(R), Eigen::Vector3d(0, 0, opt.level_height));
+    for (auto& smp : out) {
+      if (cam.width() != smp.bgr.cols || cam.height() != smp.bgr.rows || !cam.is_standard()) continue;
+      smp.hints.camera = cam;
+      if (opt.level_height > 0) smp.hints.T_world_cam = level;
+    }
+  }
+  return out;
+}
+
+std::string segmentation_report(const SegmentationScore& s, const std::string& segmenter, bool json) {
+  if (json) {
+    nlohmann::json j;
+    j["set"] = s.set;
+    j["segmenter"] = segmenter;
+    j["frames"] = s.frames.size();
+    j["mean_iou"] = s.mean_iou;
+    j["median_iou"] = s.median_iou;
+    j["min_iou"] = s.min_iou;
+    j["mean_precision"] = s.mean_precision;
+    j["mean_recall"] = s.mean_recall;
+    j["failed"] = s.n_failed;
+    j["mean_ms"] = s.mean_ms;
+    nlohmann::json pf = nlohmann::json::array();
+    for (const auto& f : s.frames)
+      pf.push_back({{"name", f.name}, {"iou", f.iou}, {"precision", f.precision}, {"recall", f.recall}, {"ok", f.ok}});
+    j["per_frame"] = pf;
+    return j.dump(2) + "\n";
+  }
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(4);
+  os << "set " << s.set << "\nsegmenter " << segmenter << "\nframes " << s.frames.size() << "\nmean_iou "
+     << s.mean_iou << "\nmedian_iou " << s.median_iou << "\nmin_iou " << s.min_iou << "\nmean_precision "
+     << s.mean_precision << "\nmean_recall " << s.mean_recall << "\nfailed " << s.n_failed << "\n";
+  os.precision(2);
+  os << "mean_ms " << s.mean_ms << "\n";
+  return os.str();
 }
 
 cv::Mat draw_segmentation_overlay(const cv::Mat& bgr, const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid) {

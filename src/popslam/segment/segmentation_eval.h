@@ -2,6 +2,7 @@
 // Measuring ground segmentation: floor IoU of a GroundSegmenter against
 // reference masks (the corridor samples' masks, or ground-truth floor masks
 // derived from GT depth + pose with eval/gt_planes.h).
+#include <functional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,12 @@ struct SegmentationScore {
 double mask_iou(const cv::Mat& pred, const cv::Mat& gt, const cv::Mat& valid = {}, double* precision = nullptr,
                 double* recall = nullptr);
 
+/// Mean/median/min IoU, mean precision/recall and failures of the frames
+/// whose index i satisfies keep(i) (all when keep is empty); mean_ms is left 0.
+SegmentationScore summarize_segmentation(const std::vector<FrameSegmentationScore>& frames,
+                                         const std::string& set_name = "",
+                                         const std::function<bool(size_t)>& keep = {});
+
 /// Runs seg on every sample and scores it. Never throws for a bad mask: the
 /// frame counts as failed with IoU 0.
 SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
@@ -49,11 +56,14 @@ std::vector<SegmentationSample> load_labelled_samples(const std::string& dir);
 
 struct DepthGtOptions {
   std::string camera = "";  // preset or calibration file; "" = by folder (icl / tum-fr3)
+  std::string format = "auto";  // auto | tum | icl | folder (io/sequence.h)
   bool pose_prior = true;   // give the GT roll/pitch/height (floor-aligned T_world_cam) as hints
   double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < max(tol, k_sigma * sigma_z(z)) [m]
   double k_sigma = 3.0;     // with sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 m, the Kinect axial noise
                             // model of Nguyen et al. 2012 (far floor would otherwise be missed); 0 = off
   int max_frames = 0;       // 0 = all
+  bool refine_per_frame = true;  // re-fit the floor to each frame's depth first (gt_floor_mask_refined):
+                                 // absorbs per-frame GT pose / depth bias that loses the far floor
 };
 
 /// A TUM/ICL sequence with GT depth and poses: the floor plane is estimated
@@ -62,6 +72,28 @@ struct DepthGtOptions {
 /// depth; hints carry the standard camera and, with pose_prior,
 /// the pose in the floor-aligned world (z up, floor at z = 0).
 std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt = {});
+
+/// What `popslam eval-segment` scores: a folder of rgb_<id> / label_<id>.png
+/// pairs (labelled samples), or a sequence with GT depth and poses (GT floor
+/// from depth + pose, load_depth_gt_samples).
+struct SegmentDatasetOptions {
+  std::string format = "auto";  // sequences: auto | tum | icl | folder
+  std::string camera;           // preset or calibration file ("" = by folder for sequences, none for samples)
+  bool pose_prior = true;       // sequences: GT roll/pitch/height as hints
+  double level_height = 0;      // labelled samples: > 0 = hint a level camera this high [m] (needs camera)
+  int max_frames = 0;           // 0 = all
+};
+
+/// Loads either layout (labelled samples when the folder holds label_* files).
+/// Labelled samples get the camera as hint where its size matches the image.
+/// Throws InputError for a missing folder, bad camera or no usable frames.
+std::vector<SegmentationSample> load_segmentation_dataset(const std::string& dir, const SegmentDatasetOptions& opt);
+
+/// Text lines ("mean_iou 0.812", ...) or, with json, one JSON object with
+/// keys set, segmenter, frames, mean_iou, median_iou, min_iou,
+/// mean_precision, mean_recall, failed, mean_ms and per_frame (name, iou,
+/// precision, recall, ok).
+std::string segmentation_report(const SegmentationScore& s, const std::string& segmenter, bool json);
 
 /// Overlay for inspection: prediction in green, missed GT floor in red,
 /// false floor in blue, invalid pixels darkened.

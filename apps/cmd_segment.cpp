@@ -1,0 +1,86 @@
+// popslam eval-segment: thin wrapper over segment/segmentation_eval.h
+// (floor IoU, precision, recall of a ground segmenter over a dataset).
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "popslam/core/error.h"
+#include "popslam/core/yaml_config.h"
+#include "popslam/segment/ground_segmenter.h"
+#include "popslam/segment/segmentation_eval.h"
+
+namespace popslam::cli {
+namespace {
+// What eval-segment reads from its --config YAML.
+struct SegmentFileOptions {
+  SegmentOptions segment;
+  template <class V>
+  void visit(V& v) {
+    v("segment", segment, "ground segmentation");
+  }
+};
+}  // namespace
+
+void add_segment_command(CLI::App& app) {
+  struct Args {
+    std::string dataset, config, seg = "classical", masks, masks_prefix, onnx;
+    SegmentDatasetOptions data;
+    bool no_prior = false, json = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "eval-segment",
+      "floor IoU / precision / recall of a ground segmenter: a folder of rgb_<id> + label_<id>.png pairs, or a "
+      "sequence with GT depth + pose (GT floor from depth)");
+  cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
+  cmd->add_option("--camera", a->data.camera,
+                  "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML (sequences: default by folder)");
+  cmd->add_option("--format", a->data.format, "sequences: auto | tum | icl | folder")
+      ->check(CLI::IsMember({"auto", "tum", "icl", "folder"}))
+      ->capture_default_str();
+  cmd->add_option("--seg", a->seg, "segmenter: classical | onnx | masks")
+      ->check(CLI::IsMember({"classical", "onnx", "masks"}))
+      ->capture_default_str();
+  cmd->add_option("--masks", a->masks, "folder of predicted masks to score (implies --seg masks)");
+  cmd->add_option("--masks-prefix", a->masks_prefix, "only files starting with this in --masks are masks (e.g. label_)");
+  cmd->add_option("--onnx", a->onnx, "ONNX model for --seg onnx (else segment.onnx.model of --config)");
+  cmd->add_option("--config", a->config, "YAML with a 'segment' block (SegmentOptions)");
+  cmd->add_flag("--no-prior", a->no_prior, "sequences: do not give the GT roll/pitch/height as hints");
+  cmd->add_option("--level-height", a->data.level_height,
+                  "labelled folders: hint a level camera this high above the floor [m] (needs --camera; 0 = none)");
+  cmd->add_option("--max-frames", a->data.max_frames, "score at most this many frames (0 = all)");
+  cmd->add_flag("--json", a->json, "print one JSON object instead of text lines");
+  cmd->callback([a] {
+    // The default logger writes to stdout; keep stdout one JSON object
+    // (io warns e.g. about images listed but missing).
+    if (a->json) {
+      const auto level = spdlog::get_level();
+      spdlog::set_default_logger(spdlog::stderr_color_mt("eval-segment"));
+      spdlog::set_level(level);
+    }
+    SegmentFileOptions file;
+    load_options(a->config, file);
+    SegmentOptions& opt = file.segment;
+    opt.backend = a->masks.empty() ? a->seg : "masks";
+    if (!a->masks.empty()) opt.masks.dir = a->masks;
+    if (!a->masks_prefix.empty()) opt.masks.prefix = a->masks_prefix;
+    if (!a->onnx.empty()) opt.onnx.model = a->onnx;
+    if (opt.backend == "masks" && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
+    if (opt.backend == "onnx" && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
+    opt.check();
+    a->data.pose_prior = !a->no_prior;
+    const auto samples = load_segmentation_dataset(a->dataset, a->data);
+    auto seg = make_ground_segmenter(opt);
+    std::filesystem::path p = std::filesystem::path(a->dataset).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();  // "dir/"
+    const SegmentationScore s = evaluate_segmentation(*seg, samples, p.filename().string());
+    std::cout << segmentation_report(s, seg->name(), a->json);
+  });
+}
+
+}  // namespace popslam::cli

@@ -1,0 +1,147 @@
+// `popslam eval-segment` end to end: the real binary on the shared corridor
+// samples and TUM fr3/cabinet keyframes, checked against the library, and on
+// bad input (exit code 2, message naming the problem).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "popslam/segment/ground_segmenter.h"
+#include "popslam/segment/segmentation_eval.h"
+
+namespace popslam {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kData = std::string(POPSLAM_SHARED_DIR) + "/data/";
+
+fs::path scratch() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() /
+                     ("popslam_cli_seg_" + std::to_string(::getpid())) / std::string(info->name());
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+CliRun run(const std::string& args) {
+  const fs::path d = scratch();
+  const std::string cmd = quote(POPSLAM_CLI) + " " + args + " >" + quote((d / "out").string()) + " 2>" +
+                          quote((d / "err").string());
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(d / "out");
+  r.err = slurp(d / "err");
+  fs::remove_all(d);
+  return r;
+}
+
+}  // namespace
+
+// The GT label masks scored as predictions: IoU, precision and recall are
+// exactly 1 on every frame (a check of the matching and the scoring path).
+TEST(CliSegment, LabelMasksAgainstThemselvesScoreOne) {
+  const std::string dir = kData + "popup_corridor_samples";
+  const CliRun r = run("eval-segment --dataset " + quote(dir) + " --masks " + quote(dir) +
+                       " --masks-prefix label_ --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["segmenter"], "masks");
+  EXPECT_EQ(j["frames"], 4);
+  EXPECT_EQ(j["failed"], 0);
+  EXPECT_DOUBLE_EQ(j["mean_iou"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["mean_precision"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["mean_recall"].get<double>(), 1.0);
+  ASSERT_EQ(j["per_frame"].size(), 4u);
+  EXPECT_EQ(j["per_frame"][0]["name"], "rgb_0050");
+}
+
+// The classical backend through the CLI gives the library's numbers (the
+// method is deterministic, so they agree to printing precision).
+TEST(CliSegment, ClassicalMatchesLibraryOnCorridorAndCabinet) {
+  auto seg = make_ground_segmenter(SegmentOptions{});
+  {
+    const std::string dir = kData + "popup_corridor_samples";
+    const SegmentationScore lib = evaluate_segmentation(*seg, load_labelled_samples(dir));
+    const CliRun r = run("eval-segment --dataset " + quote(dir) + " --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["segmenter"], "classical");
+    EXPECT_EQ(j["set"], "popup_corridor_samples");
+    EXPECT_NEAR(j["mean_iou"].get<double>(), lib.mean_iou, 1e-12);
+    EXPECT_NEAR(j["median_iou"].get<double>(), lib.median_iou, 1e-12);
+    EXPECT_NEAR(j["mean_recall"].get<double>(), lib.mean_recall, 1e-12);
+  }
+  {
+    const std::string dir = kData + "tum_fr3_cabinet_keyframes";
+    DepthGtOptions dg;
+    dg.max_frames = 4;
+    const SegmentationScore lib = evaluate_segmentation(*seg, load_depth_gt_samples(dir, dg));
+    const CliRun r = run("eval-segment --dataset " + quote(dir) + " --camera tum-fr3 --max-frames 4");
+    ASSERT_EQ(r.code, 0) << r.err;
+    // Text output: "mean_iou 0.8123" lines, 4 decimals.
+    std::istringstream is(r.out);
+    std::string key;
+    double val = NAN, miou = NAN;
+    int frames = -1;
+    while (is >> key) {
+      if (key == "set" || key == "segmenter") {
+        is >> key;
+        continue;
+      }
+      is >> val;
+      if (key == "mean_iou") miou = val;
+      if (key == "frames") frames = static_cast<int>(val);
+    }
+    EXPECT_EQ(frames, 4);
+    EXPECT_NEAR(miou, lib.mean_iou, 0.5e-4);
+  }
+}
+
+// ICL kt3 lists more images than the shared folder holds: the reader's
+// warning must not end up in the JSON on stdout.
+TEST(CliSegment, IclJsonIsOneObjectOnStdout) {
+  const CliRun r = run("eval-segment --dataset " + quote(kData + "icl_office_kt3") + " --max-frames 3 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 3);
+  EXPECT_EQ(j["failed"], 0);
+  for (const auto& f : j["per_frame"]) {
+    EXPECT_GE(f["iou"].get<double>(), 0.0);
+    EXPECT_LE(f["iou"].get<double>(), 1.0);
+  }
+}
+
+TEST(CliSegment, BadInputExitsWithTwo) {
+  const CliRun missing = run("eval-segment --dataset /nonexistent/popslam_seg_dir");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/popslam_seg_dir"), std::string::npos) << missing.err;
+  const CliRun no_masks = run("eval-segment --dataset " + quote(kData + "popup_corridor_samples") + " --seg masks");
+  EXPECT_EQ(no_masks.code, 2);
+  EXPECT_NE(no_masks.err.find("--masks"), std::string::npos) << no_masks.err;
+  const CliRun level = run("eval-segment --dataset " + quote(kData + "popup_corridor_samples") + " --level-height 1");
+  EXPECT_EQ(level.code, 2);
+  EXPECT_NE(level.err.find("--camera"), std::string::npos) << level.err;
+}
+
+}  // namespace popslam
