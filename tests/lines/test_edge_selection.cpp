@@ -239,3 +239,27 @@ TEST(SelectGroundEdges, RoiDetectionMatchesFullImage) {
   }
   EXPECT_TRUE(boundary_roi({}, {640, 480}, 50).empty());
 }
+
+// An object with floor visible all around it (a cabinet seen from above, TUM
+// fr3/cabinet): the ground region is the whole image minus a hole. Its outer
+// contour is the image border (dropped), so xi must come from the hole, and
+// the object's foot is selected.
+TEST(SelectGroundEdges, ObjectSurroundedByFloorGivesItsFoot) {
+  cv::Mat mask(480, 640, CV_8U, cv::Scalar(255));
+  cv::rectangle(mask, cv::Point(200, 150), cv::Point(450, 330), cv::Scalar(0), cv::FILLED);
+  const std::vector<Eigen::Vector2d> xi = ground_boundary_curve(mask);
+  ASSERT_FALSE(xi.empty());
+  for (const auto& p : xi) {  // every point on the hole's outline (within the closing / raster: 2 px)
+    const double dx = std::min(std::abs(p.x() - 200), std::abs(p.x() - 450));
+    const double dy = std::min(std::abs(p.y() - 150), std::abs(p.y() - 330));
+    EXPECT_LT(std::min(dx, dy), 2.0) << p.transpose();
+  }
+  const LineSegments lines{{{205, 331}, {445, 331}}, {{210, 149}, {440, 149}}};  // foot and top
+  const EdgeSelection sel = select_ground_edges(lines, mask);
+  ASSERT_FALSE(sel.edges.empty());
+  EXPECT_NEAR(sel.edges[0].p0.y(), 331, 2.0);
+  // Holes below the area threshold are ignored (a speck is not an object).
+  EdgeSelectionOptions opt;
+  opt.min_hole_fraction = 1.0;
+  EXPECT_TRUE(ground_boundary_curve(mask, opt.closing_kernel, opt.curve_border_px, opt.min_hole_fraction).empty());
+}

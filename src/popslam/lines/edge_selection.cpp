@@ -19,6 +19,9 @@ void EdgeSelectionOptions::check() const {
     if (!(x >= 0) || !std::isfinite(x)) throw Error("edge selection: thresholds must be finite and >= 0");
   if (vertical_deg >= 90) throw Error("edge selection: vertical_deg must be < 90");
   if (closing_kernel < 0 || closing_kernel > 201) throw Error("edge selection: closing_kernel must be in [0, 201]");
+  if (!(min_hole_fraction >= 0)) throw Error("edge selection: min_hole_fraction must be >= 0");
+  if (!(ground_below_px >= 0) || ground_run_px < 1 || !(ground_below_fraction >= 0 && ground_below_fraction <= 1))
+    throw Error("edge selection: ground_below_px >= 0, ground_run_px >= 1, ground_below_fraction in [0, 1]");
 }
 
 // ---------------------------------------------------------------- F and O ---
@@ -104,7 +107,7 @@ std::vector<int> greedy_select(const LineSegments& cand, double overlap_px) {
 // ------------------------------------------------------------------- xi ----
 
 std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask, int closing_kernel,
-                                                   double border_px) {
+                                                   double border_px, double min_hole_fraction) {
   std::vector<Eigen::Vector2d> out;
   if (ground_mask.empty() || ground_mask.type() != CV_8UC1) return out;
   cv::Mat bin;
@@ -116,20 +119,28 @@ std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask, i
     cv::morphologyEx(bin, bin, cv::MORPH_CLOSE, k, {-1, -1}, 1, cv::BORDER_REPLICATE);
   }
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(bin, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<cv::Vec4i> hierarchy;  // CCOMP: outer contours and their holes
+  cv::findContours(bin, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
   if (contours.empty()) return out;
-  size_t best = 0;
+  int best = -1;
   double best_area = -1;
-  for (size_t i = 0; i < contours.size(); ++i) {
-    const double a = cv::contourArea(contours[i]);
+  for (int i = 0; i < static_cast<int>(contours.size()); ++i) {
+    if (hierarchy[static_cast<size_t>(i)][3] >= 0) continue;  // a hole
+    const double a = cv::contourArea(contours[static_cast<size_t>(i)]);
     if (a > best_area) best_area = a, best = i;
   }
+  if (best < 0) return out;
   const double w = ground_mask.cols, h = ground_mask.rows;
-  for (const cv::Point& p : contours[best]) {
-    if (p.x < border_px || p.y < border_px || p.x > w - 1 - border_px || p.y > h - 1 - border_px)
-      continue;
-    out.emplace_back(p.x, p.y);
-  }
+  auto add = [&](const std::vector<cv::Point>& c) {
+    for (const cv::Point& p : c) {
+      if (p.x < border_px || p.y < border_px || p.x > w - 1 - border_px || p.y > h - 1 - border_px) continue;
+      out.emplace_back(p.x, p.y);
+    }
+  };
+  add(contours[static_cast<size_t>(best)]);
+  // Holes of the region, in hierarchy order (deterministic).
+  for (int c = hierarchy[static_cast<size_t>(best)][2]; c >= 0; c = hierarchy[static_cast<size_t>(c)][0])
+    if (cv::contourArea(contours[static_cast<size_t>(c)]) >= min_hole_fraction * w * h) add(contours[static_cast<size_t>(c)]);
   return out;
 }
 
@@ -233,6 +244,31 @@ Eigen::Vector2d to_border(const Eigen::Vector2d& p, const Eigen::Vector2d& d, do
 
 }  // namespace
 
+bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_px, int run_px, double fraction) {
+  const int W = mask.cols, H = mask.rows;
+  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.u_max())));
+  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return true;
+  int columns = 0, ok = 0;
+  for (int u = u0; u <= u1; ++u) {
+    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
+    ++columns;
+    const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
+    const int v1 = static_cast<int>(std::ceil(ve + below_px));
+    if (v0 + run_px > H - 1) {
+      ++ok;
+      continue;
+    }
+    int run = 0;
+    for (int v = v0; v <= std::min(v1, H - 1); ++v) {
+      run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
+      if (run >= run_px) break;
+    }
+    if (run >= run_px) ++ok;
+  }
+  return ok >= fraction * columns;
+}
+
 // ----------------------------------------------------------- the pipeline ---
 
 EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
@@ -250,7 +286,7 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     return res;
   }
   const int w = ground_mask.cols, h = ground_mask.rows;
-  res.boundary = ground_boundary_curve(ground_mask, opt.closing_kernel, opt.curve_border_px);
+  res.boundary = ground_boundary_curve(ground_mask, opt.closing_kernel, opt.curve_border_px, opt.min_hole_fraction);
   if (res.boundary.empty()) {
     warn(dg, "no ground boundary in the mask (no ground, or ground everywhere)");
     return res;
@@ -275,7 +311,11 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     }
     if (std::abs(s.angle_deg()) > max_abs_angle) continue;
     ++dg.n_non_vertical;
-    if (curve.segment_distance(s) < opt.close_px) close.push_back(s);
+    if (curve.segment_distance(s) >= opt.close_px) continue;
+    if (opt.require_ground_below &&
+        !ground_below_edge(s, ground_mask, opt.ground_below_px, opt.ground_run_px, opt.ground_below_fraction))
+      continue;
+    close.push_back(s);
   }
   if (outside > 0) warn(dg, std::to_string(outside) + " segment(s) outside the mask were dropped");
   dg.n_close = static_cast<int>(close.size());

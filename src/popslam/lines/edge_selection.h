@@ -40,6 +40,11 @@ struct EdgeSelectionOptions {
   double pre_merge_dist = 10.0;
   double pre_merge_angle_deg = 10.0;
   int closing_kernel = 11;
+  double min_hole_fraction = 0.002;
+  bool require_ground_below = true;
+  double ground_below_px = 25.0;
+  int ground_run_px = 3;
+  double ground_below_fraction = 0.5;
   double curve_border_px = 2.0;
   bool trim_overlaps = true;
   double post_short = 20.0;
@@ -57,6 +62,11 @@ struct EdgeSelectionOptions {
     v("pre_merge", pre_merge, "join broken collinear pieces before the greedy selection");
     v("pre_merge_dist", pre_merge_dist, "pre-join: max gap between end and start, and max lateral offset [px]");
     v("pre_merge_angle_deg", pre_merge_angle_deg, "pre-join: max angle difference [deg]");
+    v("require_ground_below", require_ground_below, "only edges with ground just below them are candidates (a ground-wall edge has the floor below it; an object's top edge seen from above has it above)");
+    v("ground_below_px", ground_below_px, "how far below an edge a run of ground rows is looked for [px]");
+    v("ground_run_px", ground_run_px, "consecutive ground rows that count as ground below an edge");
+    v("ground_below_fraction", ground_below_fraction, "fraction of an edge's columns that must have ground below it");
+    v("min_hole_fraction", min_hole_fraction, "holes of the ground region (objects surrounded by floor) larger than this fraction of the image add their outline to xi (>= 1 = outer contour only)");
     v("closing_kernel", closing_kernel, "side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)");
     v("curve_border_px", curve_border_px, "points of the ground contour this close to the image border are not part of xi [px]");
     v("trim_overlaps", trim_overlaps, "cut horizontally overlapping selected edges at the middle of their overlap");
@@ -105,10 +115,20 @@ double marginal_gain(const LineSegment& e, const LineSegments& S);
 /// longer segment, then the lower index (deterministic).
 std::vector<int> greedy_select(const LineSegments& candidates, double overlap_px);
 
-/// xi of a ground mask (CV_8U, > 127 = ground), as in select_ground_edges.
+/// xi of a ground mask (CV_8U, > 127 = ground), as in select_ground_edges:
+/// the outer contour of the largest ground region, then the contours of its
+/// holes covering at least min_hole_fraction of the image (an object with
+/// floor visible all around it, e.g. a cabinet seen from above).
 std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask,
                                                    int closing_kernel = 11,
-                                                   double border_px = 2.0);
+                                                   double border_px = 2.0,
+                                                   double min_hole_fraction = 0.002);
+
+/// True when at least `fraction` of the edge's image columns have a run of
+/// run_px ground rows (mask > 0) within below_px below the edge; columns whose
+/// search window leaves the image count as having ground.
+bool ground_below_edge(const LineSegment& edge, const cv::Mat& ground_mask, double below_px, int run_px,
+                       double fraction);
 
 /// Bounding box of xi grown by margin and clipped to the image: the only
 /// place where edges can satisfy I_close with margin = close_px. Empty when

@@ -99,6 +99,10 @@ void SlamOptions::check() const {
   if (!(min_wall_view_angle_deg >= 0 && min_wall_view_angle_deg < 90))
     throw Error("slam options: min_wall_view_angle_deg must be in [0, 90)");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
+  if (!(vp_rotation_sigma_deg >= 0)) throw Error("slam options: vp_rotation_sigma_deg must be >= 0");
+  if (!(vp_rotation_gate_deg > 0 && vp_rotation_gate_deg < 45))
+    throw Error("slam options: vp_rotation_gate_deg must be in (0, 45)");
+  if (vp_rotation_min_horizontal < 0) throw Error("slam options: vp_rotation_min_horizontal must be >= 0");
   if (odometry != "features" && odometry != "constant_velocity")
     throw Error("slam options: odometry must be features or constant_velocity, not '" + odometry + "'");
   features.check();
@@ -128,6 +132,37 @@ struct SlamSystem::Impl {
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
   std::vector<PlaneId> vertical;     // graph planes with a vertical prior
+  // World-from-Manhattan rotation, fixed at the first keyframe whose
+  // vanishing points give a full rotation (vp_rotation_sigma_deg > 0).
+  std::optional<Eigen::Matrix3d> R_world_manhattan;
+
+  // Camera rotation from the Manhattan frame: R_wm Rz(i 90 deg) R_mc, the
+  // candidate i closest to the prediction. nullopt without a usable estimate.
+  std::optional<Eigen::Matrix3d> vp_rotation(const LineSegments& lines, const Eigen::Matrix3d& R_pred, bool first) {
+    const VanishingPointResult vp = estimate_manhattan_rotation(cam, lines, opt.manhattan);
+    if (!vp.ok) return std::nullopt;
+    int horizontal = 0;
+    for (int a : vp.assignment) horizontal += (a == 0 || a == 1);
+    if (horizontal < opt.vp_rotation_min_horizontal) return std::nullopt;
+    const Eigen::Matrix3d R_mc = vp.R_world_cam;
+    if (!R_world_manhattan) {
+      if (first) R_world_manhattan = Eigen::Matrix3d(R_pred * R_mc.transpose());
+      return std::nullopt;
+    }
+    double best = 1e9;
+    Eigen::Matrix3d R_best;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Matrix3d R = *R_world_manhattan * Eigen::AngleAxisd(i * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_mc;
+      const double ang = Eigen::AngleAxisd(R_pred.transpose() * R).angle();
+      if (ang < best) {
+        best = ang;
+        R_best = R;
+      }
+    }
+    if (best > opt.vp_rotation_gate_deg * kDeg) return std::nullopt;
+    return R_best;
+  }
+
   bool has_vertical_prior(PlaneId id) const {
     return std::find(vertical.begin(), vertical.end(), graph.resolve(id)) != vertical.end();
   }
@@ -346,6 +381,21 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         vp_prior.emplace(P, L);
         T_pred = P;
       }
+    }
+  }
+  // Optional full rotation from the Manhattan vanishing points (not in the
+  // paper): drift-free yaw in a Manhattan scene, so association survives
+  // fast turns the motion model cannot follow.
+  if (m.opt.vp_rotation_sigma_deg > 0) {
+    if (const auto R = m.vp_rotation(lines, T_pred.rotation(), k == 0); R && k > 0) {
+      if (f.T_world_cam_gt)
+        spdlog::debug("kf {} vp rotation: {:.2f} deg from gt (prediction {:.2f} deg)", k,
+                      Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * *R).angle() / kDeg,
+                      Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * T_pred.rotation()).angle() / kDeg);
+      T_pred = SE3(*R, Eigen::Vector3d(T_pred.translation()));
+      Matrix6d L = Matrix6d::Zero();
+      L.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() / (m.opt.vp_rotation_sigma_deg * kDeg);
+      vp_prior.emplace(T_pred, L);
     }
   }
   r.T_world_cam_predicted = T_pred;

@@ -86,6 +86,9 @@ struct SlamOptions {
   int cloud_step = 4;
   double vp_attitude_sigma_deg = 0.0;
   double vp_gate_deg = 5.0;
+  double vp_rotation_sigma_deg = 0.0;
+  double vp_rotation_gate_deg = 30.0;
+  int vp_rotation_min_horizontal = 4;
   double min_wall_view_angle_deg = 10.0;
   std::string odometry = "features";
   std::string wall_factor = "plane";
@@ -114,6 +117,9 @@ struct SlamOptions {
     v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
     v("vp_attitude_sigma_deg", vp_attitude_sigma_deg, "roll/pitch from vanishing points at every keyframe: corrects the prediction and adds a prior with this std [deg] (0 = off, as the paper)");
     v("manhattan", manhattan, "Manhattan vanishing points (popup/): world up for init = vp and the attitude prior");
+    v("vp_rotation_sigma_deg", vp_rotation_sigma_deg, "full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene");
+    v("vp_rotation_gate_deg", vp_rotation_gate_deg, "ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)");
+    v("vp_rotation_min_horizontal", vp_rotation_min_horizontal, "segments needed on the horizontal vanishing points for the yaw to count");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
     v("min_wall_view_angle_deg", min_wall_view_angle_deg, "drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)");
     v("odometry", odometry, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)");
