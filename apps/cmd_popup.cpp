@@ -73,11 +73,12 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
                                      std::to_string(cam.height()));
   const LineSegments lines = detect_lines(rgb, o.lines);
 
+  // One VP frame for --pose-from-vp and the pop-up's Manhattan wall snapping.
+  const auto vp = estimate_manhattan_rotation(cam, lines, o.vp);
   SE3 T;
   if (cmd->count("--pose")) {
     T = parse_pose(a.pose);
   } else if (a.pose_from_vp) {
-    const auto vp = estimate_manhattan_rotation(cam, lines, o.vp);
     if (!vp.ok) throw Error("--pose-from-vp: " + vp.message + " (give --roll/--pitch instead)");
     T = pose_from_vanishing_points(vp, a.height);
     const auto rph = roll_pitch_height(T);
@@ -100,7 +101,7 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
     else spdlog::warn("segmentation '{}' gave no mask", seg->name());
   }
   const EdgeSelection sel = select_ground_edges(lines, mask, o.edges);
-  const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup);
+  const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp);
   write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
   int walls = 0;
   for (const auto& p : m.planes) walls += p.label == PlaneLabel::kWall;
@@ -155,7 +156,8 @@ void add_popup_command(CLI::App& app) {
       ->check(CLI::IsMember({"gt", "classical", "masks", "onnx"}))
       ->capture_default_str();
   ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
-  ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png of every 10th frame here");
+  ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");
+  ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->capture_default_str();
   ev->add_option("--synthetic-vp", *synth, "instead: VP rotation error on n synthetic Manhattan frames");
   ev->add_option("--config", *cfg, "YAML with optional blocks popup, lines, edges, vp, segment");
   ev->callback([=] {

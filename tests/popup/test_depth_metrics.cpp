@@ -48,5 +48,20 @@ TEST(DepthMetrics, MatchesEachPlaneToTheGtPlaneCoveringMostOfIt) {
   EXPECT_TRUE(match_plane_normals(pi, pn, gi, gn, 100).empty());  // overlaps below 100 px
 }
 
+TEST(DepthMetrics, GtPlaneCoveringLessThanHalfOfAPlaneIsNotItsPlane) {
+  cv::Mat pi(10, 10, CV_16S, cv::Scalar(-1)), gi(10, 10, CV_32S, cv::Scalar(-1));
+  pi(cv::Rect(0, 0, 10, 5)).setTo(0);  // plane 0: 50 px
+  gi(cv::Rect(0, 0, 10, 2)).setTo(0);  // 20 on GT plane 0, 30 on no GT plane
+  const std::vector<Eigen::Vector3d> pn{{0, 0, 1}}, gn{{0, 0, 1}};
+  int low = 0;
+  EXPECT_TRUE(match_plane_normals(pi, pn, gi, gn, 5, 0.5, &low).empty());  // 20 / 50 < 0.5
+  EXPECT_EQ(low, 1);
+  low = 0;
+  EXPECT_EQ(match_plane_normals(pi, pn, gi, gn, 5, 0.4, &low).size(), 1u);  // 20 / 50 >= 0.4
+  EXPECT_EQ(low, 0);
+  EXPECT_EQ(match_plane_normals(pi, pn, gi, gn, 5, 0.0).size(), 1u);  // the largest-overlap rule alone
+  EXPECT_THROW(match_plane_normals(pi, pn, gi, gn, 5, 1.5), Error);
+}
+
 }  // namespace
 }  // namespace popslam

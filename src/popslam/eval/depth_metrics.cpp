@@ -49,8 +49,10 @@ DepthErrorStats depth_error_stats(const cv::Mat& pred, const cv::Mat& labels, co
 std::vector<PlaneNormalMatch> match_plane_normals(const cv::Mat& pred_index_in,
                                                   const std::vector<Eigen::Vector3d>& pred_normals,
                                                   const cv::Mat& gt_index_in,
-                                                  const std::vector<Eigen::Vector3d>& gt_normals, int min_overlap) {
+                                                  const std::vector<Eigen::Vector3d>& gt_normals, int min_overlap,
+                                                  double min_coverage, int* low_coverage) {
   if (pred_index_in.size() != gt_index_in.size()) throw Error("match_plane_normals: index maps differ in size");
+  if (!(min_coverage >= 0 && min_coverage <= 1)) throw Error("match_plane_normals: min_coverage must be in [0, 1]");
   cv::Mat pi, gi;
   pred_index_in.convertTo(pi, CV_32S);
   gt_index_in.convertTo(gi, CV_32S);
@@ -71,6 +73,10 @@ std::vector<PlaneNormalMatch> match_plane_normals(const cv::Mat& pred_index_in,
     for (const auto& [g, n] : overlap[k])
       if (n > best_n) best = g, best_n = n;
     if (best < 0 || best_n < min_overlap) continue;
+    if (best_n < min_coverage * pixels[k]) {
+      if (low_coverage) ++*low_coverage;
+      continue;
+    }
     const Eigen::Vector3d a = pred_normals[k].normalized(), b = gt_normals[best].normalized();
     PlaneNormalMatch m;
     m.pred_index = static_cast<int>(k);

@@ -42,11 +42,16 @@ struct PlaneNormalMatch {
 /// Matches each predicted plane (pixels where pred_index == k, CV_16S or
 /// CV_32S, -1 = none) to the GT plane covering most of its pixels (gt_index,
 /// same types) and measures the normal angle. Normals in the same frame.
-/// Planes whose best overlap has fewer than min_overlap pixels are not matched.
+/// The one matching rule of popup-eval and eval-planes: the best GT plane
+/// must overlap at least min_overlap pixels and cover at least min_coverage
+/// of the predicted plane's pixels (else it is not "its" plane: a popped
+/// wall half over the floor says nothing about the wall's normal). Planes
+/// failing only the coverage test are counted in *low_coverage (optional).
 std::vector<PlaneNormalMatch> match_plane_normals(const cv::Mat& pred_index,
                                                   const std::vector<Eigen::Vector3d>& pred_normals,
                                                   const cv::Mat& gt_index,
                                                   const std::vector<Eigen::Vector3d>& gt_normals,
-                                                  int min_overlap = 500);
+                                                  int min_overlap = 500, double min_coverage = 0.5,
+                                                  int* low_coverage = nullptr);
 
 }  // namespace popslam

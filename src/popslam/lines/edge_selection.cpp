@@ -145,7 +145,7 @@ cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& xi, cv::Size image, do
 namespace {
 
 // Point set with a uniform bucket grid: "is p within r of the curve" for
-// r <= cell in O(points in 3x3 cells).
+// r <= cell in O(points in 3x3 cells), usually far less (early exit).
 class CurveIndex {
  public:
   CurveIndex(const std::vector<Eigen::Vector2d>& pts, int w, int h, double cell)
@@ -155,33 +155,38 @@ class CurveIndex {
     buckets_.assign(static_cast<size_t>(gw_) * gh_, {});
     for (const auto& p : pts) buckets_[idx(cx(p.x()), cy(p.y()))].push_back(p);
   }
-  /// Distance to the nearest curve point, capped at cell (returns cell when
-  /// nothing is closer).
-  double capped_distance(const Eigen::Vector2d& p) const {
+  /// True when a curve point is closer than r to p (r <= cell: the 3x3
+  /// cells around p hold every point within r). Stops at the first such
+  /// point, nearest cell first.
+  bool near(const Eigen::Vector2d& p, double r) const {
     const int x = cx(p.x()), y = cy(p.y());
-    double best2 = cell_ * cell_;
-    for (int j = y - 1; j <= y + 1; ++j)
-      for (int i = x - 1; i <= x + 1; ++i) {
-        if (i < 0 || j < 0 || i >= gw_ || j >= gh_) continue;
-        for (const auto& q : buckets_[idx(i, j)]) best2 = std::min(best2, (q - p).squaredNorm());
+    const double r2 = r * r;
+    for (int k = 0; k < 9; ++k) {
+      const int i = x + kOrder[k][0], j = y + kOrder[k][1];
+      if (i < 0 || j < 0 || i >= gw_ || j >= gh_) continue;
+      for (const auto& q : buckets_[idx(i, j)]) {
+        const double d2 = (q - p).squaredNorm();
+        // sqrt(d2) < r exactly as the distance was compared before; the
+        // square only decides away from the rounding boundary.
+        if (d2 < r2 * (1 - 1e-12) || (d2 <= r2 * (1 + 1e-12) && std::sqrt(d2) < r)) return true;
       }
-    return std::sqrt(best2);
-  }
-  /// Max over 11 evenly spaced samples (t = 0, 0.1, ..., 1) of the capped
-  /// distance: dist(e, xi) of Eq. 2.
-  double segment_distance(const LineSegment& s) const {
-    double m = 0;
-    for (int k = 0; k <= 10; ++k) {
-      m = std::max(m, capped_distance(s.p0 + (s.p1 - s.p0) * (k / 10.0)));
-      if (m >= cell_) break;
     }
-    return m;
+    return false;
+  }
+  /// dist(e, xi) < r of Eq. 2, dist being the max over 11 evenly spaced
+  /// samples (t = 0, 0.1, ..., 1) of the distance to the nearest curve point:
+  /// every sample must have a curve point closer than r (r <= cell).
+  bool within(const LineSegment& s, double r) const {
+    for (int k = 0; k <= 10; ++k)
+      if (!near(s.p0 + (s.p1 - s.p0) * (k / 10.0), r)) return false;
+    return true;
   }
 
  private:
   int cx(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell_)), 0, gw_ - 1); }
   int cy(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell_)), 0, gh_ - 1); }
   size_t idx(int i, int j) const { return static_cast<size_t>(j) * gw_ + i; }
+  static constexpr int kOrder[9][2] = {{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
   double cell_;
   int gw_ = 0, gh_ = 0;
   std::vector<std::vector<Eigen::Vector2d>> buckets_;
@@ -209,9 +214,11 @@ Eigen::Vector2d at_x(const LineSegment& s, double x) {
 
 // Joins left-to-right pieces a then b when they are nearly collinear and the
 // gap end(a)-start(b) is small.
+// The cheap gap test goes first: most pairs are far apart, and the angle
+// (two atan2) dominated the O(n^2) join loop. Same conjunction, same result.
 bool joinable(const LineSegment& a, const LineSegment& b, double dist, double ang) {
-  if (angle_diff_deg(a, b) >= ang) return false;
   if ((b.p0 - a.p1).norm() >= dist) return false;
+  if (angle_diff_deg(a, b) >= ang) return false;
   return point_line_distance(b.p0, a) < dist && point_line_distance(b.p1, a) < dist;
 }
 
@@ -275,7 +282,7 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     }
     if (std::abs(s.angle_deg()) > max_abs_angle) continue;
     ++dg.n_non_vertical;
-    if (curve.segment_distance(s) < opt.close_px) close.push_back(s);
+    if (curve.within(s, opt.close_px)) close.push_back(s);
   }
   if (outside > 0) warn(dg, std::to_string(outside) + " segment(s) outside the mask were dropped");
   dg.n_close = static_cast<int>(close.size());
@@ -291,7 +298,7 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
         for (size_t j = 0; j < close.size() && !changed; ++j) {
           if (i == j || !joinable(close[i], close[j], opt.pre_merge_dist, opt.pre_merge_angle_deg)) continue;
           const LineSegment joined = LineSegment{close[i].p0, close[j].p1}.left_to_right();
-          if (curve.segment_distance(joined) >= opt.close_px) continue;
+          if (!curve.within(joined, opt.close_px)) continue;
           close[i] = joined;
           close.erase(close.begin() + static_cast<long>(j));
           changed = true;
@@ -355,11 +362,11 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     LineSegment& first = S.front();
     const Eigen::Vector2d dl = (first.p0 - first.p1).normalized();
     const LineSegment ext_l{to_border(first.p0, dl, w, h), first.p1};
-    if (curve.segment_distance(ext_l) < opt.extend_px) first = ext_l;
+    if (curve.within(ext_l, opt.extend_px)) first = ext_l;
     LineSegment& last = S.back();
     const Eigen::Vector2d dr = (last.p1 - last.p0).normalized();
     const LineSegment ext_r{last.p0, to_border(last.p1, dr, w, h)};
-    if (curve.segment_distance(ext_r) < opt.extend_px) last = ext_r;
+    if (curve.within(ext_r, opt.extend_px)) last = ext_r;
   }
   for (LineSegment& s : S) s = s.left_to_right();
   std::erase_if(S, [](const LineSegment& s) { return !(s.length() > 0); });

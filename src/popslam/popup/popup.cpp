@@ -42,9 +42,15 @@ void PopupOptions::check() const {
   nonneg(top_line_min_height, "top_line_min_height");
   nonneg(top_line_group_tol, "top_line_group_tol");
   nonneg(floor_below_px, "floor_below_px");
+  nonneg(refine_edge_px, "refine_edge_px");
+  nonneg(trim_gap_px, "trim_gap_px");
   if (!(floor_below_fraction >= 0 && floor_below_fraction <= 1))
     throw Error("popup option 'floor_below_fraction' must be in [0, 1]");
   if (near_clip >= max_depth) throw Error("popup option 'near_clip' must be below max_depth");
+  if (!(manhattan_snap_deg >= 0 && manhattan_snap_deg < 45))
+    throw Error("popup option 'manhattan_snap_deg' must be in [0, 45)");
+  if (!(manhattan_max_gravity_deg >= 0 && manhattan_max_gravity_deg <= 90))
+    throw Error("popup option 'manhattan_max_gravity_deg' must be in [0, 90]");
 }
 
 namespace {
@@ -154,6 +160,40 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const Li
   return w;
 }
 
+bool snap_wall_to_manhattan(const Camera& cam, const SE3& T, const std::vector<Eigen::Vector3d>& dirs_cam,
+                            double gate_deg, const PopupOptions& opt, PoppedPlane& w) {
+  if (w.label != PlaneLabel::kWall || w.polygon_world.size() < 2) return false;
+  const Eigen::Vector3d n_edge = w.plane_world.normal();
+  const double cos_gate = std::cos(gate_deg * M_PI / 180.0);
+  double best_cos = -1;
+  Eigen::Vector3d best_n = Eigen::Vector3d::Zero(), best_dir = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& d : dirs_cam) {
+    Eigen::Vector3d a = T.rotation() * d;
+    a.z() = 0;  // walls are vertical: only the direction's floor component matters
+    if (!(a.norm() > 1e-6) || !a.allFinite()) continue;
+    a.normalize();
+    double c = a.dot(n_edge);
+    const double sign = c < 0 ? -1.0 : 1.0;
+    c = std::abs(c);
+    if (c > best_cos) best_cos = c, best_n = sign * a, best_dir = sign * d;
+  }
+  if (!(best_cos >= cos_gate)) return false;
+  const Eigen::Vector3d P0 = w.polygon_world[0], P1 = w.polygon_world[1];
+  const double d = -best_n.dot(0.5 * (P0 + P1));
+  const Eigen::Vector3d Q0 = P0 - (best_n.dot(P0) + d) * best_n, Q1 = P1 - (best_n.dot(P1) + d) * best_n;
+  w.plane_world = Plane(best_n, d);
+  w.plane_cam = w.plane_world.transformed_to(T);
+  const double H = w.top_height > 0 ? w.top_height : (opt.use_ceiling ? opt.ceiling_height : opt.wall_height);
+  const Eigen::Vector3d up(0, 0, H);
+  w.polygon_world = {Q0, Q1, Q1 + up, Q0 + up};
+  w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+  const Eigen::Vector3d c = T.translation();
+  w.distance_to_camera = std::abs(w.plane_world.signed_distance(c));
+  w.good = xy_distance_to_segment(c.head<2>(), Q0.head<2>(), Q1.head<2>()) < opt.plane_cam_dist_thre;
+  w.manhattan_dir_cam = best_dir.normalized();
+  return true;
+}
+
 namespace {
 
 // Lowers a wall's polygon top to height h above the floor.
@@ -226,22 +266,22 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
   return top;
 }
 
-// True when at least floor_below_fraction of the edge's columns have a run
-// of floor_run_px mask rows within floor_below_px below the edge (columns
-// whose search leaves the image count as floor: nothing contradicts it).
-bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt) {
+// Per column of the edge (ceil(u_min) .. floor(u_max)): a run of
+// floor_run_px mask rows within floor_below_px below it (columns whose search
+// leaves the image count as floor: nothing contradicts it).
+std::vector<char> floor_below_columns(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt, int& u0) {
   const int W = mask.cols, Hh = mask.rows;
-  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
   const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.u_max())));
-  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return true;
-  int columns = 0, ok = 0;
+  std::vector<char> ok;
+  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return ok;
+  ok.assign(u1 - u0 + 1, 0);
   for (int u = u0; u <= u1; ++u) {
     const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
-    ++columns;
     const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
     const int v1 = static_cast<int>(std::ceil(ve + opt.floor_below_px));
     if (v0 + opt.floor_run_px > Hh - 1) {
-      ++ok;
+      ok[u - u0] = 1;
       continue;
     }
     int run = 0;
@@ -249,9 +289,97 @@ bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOpti
       run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
       if (run >= opt.floor_run_px) break;
     }
-    if (run >= opt.floor_run_px) ++ok;
+    ok[u - u0] = run >= opt.floor_run_px;
   }
-  return ok >= opt.floor_below_fraction * columns;
+  return ok;
+}
+
+// The edge cut to its longest run of columns with floor below (gaps up to
+// trim_gap_px bridged): beyond it the line is not where floor meets the
+// plane (an occluder such as a desk front stands there), and a wall popped
+// over those columns covers the occluder. nullopt when no column has floor.
+std::optional<LineSegment> trim_edge_to_floor(const LineSegment& e_in, const cv::Mat& mask, const PopupOptions& opt) {
+  const LineSegment e = e_in.left_to_right();
+  int u0 = 0;
+  const std::vector<char> ok = floor_below_columns(e, mask, opt, u0);
+  if (ok.empty()) return e_in;
+  const int n = static_cast<int>(ok.size());
+  int best_a = -1, best_b = -1, a = -1, last = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!ok[i]) continue;
+    if (a < 0 || i - last - 1 > opt.trim_gap_px) a = i;
+    last = i;
+    if (best_a < 0 || i - a > best_b - best_a) best_a = a, best_b = i;
+  }
+  if (best_a < 0) return std::nullopt;
+  if (best_a == 0 && best_b == n - 1) return e_in;
+  const auto at = [&](double u) {
+    return Eigen::Vector2d(u, e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x()));
+  };
+  return LineSegment{best_a == 0 ? e.p0 : at(u0 + best_a), best_b == n - 1 ? e.p1 : at(u0 + best_b)};
+}
+
+// True when at least floor_below_fraction of the edge's columns have floor
+// below it (floor_below_columns).
+bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt) {
+  int u0 = 0;
+  const std::vector<char> ok = floor_below_columns(e, mask, opt, u0);
+  if (ok.empty()) return true;
+  const auto good = std::count(ok.begin(), ok.end(), 1);
+  return good >= opt.floor_below_fraction * static_cast<double>(ok.size());
+}
+
+// The edge moved onto the mask's floor boundary (see refine_edges_to_mask):
+// per column, the non-floor to floor transition (floor_run_px floor rows
+// below it) nearest the line within refine_edge_px; the median offsets of the
+// left and right halves of the columns define the shift of the endpoints
+// (linear along the edge). Unchanged when fewer than half of the columns
+// find the boundary or both offsets are below a pixel.
+LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, const PopupOptions& opt) {
+  const LineSegment e = e_in.left_to_right();
+  const int W = mask.cols, Hh = mask.rows;
+  const int u0 = std::max(0, static_cast<int>(std::ceil(e.p0.x())));
+  const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.p1.x())));
+  const double dx = e.p1.x() - e.p0.x();
+  if (u1 < u0 || std::abs(dx) < 1e-9) return e_in;
+  const double R = opt.refine_edge_px;
+  std::vector<double> off_l, off_r;
+  const double u_mid = 0.5 * (u0 + u1);
+  int columns = 0;
+  for (int u = u0; u <= u1; ++u) {
+    ++columns;
+    const double vl = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / dx;
+    const int va = std::max(1, static_cast<int>(std::floor(vl - R)));
+    const int vb = std::min(Hh - opt.floor_run_px, static_cast<int>(std::ceil(vl + R)));
+    double best = R + 1;
+    for (int v = va; v <= vb; ++v) {
+      if (mask.at<std::uint8_t>(v - 1, u) || !mask.at<std::uint8_t>(v, u)) continue;
+      bool run = true;
+      for (int k = 1; k < opt.floor_run_px && run; ++k) run = mask.at<std::uint8_t>(v + k, u) != 0;
+      if (!run) continue;
+      const double o = (v - 0.5) - vl;  // the boundary lies between rows v-1 and v
+      if (std::abs(o) < std::abs(best)) best = o;
+    }
+    if (std::abs(best) <= R) (u < u_mid ? off_l : off_r).push_back(best);
+  }
+  if (2 * (off_l.size() + off_r.size()) < static_cast<std::size_t>(columns) || off_l.empty() || off_r.empty())
+    return e_in;
+  const auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double ol = median(off_l), orr = median(off_r);
+  // The mask locates its boundary between two rows: offsets below a pixel
+  // are within its resolution, the line is the better estimate there.
+  if (std::max(std::abs(ol), std::abs(orr)) < 1.0) return e_in;
+  // The halves' medians stand for their centres (quarter points of the span).
+  const double ul = u0 + 0.25 * (u1 - u0), ur = u0 + 0.75 * (u1 - u0);
+  const auto offset_at = [&](double u) { return ur > ul ? ol + (orr - ol) * (u - ul) / (ur - ul) : 0.5 * (ol + orr); };
+  LineSegment out = e;
+  out.p0.y() += offset_at(e.p0.x());
+  out.p1.y() += offset_at(e.p1.x());
+  if (std::abs(out.p0.y() - e.p0.y()) > R || std::abs(out.p1.y() - e.p1.y()) > R) return e_in;
+  return out;
 }
 
 // Top edge of an object face from the image lines: the lowest segment that,
@@ -337,11 +465,13 @@ Eigen::Vector4d plane_coeffs_perturbed(const Camera& cam, const SE3& T, const Po
   LineSegment e = p.ground_edge;
   e.p0 += x.segment<2>(0);
   e.p1 += x.segment<2>(2);
-  const auto w = pop_up_wall(cam, Tp, e, opt);
+  auto w = pop_up_wall(cam, Tp, e, opt);
   if (!w) {
     ok = false;
     return ref;
   }
+  // A snapped wall's normal follows the Manhattan direction, not the edge.
+  if (!p.manhattan_dir_cam.isZero()) snap_wall_to_manhattan(cam, Tp, {p.manhattan_dir_cam}, 90.0, opt, *w);
   return unit_coeffs(w->plane_cam, ref);
 }
 
@@ -399,14 +529,15 @@ void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupM
 }  // namespace
 
 PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask,
-                  const PopupOptions& opt, const LineSegments& image_lines) {
+                  const PopupOptions& opt, const LineSegments& image_lines, const VanishingPointResult* manhattan) {
   PopupModel m;
-  pop_up_into(cam, T, ground_edges, ground_mask, opt, m, image_lines);
+  pop_up_into(cam, T, ground_edges, ground_mask, opt, m, image_lines, manhattan);
   return m;
 }
 
 void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
-                 const PopupOptions& opt, PopupModel& m, const LineSegments& image_lines) {
+                 const PopupOptions& opt, PopupModel& m, const LineSegments& image_lines,
+                 const VanishingPointResult* manhattan) {
   opt.check();
   if (!cam.is_standard())
     throw Error("pop-up needs a pinhole camera with fy > 0 and no distortion (see io to_standard_convention)");
@@ -461,10 +592,28 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   ground.plane_cam = ground_plane_cam(T);
   ground.distance_to_camera = T.translation().z();
 
+  // An all-zero mask says nothing about where the floor is: no floor tests.
+  const bool mask_has_floor = !mask.empty() && cv::countNonZero(mask) > 0;
   std::vector<PoppedPlane> walls;
   int rejected = 0;
-  for (const auto& e : ground_edges) {
-    if (!(e.length() >= opt.min_edge_length)) continue;
+  int no_floor_below = 0;
+  for (const auto& e_in : ground_edges) {
+    if (!(e_in.length() >= opt.min_edge_length)) continue;
+    LineSegment e = opt.refine_edges_to_mask && mask_has_floor ? refine_edge_to_mask(e_in, mask, opt) : e_in;
+    if (opt.require_floor_below && mask_has_floor) {
+      if (!floor_below_edge(e, mask, opt)) {
+        ++no_floor_below;
+        continue;
+      }
+      if (opt.trim_edges_to_floor) {
+        const auto t = trim_edge_to_floor(e, mask, opt);
+        if (!t || !(t->length() >= opt.min_edge_length)) {
+          ++no_floor_below;
+          continue;
+        }
+        e = *t;
+      }
+    }
     auto w = pop_up_wall(cam, T, e, opt);
     if (!w) {
       ++rejected;
@@ -472,14 +621,23 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     }
     walls.push_back(std::move(*w));
   }
-  // An all-zero mask says nothing about where the floor is: no floor tests.
-  const bool mask_has_floor = !mask.empty() && cv::countNonZero(mask) > 0;
-  if (opt.require_floor_below && mask_has_floor) {
-    const std::size_t before = walls.size();
-    std::erase_if(walls, [&](const PoppedPlane& w) { return !floor_below_edge(w.ground_edge, mask, opt); });
-    if (walls.size() < before)
-      warn(m, std::to_string(before - walls.size()) + " ground edge(s) have no floor below them (object top/back edges): skipped");
+  if (opt.snap_walls_to_manhattan && !walls.empty()) {
+    VanishingPointResult own;
+    if (!manhattan && !image_lines.empty()) {
+      own = estimate_manhattan_rotation(cam, image_lines);
+      manhattan = &own;
+    }
+    // A VP frame whose vertical disagrees with the pose is a wrong frame
+    // (or a wrong pose): its horizontal axes are not trusted either.
+    if (manhattan && manhattan->ok &&
+        gravity_angle_error(manhattan->R_world_cam, T.rotation()) <= opt.manhattan_max_gravity_deg * M_PI / 180.0) {
+      const std::vector<Eigen::Vector3d> dirs = {manhattan->R_world_cam.row(0).transpose(),
+                                                 manhattan->R_world_cam.row(1).transpose()};
+      for (auto& w : walls) snap_wall_to_manhattan(cam, T, dirs, opt.manhattan_snap_deg, opt, w);
+    }
   }
+  if (no_floor_below > 0)
+    warn(m, std::to_string(no_floor_below) + " ground edge(s) have no floor below them (object top/back edges): skipped");
   if (opt.bound_walls_by_floor && mask_has_floor)
     for (auto& w : walls)
       if (const auto top = object_top_height(cam, T, w, mask, opt)) set_wall_top(cam, T, *top, opt, w);
@@ -569,8 +727,10 @@ std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const
           break;
         }
         const double top = p.top_height;
+        const Eigen::Vector3d dir = p.manhattan_dir_cam;
         p = std::move(*w);
         if (top > 0) set_wall_top(cam, T, top, opt, p);
+        if (!dir.isZero()) snap_wall_to_manhattan(cam, T, {dir}, opt.manhattan_snap_deg, opt, p);
         break;
       }
       case PlaneLabel::kNone:

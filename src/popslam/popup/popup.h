@@ -15,6 +15,10 @@
 // Ground: the floor fan from the camera's foot point through all edge
 // endpoints, plus (optionally) the mask pixels below the horizon.
 // Dense depth is the ray-plane intersection of eq. (3) with a z-buffer.
+// Beyond the paper (popup_options.h): with a mask, each edge is first moved
+// onto the mask's floor boundary and cut to the columns with floor below it;
+// with the image's vanishing points, walls near a Manhattan axis take it as
+// their normal.
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +26,7 @@
 #include "popslam/geometry/camera.h"
 #include "popslam/popup/popup_model.h"
 #include "popslam/popup/popup_options.h"
+#include "popslam/popup/vanishing_points.h"
 
 namespace popslam {
 
@@ -69,20 +74,37 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam
 /// image_lines (optional, all detected segments): with opt.bound_walls_by_lines
 /// a wall is cut at the lowest line that lies on it as a horizontal 3D line
 /// parallel to its ground edge (an object's top edge, see popup_options.h).
+/// manhattan (optional): the image's vanishing-point frame; with
+/// opt.snap_walls_to_manhattan walls are snapped to its horizontal axes
+/// (snap_wall_to_manhattan). When null and image_lines are given, it is
+/// estimated from them with default VanishingPointOptions.
 PopupModel pop_up(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
-                  const cv::Mat& ground_mask, const PopupOptions& opt = {}, const LineSegments& image_lines = {});
+                  const cv::Mat& ground_mask, const PopupOptions& opt = {}, const LineSegments& image_lines = {},
+                  const VanishingPointResult* manhattan = nullptr);
 
 /// The same into an existing model, reusing its image buffers when their
 /// size matches (no page faults per frame; any cv::Mat sharing those buffers
 /// sees them overwritten).
 void pop_up_into(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
                  const cv::Mat& ground_mask, const PopupOptions& opt, PopupModel& out,
-                 const LineSegments& image_lines = {});
+                 const LineSegments& image_lines = {}, const VanishingPointResult* manhattan = nullptr);
+
+/// Manhattan snapping of one popped wall: the horizontal Manhattan
+/// direction (camera frame, in world via T_world_cam, projected on the
+/// floor) nearest the wall's edge normal replaces it when within gate_deg;
+/// the wall then passes through its edge's floor midpoint (the least-squares
+/// fit of the two endpoints for a fixed normal) and its floor endpoints are
+/// projected onto it. dirs_cam: candidate directions (e.g. the VP frame's
+/// world x and y axes, rows 0 and 1 of R_world_cam). Returns false (wall
+/// unchanged) when no direction is within the gate.
+bool snap_wall_to_manhattan(const Camera& cam, const SE3& T_world_cam, const std::vector<Eigen::Vector3d>& dirs_cam,
+                            double gate_deg, const PopupOptions& opt, PoppedPlane& wall);
 
 /// Re-pop-up (Sec. IV-B): recomputes plane_cam, plane_world, polygon_world,
 /// polygon_image, distance_to_camera and good of each plane from its stored
 /// 2D ground edge at a new pose (ground and ceiling from the pose alone).
 /// Walls that can no longer be popped keep their old values with good = false.
+/// A wall snapped to a Manhattan direction is snapped to it again (same gate).
 /// O(1) per plane, no image access.
 std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam,
                                    const SE3& T_world_cam, const PopupOptions& opt = {});

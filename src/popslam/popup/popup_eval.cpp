@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -96,13 +97,36 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     }
     const LineSegments lines = detect_lines(rgb, opt.lines);
     const EdgeSelection sel = select_ground_edges(lines, mask, opt.edges);
-    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup, lines);
+    // The VP frame is part of the pop-up when walls are snapped to it.
+    std::optional<VanishingPointResult> vp;
+    if (opt.popup.snap_walls_to_manhattan) vp = estimate_manhattan_rotation(cam, lines, opt.vp);
+    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ++rep.frames;
 
     rep.depth.add(depth_error_stats(model.depth, model.labels, gt, {1, 2}));
+    if (spdlog::should_log(spdlog::level::debug)) {
+      // Per-plane depth error: which planes carry the frame's error.
+      std::vector<double> sum(model.planes.size(), 0.0);
+      std::vector<int> cnt(model.planes.size(), 0);
+      for (int v = 0; v < gt.rows; ++v)
+        for (int u = 0; u < gt.cols; ++u) {
+          const int k = model.plane_index.at<std::int16_t>(v, u);
+          const float zg = gt.at<float>(v, u), zp = model.depth.at<float>(v, u);
+          if (k < 0 || !(zg > 0) || !(zp > 0)) continue;
+          sum[k] += std::abs(zp - zg);
+          ++cnt[k];
+        }
+      for (std::size_t k = 0; k < model.planes.size(); ++k)
+        if (cnt[k] > 0)
+          spdlog::debug("popup-eval {} plane {} depth: {} px, mean abs error {:.3f} m, sum {:.0f} m", f.stem(), k,
+                        cnt[k], sum[k] / cnt[k], sum[k]);
+    }
     int walls = 0;
-    for (const auto& p : model.planes) walls += p.label == PlaneLabel::kWall && p.good;
+    for (const auto& p : model.planes) {
+      walls += p.label == PlaneLabel::kWall && p.good;
+      rep.walls_snapped += p.label == PlaneLabel::kWall && p.good && !p.manhattan_dir_cam.isZero();
+    }
     rep.walls_total += walls;
     if (walls == 0) ++rep.frames_without_walls;
 
@@ -110,20 +134,24 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     std::vector<Eigen::Vector3d> pn, gn;
     for (const auto& p : model.planes) pn.push_back(p.plane_cam.normal());
     for (const auto& p : gl.planes_cam) gn.push_back(p.normal());
-    for (const auto& m : match_plane_normals(model.plane_index, pn, gl.labels, gn, opt.min_plane_overlap)) {
-      // The GT plane must cover most of the popped plane, else it is not "its" plane.
-      if (m.overlap < 0.5 * m.pred_pixels) {
-        ++rep.planes_unmatched;
-        continue;
+    // The GT plane must cover half of the popped plane (the shared rule).
+    for (const auto& m : match_plane_normals(model.plane_index, pn, gl.labels, gn, opt.min_plane_overlap, 0.5,
+                                             &rep.planes_unmatched)) {
+      {
+        const PoppedPlane& pp = model.planes[m.pred_index];
+        spdlog::debug("popup-eval {} plane {} ({}): normal error {:.2f} deg, {} px, overlap {:.2f}, edge ({:.0f},{:.0f})-({:.0f},{:.0f}){}",
+                      f.stem(), m.pred_index, pp.label == PlaneLabel::kGround ? "ground" : "wall", m.angle_deg,
+                      m.pred_pixels, double(m.overlap) / m.pred_pixels, pp.ground_edge.p0.x(), pp.ground_edge.p0.y(),
+                      pp.ground_edge.p1.x(), pp.ground_edge.p1.y(), pp.manhattan_dir_cam.isZero() ? "" : ", snapped");
       }
       normal_err.push_back(m.angle_deg);
       (model.planes[m.pred_index].label == PlaneLabel::kGround ? gnd_err : wall_err).push_back(m.angle_deg);
     }
     if (opt.use_vp) {
-      const auto vp = estimate_manhattan_rotation(cam, lines, opt.vp);
-      if (vp.ok) {
+      if (!vp) vp = estimate_manhattan_rotation(cam, lines, opt.vp);
+      if (vp->ok) {
         ++rep.vp_ok;
-        vp_err.push_back(gravity_angle_error(vp.R_world_cam, T.rotation()) * 180 / M_PI);
+        vp_err.push_back(gravity_angle_error(vp->R_world_cam, T.rotation()) * 180 / M_PI);
       }
     }
     if (!opt.overlay_dir.empty() && opt.overlay_every > 0 && i % opt.overlay_every == 0) {
@@ -152,7 +180,7 @@ std::string PopupEvalReport::to_text() const {
   s.precision(2);
   s << "dataset: " << dataset << " (ground: " << ground << ")\n";
   s << "frames: " << frames << " (without a good wall: " << frames_without_walls << ", good walls: " << walls_total
-    << ")\n";
+    << ", snapped to the VP Manhattan frame: " << walls_snapped << ")\n";
   s << "depth over ground+wall pixels: mean abs error " << 100 * depth.mean_abs_error() << " cm, within 0.1 m "
     << 100 * depth.fraction_within() << " %, compared " << depth.compared << " px\n";
   s << "coverage (labelled ground/wall pixels / image): " << 100 * depth.coverage() << " %\n";

@@ -46,6 +46,7 @@ struct PopupEvalReport {
   double normal_error_mean_deg = 0, normal_error_median_deg = 0;
   double ground_normal_error_mean_deg = 0, wall_normal_error_mean_deg = 0;
   int walls_total = 0;            // popped walls (good ones)
+  int walls_snapped = 0;          // of these, normals snapped to the VP Manhattan frame
   int frames_without_walls = 0;
   int vp_ok = 0;
   double vp_gravity_median_deg = 0, vp_gravity_mean_deg = 0;

@@ -30,6 +30,10 @@ struct PoppedPlane {
   /// default (ceiling or wall_height). Set lower when the image shows the
   /// plane is an object face (floor visible above it), kept by re-pop-up.
   double top_height = 0;
+  /// Walls: camera-frame Manhattan direction (from vanishing points) the
+  /// normal was snapped to; zero = normal from the ground edge. Re-pop-up
+  /// snaps again with the new pose.
+  Eigen::Vector3d manhattan_dir_cam = Eigen::Vector3d::Zero();
   bool good = true;               // sent to SLAM (Sec. III-C "good" planes)
 };
 

@@ -32,6 +32,10 @@ struct PopupOptions {
   bool require_floor_below = true;   // with a mask
   double floor_below_px = 25.0;      // search depth below the edge for a floor run [px]
   double floor_below_fraction = 0.5; // fraction of the edge's columns that must find it
+  // A kept edge is cut to the columns that have floor below it: beyond them
+  // an occluder (desk, cabinet side) stands between the camera and the line.
+  bool trim_edges_to_floor = true;   // with require_floor_below
+  double trim_gap_px = 10.0;         // unsupported gaps up to this are bridged [px]
   // With the image's line segments: a segment above a wall's edge that lies
   // on the wall as a horizontal 3D line parallel to the edge is the top of
   // an object face (cabinet, desk front); the wall is cut at the lowest one.
@@ -40,6 +44,21 @@ struct PopupOptions {
   double top_line_max_slope_deg = 8.0;  // max 3D angle to the horizontal on the plane [deg]
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
+  // With a mask: the image line chosen as a wall's foot is often a few
+  // pixels above the floor contact (skirting boards, shadows); at a few
+  // metres a pixel is centimetres of wall depth. Each edge is moved onto the
+  // mask's floor boundary when that boundary runs within refine_edge_px of it
+  // (robust: median offsets of the edge's two halves).
+  bool refine_edges_to_mask = true;
+  double refine_edge_px = 8.0;  // search distance from the line [px]
+  // Manhattan walls: a wall's normal from its ground edge's direction is
+  // off by degrees for a few pixels of edge error; when the image's
+  // vanishing points give a Manhattan frame whose vertical agrees with the
+  // pose, a wall within manhattan_snap_deg of a horizontal Manhattan axis
+  // takes that axis as its normal (through the edge's midpoint).
+  bool snap_walls_to_manhattan = true;  // only when pop_up is given image lines or a VP result
+  double manhattan_snap_deg = 10.0;      // gate between edge normal and Manhattan axis [deg]
+  double manhattan_max_gravity_deg = 3.0;  // VP vertical vs pose vertical, else the VP is not used [deg]
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -66,11 +85,18 @@ struct PopupOptions {
     v("require_floor_below", require_floor_below, "with a mask: drop walls whose edge has no floor just below it (object top/back edges)");
     v("floor_below_px", floor_below_px, "how far below the edge a floor run is looked for [px]");
     v("floor_below_fraction", floor_below_fraction, "fraction of the edge's columns that must have floor below it");
+    v("trim_edges_to_floor", trim_edges_to_floor, "with require_floor_below: cut a kept edge to its longest run of columns with floor below it (beyond, an occluder stands in front of the line)");
+    v("trim_gap_px", trim_gap_px, "column gaps without floor below up to this length do not cut the edge [px]");
     v("bound_walls_by_lines", bound_walls_by_lines, "given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)");
     v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
     v("top_line_group_tol", top_line_group_tol, "collinear pieces of a top edge: max height difference on the wall [m]");
+    v("refine_edges_to_mask", refine_edges_to_mask, "with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)");
+    v("refine_edge_px", refine_edge_px, "how far from the line the mask boundary is looked for [px]");
+    v("snap_walls_to_manhattan", snap_walls_to_manhattan, "given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal");
+    v("manhattan_snap_deg", manhattan_snap_deg, "max angle between a wall's edge normal and a Manhattan axis for snapping [deg]");
+    v("manhattan_max_gravity_deg", manhattan_max_gravity_deg, "the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
