@@ -28,6 +28,12 @@ manhattan:
   refine_iterations: 10
   # random seed of the RANSAC sampling
   seed: 7
+# full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene
+vp_rotation_sigma_deg: 0
+# ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)
+vp_rotation_gate_deg: 30
+# segments needed on the horizontal vanishing points for the yaw to count
+vp_rotation_min_horizontal: 4
 # ignore a vanishing-point attitude farther than this from the prediction [deg]
 vp_gate_deg: 5
 # drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)
@@ -64,10 +70,20 @@ segment:
     seed_bottom_fraction: 0.12
     # ... and this central fraction of the columns
     seed_center_fraction: 0.5
+    # floor seed mode: passes of the 3x3x3 bin blur before taking the peak (noisy floors)
+    seed_mode_blur: 1
+    # floor seed: bins within this many L bins (and one a, b bin) of the mode (shading)
+    seed_lightness_bins: 1
+    # floor seed: also bins connected to the mode through blurred band density >= this x the mode's (0 = off)
+    seed_flood_fraction: 0
+    # floor seed: a second colour peak joins when its density is >= this x the mode's (0 = off)
+    seed_second_mode_fraction: 0
     # non-floor seed without a horizon: this top fraction of the rows
     other_top_fraction: 0.34999999999999998
     # bins per Lab channel of the colour histograms
     hist_bins: 16
+    # a and b histogram bins span 128 +- this (8-bit Lab; 128 = full range)
+    chroma_range: 128
     # weight of the uniform component of the floor colour density
     floor_uniform: 0.02
     # weight of the uniform component of the non-floor colour density
@@ -83,7 +99,7 @@ segment:
     # truncation of the smoothness cost (allows jumps at occluders)
     jump_cost: 12
     # colour model re-estimations from the DP labelling (>= 1)
-    iterations: 1
+    iterations: 2
     # bound the floor by the horizon when camera and T_world_cam are given
     use_horizon: true
     # floor starts this far below the horizon [px, full resolution]
@@ -92,6 +108,12 @@ segment:
     refine_band_px: 4
     # full-resolution snapping: cost per row of change between columns
     refine_smooth: 0.5
+    # floor blobs above the curve (behind occluders): min area, fraction of the image (0 = off)
+    extra_min_area: 0.01
+    # ... whose 5x5-smoothed colour LLR exceeds this ...
+    extra_min_llr: 1
+    # ... and whose 5x5-smoothed normalised gradient stays below this
+    extra_max_texture: 0.5
   # backend 'onnx': segmentation network via OpenCV dnn
   onnx:
     # path of the .onnx file
@@ -152,6 +174,16 @@ edges:
   pre_merge_dist: 10
   # pre-join: max angle difference [deg]
   pre_merge_angle_deg: 10
+  # only edges with ground just below them are candidates (a ground-wall edge has the floor below it; an object's top edge seen from above has it above)
+  require_ground_below: true
+  # how far below an edge a run of ground rows is looked for [px]
+  ground_below_px: 25
+  # consecutive ground rows that count as ground below an edge
+  ground_run_px: 3
+  # fraction of an edge's columns that must have ground below it
+  ground_below_fraction: 0.5
+  # holes of the ground region (objects surrounded by floor) larger than this fraction of the image add their outline to xi (>= 1 = outer contour only)
+  min_hole_fraction: 0.002
   # side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)
   closing_kernel: 11
   # points of the ground contour this close to the image border are not part of xi [px]
@@ -208,6 +240,10 @@ popup:
   floor_below_px: 25
   # fraction of the edge's columns that must have floor below it
   floor_below_fraction: 0.5
+  # with require_floor_below: cut a kept edge to its longest run of columns with floor below it (beyond, an occluder stands in front of the line)
+  trim_edges_to_floor: true
+  # column gaps without floor below up to this length do not cut the edge [px]
+  trim_gap_px: 10
   # given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)
   bound_walls_by_lines: true
   # a top line must overlap this fraction of the wall edge's column span
@@ -218,6 +254,16 @@ popup:
   top_line_min_height: 0.20000000000000001
   # collinear pieces of a top edge: max height difference on the wall [m]
   top_line_group_tol: 0.029999999999999999
+  # with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)
+  refine_edges_to_mask: true
+  # how far from the line the mask boundary is looked for [px]
+  refine_edge_px: 8
+  # given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal
+  snap_walls_to_manhattan: true
+  # max angle between a wall's edge normal and a Manhattan axis for snapping [deg]
+  manhattan_snap_deg: 10
+  # the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]
+  manhattan_max_gravity_deg: 3
   # compute the per-pixel depth standard deviation
   compute_sigma: true
   # pixel noise of edge endpoints and pixels [px]
