@@ -1,6 +1,8 @@
 // `popslam eval ate|rpe` end to end: the real binary on the shared TUM
 // trajectories and on bad inputs (exit code 2, message naming file and line).
 #include <gtest/gtest.h>
+
+#include "cli_run.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,47 +26,18 @@ const std::string kEst1 = kDir + "freiburg1_xyz-rgbdslam.txt";
 const std::string kGt2 = kDir + "fr2_desk_groundtruth.txt";
 const std::string kEst2 = kDir + "fr2_desk_ORB_kf_mono.txt";
 
-fs::path own_temp_root() { return fs::temp_directory_path() / ("popslam_cli_" + std::to_string(::getpid())); }
+using testing::CliRun;
+using testing::quote;
+using testing::slurp;
+CliRun run(const std::string& args) { return testing::run_cli(args); }
+fs::path temp_dir() { return testing::cli_temp_dir(); }
 
 // Removes this process's scratch files when the run ends.
 class ScratchCleanup : public ::testing::Environment {
  public:
-  void TearDown() override { fs::remove_all(own_temp_root()); }
+  void TearDown() override { fs::remove_all(testing::cli_temp_root()); }
 };
 const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
-
-fs::path temp_dir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = own_temp_root() / std::string(info->name());
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-CliRun run(const std::string& args) {
-  const fs::path d = temp_dir();
-  const std::string cmd = quote(POPSLAM_CLI) + " " + args + " >" + quote((d / "out").string()) + " 2>" +
-                          quote((d / "err").string());
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(d / "out");
-  r.err = slurp(d / "err");
-  return r;
-}
 
 std::set<std::string> keys(const nlohmann::json& j) {
   std::set<std::string> k;

@@ -2,6 +2,8 @@
 // samples and TUM fr3/cabinet keyframes, checked against the library, and on
 // bad input (exit code 2, message naming the problem).
 #include <gtest/gtest.h>
+
+#include "cli_run.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,40 +23,10 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kData = std::string(POPSLAM_SHARED_DIR) + "/data/";
 
-fs::path scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() /
-                     ("popslam_cli_seg_" + std::to_string(::getpid())) / std::string(info->name());
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string quote(const std::string& s) { return "'" + s + "'"; }
-
-CliRun run(const std::string& args) {
-  const fs::path d = scratch();
-  const std::string cmd = quote(POPSLAM_CLI) + " " + args + " >" + quote((d / "out").string()) + " 2>" +
-                          quote((d / "err").string());
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(d / "out");
-  r.err = slurp(d / "err");
-  fs::remove_all(d);
-  return r;
-}
+using testing::CliRun;
+using testing::quote;
+using testing::slurp;
+CliRun run(const std::string& args) { return testing::run_cli(args); }
 
 }  // namespace
 
