@@ -48,6 +48,8 @@ edge_sigma_px: 5
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image
 cloud_color: label
+# OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)
+depth_output: keyframe
 # a frame that comes with a ground mask uses it instead of the segmenter
 use_masks_when_given: true
 # ground segmentation (segment/)

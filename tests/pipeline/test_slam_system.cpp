@@ -256,3 +256,28 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   EXPECT_GE(js.at("keyframes_feature_odometry").get<int>(), 30);
   EXPECT_LT(ate_features, 0.5 * ate_cv) << "features " << ate_features << " m, constant velocity " << ate_cv << " m";
 }
+
+// A keyframe's support: run-length encoding of its landmark ids and the depth
+// of those pixels on the landmark planes (exact ray-plane depth).
+TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
+  const Camera cam(500, 500, 319.5, 239.5, 640, 480);
+  cv::Mat index(480, 640, CV_16S, cv::Scalar(-1));
+  index(cv::Rect(0, 300, 640, 180)).setTo(0);   // model plane 0 -> landmark 0 (floor)
+  index(cv::Rect(100, 50, 200, 250)).setTo(1);  // model plane 1 -> landmark 1 (wall)
+  index(cv::Rect(400, 50, 100, 100)).setTo(2);  // model plane 2 -> not sent (-1)
+  const KeyframeSupport s = encode_support(index, {0, 1, -1});
+  EXPECT_EQ(s.runs.size(), 180u + 250u);  // one run per row and plane
+  // Level camera 1.5 m above the floor looking along world +y; wall y = 4.
+  const SE3 T(Eigen::Matrix3d((Eigen::Matrix3d() << 1, 0, 0, 0, 0, 1, 0, -1, 0).finished()), Eigen::Vector3d(0, 0, 1.5));
+  std::vector<Landmark> lm(2);
+  lm[0].id = 0, lm[0].label = PlaneLabel::kGround, lm[0].plane_world = Plane(Eigen::Vector3d(0, 0, 1), 0.0);
+  lm[1].id = 1, lm[1].label = PlaneLabel::kWall, lm[1].plane_world = Plane(Eigen::Vector3d(0, 1, 0), -4.0);
+  const PlaneRender r = render_support(cam, T, lm, s, 100.0, 0.05);
+  // Floor at row v: z = 1.5 fy / (v - cy); wall: z = 4 everywhere.
+  EXPECT_NEAR(r.depth.at<float>(400, 320), 1.5 * 500 / (400 - 239.5), 1e-5);
+  EXPECT_NEAR(r.depth.at<float>(100, 150), 4.0, 1e-5);
+  EXPECT_EQ(r.labels.at<std::uint8_t>(100, 150), static_cast<std::uint8_t>(PlaneLabel::kWall));
+  EXPECT_EQ(r.depth.at<float>(100, 450), 0.0f);  // plane not sent
+  EXPECT_EQ(r.depth.at<float>(10, 10), 0.0f);    // no plane
+  EXPECT_EQ(r.plane_index.at<short>(400, 320), 0);
+}

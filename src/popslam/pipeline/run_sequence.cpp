@@ -96,8 +96,11 @@ RunSummary run_sequence(const RunConfig& cfg) {
   write_cloud_ply((od / "cloud.ply").string(), out.cloud);
   const std::vector<PoppedPlane> planes = renderable_planes(out.landmarks);
   for (std::size_t k = 0; k < out.trajectory.size(); ++k) {
-    const PlaneRender r = depth_from_planes(cam, out.trajectory[k].T_world_cam, planes, opt.popup.max_depth,
-                                            opt.popup.near_clip);
+    const PlaneRender r =
+        opt.depth_output == "keyframe"
+            ? render_support(cam, out.trajectory[k].T_world_cam, out.landmarks, out.support[k], opt.popup.max_depth,
+                             opt.popup.near_clip)
+            : depth_from_planes(cam, out.trajectory[k].T_world_cam, planes, opt.popup.max_depth, opt.popup.near_clip);
     write_depth_png((od / "depth" / (out.stems[k] + ".png")).string(), r.depth, kTumDepthScale);
     write_labels_png((od / "labels" / (out.stems[k] + ".png")).string(), r.labels);
   }

@@ -76,6 +76,7 @@ struct KeyframeData {
   std::vector<FactorId> factor;     // per plane, -1 = no plane factor (wall by edge only)
   std::vector<PixelSample> pixels;
   FeatureFrame features;            // plane = index into planes (odometry = features)
+  KeyframeSupport support;          // landmark id per pixel of its pop-up
 };
 
 }  // namespace
@@ -111,6 +112,8 @@ void SlamOptions::check() const {
   if (!(edge_sigma_px > 0) || !(wall_vertical_sigma_deg > 0))
     throw Error("slam options: edge_sigma_px and wall_vertical_sigma_deg must be > 0");
   manhattan.check();
+  if (depth_output != "keyframe" && depth_output != "map")
+    throw Error("slam options: depth_output must be keyframe or map, not '" + depth_output + "'");
   if (cloud_color != "label" && cloud_color != "plane" && cloud_color != "image")
     throw Error("slam options: cloud_color must be label, plane or image");
   segment.check();
@@ -535,6 +538,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       }
     }
   }
+  if (!model.plane_index.empty()) {
+    std::vector<int> landmark_of(model.planes.size(), -1);
+    for (std::size_t i = 0; i < model.planes.size(); ++i)
+      if (plane_of_model[i] >= 0) landmark_of[i] = kf.landmark[static_cast<std::size_t>(plane_of_model[i])];
+    kf.support = encode_support(model.plane_index, landmark_of);
+  }
   // Features remember the plane they lie on (kf.planes index) for the next
   // keyframe's odometry; only the newest keyframe's are kept.
   if (!features.keypoints.empty()) {
@@ -603,6 +612,7 @@ SlamOutput SlamSystem::finish() {
   for (const KeyframeData& kf : m.kfs) {
     out.trajectory.push_back({kf.stamp, m.graph.pose(kf.pose)});
     out.stems.push_back(kf.stem);
+    out.support.push_back(kf.support);
   }
   out.landmarks = m.map.landmarks();
   // Dense model: each keyframe's pop-up pixels on the optimised planes.

@@ -43,6 +43,7 @@
 #include "popslam/lines/line_detector.h"
 #include "popslam/mapping/landmark_map.h"
 #include "popslam/mapping/plane_association.h"
+#include "popslam/pipeline/keyframe_support.h"
 #include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_stats.h"
 #include "popslam/popup/popup_options.h"
@@ -96,6 +97,7 @@ struct SlamOptions {
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
+  std::string depth_output = "keyframe";
   bool use_masks_when_given = true;
   SegmentOptions segment;
   LineDetectorOptions lines;
@@ -127,6 +129,7 @@ struct SlamOptions {
     v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
+    v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
     v("segment", segment, "ground segmentation (segment/)");
     v("lines", lines, "line segment detection (lines/)");
@@ -174,6 +177,7 @@ struct SlamOutput {
   std::vector<std::string> stems;      // rgb stem per keyframe
   std::vector<Landmark> landmarks;     // final map
   std::vector<CloudPoint> cloud;       // dense semantic model
+  std::vector<KeyframeSupport> support;  // per keyframe: landmark id per pixel (its pop-up)
   SlamStats stats;
 };
 

@@ -1,0 +1,60 @@
+#include "popslam/pipeline/keyframe_support.h"
+
+#include <cmath>
+
+namespace popslam {
+
+KeyframeSupport encode_support(const cv::Mat& index, const std::vector<int>& landmark_of) {
+  KeyframeSupport s;
+  if (index.empty() || index.type() != CV_16S) return s;
+  s.rows = index.rows;
+  s.cols = index.cols;
+  for (int v = 0; v < index.rows; ++v) {
+    const short* row = index.ptr<short>(v);
+    int u = 0;
+    while (u < index.cols) {
+      const int i = row[u];
+      const int lm = i >= 0 && i < static_cast<int>(landmark_of.size()) ? landmark_of[static_cast<std::size_t>(i)] : -1;
+      int e = u + 1;
+      while (e < index.cols && row[e] == row[u]) ++e;
+      if (lm >= 0)
+        s.runs.push_back({static_cast<std::uint16_t>(v), static_cast<std::uint16_t>(u), static_cast<std::uint16_t>(e - u), lm});
+      u = e;
+    }
+  }
+  return s;
+}
+
+PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<Landmark>& landmarks,
+                           const KeyframeSupport& s, double max_depth, double near_clip) {
+  PlaneRender r = empty_render(cam);
+  if (s.rows != r.depth.rows || s.cols != r.depth.cols) return r;
+  std::vector<Plane> pc(landmarks.size());
+  std::vector<char> ok(landmarks.size(), 0);
+  for (std::size_t i = 0; i < landmarks.size(); ++i) {
+    if (!landmarks[i].plane_world.coeffs().allFinite()) continue;
+    pc[i] = landmarks[i].plane_world.transformed_to(T);
+    ok[i] = pc[i].coeffs().allFinite();
+  }
+  for (const KeyframeSupport::Run& run : s.runs) {
+    const auto id = static_cast<std::size_t>(run.landmark);
+    if (id >= landmarks.size() || !ok[id]) continue;
+    float* d = r.depth.ptr<float>(run.v);
+    std::uint8_t* l = r.labels.ptr<std::uint8_t>(run.v);
+    short* pi = r.plane_index.ptr<short>(run.v);
+    const Eigen::Vector3d n = pc[id].normal();
+    for (int u = run.u0; u < run.u0 + run.length; ++u) {
+      const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(u, run.v));
+      const double den = n.dot(ray);
+      if (std::abs(den) < 1e-12) continue;
+      const double z = -pc[id].offset() / den;
+      if (!(z > near_clip && z <= max_depth)) continue;
+      d[u] = static_cast<float>(z);
+      l[u] = static_cast<std::uint8_t>(landmarks[id].label);
+      pi[u] = static_cast<short>(run.landmark);
+    }
+  }
+  return r;
+}
+
+}  // namespace popslam
