@@ -5,12 +5,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "popslam/core/yaml_config.h"
 #include "popslam/eval/ate.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
+#include "popslam/pipeline/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 #include "popslam/pipeline/slam_system.h"
 #include "popslam/synth/synth_sequence.h"
@@ -172,6 +174,16 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   EXPECT_EQ(d.cols, 640);
   EXPECT_EQ(d.rows, 480);
   EXPECT_TRUE(std::filesystem::exists(out / "labels" / "0000_rgb_raw.png"));
+  // Per-keyframe landmark ids (depth_output = keyframe), read by eval-planes.
+  const cv::Mat ids = cv::imread((out / "planes" / "0000_rgb_raw.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(ids.type(), CV_16U);
+  double max_id = 0;
+  cv::minMaxLoc(ids, nullptr, &max_id);
+  EXPECT_GE(max_id, 1.0);  // the floor at least
+  const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
+  EXPECT_EQ(pe.frames, 6);
+  EXPECT_GT(pe.matches, 0);
+  EXPECT_TRUE(std::isfinite(pe.mean_angle_deg));
 }
 
 // A wall x = 1 with its ground edge from y = 2.5 to 3.5 seen from the origin:

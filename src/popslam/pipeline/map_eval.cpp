@@ -74,6 +74,7 @@ PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::strin
     throw InputError(pj, 0, std::string("bad JSON: ") + e.what());
   }
   std::vector<PoppedPlane> planes;
+  std::map<int, std::size_t> plane_of_id;  // landmark id -> index into planes
   for (const auto& p : root.at("planes")) {
     PoppedPlane pp;
     const std::string l = p.at("label");
@@ -81,8 +82,18 @@ PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::strin
     const auto& n = p.at("n");
     pp.plane_world = Plane(Eigen::Vector3d(n[0], n[1], n[2]), p.at("d").get<double>());
     for (const auto& X : p.at("polygon")) pp.polygon_world.emplace_back(X[0], X[1], X[2]);
-    if (pp.polygon_world.size() >= 3) planes.push_back(pp);
+    if (pp.polygon_world.size() >= 3 || p.contains("id")) {
+      if (p.contains("id")) plane_of_id[p.at("id").get<int>()] = planes.size();
+      planes.push_back(pp);
+    }
   }
+  std::vector<PoppedPlane> with_extent;  // the hull rendering needs polygons
+  std::vector<std::size_t> extent_index;
+  for (std::size_t i = 0; i < planes.size(); ++i)
+    if (planes[i].polygon_world.size() >= 3) {
+      with_extent.push_back(planes[i]);
+      extent_index.push_back(i);
+    }
   const Trajectory traj = read_trajectory((fs::path(run_dir) / "trajectory.txt").string());
   std::map<long long, const SequenceFrame*> by_stamp;  // stamp in microseconds
   for (const SequenceFrame& f : seq.frames) by_stamp[std::llround(f.timestamp * 1e6)] = &f;
@@ -93,13 +104,31 @@ PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::strin
     const auto it = by_stamp.find(std::llround(sp.t * 1e6));
     if (it == by_stamp.end() || it->second->depth_path.empty()) continue;
     const cv::Mat gt = load_depth(it->second->depth_path, seq.depth_scale);
-    const PlaneRender pr = depth_from_planes(cam, sp.T_world_cam, planes);
+    // The run's own per-keyframe support (OUT/planes/<stem>.png, landmark id
+    // + 1) when present, else the map's extents rendered at the pose.
+    cv::Mat index;
+    const fs::path support = fs::path(run_dir) / "planes" / (it->second->stem() + ".png");
+    if (fs::exists(support)) {
+      const cv::Mat ids = cv::imread(support.string(), cv::IMREAD_UNCHANGED);
+      if (ids.empty() || ids.type() != CV_16U || ids.size() != gt.size())
+        throw InputError(support.string(), 0, "expected a 16-bit landmark-id image of the camera's size");
+      index = cv::Mat(ids.size(), CV_16S, cv::Scalar(-1));
+      for (int v = 0; v < ids.rows; ++v)
+        for (int u = 0; u < ids.cols; ++u) {
+          const int id = static_cast<int>(ids.at<std::uint16_t>(v, u)) - 1;
+          const auto f = plane_of_id.find(id);
+          if (id >= 0 && f != plane_of_id.end()) index.at<short>(v, u) = static_cast<short>(f->second);
+        }
+    } else {
+      index = depth_from_planes(cam, sp.T_world_cam, with_extent).plane_index;
+      index.forEach<short>([&](short& i, const int*) { i = i < 0 ? i : static_cast<short>(extent_index[static_cast<std::size_t>(i)]); });
+    }
     std::vector<Eigen::Vector3d> pn;
     for (const PoppedPlane& p : planes) pn.push_back(p.plane_world.transformed_to(sp.T_world_cam).normal());
     const PlaneLabels gl = gt_plane_labels(gt, cam);
     std::vector<Eigen::Vector3d> gn;
     for (const Plane& p : gl.planes_cam) gn.push_back(p.normal());
-    for (const PlaneNormalMatch& m : match_plane_normals(pr.plane_index, pn, gl.labels, gn)) {
+    for (const PlaneNormalMatch& m : match_plane_normals(index, pn, gl.labels, gn)) {
       angles.push_back(m.angle_deg);
       asum += m.angle_deg * m.overlap;
       wsum += m.overlap;

@@ -28,8 +28,10 @@ struct PlaneEvalResult {
   double median_angle_deg = 0;  // over matches
 };
 
-/// Normal error of the map planes (run_dir/planes.json rendered at the poses
-/// of run_dir/trajectory.txt) against sequential-RANSAC planes of each
+/// Normal error of the map planes (run_dir/planes.json, at the poses of
+/// run_dir/trajectory.txt, over each keyframe's pixels of run_dir/planes/
+/// <stem>.png when the run wrote them, else the planes' extents rendered)
+/// against sequential-RANSAC planes of each
 /// keyframe's GT depth (eval/gt_planes.h), matched by pixel overlap
 /// (eval/depth_metrics.h match_plane_normals).
 PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::string& format, const std::string& camera,

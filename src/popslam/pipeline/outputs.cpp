@@ -130,4 +130,11 @@ void write_labels_png(const std::string& path, const cv::Mat& labels) {
   if (!cv::imwrite(path, labels)) throw InputError(path, 0, "cannot write PNG");
 }
 
+void write_plane_ids_png(const std::string& path, const cv::Mat& plane_index) {
+  if (plane_index.type() != CV_16S) throw Error("write_plane_ids_png: plane_index must be CV_16S");
+  cv::Mat ids;
+  plane_index.convertTo(ids, CV_16U, 1.0, 1.0);  // -1 (none) -> 0, id -> id + 1
+  if (!cv::imwrite(path, ids)) throw InputError(path, 0, "cannot write PNG");
+}
+
 }  // namespace popslam

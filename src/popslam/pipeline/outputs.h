@@ -41,5 +41,8 @@ void write_cloud_ply(const std::string& path, const std::vector<CloudPoint>& clo
 void write_stats_json(const std::string& path, const SlamStats& stats);
 /// 8-bit label image (PlaneLabel values).
 void write_labels_png(const std::string& path, const cv::Mat& labels);
+/// 16-bit PNG of landmark id + 1 per pixel (0 = none) from a CV_16S index
+/// (-1 = none): OUT/planes/<stem>.png, read back by eval-planes.
+void write_plane_ids_png(const std::string& path, const cv::Mat& plane_index);
 
 }  // namespace popslam

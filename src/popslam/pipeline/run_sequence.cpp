@@ -61,6 +61,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
 
   fs::create_directories(fs::path(cfg.out) / "depth");
   fs::create_directories(fs::path(cfg.out) / "labels");
+  if (opt.depth_output == "keyframe") fs::create_directories(fs::path(cfg.out) / "planes");
 
   SlamSystem slam(cam, opt);
   std::vector<std::size_t> kf_frames;
@@ -103,6 +104,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
             : depth_from_planes(cam, out.trajectory[k].T_world_cam, planes, opt.popup.max_depth, opt.popup.near_clip);
     write_depth_png((od / "depth" / (out.stems[k] + ".png")).string(), r.depth, kTumDepthScale);
     write_labels_png((od / "labels" / (out.stems[k] + ".png")).string(), r.labels);
+    if (opt.depth_output == "keyframe") write_plane_ids_png((od / "planes" / (out.stems[k] + ".png")).string(), r.plane_index);
   }
   write_stats_json((od / "stats.json").string(), out.stats);
 
