@@ -251,19 +251,21 @@ Eigen::Vector2d to_border(const Eigen::Vector2d& p, const Eigen::Vector2d& d, do
 
 }  // namespace
 
-bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_px, int run_px, double fraction) {
+std::vector<char> ground_below_columns(const LineSegment& e, const cv::Mat& mask, double below_px, int run_px,
+                                       int& u0) {
   const int W = mask.cols, H = mask.rows;
-  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
   const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.u_max())));
-  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return true;
-  int columns = 0, ok = 0;
+  std::vector<char> ok;
+  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return ok;
+  ok.assign(static_cast<std::size_t>(u1 - u0 + 1), 0);
   for (int u = u0; u <= u1; ++u) {
     const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
-    ++columns;
     const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
     const int v1 = static_cast<int>(std::ceil(ve + below_px));
+    char& c = ok[static_cast<std::size_t>(u - u0)];
     if (v0 + run_px > H - 1) {
-      ++ok;
+      c = 1;
       continue;
     }
     int run = 0;
@@ -271,9 +273,17 @@ bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_p
       run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
       if (run >= run_px) break;
     }
-    if (run >= run_px) ++ok;
+    c = run >= run_px;
   }
-  return ok >= fraction * columns;
+  return ok;
+}
+
+bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_px, int run_px, double fraction) {
+  int u0 = 0;
+  const std::vector<char> ok = ground_below_columns(e, mask, below_px, run_px, u0);
+  if (ok.empty()) return true;
+  const auto good = std::count(ok.begin(), ok.end(), 1);
+  return static_cast<double>(good) >= fraction * static_cast<double>(ok.size());
 }
 
 // ----------------------------------------------------------- the pipeline ---

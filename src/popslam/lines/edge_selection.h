@@ -124,6 +124,12 @@ std::vector<Eigen::Vector2d> ground_boundary_curve(const cv::Mat& ground_mask,
                                                    double border_px = 2.0,
                                                    double min_hole_fraction = 0.002);
 
+/// Per image column of the edge from u0 (set): 1 when a run of run_px ground
+/// rows (mask > 0) starts within below_px below the edge (or the search
+/// window leaves the image). Empty for an edge without columns.
+std::vector<char> ground_below_columns(const LineSegment& edge, const cv::Mat& ground_mask, double below_px,
+                                       int run_px, int& u0);
+
 /// True when at least `fraction` of the edge's image columns have a run of
 /// run_px ground rows (mask > 0) within below_px below the edge; columns whose
 /// search window leaves the image count as having ground.

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "popslam/core/error.h"
+#include "popslam/lines/edge_selection.h"
 #include "popslam/popup/plane_render.h"
 
 namespace popslam {
@@ -270,28 +271,7 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
 // floor_run_px mask rows within floor_below_px below it (columns whose search
 // leaves the image count as floor: nothing contradicts it).
 std::vector<char> floor_below_columns(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt, int& u0) {
-  const int W = mask.cols, Hh = mask.rows;
-  u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
-  const int u1 = std::min(W - 1, static_cast<int>(std::floor(e.u_max())));
-  std::vector<char> ok;
-  if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return ok;
-  ok.assign(u1 - u0 + 1, 0);
-  for (int u = u0; u <= u1; ++u) {
-    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
-    const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
-    const int v1 = static_cast<int>(std::ceil(ve + opt.floor_below_px));
-    if (v0 + opt.floor_run_px > Hh - 1) {
-      ok[u - u0] = 1;
-      continue;
-    }
-    int run = 0;
-    for (int v = v0; v <= std::min(v1, Hh - 1); ++v) {
-      run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
-      if (run >= opt.floor_run_px) break;
-    }
-    ok[u - u0] = run >= opt.floor_run_px;
-  }
-  return ok;
+  return ground_below_columns(e, mask, opt.floor_below_px, opt.floor_run_px, u0);
 }
 
 // The edge cut to its longest run of columns with floor below (gaps up to
@@ -322,11 +302,7 @@ std::optional<LineSegment> trim_edge_to_floor(const LineSegment& e_in, const cv:
 // True when at least floor_below_fraction of the edge's columns have floor
 // below it (floor_below_columns).
 bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOptions& opt) {
-  int u0 = 0;
-  const std::vector<char> ok = floor_below_columns(e, mask, opt, u0);
-  if (ok.empty()) return true;
-  const auto good = std::count(ok.begin(), ok.end(), 1);
-  return good >= opt.floor_below_fraction * static_cast<double>(ok.size());
+  return ground_below_edge(e, mask, opt.floor_below_px, opt.floor_run_px, opt.floor_below_fraction);
 }
 
 // The edge moved onto the mask's floor boundary (see refine_edges_to_mask):
