@@ -135,8 +135,9 @@ struct SlamSystem::Impl {
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
   std::vector<PlaneId> vertical;     // graph planes with a vertical prior
-  // World-from-Manhattan rotation, fixed at the first keyframe whose
-  // vanishing points give a full rotation (vp_rotation_sigma_deg > 0).
+  // World-from-Manhattan rotation from the first keyframe's vanishing points
+  // and its initial pose (vp_rotation_sigma_deg > 0; when the first keyframe
+  // has no usable estimate the option stays inactive for the run).
   std::optional<Eigen::Matrix3d> R_world_manhattan;
 
   // Camera rotation from the Manhattan frame: R_wm Rz(i 90 deg) R_mc, the
