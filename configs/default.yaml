@@ -41,9 +41,9 @@ min_wall_view_angle_deg: 10
 # keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)
 odometry: features
 # how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both
-wall_factor: plane
+wall_factor: both
 # std of a ground-edge endpoint's distance to the projected wall-floor line [px]
-edge_sigma_px: 5
+edge_sigma_px: 20
 # std of the prior that a wall landmark measured by edges is vertical [deg]
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image

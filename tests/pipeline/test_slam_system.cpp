@@ -232,9 +232,10 @@ TEST(SlamSystem, LevelCameraPoseFromUpMatchesConvention) {
 // Real data: ICL-NUIM office kt3, every 3rd frame (34 keyframes), classical
 // segmentation, from the first GT pose. The rendered office has enough
 // texture for ORB: the feature odometry must carry (almost) every keyframe
-// and beat the paper's constant-velocity model. Measured when written:
-// features 0.100 m ATE with 33/33 odometry keyframes, constant velocity
-// 0.847 m; the assertion keeps a factor 2 between them.
+// and beat the paper's constant-velocity model. Measured (default options):
+// features 0.083 m ATE with 33/33 odometry keyframes, constant velocity
+// 1.54 m (with wall_factor = plane: 0.100 / 0.847 m); the assertion keeps a
+// factor 2 between them.
 TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/icl_office_kt3";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_icl_odometry";

@@ -92,8 +92,8 @@ struct SlamOptions {
   int vp_rotation_min_horizontal = 4;
   double min_wall_view_angle_deg = 10.0;
   std::string odometry = "features";
-  std::string wall_factor = "plane";
-  double edge_sigma_px = 5.0;
+  std::string wall_factor = "both";
+  double edge_sigma_px = 20.0;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
