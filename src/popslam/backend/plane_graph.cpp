@@ -349,6 +349,8 @@ FactorId PlaneGraph::add_vertical_prior(PlaneId plane, double sigma) {
   return id;
 }
 
+bool PlaneGraph::has_vertical_prior(PlaneId plane) const { return impl_->planes[impl_->resolve(plane)].vertical_factors > 0; }
+
 FactorId PlaneGraph::add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& L) {
   impl_->check_pose(a);
   impl_->check_pose(b);

@@ -156,6 +156,8 @@ class PlaneGraph {
   /// Prior that a plane is vertical (normal z = 0), sigma on n_z (~ the tilt
   /// angle [rad]). One per landmark (merges keep one).
   FactorId add_vertical_prior(PlaneId plane, double sigma);
+  /// True when resolve(plane) has a vertical prior.
+  bool has_vertical_prior(PlaneId plane) const;
 
   /// Relative pose T_a_b = T_world_a^-1 T_world_b; error Log(T_a_b^-1 T_a^-1 T_b).
   FactorId add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& sqrt_info);

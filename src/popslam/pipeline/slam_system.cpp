@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <unordered_map>
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
@@ -134,7 +135,6 @@ struct SlamSystem::Impl {
   std::unique_ptr<GroundSegmenter> segmenter;
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
-  std::vector<PlaneId> vertical;     // graph planes with a vertical prior
   // World-from-Manhattan rotation from the first keyframe's vanishing points
   // and its initial pose (vp_rotation_sigma_deg > 0; when the first keyframe
   // has no usable estimate the option stays inactive for the run).
@@ -167,9 +167,6 @@ struct SlamSystem::Impl {
     return R_best;
   }
 
-  bool has_vertical_prior(PlaneId id) const {
-    return std::find(vertical.begin(), vertical.end(), graph.resolve(id)) != vertical.end();
-  }
   std::vector<KeyframeData> kfs;
   SlamStats stats;
   bool finished = false;
@@ -510,10 +507,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     const bool wall = p.label == PlaneLabel::kWall;
     const bool edge = wall && m.opt.wall_factor != "plane" && (p.ground_edge.p1 - p.ground_edge.p0).norm() > 1.0;
     if (edge) {
-      if (!m.has_vertical_prior(gid)) {
-        m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
-        m.vertical.push_back(gid);
-      }
+      if (!m.graph.has_vertical_prior(gid)) m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
       m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,
                               Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()), m.opt.edge_sigma_px);
     }
@@ -619,13 +613,20 @@ SlamOutput SlamSystem::finish() {
   // Dense model: each keyframe's pop-up pixels on the optimised planes.
   for (const KeyframeData& kf : m.kfs) {
     const SE3 T = m.graph.pose(kf.pose);
+    // Each landmark's plane in this camera, computed once per keyframe.
+    std::unordered_map<int, std::pair<Eigen::Vector3d, double>> plane_cam;
     for (const PixelSample& s : kf.pixels) {
       const Landmark& L = m.map.at(s.landmark);
-      const Plane pc = L.plane_world.transformed_to(T);
+      auto it = plane_cam.find(s.landmark);
+      if (it == plane_cam.end()) {
+        const Plane pc = L.plane_world.transformed_to(T);
+        it = plane_cam.emplace(s.landmark, std::make_pair(pc.normal(), pc.offset())).first;
+      }
+      const auto& [n, d] = it->second;
       const Eigen::Vector3d ray = m.cam.ray(Eigen::Vector2d(s.u, s.v));
-      const double den = pc.normal().dot(ray);
+      const double den = n.dot(ray);
       if (std::abs(den) < 1e-9) continue;
-      const double z = -pc.offset() / den;
+      const double z = -d / den;
       if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
