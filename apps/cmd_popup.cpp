@@ -100,7 +100,8 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
     if (r.ok) mask = r.mask;
     else spdlog::warn("segmentation '{}' gave no mask", seg->name());
   }
-  const EdgeSelection sel = select_ground_edges(lines, mask, o.edges);
+  const Eigen::Vector3d vvp = vertical_vanishing_point(cam, T);
+  const EdgeSelection sel = select_ground_edges(lines, mask, o.edges, &vvp);
   const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp);
   write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
   int walls = 0;

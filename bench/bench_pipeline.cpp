@@ -16,7 +16,7 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state) {
   Camera cam = load_camera("tum-fr3");
   Sequence seq = read_sequence(dir);
   std::vector<FrameInput> frames;
-  for (const auto& f : seq.frames) frames.push_back({f.timestamp, f.stem(), load_rgb(f.rgb_path), {}, f.T_world_cam_gt});
+  for (const auto& f : seq.frames) frames.push_back({f.timestamp, f.stem(), load_rgb(f.rgb_path), {}, f.T_world_cam_gt, {}});
   SlamOptions opt;
   opt.init = "gt";
   std::size_t i = 0;

@@ -29,17 +29,23 @@ manhattan:
   # random seed of the RANSAC sampling
   seed: 7
 # full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene
-vp_rotation_sigma_deg: 0
+vp_rotation_sigma_deg: 1
 # ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)
 vp_rotation_gate_deg: 30
+# a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]
+vp_rotation_agree_deg: 5
 # segments needed on the horizontal vanishing points for the yaw to count
 vp_rotation_min_horizontal: 4
 # ignore a vanishing-point attitude farther than this from the prediction [deg]
 vp_gate_deg: 5
 # drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)
 min_wall_view_angle_deg: 10
-# keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)
+# keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model), constant_velocity (the paper's Pop-up Plane SLAM) or file (relative motions of a metric external odometry, `popslam run --odometry FILE`; the motion model where it has no pose)
 odometry: features
+# odometry = file: std of a keyframe-to-keyframe translation [m]
+odometry_file_sigma_translation: 0.02
+# odometry = file: std of a keyframe-to-keyframe rotation [deg]
+odometry_file_sigma_rotation_deg: 0.5
 # how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both
 wall_factor: both
 # std of a ground-edge endpoint's distance to the projected wall-floor line [px]
@@ -164,6 +170,8 @@ lines:
 edges:
   # drop segments within this angle of vertical [deg]
   vertical_deg: 15
+  # with a known camera attitude: drop segments whose line passes within this angle of the vertical vanishing point (3D vertical edges) [deg] (0 = off)
+  vertical_vp_deg: 3
   # drop candidate segments shorter than this [px]
   min_length: 15
   # delta_close of Eq. 2: max distance of every edge sample to the ground boundary xi [px]
@@ -366,6 +374,10 @@ motion:
   ground_prior_sigma_offset: 0.001
   # extrapolate the roll/pitch rate too (false: the prediction keeps the last keyframe's roll and pitch, with the constant-velocity heading and translation)
   attitude_velocity: false
+  # std of a prior holding every keyframe's camera height at the first keyframe's (a camera carried or driven at a roughly constant height) [m] (0 = off)
+  height_prior_sigma: 0.10000000000000001
+  # add the pop-up ground plane as a measurement of every keyframe (the paper; it is popped up at the pose estimate itself, so it holds roll, pitch and height where they are)
+  ground_measurement: true
   # fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)
   damping: 1
 # feature odometry (odometry = features)

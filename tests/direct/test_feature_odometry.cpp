@@ -58,6 +58,51 @@ TEST(FeatureOdometry, CabinetConsecutiveKeyframesWithTrueDepth) {
   EXPECT_LT(er[er.size() / 2], 1.0);
 }
 
+// The rotation arbitration of the SLAM (vanishing points vs prediction) on
+// real matches of consecutive cabinet keyframes: the ground-truth relative
+// rotation explains more matches than the same rotation turned by 20 deg about
+// the camera's vertical. The signal is weak on these low-texture images
+// (measured: 59 % of the matches vs 40 %, true rotation ahead on 18 of 19
+// pairs; 10 deg: 45 %, 15 of 19), because a yaw error is partly absorbed by a
+// sideways translation and the matches cluster on the cabinet: enough to
+// catch a gross vanishing-point failure, not to rank close rotations.
+TEST(FeatureOdometry, EpipolarSupportPrefersTheTrueRotation) {
+  const Sequence seq = read_sequence(kCabinet);
+  const Camera cam = load_camera("tum-fr3");
+  FeatureOdometryOptions opt;
+  int pairs = 0, preferred = 0;
+  double frac_true = 0, frac_wrong = 0;
+  for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 3) {
+    const auto& a = seq.frames[k];
+    const auto& b = seq.frames[k + 1];
+    const FeatureFrame fa = extract_features(load_rgb(a.rgb_path), opt);
+    const FeatureFrame fb = extract_features(load_rgb(b.rgb_path), opt);
+    const std::vector<cv::DMatch> m = match_features(fa, fb, opt);
+    if (m.size() < 30) continue;
+    const Eigen::Matrix3d R = (b.T_world_cam_gt->inverse() * *a.T_world_cam_gt).rotation();  // R_cur_prev
+    const Eigen::Matrix3d R_wrong = Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * R;
+    const int s_true = epipolar_support(cam, fa, fb, m, R, opt);
+    const int s_wrong = epipolar_support(cam, fa, fb, m, R_wrong, opt);
+    ++pairs;
+    preferred += s_true > s_wrong;
+    frac_true += static_cast<double>(s_true) / static_cast<double>(m.size());
+    frac_wrong += static_cast<double>(s_wrong) / static_cast<double>(m.size());
+  }
+  ASSERT_GT(pairs, 10);
+  std::printf("epipolar support: true rotation preferred on %d / %d pairs, mean support %.2f vs %.2f\n", preferred,
+              pairs, frac_true / pairs, frac_wrong / pairs);
+  EXPECT_GE(preferred, pairs * 4 / 5);
+  EXPECT_LT(frac_wrong, 0.8 * frac_true);
+}
+
+TEST(FeatureOdometry, EpipolarSupportNeedsTwoMatches) {
+  FeatureFrame f;
+  f.keypoints = {cv::KeyPoint(100, 100, 7)};
+  const std::vector<cv::DMatch> one = {cv::DMatch(0, 0, 0.f)};
+  EXPECT_EQ(epipolar_support(load_camera("tum-fr3"), f, f, one, Eigen::Matrix3d::Identity(), FeatureOdometryOptions{}), 0);
+  EXPECT_EQ(epipolar_support(load_camera("tum-fr3"), f, f, {}, Eigen::Matrix3d::Identity(), FeatureOdometryOptions{}), 0);
+}
+
 TEST(FeatureOdometry, NoTextureNoEstimate) {
   const cv::Mat flat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   FeatureOdometryOptions opt;

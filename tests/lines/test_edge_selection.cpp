@@ -158,6 +158,40 @@ TEST(SelectGroundEdges, RecoversACornerFromBrokenPiecesAndClutter) {
   EXPECT_FALSE(sel.boundary.empty());
 }
 
+TEST(SelectGroundEdges, AngleToAVanishingPoint) {
+  const LineSegment s{{100, 100}, {200, 200}};  // midpoint (150, 150), direction (1, 1)
+  EXPECT_NEAR(angle_to_vanishing_point(s, Eigen::Vector3d(400, 400, 1)), 0.0, 1e-6);   // on its line
+  EXPECT_NEAR(angle_to_vanishing_point(s, Eigen::Vector3d(-800, -800, -2)), 0.0, 1e-6);  // same point, scaled
+  EXPECT_NEAR(angle_to_vanishing_point(s, Eigen::Vector3d(1, 1, 0)), 0.0, 1e-6);       // at infinity along it
+  EXPECT_NEAR(angle_to_vanishing_point(s, Eigen::Vector3d(300, 0, 1)), 90.0, 1e-6);    // (150, -150): perpendicular
+  EXPECT_NEAR(angle_to_vanishing_point(s, Eigen::Vector3d(1, 0, 0)), 45.0, 1e-6);
+}
+
+// A segment on the ground boundary that points at the vertical vanishing
+// point (a box corner seen from above leans ~20 deg off image-vertical, so
+// vertical_deg keeps it) is dropped when the attitude is known.
+TEST(SelectGroundEdges, DropsSegmentsThroughTheVerticalVanishingPoint) {
+  cv::Mat m(480, 640, CV_8UC1, cv::Scalar(255));
+  // Non-ground wedge right of the line (480, 410) - (590, 110), above the
+  // line (200, 290) - (480, 410): the floor boundary of a box's two sides.
+  std::vector<cv::Point> poly{{200, 290}, {480, 410}, {590, 110}, {590, 0}, {200, 0}};
+  cv::fillPoly(m, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(0));
+  const LineSegments lines{{{200, 290}, {480, 410}}, {{480, 410}, {590, 110}}};
+  // The second line extended downwards: the vertical VP below the image.
+  const Eigen::Vector2d a(480, 410), b(590, 110);
+  const Eigen::Vector2d vp2 = a + 2.0 * (a - b);
+  const Eigen::Vector3d vp(vp2.x(), vp2.y(), 1.0);
+  EdgeSelectionOptions opt;
+  opt.extend_px = 0;  // keep the edges as given
+  const EdgeSelection without = select_ground_edges(lines, m, opt);
+  const EdgeSelection with = select_ground_edges(lines, m, opt, &vp);
+  EXPECT_EQ(without.diag.n_non_vertical, 2);
+  EXPECT_EQ(without.edges.size(), 2u);
+  EXPECT_EQ(with.diag.n_non_vertical, 1);
+  ASSERT_EQ(with.edges.size(), 1u);
+  EXPECT_LT((with.edges[0].p1 - Eigen::Vector2d(480, 410)).norm(), 2.0);
+}
+
 TEST(SelectGroundEdges, BadInputGivesEmptyResultWithWarning) {
   const LineSegments lines{{{0, 300}, {300, 252}}};
   for (const cv::Mat& m : {cv::Mat(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)),

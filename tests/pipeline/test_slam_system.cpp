@@ -56,7 +56,7 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   Trajectory gt;
   for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
     const auto& f = seq.frames[i];
-    FrameInput in{f.timestamp, std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam};
+    FrameInput in{f.timestamp, std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam, {}};
     const KeyframeResult r = slam.process(in);
     EXPECT_TRUE(r.has_ground);
     EXPECT_GE(r.planes_measured, 2);  // the floor and at least one wall or box face
@@ -100,7 +100,7 @@ TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
     const auto& f = seq.frames[i];
     // Keyframes 2 and 3: no ground in the mask; keyframe 4: a black image.
     const bool blind = k == 2 || k == 3;
-    FrameInput in{f.timestamp, "f", k == 4 ? black : f.rgb, blind ? no_ground : f.ground_mask, f.T_world_cam};
+    FrameInput in{f.timestamp, "f", k == 4 ? black : f.rgb, blind ? no_ground : f.ground_mask, f.T_world_cam, {}};
     const KeyframeResult r = slam.process(in);
     EXPECT_TRUE(finite(r.T_world_cam));
     if (blind) {
@@ -188,30 +188,60 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
 
 // A wall x = 1 with its ground edge from y = 2.5 to 3.5 seen from the origin:
 // perpendicular distance 1 m, range to the polygon centre ~ |(1, 3, 1.25)|.
-TEST(SlamSystem, ObliqueWallRangeAndRejection) {
+TEST(SlamSystem, MeasurementRangeIsTheRangeToThePolygonCentre) {
   PoppedPlane w;
   w.label = PlaneLabel::kWall;
   w.plane_world = Plane::from_point_normal(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0));
   w.polygon_world = {{1, 2.5, 0}, {1, 3.5, 0}, {1, 3.5, 2.5}, {1, 2.5, 2.5}};
   w.distance_to_camera = 1.0;
   const SE3 T;  // camera at the origin
-  const double range = std::sqrt(1.0 + 9.0 + 1.25 * 1.25);
-  EXPECT_NEAR(measurement_range(w, T), range, 1e-12);
-  // Viewing angle asin(1 / 3.40) = 17.1 deg: kept at a 10 deg gate, dropped at 20.
-  EXPECT_FALSE(wall_too_oblique(w, T, 10.0));
-  EXPECT_TRUE(wall_too_oblique(w, T, 20.0));
-  EXPECT_FALSE(wall_too_oblique(w, T, 0.0));  // gate off
-  // A wall through the camera centre (seen exactly edge-on) is always dropped.
-  PoppedPlane edge_on = w;
-  edge_on.distance_to_camera = 0.0;
-  EXPECT_TRUE(wall_too_oblique(edge_on, T, 1.0));
-  // The ground keeps its own distance (camera height) and is never dropped.
+  EXPECT_NEAR(measurement_range(w, T), std::sqrt(1.0 + 9.0 + 1.25 * 1.25), 1e-12);
+  // The ground keeps its own distance (camera height).
   PoppedPlane g;
   g.label = PlaneLabel::kGround;
   g.distance_to_camera = 1.2;
   g.polygon_world = {{-1, 1, -1.2}, {1, 1, -1.2}, {1, 3, -1.2}};
   EXPECT_DOUBLE_EQ(measurement_range(g, T), 1.2);
-  EXPECT_FALSE(wall_too_oblique(g, T, 89.0));
+}
+
+// Camera 1 m above the floor at the origin looking along world +y (x right,
+// y down = world -z). A wall x = 1 whose ground edge starts at y = 2.5: the
+// nearest edge point (1, 2.5, 0) is sqrt(8.25) = 2.87 m away, viewing angle
+// asin(1 / 2.87) = 20.4 deg, however far down the corridor the edge runs.
+TEST(SlamSystem, ObliqueWallIsJudgedAtTheNearestPointOfItsGroundEdge) {
+  const Camera cam(500, 500, 320, 240, 640, 480);
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(1, 0, 0);
+  R.col(1) = Eigen::Vector3d(0, 0, -1);
+  R.col(2) = Eigen::Vector3d(0, 1, 0);
+  const SE3 T(R, Eigen::Vector3d(0, 0, 1));
+  auto pixel = [&](const Eigen::Vector3d& X) { return *cam.project(T.inverse() * X); };
+  PoppedPlane w;
+  w.label = PlaneLabel::kWall;
+  w.distance_to_camera = 1.0;
+  w.ground_edge = {pixel({1, 2.5, 0}), pixel({1, 3.5, 0})};
+  EXPECT_FALSE(wall_too_oblique(cam, w, T, 10.0));
+  EXPECT_TRUE(wall_too_oblique(cam, w, T, 25.0));
+  EXPECT_FALSE(wall_too_oblique(cam, w, T, 0.0));  // gate off
+  // A corridor side wall running to y = 12 m: its polygon centre is ~7.4 m
+  // away (7.8 deg), but its near end is as well conditioned as above.
+  PoppedPlane side = w;
+  side.ground_edge = {pixel({1, 2.5, 0}), pixel({1, 12, 0})};
+  EXPECT_FALSE(wall_too_oblique(cam, side, T, 10.0));
+  EXPECT_TRUE(wall_too_oblique(cam, side, T, 25.0));
+  // Seen exactly edge-on (through the camera centre): always dropped.
+  PoppedPlane edge_on = w;
+  edge_on.distance_to_camera = 0.0;
+  EXPECT_TRUE(wall_too_oblique(cam, edge_on, T, 1.0));
+  // An edge above the horizon does not meet the floor: dropped.
+  PoppedPlane sky = w;
+  sky.ground_edge = {Eigen::Vector2d(100, 100), Eigen::Vector2d(200, 100)};
+  EXPECT_TRUE(wall_too_oblique(cam, sky, T, 1.0));
+  // The ground is never dropped.
+  PoppedPlane g;
+  g.label = PlaneLabel::kGround;
+  g.distance_to_camera = 1.0;
+  EXPECT_FALSE(wall_too_oblique(cam, g, T, 89.0));
 }
 
 TEST(SlamSystem, LevelCameraPoseFromUpMatchesConvention) {
@@ -268,6 +298,60 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   // Every keyframe but the first has a previous one; allow 3 of 33 to fail.
   EXPECT_GE(js.at("keyframes_feature_odometry").get<int>(), 30);
   EXPECT_LT(ate_features, 0.5 * ate_cv) << "features " << ate_features << " m, constant velocity " << ate_cv << " m";
+}
+
+// The back end given the true motion (odometry = file with the ground truth
+// as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
+// factors, vanishing-point rotations and the height prior must not pull the
+// trajectory off it. Measured 0.072 m on the 8.27 m path (0.035 m without the
+// height prior, which the hand-held camera's 0.4 m height range works
+// against); the bound is the 2 % of the path. The feature odometry
+// gives 0.56 m here: the gap is the odometry, not the graph.
+TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_file_odometry";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  Trajectory odom;
+  for (const SequenceFrame& f : read_sequence(data).frames) odom.push_back({f.timestamp, *f.T_world_cam_gt});
+  write_trajectory((root / "odom.txt").string(), odom);
+  RunConfig cfg;
+  cfg.dataset = data;
+  cfg.camera = "tum-fr3";
+  cfg.odometry = (root / "odom.txt").string();
+  cfg.out = (root / "out").string();
+  cfg.init_from_gt = true;
+  cfg.keyframe_every = 1;
+  cfg.progress = false;
+  run_sequence(cfg);
+  const Trajectory est = read_trajectory((root / "out" / "trajectory.txt").string());
+  const Trajectory gt = read_trajectory((root / "out" / "groundtruth_keyframes.txt").string());
+  AteOptions ao;
+  ao.align = "none";
+  const AteResult ate = compute_ate(gt, est, ao);
+  EXPECT_LT(ate.stats.rmse, 0.02 * ate.gt_length) << "path " << ate.gt_length << " m";
+  std::ifstream stats(root / "out" / "stats.json");
+  const nlohmann::json js = nlohmann::json::parse(stats);
+  EXPECT_EQ(js.at("keyframes_file_odometry").get<int>(), js.at("keyframes").get<int>() - 1);
+  EXPECT_EQ(js.at("keyframes_feature_odometry").get<int>(), 0);
+
+  // Bad input: a missing odometry file and a malformed line name the file.
+  cfg.odometry = (root / "missing.txt").string();
+  EXPECT_THROW(run_sequence(cfg), InputError);
+  std::ofstream(root / "bad.txt") << "1.0 0 0 0 0 0 0 1\n2.0 0 0 zero 0 0 0 1\n";
+  cfg.odometry = (root / "bad.txt").string();
+  try {
+    run_sequence(cfg);
+    ADD_FAILURE() << "malformed odometry file accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.txt"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 2) << e.what();
+  }
+  // odometry = file in the config without a file.
+  std::ofstream(root / "file.yaml") << "odometry: file\n";
+  cfg.odometry.clear();
+  cfg.config = (root / "file.yaml").string();
+  EXPECT_THROW(run_sequence(cfg), Error);
 }
 
 // A keyframe's support: run-length encoding of its landmark ids and the depth

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <opencv2/core/hal/hal.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -114,6 +115,53 @@ std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur,
 }
 
 }  // namespace
+
+std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
+                                       const FeatureOdometryOptions& opt) {
+  return match(prev, cur, opt);
+}
+
+int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureFrame& cur,
+                     const std::vector<cv::DMatch>& matches, const Eigen::Matrix3d& R, const FeatureOdometryOptions& opt) {
+  // a_i = (R x_prev) x x_cur: the epipolar constraint is a_i . t = 0.
+  std::vector<Eigen::Vector3d> a, xr, xc;
+  for (const cv::DMatch& m : matches) {
+    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(m.queryIdx)].pt;
+    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
+    xr.push_back(R * cam.ray(Eigen::Vector2d(p.x, p.y)));
+    xc.push_back(cam.ray(Eigen::Vector2d(q.x, q.y)));
+    a.push_back(xr.back().cross(xc.back()));
+  }
+  const int n = static_cast<int>(a.size());
+  const double thr = opt.ransac_reprojection_px / cam.fx();  // in normalised coordinates
+  auto count = [&](const Eigen::Vector3d& t) {
+    int c = 0;
+    for (int i = 0; i < n; ++i) {
+      // Distance of x_cur to the epipolar line l = t x (R x_prev).
+      const Eigen::Vector3d l = t.cross(xr[static_cast<std::size_t>(i)]);
+      const double den = std::hypot(l.x(), l.y());
+      if (den < 1e-12) {
+        // x_prev on the epipole's ray: explained only by a pure rotation.
+        c += (xr[static_cast<std::size_t>(i)].hnormalized() - xc[static_cast<std::size_t>(i)].hnormalized()).norm() < thr;
+        continue;
+      }
+      c += std::abs(l.dot(xc[static_cast<std::size_t>(i)])) / den < thr;
+    }
+    return c;
+  };
+  int best = 0;
+  // Every pair of a deterministic sample (all pairs when few).
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> pick(0, std::max(n - 1, 0));
+  for (int it = 0; it < opt.ransac_iterations && n >= 2; ++it) {
+    const int i = pick(rng), j = pick(rng);
+    if (i == j) continue;
+    const Eigen::Vector3d t = a[static_cast<std::size_t>(i)].cross(a[static_cast<std::size_t>(j)]);
+    if (t.norm() < 1e-12) continue;
+    best = std::max(best, count(t.normalized()));
+  }
+  return best;
+}
 
 std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& f, const std::vector<Plane>& planes) {
   std::vector<double> z(f.keypoints.size(), 0.0);

@@ -11,6 +11,7 @@
 // and the caller keeps its motion model.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <opencv2/core/types.hpp>
 #include <optional>
 #include <vector>
 
@@ -87,6 +88,22 @@ struct OdometryEstimate {
 /// prev_depth: camera-z depth [m] per keypoint of prev (<= 0: unknown).
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& prev_depth,
                                    const FeatureFrame& cur, const FeatureOdometryOptions& opt);
+
+/// Lowe-ratio, mutually best descriptor matches prev -> cur within
+/// search_radius_px (queryIdx into prev, trainIdx into cur).
+std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
+                                       const FeatureOdometryOptions& opt);
+
+/// How many matches a candidate rotation R_cur_prev explains: the largest
+/// number within ransac_reprojection_px of their epipolar lines over
+/// translation directions t from 2-match samples, given R (x_cur^T [t]x R
+/// x_prev = 0 is linear in t). Needs no depth, so it can arbitrate between
+/// rotation estimates (vanishing points vs motion model) where the pop-up
+/// depth is missing or wrong. A wrong rotation of more than a few degrees
+/// cannot be absorbed by a translation for matches spread over the image.
+int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureFrame& cur,
+                     const std::vector<cv::DMatch>& matches, const Eigen::Matrix3d& R_cur_prev,
+                     const FeatureOdometryOptions& opt);
 
 /// Depth per keypoint from the plane it lies on: prev_planes_cam are the
 /// previous keyframe's planes in its camera frame (at its current pose

@@ -369,12 +369,13 @@ Sequence read_sequence(const std::string& dir, DatasetFormat fmt) {
 void to_standard_convention(Camera& cam, Sequence& seq) {
   if (!(cam.fy() < 0)) return;
   cam = cam.flip_y_convention();
+  for (SequenceFrame& f : seq.frames)
+    if (f.T_world_cam_gt) f.T_world_cam_gt = flip_y_pose(*f.T_world_cam_gt);
+}
+
+SE3 flip_y_pose(const SE3& T) {
   const Eigen::Matrix3d F = Eigen::Vector3d(1, -1, 1).asDiagonal();
-  for (SequenceFrame& f : seq.frames) {
-    if (!f.T_world_cam_gt) continue;
-    const SE3& T = *f.T_world_cam_gt;
-    f.T_world_cam_gt = SE3(Eigen::Matrix3d(F * T.rotation() * F), Eigen::Vector3d(F * T.translation()));
-  }
+  return SE3(Eigen::Matrix3d(F * T.rotation() * F), Eigen::Vector3d(F * T.translation()));
 }
 
 }  // namespace popslam

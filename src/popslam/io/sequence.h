@@ -85,5 +85,7 @@ Sequence read_sequence(const std::string& dir, DatasetFormat fmt = DatasetFormat
 /// T becomes F T F with F = diag(1, -1, 1) (a right-handed world again).
 /// No-op for fy > 0.
 void to_standard_convention(Camera& cam, Sequence& seq);
+/// The pose change of to_standard_convention: F T F, F = diag(1, -1, 1).
+SE3 flip_y_pose(const SE3& T);
 
 }  // namespace popslam

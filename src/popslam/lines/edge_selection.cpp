@@ -12,6 +12,7 @@
 namespace popslam {
 
 void EdgeSelectionOptions::check() const {
+  if (!(vertical_vp_deg >= 0 && vertical_vp_deg < 90)) throw Error("edge selection: vertical_vp_deg must be in [0, 90)");
   const double vals[] = {vertical_deg, min_length,  close_px,  overlap_px,      pre_merge_dist,
                          pre_merge_angle_deg, curve_border_px, post_short, bind_px, merge_dist,
                          merge_angle_deg, extend_px};
@@ -153,6 +154,16 @@ cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& xi, cv::Size image, do
   return r & cv::Rect(0, 0, image.width, image.height);
 }
 
+double angle_to_vanishing_point(const LineSegment& s, const Eigen::Vector3d& vp) {
+  const Eigen::Vector2d d = s.p1 - s.p0, m = 0.5 * (s.p0 + s.p1);
+  // Direction from the midpoint to vp (a direction itself when vp is at infinity).
+  const Eigen::Vector2d t = vp.head<2>() - m * vp.z();
+  const double dn = d.norm(), tn = t.norm();
+  if (!(dn > 0) || !(tn > 0)) return 0.0;
+  const double c = std::min(1.0, std::abs(d.dot(t)) / (dn * tn));
+  return std::acos(c) * 180.0 / M_PI;
+}
+
 namespace {
 
 // Point set with a uniform bucket grid: "is p within r of the curve" for
@@ -288,8 +299,8 @@ bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_p
 
 // ----------------------------------------------------------- the pipeline ---
 
-EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
-                                  const EdgeSelectionOptions& opt) {
+EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask, const EdgeSelectionOptions& opt,
+                                  const Eigen::Vector3d* vertical_vp) {
   opt.check();
   EdgeSelection res;
   auto& dg = res.diag;
@@ -327,6 +338,8 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
       continue;
     }
     if (std::abs(s.angle_deg()) > max_abs_angle) continue;
+    if (vertical_vp && opt.vertical_vp_deg > 0 && angle_to_vanishing_point(s, *vertical_vp) < opt.vertical_vp_deg)
+      continue;
     ++dg.n_non_vertical;
     if (!curve.within(s, opt.close_px)) continue;
     if (opt.require_ground_below &&

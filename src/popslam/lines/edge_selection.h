@@ -6,7 +6,10 @@
 //  1. xi = the boundary curve of the ground region: the outer contour of the
 //     largest ground component (after a morphological closing), without the
 //     points that lie on the image border.
-//  2. Candidates: non-vertical segments (|angle| <= 90 - vertical_deg) in
+//  2. Candidates: non-vertical segments (|angle| <= 90 - vertical_deg) that,
+//     when the vertical vanishing point is given (camera attitude known), do
+//     not point at it within vertical_vp_deg (3D vertical edges, e.g. a box's
+//     corner seen from above, lean away from image-vertical), in
 //     I_close (Eq. 2: every sample of the edge within close_px of xi);
 //     broken collinear pieces are joined (the paper's "a long straight line
 //     may be detected as two disconnected segments"), then short ones dropped.
@@ -33,6 +36,7 @@ namespace popslam {
 
 struct EdgeSelectionOptions {
   double vertical_deg = 15.0;
+  double vertical_vp_deg = 3.0;
   double min_length = 15.0;
   double close_px = 50.0;
   double overlap_px = 20.0;
@@ -56,6 +60,7 @@ struct EdgeSelectionOptions {
   template <class V>
   void visit(V& v) {
     v("vertical_deg", vertical_deg, "drop segments within this angle of vertical [deg]");
+    v("vertical_vp_deg", vertical_vp_deg, "with a known camera attitude: drop segments whose line passes within this angle of the vertical vanishing point (3D vertical edges) [deg] (0 = off)");
     v("min_length", min_length, "drop candidate segments shorter than this [px]");
     v("close_px", close_px, "delta_close of Eq. 2: max distance of every edge sample to the ground boundary xi [px]");
     v("overlap_px", overlap_px, "delta_ovlp of Eq. 3: max pairwise horizontal overlap of selected edges [px]");
@@ -145,8 +150,15 @@ cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& boundary, cv::Size ima
 /// mask type) gives an empty selection with a warning in diag.warnings (and
 /// in the log), never an exception or NaN. Segments with an endpoint more
 /// than 1 px outside the mask are dropped with a warning.
+/// vertical_vp: the image of the world's vertical direction, homogeneous
+/// (K R_world_cam^T e_z; third coordinate 0 when it is at infinity), or null
+/// when the attitude is unknown.
 EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
-                                  const EdgeSelectionOptions& opt = {});
+                                  const EdgeSelectionOptions& opt = {}, const Eigen::Vector3d* vertical_vp = nullptr);
+
+/// Angle [deg, 0..90] between a segment's line and the direction from its
+/// midpoint to the homogeneous image point vp (0: the line passes through vp).
+double angle_to_vanishing_point(const LineSegment& s, const Eigen::Vector3d& vp);
 
 /// Draws the selection over an image (xi yellow, candidates grey, selected
 /// edges red with endpoints) for inspection.

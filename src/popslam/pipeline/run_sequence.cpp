@@ -9,6 +9,7 @@
 #include "popslam/core/progress.h"
 #include "popslam/core/yaml_config.h"
 #include "popslam/eval/gt_planes.h"
+#include "popslam/io/associate.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
@@ -35,6 +36,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (cfg.init_from_gt) opt.init = "gt";
   if (cfg.keyframe_every > 0) opt.keyframe_every = cfg.keyframe_every;
   if (cfg.camera_height > 0) opt.camera_height = cfg.camera_height;
+  if (!cfg.odometry.empty()) opt.odometry = "file";
   if (!cfg.masks.empty()) {
     opt.segment.backend = "masks";
     opt.segment.masks.dir = cfg.masks;
@@ -59,6 +61,20 @@ RunSummary run_sequence(const RunConfig& cfg) {
                  fa.support, fa.rms);
   }
 
+  // External odometry: each keyframe takes the pose with the nearest stamp
+  // (TUM associate.py's 0.02 s), in the dataset's camera convention.
+  Trajectory odom;
+  std::vector<double> odom_stamps;
+  if (opt.odometry == "file") {
+    if (cfg.odometry.empty()) throw Error("odometry = file needs `popslam run --odometry FILE`");
+    odom = read_trajectory(cfg.odometry);
+    require(!odom.empty(), cfg.odometry, 0, "the odometry file has no poses");
+    for (StampedPose& p : odom) {
+      if (mirrored_gt) p.T_world_cam = flip_y_pose(p.T_world_cam);
+      odom_stamps.push_back(p.t);
+    }
+  }
+
   fs::create_directories(fs::path(cfg.out) / "depth");
   fs::create_directories(fs::path(cfg.out) / "labels");
   if (opt.depth_output == "keyframe") fs::create_directories(fs::path(cfg.out) / "planes");
@@ -80,6 +96,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
     // "masks") otherwise, else the configured segmenter.
     if (cfg.masks.empty() && !sf.mask_path.empty() && opt.segment.backend == "masks") in.ground_mask = load_mask(sf.mask_path);
     if (sf.T_world_cam_gt) in.T_world_cam_gt = T_floor_world * *sf.T_world_cam_gt;
+    if (const auto j = odom.empty() ? std::nullopt : nearest_stamp(odom_stamps, sf.timestamp)) in.T_odom_cam = odom[*j].T_world_cam;
     slam.process(in);
     progress.step();
   }

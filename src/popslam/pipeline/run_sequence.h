@@ -14,6 +14,7 @@ struct RunConfig {
   std::string config;             // SlamOptions YAML (empty = defaults)
   std::string masks;              // folder of <rgb stem>.png ground masks (empty = segmenter)
   std::string out;                // output folder (created)
+  std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry = file)
   bool init_from_gt = false;      // overrides options.init
   int keyframe_every = 0;         // > 0 overrides options.keyframe_every
   double camera_height = 0;       // > 0 overrides options.camera_height

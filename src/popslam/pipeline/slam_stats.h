@@ -23,6 +23,7 @@ struct SlamStats {
   int keyframes_without_ground = 0;    // no ground visible: motion model only
   int keyframes_without_planes = 0;    // nothing popped up
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
+  int keyframes_file_odometry = 0;     // motion from the external odometry file
   int keyframes_under_constrained = 0; // observed normals span < 3 directions
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected

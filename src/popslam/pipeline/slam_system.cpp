@@ -17,6 +17,9 @@ namespace popslam {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// Fewer matches cannot tell two rotations apart (8: the classical minimum
+// for a two-view geometry with a margin over the 2 a translation needs).
+constexpr int kMinArbitrationMatches = 8;
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -46,9 +49,15 @@ double measurement_range(const PoppedPlane& p, const SE3& T_world_cam) {
   return std::isfinite(range) ? std::max(range, p.distance_to_camera) : p.distance_to_camera;
 }
 
-bool wall_too_oblique(const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg) {
+bool wall_too_oblique(const Camera& cam, const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg) {
   if (p.label != PlaneLabel::kWall || min_view_angle_deg <= 0) return false;
-  const double range = measurement_range(p, T_world_cam);
+  const auto P0 = back_project_to_ground(cam, T_world_cam, p.ground_edge.p0);
+  const auto P1 = back_project_to_ground(cam, T_world_cam, p.ground_edge.p1);
+  if (!P0 || !P1) return true;
+  // Nearest point of the 3D ground edge to the camera centre.
+  const Eigen::Vector3d C = T_world_cam.translation(), e = *P1 - *P0;
+  const double s = e.squaredNorm() > 0 ? std::clamp((C - *P0).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double range = (*P0 + s * e - C).norm();
   if (!(range > 0)) return true;
   return p.distance_to_camera / range < std::sin(min_view_angle_deg * M_PI / 180.0);
 }
@@ -77,6 +86,7 @@ struct KeyframeData {
   std::vector<FactorId> factor;     // per plane, -1 = no plane factor (wall by edge only)
   std::vector<PixelSample> pixels;
   FeatureFrame features;            // plane = index into planes (odometry = features)
+  std::optional<SE3> T_odom_cam;    // odometry = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
 };
 
@@ -88,6 +98,8 @@ void MotionOptions::check() const {
       !pos(first_pose_sigma_rotation_deg) || !pos(ground_prior_sigma_deg) || !pos(ground_prior_sigma_offset))
     throw Error("motion options: every sigma must be > 0");
   if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
+  if (!(height_prior_sigma >= 0 && std::isfinite(height_prior_sigma)))
+    throw Error("motion options: height_prior_sigma must be >= 0");
 }
 
 void SlamOptions::check() const {
@@ -102,11 +114,15 @@ void SlamOptions::check() const {
     throw Error("slam options: min_wall_view_angle_deg must be in [0, 90)");
   if (!(vp_gate_deg > 0)) throw Error("slam options: vp_gate_deg must be > 0");
   if (!(vp_rotation_sigma_deg >= 0)) throw Error("slam options: vp_rotation_sigma_deg must be >= 0");
+  if (!(vp_rotation_agree_deg > 0 && vp_rotation_agree_deg < 45))
+    throw Error("slam options: vp_rotation_agree_deg must be in (0, 45)");
   if (!(vp_rotation_gate_deg > 0 && vp_rotation_gate_deg < 45))
     throw Error("slam options: vp_rotation_gate_deg must be in (0, 45)");
   if (vp_rotation_min_horizontal < 0) throw Error("slam options: vp_rotation_min_horizontal must be >= 0");
-  if (odometry != "features" && odometry != "constant_velocity")
-    throw Error("slam options: odometry must be features or constant_velocity, not '" + odometry + "'");
+  if (odometry != "features" && odometry != "constant_velocity" && odometry != "file")
+    throw Error("slam options: odometry must be features, constant_velocity or file, not '" + odometry + "'");
+  if (!(odometry_file_sigma_translation > 0) || !(odometry_file_sigma_rotation_deg > 0))
+    throw Error("slam options: the odometry_file sigmas must be > 0");
   features.check();
   if (wall_factor != "plane" && wall_factor != "edge" && wall_factor != "both")
     throw Error("slam options: wall_factor must be plane, edge or both, not '" + wall_factor + "'");
@@ -135,14 +151,16 @@ struct SlamSystem::Impl {
   std::unique_ptr<GroundSegmenter> segmenter;
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
-  // World-from-Manhattan rotation from the first keyframe's vanishing points
-  // and its initial pose (vp_rotation_sigma_deg > 0; when the first keyframe
-  // has no usable estimate the option stays inactive for the run).
+  // World-from-Manhattan rotation (vp_rotation_sigma_deg > 0): first from
+  // the first keyframe's vanishing points and its initial pose, then the
+  // mean over the keyframes that used it (update_manhattan_frame). When the
+  // first keyframe has no usable estimate the option stays inactive.
   std::optional<Eigen::Matrix3d> R_world_manhattan;
 
   // Camera rotation from the Manhattan frame: R_wm Rz(i 90 deg) R_mc, the
   // candidate i closest to the prediction. nullopt without a usable estimate.
-  std::optional<Eigen::Matrix3d> vp_rotation(const LineSegments& lines, const Eigen::Matrix3d& R_pred, bool first) {
+  std::optional<Eigen::Matrix3d> vp_rotation(const LineSegments& lines, const Eigen::Matrix3d& R_pred, bool first,
+                                             double gate_deg) {
     const VanishingPointResult vp = estimate_manhattan_rotation(cam, lines, opt.manhattan);
     if (!vp.ok) return std::nullopt;
     int horizontal = 0;
@@ -150,22 +168,46 @@ struct SlamSystem::Impl {
     if (horizontal < opt.vp_rotation_min_horizontal) return std::nullopt;
     const Eigen::Matrix3d R_mc = vp.R_world_cam;
     if (!R_world_manhattan) {
-      if (first) R_world_manhattan = Eigen::Matrix3d(R_pred * R_mc.transpose());
+      if (first) R_world_manhattan = manhattan_first = Eigen::Matrix3d(R_pred * R_mc.transpose());
       return std::nullopt;
     }
     double best = 1e9;
-    Eigen::Matrix3d R_best;
+    Eigen::Matrix3d R_best, R_zmc;
     for (int i = 0; i < 4; ++i) {
-      const Eigen::Matrix3d R = *R_world_manhattan * Eigen::AngleAxisd(i * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_mc;
+      const Eigen::Matrix3d Rz = Eigen::AngleAxisd(i * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_mc;
+      const Eigen::Matrix3d R = *R_world_manhattan * Rz;
       const double ang = Eigen::AngleAxisd(R_pred.transpose() * R).angle();
       if (ang < best) {
         best = ang;
         R_best = R;
+        R_zmc = Rz;
       }
     }
-    if (best > opt.vp_rotation_gate_deg * kDeg) return std::nullopt;
+    if (best > gate_deg * kDeg) return std::nullopt;
+    last_vp_zmc = R_zmc;
     return R_best;
   }
+  std::optional<Eigen::Matrix3d> last_vp_zmc;  // Rz(i) R_mc of the last accepted estimate
+  // Keyframes whose vanishing-point rotation was used, with its Rz(i) R_mc:
+  // each gives a sample R_wc R_mc^T Rz(i)^T of the Manhattan frame.
+  std::vector<std::pair<PoseId, Eigen::Matrix3d>> manhattan_samples;
+  // The Manhattan frame in the world as the chordal mean of the samples at
+  // the current pose estimates: the first keyframe's vanishing-point error
+  // (1-3 deg on TUM) is averaged out instead of biasing every later rotation.
+  void update_manhattan_frame() {
+    if (manhattan_samples.empty() || !manhattan_first) return;
+    Eigen::Matrix3d S = *manhattan_first;  // the first keyframe's sample
+    for (const auto& [pose, Rz] : manhattan_samples) S += graph.pose(pose).rotation() * Rz.transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+    if (R.determinant() < 0) {
+      Eigen::Matrix3d U = svd.matrixU();
+      U.col(2) *= -1;
+      R = U * svd.matrixV().transpose();
+    }
+    if (R.allFinite()) R_world_manhattan = R;
+  }
+  std::optional<Eigen::Matrix3d> manhattan_first;
 
   std::vector<KeyframeData> kfs;
   SlamStats stats;
@@ -351,6 +393,15 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (e.ok) odo = e;
     }
   }
+  if (m.opt.odometry == "file" && k > 0 && f.T_odom_cam && m.kfs.back().T_odom_cam) {
+    // Relative motions do not depend on the odometry's world frame.
+    OdometryEstimate e;
+    e.ok = true;
+    e.T_prev_cur = m.kfs.back().T_odom_cam->inverse() * *f.T_odom_cam;
+    e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_translation),
+                                        Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_rotation_deg * kDeg));
+    if (finite_pose(e.T_prev_cur)) odo = e;
+  }
   r.odometry_ok = odo.has_value();
   r.ms_odometry = ms_since(t0);
   SE3 T_pred = k == 0 ? m.initial_pose(f, lines)
@@ -387,13 +438,38 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // Optional full rotation from the Manhattan vanishing points (not in the
   // paper): drift-free yaw in a Manhattan scene, so association survives
   // fast turns the motion model cannot follow.
+  bool vp_used = false;
   if (m.opt.vp_rotation_sigma_deg > 0) {
-    if (const auto R = m.vp_rotation(lines, T_pred.rotation(), k == 0); R && k > 0) {
+    auto R = m.vp_rotation(lines, T_pred.rotation(), k == 0, m.opt.vp_rotation_gate_deg);
+    // A vanishing-point rotation far from the prediction is either the
+    // correction of a fast turn or a wrong Manhattan estimate (few lines, a
+    // non-Manhattan object): the feature matches decide, through how many of
+    // them each rotation explains. Without matches the odometry's
+    // prediction is kept when it came from the odometry.
+    if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
+      const KeyframeData& prev = m.kfs.back();
+      const std::vector<cv::DMatch> matches = match_features(prev.features, features, m.opt.features);
+      if (static_cast<int>(matches.size()) >= kMinArbitrationMatches) {
+        const Eigen::Matrix3d R_prev = m.graph.pose(prev.pose).rotation();
+        const int s_vp = epipolar_support(m.cam, prev.features, features, matches, R->transpose() * R_prev, m.opt.features);
+        const int s_pred = epipolar_support(m.cam, prev.features, features, matches,
+                                            T_pred.rotation().transpose() * R_prev, m.opt.features);
+        spdlog::debug("kf {} vp rotation {:.1f} deg from the prediction: epipolar support {} vs {} of {} matches", k,
+                      Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() / kDeg, s_vp, s_pred, matches.size());
+        // Support counts of a few dozen poor matches are noisy: only a clear
+        // loss (under half the prediction's) rejects the vanishing points.
+        if (2 * s_vp < s_pred) R.reset();
+      } else if (odo) {
+        R.reset();
+      }
+    }
+    if (R && k > 0) {
       if (f.T_world_cam_gt)
         spdlog::debug("kf {} vp rotation: {:.2f} deg from gt (prediction {:.2f} deg)", k,
                       Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * *R).angle() / kDeg,
                       Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * T_pred.rotation()).angle() / kDeg);
       T_pred = SE3(*R, Eigen::Vector3d(T_pred.translation()));
+      vp_used = true;
       Matrix6d L = Matrix6d::Zero();
       L.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() / (m.opt.vp_rotation_sigma_deg * kDeg);
       vp_prior.emplace(T_pred, L);
@@ -422,7 +498,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // 2. Ground-wall edges.
   t0 = std::chrono::steady_clock::now();
   EdgeSelection sel;
-  if (!mask.empty()) sel = select_ground_edges(lines, mask, m.opt.edges);
+  const Eigen::Vector3d vvp = vertical_vanishing_point(m.cam, T_pred);
+  if (!mask.empty()) sel = select_ground_edges(lines, mask, m.opt.edges, &vvp);
   r.ms_lines_edges += ms_since(t0);
 
   // 3. Pop-up at the predicted pose.
@@ -436,6 +513,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   KeyframeData kf;
   kf.stamp = f.timestamp;
   kf.stem = f.stem;
+  kf.T_odom_cam = f.T_odom_cam;
   std::vector<int> plane_of_model(model.planes.size(), -1);  // model index -> kf.planes index
   std::vector<PlaneObservation> obs;
   for (std::size_t i = 0; i < model.planes.size(); ++i) {
@@ -443,7 +521,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     if (!p.good || p.label == PlaneLabel::kNone || !p.plane_cam.coeffs().allFinite() ||
         !p.plane_world.coeffs().allFinite())
       continue;
-    if (wall_too_oblique(p, T_pred, m.opt.min_wall_view_angle_deg)) {
+    if (wall_too_oblique(m.cam, p, T_pred, m.opt.min_wall_view_angle_deg)) {
       ++r.planes_oblique;
       continue;
     }
@@ -488,6 +566,14 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
   if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
+  if (m.opt.motion.height_prior_sigma > 0 && k > 0) {
+    // Error Log(P^-1 T) has rho ~ R_P^T (t - t_P): its world-z part is row 2 of R_P.
+    const double h0 = m.graph.pose(m.kfs.front().pose).translation().z();
+    const SE3 P(Eigen::Matrix3d(T_pred.rotation()), Eigen::Vector3d(T_pred.translation().x(), T_pred.translation().y(), h0));
+    Matrix6d L = Matrix6d::Zero();
+    L.block<1, 3>(2, 0) = P.rotation().row(2) / m.opt.motion.height_prior_sigma;
+    m.graph.add_pose_prior(kf.pose, P, L);
+  }
   for (std::size_t i = 0; i < kf.planes.size(); ++i) {
     const PoppedPlane& p = kf.planes[i];
     int id = assoc[i];
@@ -511,7 +597,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,
                               Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()), m.opt.edge_sigma_px);
     }
-    const bool plane_factor = !edge || m.opt.wall_factor == "both";
+    const bool plane_factor = (!edge || m.opt.wall_factor == "both") &&
+                              (p.label != PlaneLabel::kGround || m.opt.motion.ground_measurement);
     kf.factor.push_back(plane_factor ? m.graph.add_plane_measurement(kf.pose, gid, p.plane_cam, m.sqrt_info(p, T_pred))
                                      : -1);
     if (p.label == PlaneLabel::kGround) r.has_ground = true;
@@ -555,6 +642,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   m.solve(batch, &r);
   m.re_pop_all();
   m.pull_planes();
+  if (vp_used && m.last_vp_zmc) {
+    m.manhattan_samples.emplace_back(m.kfs.back().pose, *m.last_vp_zmc);
+    m.update_manhattan_frame();
+  }
   r.ms_optimisation = ms_since(t0);
 
   r.T_world_cam = m.graph.pose(m.kfs.back().pose);
@@ -577,7 +668,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.under_constrained = !pc.fully_constrained;
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
   if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
-  if (r.odometry_ok) ++m.stats.keyframes_feature_odometry;
+  if (r.odometry_ok) ++(m.opt.odometry == "file" ? m.stats.keyframes_file_odometry : m.stats.keyframes_feature_odometry);
   if (r.under_constrained) ++m.stats.keyframes_under_constrained;
   r.ms_total = ms_since(t_total);
   auto& st = m.stats.stage_ms;

@@ -7,12 +7,20 @@
 //      + PnP on its pop-up depth, direct/feature_odometry.h) when it
 //      succeeds, else constant velocity on the optimised keyframe poses,
 //      T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}) (k = 0: the initial pose, k = 1: T_0),
-//      roll and pitch kept at T_{k-1}'s unless motion.attitude_velocity;
+//      roll and pitch kept at T_{k-1}'s unless motion.attitude_velocity
+//      (odometry = file: the relative motion of an external odometry);
+//      then the rotation from the Manhattan vanishing points, which also
+//      enters the graph as a rotation prior (vp_rotation_sigma_deg; a
+//      disagreement with the prediction is arbitrated by the feature
+//      matches, direct/feature_odometry.h epipolar_support);
 //   3. pop-up (Sec. III-C) at the predicted pose: ground + good walls;
 //   4. data association (Sec. IV-C, mapping/plane_association.h);
 //   5. factor graph (backend/): pose node, odometry factor (features or
 //      constant velocity), ground-edge factors of the walls,
 //      plane measurement factors (noise grows with the camera-plane distance),
+//      a weak prior holding the camera height at the first keyframe's
+//      (motion.height_prior_sigma: the pop-up's scale is the camera height,
+//      which nothing else observes once the walls in view are new),
 //      new landmarks from pi_w = T^-T pi_c; a prior on the first pose and on
 //      the ground landmark (z = 0) fix the gauge;
 //   6. optimisation (incremental; a batch solve every batch_every keyframes);
@@ -63,6 +71,8 @@ struct MotionOptions {
   double ground_prior_sigma_offset = 0.001;
   double damping = 1.0;
   bool attitude_velocity = false;
+  double height_prior_sigma = 0.1;
+  bool ground_measurement = true;
 
   template <class V>
   void visit(V& v) {
@@ -73,6 +83,8 @@ struct MotionOptions {
     v("ground_prior_sigma_deg", ground_prior_sigma_deg, "std of the prior tying the ground landmark normal to world up [deg]");
     v("ground_prior_sigma_offset", ground_prior_sigma_offset, "std of the prior tying the ground landmark to z = 0 [m]");
     v("attitude_velocity", attitude_velocity, "extrapolate the roll/pitch rate too (false: the prediction keeps the last keyframe's roll and pitch, with the constant-velocity heading and translation)");
+    v("height_prior_sigma", height_prior_sigma, "std of a prior holding every keyframe's camera height at the first keyframe's (a camera carried or driven at a roughly constant height) [m] (0 = off)");
+    v("ground_measurement", ground_measurement, "add the pop-up ground plane as a measurement of every keyframe (the paper; it is popped up at the pose estimate itself, so it holds roll, pitch and height where they are)");
     v("damping", damping, "fraction of the last keyframe motion predicted for the next (1 = constant velocity, 0 = constant pose)");
   }
   void check() const;
@@ -87,12 +99,15 @@ struct SlamOptions {
   int cloud_step = 4;
   double vp_attitude_sigma_deg = 0.0;
   double vp_gate_deg = 5.0;
-  double vp_rotation_sigma_deg = 0.0;
+  double vp_rotation_sigma_deg = 1.0;
   double vp_rotation_gate_deg = 30.0;
+  double vp_rotation_agree_deg = 5.0;
   int vp_rotation_min_horizontal = 4;
   double min_wall_view_angle_deg = 10.0;
   std::string odometry = "features";
   std::string wall_factor = "both";
+  double odometry_file_sigma_translation = 0.02;
+  double odometry_file_sigma_rotation_deg = 0.5;
   double edge_sigma_px = 20.0;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
@@ -121,10 +136,13 @@ struct SlamOptions {
     v("manhattan", manhattan, "Manhattan vanishing points (popup/): world up for init = vp and the attitude prior");
     v("vp_rotation_sigma_deg", vp_rotation_sigma_deg, "full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene");
     v("vp_rotation_gate_deg", vp_rotation_gate_deg, "ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)");
+    v("vp_rotation_agree_deg", vp_rotation_agree_deg, "a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]");
     v("vp_rotation_min_horizontal", vp_rotation_min_horizontal, "segments needed on the horizontal vanishing points for the yaw to count");
     v("vp_gate_deg", vp_gate_deg, "ignore a vanishing-point attitude farther than this from the prediction [deg]");
     v("min_wall_view_angle_deg", min_wall_view_angle_deg, "drop a wall seen at a smaller angle than this between the line of sight to its centre and the wall [deg] (edge-on pop-ups are ill-conditioned; 0 = keep all)");
-    v("odometry", odometry, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model) or constant_velocity (the paper's Pop-up Plane SLAM)");
+    v("odometry", odometry, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model), constant_velocity (the paper's Pop-up Plane SLAM) or file (relative motions of a metric external odometry, `popslam run --odometry FILE`; the motion model where it has no pose)");
+    v("odometry_file_sigma_translation", odometry_file_sigma_translation, "odometry = file: std of a keyframe-to-keyframe translation [m]");
+    v("odometry_file_sigma_rotation_deg", odometry_file_sigma_rotation_deg, "odometry = file: std of a keyframe-to-keyframe rotation [deg]");
     v("wall_factor", wall_factor, "how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both");
     v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
@@ -151,6 +169,7 @@ struct FrameInput {
   cv::Mat rgb;               // 8-bit BGR
   cv::Mat ground_mask;       // optional CV_8U 255 = ground (masks backend)
   std::optional<SE3> T_world_cam_gt;  // used only for init = gt on the first keyframe
+  std::optional<SE3> T_odom_cam;      // odometry = file: this frame's pose in the odometry's own world frame
 };
 
 /// What happened at one keyframe (value out).
@@ -190,10 +209,13 @@ SE3 pose_from_up(const Eigen::Vector3d& up_cam, double height);
 /// perpendicular distance); other planes: their distance_to_camera. The
 /// plane measurement noise grows with it (Sec. IV-B).
 double measurement_range(const PoppedPlane& p, const SE3& T_world_cam);
-/// True for a wall whose sine of the viewing angle, distance_to_camera /
-/// measurement_range, is below sin(min_view_angle_deg): seen nearly edge-on,
-/// its pop-up normal is ill-conditioned.
-bool wall_too_oblique(const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg);
+/// True for a wall whose sine of the viewing angle, distance_to_camera over
+/// the range to the nearest point of its ground edge, is below
+/// sin(min_view_angle_deg): seen nearly edge-on all along, its pop-up normal
+/// is ill-conditioned. (The nearest point, not the polygon centre: a corridor
+/// side wall starts beside the camera and is well conditioned although its
+/// centre is far down the corridor.)
+bool wall_too_oblique(const Camera& cam, const PoppedPlane& p, const SE3& T_world_cam, double min_view_angle_deg);
 
 class SlamSystem {
  public:

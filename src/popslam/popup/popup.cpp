@@ -123,6 +123,11 @@ RollPitchHeight roll_pitch_height(const SE3& T) {
 
 Plane ground_plane_cam(const SE3& T_world_cam) { return Plane(Eigen::Vector4d(0, 0, 1, 0)).transformed_to(T_world_cam); }
 
+Eigen::Vector3d vertical_vanishing_point(const Camera& cam, const SE3& T_world_cam) {
+  const Eigen::Vector3d up = T_world_cam.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  return Eigen::Vector3d(cam.fx() * up.x() + cam.cx() * up.z(), cam.fy() * up.y() + cam.cy() * up.z(), up.z());
+}
+
 std::optional<Eigen::Vector3d> back_project_to_ground(const Camera& cam, const SE3& T, const Eigen::Vector2d& uv) {
   const Eigen::Vector3d t = T.translation();
   if (!(t.z() > 0)) return std::nullopt;

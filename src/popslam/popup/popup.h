@@ -47,6 +47,10 @@ RollPitchHeight roll_pitch_height(const SE3& T_world_cam);
 /// The floor in the camera frame: pi_gnd,c = T_world_cam^T (0, 0, 1, 0).
 Plane ground_plane_cam(const SE3& T_world_cam);
 
+/// Image of the world's vertical direction, homogeneous: K R_world_cam^T e_z
+/// (edge selection drops segments through it: 3D vertical edges).
+Eigen::Vector3d vertical_vanishing_point(const Camera& cam, const SE3& T_world_cam);
+
 /// Intersection of the ray through pixel uv with the floor z = 0, in world
 /// coordinates (z set to exactly 0); nullopt when the ray does not hit the
 /// floor in front of the camera (pixel at or above the horizon, camera at or

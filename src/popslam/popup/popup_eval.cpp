@@ -96,7 +96,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       if (sr.ok) mask = sr.mask;
     }
     const LineSegments lines = detect_lines(rgb, opt.lines);
-    const EdgeSelection sel = select_ground_edges(lines, mask, opt.edges);
+    const Eigen::Vector3d vvp = vertical_vanishing_point(cam, T);
+    const EdgeSelection sel = select_ground_edges(lines, mask, opt.edges, &vvp);
     // The VP frame is part of the pop-up when walls are snapped to it.
     std::optional<VanishingPointResult> vp;
     if (opt.popup.snap_walls_to_manhattan) vp = estimate_manhattan_rotation(cam, lines, opt.vp);
