@@ -66,8 +66,23 @@ void BM_MatchAndPnP(benchmark::State& st) {
   st.counters["ok"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
 }
 
+void BM_Match(benchmark::State& st) {
+  FeatureOdometryOptions opt;
+  opt.max_features = static_cast<int>(st.range(0));
+  std::vector<std::pair<FeatureFrame, FeatureFrame>> ff;
+  for (const Pair& p : pairs()) ff.emplace_back(extract_features(p.a, opt), extract_features(p.b, opt));
+  std::size_t i = 0;
+  double n = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ % ff.size();
+    n += static_cast<double>(match_features(ff[k].first, ff[k].second, opt).size());
+  }
+  st.counters["matches"] = benchmark::Counter(n, benchmark::Counter::kAvgIterations);
+}
+
 }  // namespace
 
+BENCHMARK(BM_Match)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MatchAndPnP)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -275,7 +275,7 @@ popup:
   # the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]
   manhattan_max_gravity_deg: 3
   # compute the per-pixel depth standard deviation
-  compute_sigma: true
+  compute_sigma: false
   # pixel noise of edge endpoints and pixels [px]
   sigma_px: 1
   # roll uncertainty [deg]

@@ -159,9 +159,8 @@ struct SlamSystem::Impl {
 
   // Camera rotation from the Manhattan frame: R_wm Rz(i 90 deg) R_mc, the
   // candidate i closest to the prediction. nullopt without a usable estimate.
-  std::optional<Eigen::Matrix3d> vp_rotation(const LineSegments& lines, const Eigen::Matrix3d& R_pred, bool first,
+  std::optional<Eigen::Matrix3d> vp_rotation(const VanishingPointResult& vp, const Eigen::Matrix3d& R_pred, bool first,
                                              double gate_deg) {
-    const VanishingPointResult vp = estimate_manhattan_rotation(cam, lines, opt.manhattan);
     if (!vp.ok) return std::nullopt;
     int horizontal = 0;
     for (int a : vp.assignment) horizontal += (a == 0 || a == 1);
@@ -235,19 +234,18 @@ struct SlamSystem::Impl {
   // frames with an estimate): TUM cabinet 0.48 / 2.1 deg on 57 of 58 frames
   // (vertical only: 0.49 / 2.5 deg on 25), ICL kt3 0.17 / 0.30 deg (0.38 /
   // 0.73), so the one estimator serves both init = vp and the attitude prior.
-  std::optional<UpDirection> up_direction(const LineSegments& lines) const {
-    const VanishingPointResult r = estimate_manhattan_rotation(cam, lines, opt.manhattan);
+  static std::optional<UpDirection> up_direction(const VanishingPointResult& r) {
     if (!r.ok) return std::nullopt;
     return UpDirection{r.R_world_cam.row(2).transpose().normalized(), r.inliers};
   }
 
-  SE3 initial_pose(const FrameInput& f, const LineSegments& lines) {
+  SE3 initial_pose(const FrameInput& f, const VanishingPointResult& vp) {
     if (opt.init == "gt") {
       if (!f.T_world_cam_gt) throw Error("init = gt needs a ground-truth pose for the first keyframe (" + f.stem + ")");
       stats.init = "gt";
       return *f.T_world_cam_gt;
     }
-    if (const auto up = up_direction(lines)) {
+    if (const auto up = up_direction(vp)) {
       stats.init = "vp";
       spdlog::info("init from the vertical vanishing point ({} segments), camera height {} m", up->inliers,
                    opt.camera_height);
@@ -373,6 +371,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // Lines first: the vanishing-point start needs them before the pose.
   auto t0 = std::chrono::steady_clock::now();
   const LineSegments lines = f.rgb.empty() ? LineSegments{} : detect_lines(f.rgb, m.opt.lines);
+  // The Manhattan frame of this image, once: start (init = vp), attitude
+  // and rotation priors.
+  const VanishingPointResult vp =
+      lines.empty() ? VanishingPointResult{} : estimate_manhattan_rotation(m.cam, lines, m.opt.manhattan);
   r.ms_lines_edges = ms_since(t0);
 
   // Pose prediction: feature odometry, else constant velocity.
@@ -404,7 +406,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   }
   r.odometry_ok = odo.has_value();
   r.ms_odometry = ms_since(t0);
-  SE3 T_pred = k == 0 ? m.initial_pose(f, lines)
+  SE3 T_pred = k == 0 ? m.initial_pose(f, vp)
                : odo  ? m.graph.pose(m.kfs.back().pose) * odo->T_prev_cur
                       : m.predict(k);
   if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
@@ -412,7 +414,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // attitude measurement): corrects the prediction and adds a prior.
   std::optional<std::pair<SE3, Matrix6d>> vp_prior;
   if (m.opt.vp_attitude_sigma_deg > 0 && k > 0) {
-    if (const auto up = m.up_direction(lines)) {
+    if (const auto up = m.up_direction(vp)) {
       const Eigen::Vector3d u_pred = T_pred.rotation().transpose() * Eigen::Vector3d::UnitZ();
       const double ang = std::acos(std::clamp(u_pred.dot(up->up_cam), -1.0, 1.0));
       if (f.T_world_cam_gt) {
@@ -440,7 +442,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // fast turns the motion model cannot follow.
   bool vp_used = false;
   if (m.opt.vp_rotation_sigma_deg > 0) {
-    auto R = m.vp_rotation(lines, T_pred.rotation(), k == 0, m.opt.vp_rotation_gate_deg);
+    auto R = m.vp_rotation(vp, T_pred.rotation(), k == 0, m.opt.vp_rotation_gate_deg);
     // A vanishing-point rotation far from the prediction is either the
     // correction of a fast turn or a wrong Manhattan estimate (few lines, a
     // non-Manhattan object): the feature matches decide, through how many of
@@ -505,6 +507,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // 3. Pop-up at the predicted pose.
   t0 = std::chrono::steady_clock::now();
   PopupModel model;
+  // Walls are not snapped to the Manhattan frame here (no lines or frame
+  // passed): tried, it moved ATE both ways (cabinet 6 -> 21 %, held-out
+  // synthetic 3.0 -> 2.1 % on loop60), so the SLAM keeps the edge normals.
   if (!mask.empty()) model = pop_up(m.cam, T_pred, sel.edges, mask, m.opt.popup);
   r.ms_popup = ms_since(t0);
 

@@ -117,7 +117,12 @@ struct SlamOptions {
   SegmentOptions segment;
   LineDetectorOptions lines;
   EdgeSelectionOptions edges;
-  PopupOptions popup;
+  // The SLAM does not use the per-pixel depth sigma (5 of the pop-up's 6 ms).
+  PopupOptions popup = [] {
+    PopupOptions p;
+    p.compute_sigma = false;
+    return p;
+  }();
   AssociationOptions association;
   PlaneGraphOptions backend;
   PlaneNoiseOptions plane_noise;

@@ -34,8 +34,11 @@
 // floor re-fitted per frame): mean floor IoU 0.60 on the corridor samples
 // (0.66 with a level-camera hint), 0.19 on ICL kt3 and 0.91 on TUM
 // fr3/cabinet. Known failures: furniture whose colour matches the floor and
-// that touches the floor run is swallowed (ICL: the desk dominates the bottom
-// band, so the seed *is* the desk colour; bright corridor walls);
+// that touches the floor run is swallowed (ICL: the dark desk front and the
+// carpet differ by only ~5-7 units in Lab a, b, i.e. share one 16-unit chroma
+// bin, and the desk fills the bottom band; in about half of the kt3 frames the
+// floor covers < 2.5% of the image, away from the bottom band; bright
+// corridor walls);
 // multi-coloured floors (corridor rgb_0700 tiles) keep only the seed colour
 // unless seed_second_mode_fraction is set; far, differently lit floor is missed.
 #include <opencv2/core.hpp>
