@@ -187,7 +187,7 @@ edges:
   # only edges with ground just below them are candidates (a ground-wall edge has the floor below it; an object's top edge seen from above has it above)
   require_ground_below: true
   # how far below an edge a run of ground rows is looked for [px]
-  ground_below_px: 25
+  ground_below_px: 45
   # consecutive ground rows that count as ground below an edge
   ground_run_px: 3
   # fraction of an edge's columns that must have ground below it

@@ -46,7 +46,12 @@ struct EdgeSelectionOptions {
   int closing_kernel = 11;
   double min_hole_fraction = 0.002;
   bool require_ground_below = true;
-  double ground_below_px = 25.0;
+  // A little under close_px: an object's base edge stands above its
+  // contact shadow, which a colour segmenter leaves out of the floor (TUM
+  // cabinet: 30-40 px); 25 px (the pop-up's floor check) dropped those
+  // edges. 45 was the one value tried (popup-eval cabinet classical wall
+  // normals 7.8 -> 6.2 deg; GT masks unchanged).
+  double ground_below_px = 45.0;
   int ground_run_px = 3;
   double ground_below_fraction = 0.5;
   double curve_border_px = 2.0;
