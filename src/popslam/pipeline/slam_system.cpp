@@ -470,6 +470,16 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         spdlog::debug("kf {} vp rotation: {:.2f} deg from gt (prediction {:.2f} deg)", k,
                       Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * *R).angle() / kDeg,
                       Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * T_pred.rotation()).angle() / kDeg);
+      // A feature odometry whose rotation the vanishing points contradict
+      // (and the matches did not overrule them) has fit wrong-depth points:
+      // its translation is not trusted either (TUM cabinet: a PnP off by
+      // 8.7 deg / 0.2 m, repeated by the motion model for ten keyframes).
+      if (odo && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
+        spdlog::debug("kf {} feature odometry contradicted by the vanishing points: motion model", k);
+        odo.reset();
+        r.odometry_ok = false;
+        T_pred = m.predict(k);
+      }
       T_pred = SE3(*R, Eigen::Vector3d(T_pred.translation()));
       vp_used = true;
       Matrix6d L = Matrix6d::Zero();
