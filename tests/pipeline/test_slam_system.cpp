@@ -354,6 +354,38 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   EXPECT_THROW(run_sequence(cfg), Error);
 }
 
+// The main job on real data with the default configuration: TUM fr3/cabinet,
+// every frame a keyframe, classical segmentation, from the first GT pose.
+// Measured 0.35 m ATE over the 8.27 m path (4.2 %; the paper's system on a
+// different TUM sequence: 3.9 %); before the vanishing-point rotation and
+// height priors it was 15 %, and the failure modes seen while choosing them
+// (a PnP on wrong-depth points repeated by the motion model, height drift)
+// gave 20-40 %. 8 % separates the two.
+TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto out = std::filesystem::temp_directory_path() / "popslam_test_cabinet_full";
+  std::filesystem::remove_all(out);
+  RunConfig cfg;
+  cfg.dataset = data;
+  cfg.camera = "tum-fr3";
+  cfg.out = out.string();
+  cfg.init_from_gt = true;
+  cfg.keyframe_every = 1;
+  cfg.progress = false;
+  run_sequence(cfg);
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+  ASSERT_EQ(est.size(), 58u);
+  AteOptions ao;
+  ao.align = "none";
+  const AteResult ate = compute_ate(gt, est, ao);
+  EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
+  // The map planes against the GT depth's RANSAC planes: measured 1.8 deg
+  // mean; the target is 2 deg, 4 catches a broken map.
+  const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
+  EXPECT_LT(pe.mean_angle_deg, 4.0);
+}
+
 // A keyframe's support: run-length encoding of its landmark ids and the depth
 // of those pixels on the landmark planes (exact ray-plane depth).
 TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
