@@ -99,8 +99,11 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
 /// translation directions t from 2-match samples, given R (x_cur^T [t]x R
 /// x_prev = 0 is linear in t). Needs no depth, so it can arbitrate between
 /// rotation estimates (vanishing points vs motion model) where the pop-up
-/// depth is missing or wrong. A wrong rotation of more than a few degrees
-/// cannot be absorbed by a translation for matches spread over the image.
+/// depth is missing or wrong. The signal is weak on low-texture images: on
+/// TUM cabinet a rotation 20 deg off still keeps about 2/3 of the true
+/// rotation's support (a yaw error is partly absorbed by a sideways
+/// translation, the matches cluster on one object), so it only catches
+/// gross errors.
 int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureFrame& cur,
                      const std::vector<cv::DMatch>& matches, const Eigen::Matrix3d& R_cur_prev,
                      const FeatureOdometryOptions& opt);

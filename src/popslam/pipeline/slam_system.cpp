@@ -446,8 +446,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     // A vanishing-point rotation far from the prediction is either the
     // correction of a fast turn or a wrong Manhattan estimate (few lines, a
     // non-Manhattan object): the feature matches decide, through how many of
-    // them each rotation explains. Without matches the odometry's
-    // prediction is kept when it came from the odometry.
+    // them each rotation explains. Without enough matches, a prediction
+    // that came from an odometry is kept.
     if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
       const KeyframeData& prev = m.kfs.back();
       const std::vector<cv::DMatch> matches = match_features(prev.features, features, m.opt.features);
