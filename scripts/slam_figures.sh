@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Reproduces the SLAM figures of the issue tracker's closing notes: ATE rmse
+# (no alignment, from the first ground-truth pose) as metres and % of the GT
+# path, and for the real sets the map's depth and plane-normal errors.
+#
+#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick]
+#
+# Sets: synthetic room / office / corridor-turns (150 frames, keyframe every
+# 5; seed 1 and the held-out seed 11, plus loop60 600 frames at seed 11), TUM
+# fr3/cabinet keyframes (every 1st and 2nd frame) and ICL office kt3 (every
+# 1st and 3rd). --quick runs the real sets only. Needs build/apps/popslam and
+# ../shared/data (POPSLAM_SHARED_DIR overrides). Prints one line per run.
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+bin="$here/build/apps/popslam"
+data="${POPSLAM_SHARED_DIR:-$here/../shared}/data"
+work="${TMPDIR:-/tmp}/popslam_slam_figures"
+config=""
+quick=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --config) config="$2"; shift 2 ;;
+    --work) work="$2"; shift 2 ;;
+    --quick) quick=1; shift ;;
+    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick]" >&2; exit 2 ;;
+  esac
+done
+[ -x "$bin" ] || { echo "error: $bin not built (cmake --build build)" >&2; exit 2; }
+[ -d "$data" ] || { echo "error: $data not found (set POPSLAM_SHARED_DIR)" >&2; exit 2; }
+mkdir -p "$work"
+cfg=()
+[ -n "$config" ] && cfg=(--config "$config")
+
+# "rmse_m pct_of_path" of a run against its ground truth.
+ate() {
+  "$bin" eval ate --gt "$1" --est "$2" --align none |
+    awk '$1 == "rmse" {r = $2} $1 == "gt_length" {l = $2} END {printf "%.3f m %.1f %%", r, (l > 0 ? 100 * r / l : 0)}'
+}
+
+run_synth() {  # preset frames seed
+  local p=$1 n=$2 s=$3 d="$work/synth_s$3/$1"
+  [ -f "$d/groundtruth.txt" ] || "$bin" synth --preset "$p" --frames "$n" --seed "$s" --out "$d" > /dev/null 2>&1
+  "$bin" run --dataset "$d" --camera "$d/calib.yaml" --masks "$d/masks" --init-from-gt --keyframe-every 5 \
+    "${cfg[@]}" --out "$work/out_s${s}_$p" --no-progress > "$work/out_s${s}_$p.log" 2>&1
+  echo "synth seed $s $p: ATE $(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt")"
+}
+
+run_real() {  # name folder camera every
+  local o="$work/out_$1_$4"
+  "$bin" run --dataset "$data/$2" --camera "$3" --init-from-gt --keyframe-every "$4" "${cfg[@]}" --out "$o" \
+    --no-progress > "$o.log" 2>&1
+  local depth planes
+  depth=$("$bin" eval-depth --dataset "$data/$2" --camera "$3" --pred "$o/depth" 2> /dev/null |
+    awk '$1 == "mean_abs_error" {e = $2} $1 == "within_0.1m" {w = $2} END {printf "%.3f m, %.1f %% within 0.1 m", e, w}')
+  planes=$("$bin" eval-planes --dataset "$data/$2" --camera "$3" --run "$o" 2> /dev/null |
+    awk '$1 == "mean_normal_error" {m = $2} $1 == "median_normal_error" {d = $2} END {printf "%.2f / %.2f deg", m, d}')
+  echo "$1 every $4: ATE $(ate "$o/groundtruth_keyframes.txt" "$o/trajectory.txt") | depth $depth | normals mean/median $planes"
+}
+
+if [ "$quick" = 0 ]; then
+  for s in 1 11; do
+    for p in room office corridor-turns; do run_synth "$p" 150 "$s"; done
+  done
+  run_synth loop60 600 11
+fi
+run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 1
+run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2
+run_real icl icl_office_kt3 icl 1
+run_real icl icl_office_kt3 icl 3
