@@ -46,6 +46,29 @@ bool finite(const SE3& T) {
   return true;
 }
 
+// popslam run from the first ground-truth pose, without progress output.
+RunConfig gt_start_run(const std::string& data, const std::string& camera, const std::filesystem::path& out,
+                       int keyframe_every) {
+  RunConfig cfg;
+  cfg.dataset = data;
+  cfg.camera = camera;
+  cfg.out = out.string();
+  cfg.init_from_gt = true;
+  cfg.keyframe_every = keyframe_every;
+  cfg.progress = false;
+  return cfg;
+}
+
+// ATE without alignment of a run folder against its groundtruth_keyframes.txt.
+AteResult run_ate(const std::filesystem::path& out) {
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+  for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
+  AteOptions ao;
+  ao.align = "none";
+  return compute_ate(gt, est, ao);
+}
+
 }  // namespace
 
 TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
@@ -152,14 +175,7 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   std::filesystem::remove_all(out);
   // A copy of the first 6 keyframes' list would need files; instead run the
   // full folder with keyframe_every 10 (6 keyframes: 0, 10, ..., 50).
-  RunConfig cfg;
-  cfg.dataset = data;
-  cfg.camera = "tum-fr3";
-  cfg.out = out.string();
-  cfg.init_from_gt = true;
-  cfg.keyframe_every = 10;
-  cfg.progress = false;
-  const RunSummary s = run_sequence(cfg);
+  const RunSummary s = run_sequence(gt_start_run(data, "tum-fr3", out, 10));
   EXPECT_EQ(s.frames, 58);
   EXPECT_EQ(s.keyframes, 6);
   const Trajectory est = read_trajectory((out / "trajectory.txt").string());
@@ -274,21 +290,10 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   auto run = [&](const std::string& odometry) {
     const auto cfg_path = root / (odometry + ".yaml");
     std::ofstream(cfg_path) << "odometry: " << odometry << "\n";
-    RunConfig cfg;
-    cfg.dataset = data;
-    cfg.camera = "icl";
+    RunConfig cfg = gt_start_run(data, "icl", root / odometry, 3);
     cfg.config = cfg_path.string();
-    cfg.out = (root / odometry).string();
-    cfg.init_from_gt = true;
-    cfg.keyframe_every = 3;
-    cfg.progress = false;
     run_sequence(cfg);
-    const Trajectory est = read_trajectory((root / odometry / "trajectory.txt").string());
-    const Trajectory gt = read_trajectory((root / odometry / "groundtruth_keyframes.txt").string());
-    for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
-    AteOptions ao;
-    ao.align = "none";
-    return compute_ate(gt, est, ao).stats.rmse;
+    return run_ate(root / odometry).stats.rmse;
   };
   const double ate_features = run("features");
   const double ate_cv = run("constant_velocity");
@@ -315,20 +320,10 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   Trajectory odom;
   for (const SequenceFrame& f : read_sequence(data).frames) odom.push_back({f.timestamp, *f.T_world_cam_gt});
   write_trajectory((root / "odom.txt").string(), odom);
-  RunConfig cfg;
-  cfg.dataset = data;
-  cfg.camera = "tum-fr3";
+  RunConfig cfg = gt_start_run(data, "tum-fr3", root / "out", 1);
   cfg.odometry = (root / "odom.txt").string();
-  cfg.out = (root / "out").string();
-  cfg.init_from_gt = true;
-  cfg.keyframe_every = 1;
-  cfg.progress = false;
   run_sequence(cfg);
-  const Trajectory est = read_trajectory((root / "out" / "trajectory.txt").string());
-  const Trajectory gt = read_trajectory((root / "out" / "groundtruth_keyframes.txt").string());
-  AteOptions ao;
-  ao.align = "none";
-  const AteResult ate = compute_ate(gt, est, ao);
+  const AteResult ate = run_ate(root / "out");
   EXPECT_LT(ate.stats.rmse, 0.02 * ate.gt_length) << "path " << ate.gt_length << " m";
   std::ifstream stats(root / "out" / "stats.json");
   const nlohmann::json js = nlohmann::json::parse(stats);
@@ -365,20 +360,9 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto out = std::filesystem::temp_directory_path() / "popslam_test_cabinet_full";
   std::filesystem::remove_all(out);
-  RunConfig cfg;
-  cfg.dataset = data;
-  cfg.camera = "tum-fr3";
-  cfg.out = out.string();
-  cfg.init_from_gt = true;
-  cfg.keyframe_every = 1;
-  cfg.progress = false;
-  run_sequence(cfg);
-  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
-  const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
-  ASSERT_EQ(est.size(), 58u);
-  AteOptions ao;
-  ao.align = "none";
-  const AteResult ate = compute_ate(gt, est, ao);
+  run_sequence(gt_start_run(data, "tum-fr3", out, 1));
+  const AteResult ate = run_ate(out);
+  ASSERT_EQ(ate.pairs, 58u);
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
   // The map planes against the GT depth's RANSAC planes: measured 1.8 deg
   // mean; the target is 2 deg, 4 catches a broken map.
