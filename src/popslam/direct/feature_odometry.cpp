@@ -179,8 +179,13 @@ std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& f, const
 
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,
                                    const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
+  return estimate_odometry(cam, prev, depth, cur, match(prev, cur, opt), opt);
+}
+
+OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,
+                                   const FeatureFrame& cur, const std::vector<cv::DMatch>& matches,
+                                   const FeatureOdometryOptions& opt) {
   OdometryEstimate est;
-  const std::vector<cv::DMatch> matches = match(prev, cur, opt);
   est.matches = static_cast<int>(matches.size());
   std::vector<cv::Point3d> X;
   std::vector<cv::Point2d> x;

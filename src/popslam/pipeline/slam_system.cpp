@@ -171,7 +171,7 @@ struct SlamSystem::Impl {
       return std::nullopt;
     }
     double best = 1e9;
-    Eigen::Matrix3d R_best, R_zmc;
+    Eigen::Matrix3d R_best;
     for (int i = 0; i < 4; ++i) {
       const Eigen::Matrix3d Rz = Eigen::AngleAxisd(i * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_mc;
       const Eigen::Matrix3d R = *R_world_manhattan * Rz;
@@ -179,14 +179,11 @@ struct SlamSystem::Impl {
       if (ang < best) {
         best = ang;
         R_best = R;
-        R_zmc = Rz;
       }
     }
     if (best > gate_deg * kDeg) return std::nullopt;
-    last_vp_zmc = R_zmc;
     return R_best;
   }
-  std::optional<Eigen::Matrix3d> last_vp_zmc;  // Rz(i) R_mc of the last accepted estimate
   // Keyframes whose vanishing-point rotation was used, with its Rz(i) R_mc:
   // each gives a sample R_wc R_mc^T Rz(i)^T of the Manhattan frame.
   std::vector<std::pair<PoseId, Eigen::Matrix3d>> manhattan_samples;
@@ -381,14 +378,16 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   t0 = std::chrono::steady_clock::now();
   FeatureFrame features;
   std::optional<OdometryEstimate> odo;
+  std::vector<cv::DMatch> matches;  // previous keyframe -> this one (odometry and rotation arbitration)
   if (m.opt.odometry == "features" && !f.rgb.empty()) {
     features = extract_features(f.rgb, m.opt.features);
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
       std::vector<Plane> planes_cam;
       for (const PoppedPlane& p : prev.planes) planes_cam.push_back(p.plane_cam);
+      matches = match_features(prev.features, features, m.opt.features);
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
-                                             features, m.opt.features);
+                                             features, matches, m.opt.features);
       r.odometry_inliers = e.inliers;
       spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}", k, e.matches, e.with_depth,
                     e.inliers, e.rms_px, e.ok ? "" : " (motion model)");
@@ -440,7 +439,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // Optional full rotation from the Manhattan vanishing points (not in the
   // paper): drift-free yaw in a Manhattan scene, so association survives
   // fast turns the motion model cannot follow.
-  bool vp_used = false;
+  // The Manhattan-frame sample R_wm^T R_wc = Rz(i) R_mc of a used VP rotation.
+  std::optional<Eigen::Matrix3d> vp_zmc;
   if (m.opt.vp_rotation_sigma_deg > 0) {
     auto R = m.vp_rotation(vp, T_pred.rotation(), k == 0, m.opt.vp_rotation_gate_deg);
     // A vanishing-point rotation far from the prediction is either the
@@ -450,7 +450,6 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     // that came from an odometry is kept.
     if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
       const KeyframeData& prev = m.kfs.back();
-      const std::vector<cv::DMatch> matches = match_features(prev.features, features, m.opt.features);
       if (static_cast<int>(matches.size()) >= kMinArbitrationMatches) {
         const Eigen::Matrix3d R_prev = m.graph.pose(prev.pose).rotation();
         const int s_vp = epipolar_support(m.cam, prev.features, features, matches, R->transpose() * R_prev, m.opt.features);
@@ -481,7 +480,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         T_pred = m.predict(k);
       }
       T_pred = SE3(*R, Eigen::Vector3d(T_pred.translation()));
-      vp_used = true;
+      vp_zmc = Eigen::Matrix3d(m.R_world_manhattan->transpose() * *R);
       Matrix6d L = Matrix6d::Zero();
       L.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() / (m.opt.vp_rotation_sigma_deg * kDeg);
       vp_prior.emplace(T_pred, L);
@@ -657,8 +656,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   m.solve(batch, &r);
   m.re_pop_all();
   m.pull_planes();
-  if (vp_used && m.last_vp_zmc) {
-    m.manhattan_samples.emplace_back(m.kfs.back().pose, *m.last_vp_zmc);
+  if (vp_zmc) {
+    m.manhattan_samples.emplace_back(m.kfs.back().pose, *vp_zmc);
     m.update_manhattan_frame();
   }
   r.ms_optimisation = ms_since(t0);
