@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "popslam/direct/feature_odometry.h"
 #include "popslam/io/calibration.h"
@@ -46,10 +47,11 @@ void BM_ExtractFeatures(benchmark::State& st) {
   st.counters["keypoints"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
 }
 
-void BM_MatchAndPnP(benchmark::State& st) {
+void BM_MatchAndPnP(benchmark::State& st, std::string pnp) {
   cv::setNumThreads(1);
   FeatureOdometryOptions opt;
   opt.max_features = static_cast<int>(st.range(0));
+  opt.pnp = pnp;
   const Camera cam = load_camera("tum-fr3");
   std::vector<std::pair<FeatureFrame, FeatureFrame>> ff;
   std::vector<std::vector<double>> z;
@@ -84,5 +86,6 @@ void BM_Match(benchmark::State& st) {
 
 BENCHMARK(BM_Match)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MatchAndPnP)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -398,6 +398,8 @@ features:
   ransac_reprojection_px: 3
   # PnP RANSAC iterations
   ransac_iterations: 200
+  # PnP RANSAC: lo-ap3p (3-point AP3P samples refit on their inliers, direct/pnp_ransac.h) | epnp (OpenCV solvePnPRansac, 5-point EPnP samples; 4x slower)
+  pnp: lo-ap3p
   # fewer PnP inliers: no estimate (the motion model is kept)
   min_inliers: 15
   # fewer inliers than this fraction of the 3D-2D matches: no estimate

@@ -24,10 +24,13 @@ std::vector<double> gt_depths(const FeatureFrame& f, const cv::Mat& depth) {
   return z;
 }
 
-TEST(FeatureOdometry, CabinetConsecutiveKeyframesWithTrueDepth) {
+class FeatureOdometryPnp : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FeatureOdometryPnp, CabinetConsecutiveKeyframesWithTrueDepth) {
   const Sequence seq = read_sequence(kCabinet);
   const Camera cam = load_camera("tum-fr3");
   FeatureOdometryOptions opt;
+  opt.pnp = GetParam();
   int ok = 0, n = 0;
   std::vector<double> et, er;
   for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 3) {
@@ -47,7 +50,7 @@ TEST(FeatureOdometry, CabinetConsecutiveKeyframesWithTrueDepth) {
   ASSERT_GT(n, 15);
   std::sort(et.begin(), et.end());
   std::sort(er.begin(), er.end());
-  std::printf("cabinet odometry: %d / %d pairs, median error %.4f m %.3f deg, max %.4f m %.3f deg\n", ok, n,
+  std::printf("cabinet odometry (%s): %d / %d pairs, median error %.4f m %.3f deg, max %.4f m %.3f deg\n", opt.pnp.c_str(), ok, n,
               et[et.size() / 2], er[er.size() / 2], et.back(), er.back());
   // Bounds from the data: keyframes are ~0.14 m / ~5 deg apart; the Kinect
   // depth of fr3 has ~1-2 cm noise at 1-2 m, ORB keypoints ~1 px: the median
@@ -57,6 +60,8 @@ TEST(FeatureOdometry, CabinetConsecutiveKeyframesWithTrueDepth) {
   EXPECT_LT(et[et.size() / 2], 0.03);
   EXPECT_LT(er[er.size() / 2], 1.0);
 }
+INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp, ::testing::Values("epnp", "lo-ap3p"),
+                         [](const auto& info) { return info.param == "epnp" ? std::string("EPnP") : std::string("LoAp3p"); });
 
 // The rotation arbitration of the SLAM (vanishing points vs prediction) on
 // real matches of consecutive cabinet keyframes: the ground-truth relative
@@ -93,6 +98,70 @@ TEST(FeatureOdometry, EpipolarSupportPrefersTheTrueRotation) {
               pairs, frac_true / pairs, frac_wrong / pairs);
   EXPECT_GE(preferred, pairs * 4 / 5);
   EXPECT_LT(frac_wrong, 0.8 * frac_true);
+}
+
+// The definition of match_features written out as an all-pairs search: for
+// each prev keypoint the best and second-best Hamming distance over the cur
+// keypoints within the radius (first best kept on ties), the ratio test, and
+// mutual best (the smaller prev index wins a cur keypoint on ties).
+std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFrame& b, const FeatureOdometryOptions& o) {
+  const int na = a.descriptors.rows, nb = b.descriptors.rows;
+  constexpr int kNone = 1 << 30;
+  std::vector<int> best(na, kNone), second(na, kNone), best_j(na, -1), back(nb, kNone), back_i(nb, -1);
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < nb; ++j) {
+      const cv::Point2f d = a.keypoints[i].pt - b.keypoints[j].pt;
+      if (o.search_radius_px > 0 && d.x * d.x + d.y * d.y > o.search_radius_px * o.search_radius_px) continue;
+      const int h = static_cast<int>(cv::norm(a.descriptors.row(i), b.descriptors.row(j), cv::NORM_HAMMING));
+      if (h < best[i]) {
+        second[i] = best[i];
+        best[i] = h;
+        best_j[i] = j;
+      } else if (h < second[i]) {
+        second[i] = h;
+      }
+      if (h < back[j]) {
+        back[j] = h;
+        back_i[j] = i;
+      }
+    }
+  std::vector<cv::DMatch> out;
+  for (int i = 0; i < na; ++i) {
+    const int j = best_j[i];
+    if (j < 0 || best[i] > o.max_hamming || (second[i] < kNone && best[i] > o.ratio * second[i]) || back_i[j] != i)
+      continue;
+    out.emplace_back(i, j, static_cast<float>(best[i]));
+  }
+  return out;
+}
+
+// The grid search of match_features is an acceleration only: on real cabinet
+// pairs it returns exactly the all-pairs matches, with and without a radius.
+// Ties between prev keypoints resolve to the smaller index in both; ties
+// between cur keypoints depend on the visiting order, so pairs whose best
+// distance is tied across cur keypoints may legitimately differ in which
+// one is kept: none occurred on these pairs, and the test would show it.
+TEST(FeatureOdometry, GridMatchingEqualsAllPairs) {
+  const Sequence seq = read_sequence(kCabinet);
+  FeatureOdometryOptions opt;
+  int compared = 0;
+  for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 12) {
+    const FeatureFrame fa = extract_features(load_rgb(seq.frames[k].rgb_path), opt);
+    const FeatureFrame fb = extract_features(load_rgb(seq.frames[k + 1].rgb_path), opt);
+    for (const double radius : {160.0, 40.0, 0.0}) {
+      FeatureOdometryOptions o = opt;
+      o.search_radius_px = radius;
+      const std::vector<cv::DMatch> got = match_features(fa, fb, o), want = all_pairs_match(fa, fb, o);
+      ASSERT_EQ(got.size(), want.size()) << "pair " << k << " radius " << radius;
+      for (std::size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].queryIdx, want[i].queryIdx);
+        EXPECT_EQ(got[i].trainIdx, want[i].trainIdx);
+        EXPECT_EQ(got[i].distance, want[i].distance);
+      }
+      compared += static_cast<int>(got.size());
+    }
+  }
+  EXPECT_GT(compared, 100);  // the pairs have ~80 matches each at 160 px
 }
 
 TEST(FeatureOdometry, EpipolarSupportNeedsTwoMatches) {

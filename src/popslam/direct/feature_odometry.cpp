@@ -2,14 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <cstdint>
+#include <cstring>
 #include <random>
-#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/direct/pnp_ransac.h"
 
 namespace popslam {
 
@@ -21,6 +22,7 @@ void FeatureOdometryOptions::check() const {
   if (!(search_radius_px >= 0)) throw Error("odometry.search_radius_px must be >= 0");
   if (max_hamming < 1 || max_hamming > 256) throw Error("odometry.max_hamming must be in [1, 256]");
   if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("odometry: bad RANSAC settings");
+  if (pnp != "epnp" && pnp != "lo-ap3p") throw Error("odometry.pnp must be epnp or lo-ap3p, got '" + pnp + "'");
   if (min_inliers < 6) throw Error("odometry.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("odometry.min_inlier_ratio must be in [0, 1]");
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("odometry: max_translation and max_rotation_deg must be > 0");
@@ -56,6 +58,135 @@ void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index) {
 
 namespace {
 
+// Descriptors as 64-bit words (zero-padded): Hamming distance by popcount.
+struct Words {
+  int n = 0, words = 0;
+  std::vector<std::uint64_t> w;
+  const std::uint64_t* row(int i) const { return w.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(words); }
+};
+
+Words to_words(const cv::Mat& d) {
+  Words out;
+  out.n = d.rows;
+  out.words = (d.cols + 7) / 8;
+  out.w.assign(static_cast<std::size_t>(out.n) * static_cast<std::size_t>(out.words), 0);
+  for (int i = 0; i < d.rows; ++i) std::memcpy(out.w.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(out.words), d.ptr<uchar>(i), static_cast<std::size_t>(d.cols));
+  return out;
+}
+
+// The matcher's inner loop is a descriptor comparison per candidate pair
+// (~1M per cabinet keyframe pair: features cluster on the one textured
+// object, so the search radius cannot prune them). The popcnt instruction is
+// not in the x86-64 baseline; target_clones picks it at load time where the
+// CPU has it, without -march flags.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+#define POPSLAM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#else
+#define POPSLAM_POPCNT_CLONES
+#endif
+
+// Cur keypoints bucketed in square cells of the search radius (counting
+// sort, keypoint order kept within a cell): positions and descriptors
+// contiguous per cell for the local search.
+struct Grid {
+  double cell = 1e9;
+  int gw = 1, gh = 1;
+  std::vector<int> start;  // gw*gh+1 offsets into the arrays below
+  std::vector<float> x, y;
+  std::vector<int> id;
+  Words desc;
+};
+
+int cell_coord(float v, double cell, int n) {
+  return std::clamp(static_cast<int>(std::floor(v / cell)), 0, n - 1);
+}
+
+Grid make_grid(const FeatureFrame& cur, const Words& words, double cell) {
+  Grid g;
+  g.cell = cell;
+  float xmax = 0, ymax = 0;
+  for (const cv::KeyPoint& k : cur.keypoints) {
+    xmax = std::max(xmax, k.pt.x);
+    ymax = std::max(ymax, k.pt.y);
+  }
+  g.gw = std::min(1 + static_cast<int>(xmax / cell), 4096);
+  g.gh = std::min(1 + static_cast<int>(ymax / cell), 4096);
+  const int nc = static_cast<int>(cur.keypoints.size());
+  std::vector<int> c(static_cast<std::size_t>(nc));
+  g.start.assign(static_cast<std::size_t>(g.gw * g.gh + 1), 0);
+  for (int j = 0; j < nc; ++j) {
+    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+    c[static_cast<std::size_t>(j)] = cell_coord(q.y, cell, g.gh) * g.gw + cell_coord(q.x, cell, g.gw);
+    ++g.start[static_cast<std::size_t>(c[static_cast<std::size_t>(j)]) + 1];
+  }
+  for (std::size_t i = 1; i < g.start.size(); ++i) g.start[i] += g.start[i - 1];
+  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
+  g.x.resize(static_cast<std::size_t>(nc));
+  g.y.resize(static_cast<std::size_t>(nc));
+  g.id.resize(static_cast<std::size_t>(nc));
+  g.desc.n = nc;
+  g.desc.words = words.words;
+  g.desc.w.resize(words.w.size());
+  for (int j = 0; j < nc; ++j) {
+    const auto s = static_cast<std::size_t>(fill[static_cast<std::size_t>(c[static_cast<std::size_t>(j)])]++);
+    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+    g.x[s] = q.x;
+    g.y[s] = q.y;
+    g.id[s] = j;
+    std::copy_n(words.row(j), words.words, g.desc.w.data() + s * static_cast<std::size_t>(words.words));
+  }
+  return g;
+}
+
+struct Best {
+  std::vector<int> best, second, best_j;       // per prev keypoint
+  std::vector<int> best_back, best_back_i;     // per cur keypoint
+};
+
+constexpr int kNone = 1 << 30;
+
+// kW > 0: descriptors of exactly kW words (ORB: 4), unrolled; 0: any.
+template <int kW>
+POPSLAM_POPCNT_CLONES void search(const FeatureFrame& prev, const Words& pw, const Grid& g, double r2, Best& b) {
+  const int W = kW > 0 ? kW : pw.words;
+  for (int i = 0; i < pw.n; ++i) {
+    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
+    const std::uint64_t* a = pw.row(i);
+    const auto ui = static_cast<std::size_t>(i);
+    const int gx = static_cast<int>(std::floor(p.x / g.cell)), gy = static_cast<int>(std::floor(p.y / g.cell));
+    // A fixed cell order (x outer, y inner) and keypoint order within a
+    // cell: ties between equal distances resolve the same way every run.
+    for (int cx = gx - 1; cx <= gx + 1; ++cx) {
+      if (cx < 0 || cx >= g.gw) continue;
+      for (int cy = gy - 1; cy <= gy + 1; ++cy) {
+        if (cy < 0 || cy >= g.gh) continue;
+        const int cell = cy * g.gw + cx;
+        for (int s = g.start[static_cast<std::size_t>(cell)]; s < g.start[static_cast<std::size_t>(cell) + 1]; ++s) {
+          const auto us = static_cast<std::size_t>(s);
+          const float ex = p.x - g.x[us], ey = p.y - g.y[us];
+          if (ex * ex + ey * ey > r2) continue;
+          const std::uint64_t* q = g.desc.w.data() + us * static_cast<std::size_t>(W);
+          int d = 0;
+          for (int w = 0; w < W; ++w) d += __builtin_popcountll(a[w] ^ q[w]);
+          const int j = g.id[us];
+          const auto uj = static_cast<std::size_t>(j);
+          if (d < b.best[ui]) {
+            b.second[ui] = b.best[ui];
+            b.best[ui] = d;
+            b.best_j[ui] = j;
+          } else if (d < b.second[ui]) {
+            b.second[ui] = d;
+          }
+          if (d < b.best_back[uj] || (d == b.best_back[uj] && i < b.best_back_i[uj])) {
+            b.best_back[uj] = d;
+            b.best_back_i[uj] = i;
+          }
+        }
+      }
+    }
+  }
+}
+
 // Lowe-ratio matches prev -> cur, mutually best, among keypoints within
 // search_radius_px of each other (keyframes move a bounded amount; the
 // radius also turns the O(N^2) descriptor comparison into a local one).
@@ -63,53 +194,29 @@ std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur,
   std::vector<cv::DMatch> out;
   const int np = prev.descriptors.rows, nc = cur.descriptors.rows;
   if (np == 0 || nc < 2 || prev.descriptors.cols != cur.descriptors.cols) return out;
-  const int bytes = prev.descriptors.cols;
+  if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U)
+    throw Error("match_features: descriptors must be CV_8U rows (binary)");
   const double r2 = opt.search_radius_px > 0 ? opt.search_radius_px * opt.search_radius_px : 1e300;
-  // Grid of cur keypoints (cells of the search radius) for the local search.
   const double cell = opt.search_radius_px > 0 ? opt.search_radius_px : 1e9;
-  std::map<std::pair<int, int>, std::vector<int>> grid;
-  for (int j = 0; j < nc; ++j) {
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-    grid[{static_cast<int>(std::floor(q.x / cell)), static_cast<int>(std::floor(q.y / cell))}].push_back(j);
-  }
-  constexpr int kNone = 1 << 30;
-  std::vector<int> best_back(static_cast<std::size_t>(nc), kNone), best_back_i(static_cast<std::size_t>(nc), -1);
-  std::vector<int> best(static_cast<std::size_t>(np), kNone), second(static_cast<std::size_t>(np), kNone),
-      best_j(static_cast<std::size_t>(np), -1);
-  for (int i = 0; i < np; ++i) {
-    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
-    const uchar* a = prev.descriptors.ptr<uchar>(i);
-    const int gx = static_cast<int>(std::floor(p.x / cell)), gy = static_cast<int>(std::floor(p.y / cell));
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy) {
-        const auto it = grid.find({gx + dx, gy + dy});
-        if (it == grid.end()) continue;
-        for (int j : it->second) {
-          const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-          if ((p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y) > r2) continue;
-          const int d = cv::hal::normHamming(a, cur.descriptors.ptr<uchar>(j), bytes);
-          const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
-          if (d < best[ui]) {
-            second[ui] = best[ui];
-            best[ui] = d;
-            best_j[ui] = j;
-          } else if (d < second[ui]) {
-            second[ui] = d;
-          }
-          if (d < best_back[uj] || (d == best_back[uj] && i < best_back_i[uj])) {
-            best_back[uj] = d;
-            best_back_i[uj] = i;
-          }
-        }
-      }
-  }
+  const Words pw = to_words(prev.descriptors);
+  const Grid g = make_grid(cur, to_words(cur.descriptors), cell);
+  Best b;
+  b.best.assign(static_cast<std::size_t>(np), kNone);
+  b.second.assign(static_cast<std::size_t>(np), kNone);
+  b.best_j.assign(static_cast<std::size_t>(np), -1);
+  b.best_back.assign(static_cast<std::size_t>(nc), kNone);
+  b.best_back_i.assign(static_cast<std::size_t>(nc), -1);
+  if (pw.words == 4)
+    search<4>(prev, pw, g, r2, b);
+  else
+    search<0>(prev, pw, g, r2, b);
   for (int i = 0; i < np; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    const int j = best_j[ui];
-    if (j < 0 || best[ui] > opt.max_hamming) continue;
-    if (second[ui] < kNone && best[ui] > opt.ratio * second[ui]) continue;
-    if (best_back_i[static_cast<std::size_t>(j)] != i) continue;
-    out.emplace_back(i, j, static_cast<float>(best[ui]));
+    const int j = b.best_j[ui];
+    if (j < 0 || b.best[ui] > opt.max_hamming) continue;
+    if (b.second[ui] < kNone && b.best[ui] > opt.ratio * b.second[ui]) continue;
+    if (b.best_back_i[static_cast<std::size_t>(j)] != i) continue;
+    out.emplace_back(i, j, static_cast<float>(b.best[ui]));
   }
   return out;
 }
@@ -206,9 +313,34 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
   cv::Mat rvec, tvec;
   std::vector<int> inl;
-  // cv::solvePnPRansac seeds its sampler with a fixed state: deterministic.
-  const bool ok = cv::solvePnPRansac(X, x, K, cv::noArray(), rvec, tvec, false, opt.ransac_iterations,
-                                     static_cast<float>(opt.ransac_reprojection_px), 0.999, inl, cv::SOLVEPNP_EPNP);
+  bool ok = false;
+  if (opt.pnp == "lo-ap3p") {
+    std::vector<Eigen::Vector3d> Xe;
+    std::vector<Eigen::Vector2d> xe;
+    for (std::size_t i = 0; i < X.size(); ++i) {
+      Xe.emplace_back(X[i].x, X[i].y, X[i].z);
+      xe.emplace_back(x[i].x, x[i].y);
+    }
+    PnpRansacOptions po;
+    po.threshold_px = opt.ransac_reprojection_px;
+    po.max_iterations = opt.ransac_iterations;
+    const PnpRansacResult pr = pnp_ransac(cam, Xe, xe, po);
+    ok = pr.ok;
+    if (ok) {
+      inl = pr.inliers;
+      const Eigen::Matrix3d Rr = pr.T_cam_world.rotation();
+      cv::Matx33d Rm;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) Rm(r, c) = Rr(r, c);
+      cv::Rodrigues(Rm, rvec);
+      const Eigen::Vector3d t = pr.T_cam_world.translation();
+      tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+    }
+  } else {
+    // cv::solvePnPRansac seeds its sampler with a fixed state: deterministic.
+    ok = cv::solvePnPRansac(X, x, K, cv::noArray(), rvec, tvec, false, opt.ransac_iterations,
+                            static_cast<float>(opt.ransac_reprojection_px), 0.999, inl, cv::SOLVEPNP_EPNP);
+  }
   if (!ok || static_cast<int>(inl.size()) < opt.min_inliers ||
       inl.size() < opt.min_inlier_ratio * static_cast<double>(X.size()))
     return est;
