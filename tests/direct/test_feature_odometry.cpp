@@ -137,10 +137,9 @@ std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFram
 
 // The grid search of match_features is an acceleration only: on real cabinet
 // pairs it returns exactly the all-pairs matches, with and without a radius.
-// Ties between prev keypoints resolve to the smaller index in both; ties
-// between cur keypoints depend on the visiting order, so pairs whose best
-// distance is tied across cur keypoints may legitimately differ in which
-// one is kept: none occurred on these pairs, and the test would show it.
+// The visiting order cannot matter: ties between prev keypoints resolve to
+// the smaller index in both, and a tie for a prev keypoint's best distance
+// fails the ratio test whichever cur keypoint is kept.
 TEST(FeatureOdometry, GridMatchingEqualsAllPairs) {
   const Sequence seq = read_sequence(kCabinet);
   FeatureOdometryOptions opt;

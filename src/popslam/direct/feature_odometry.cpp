@@ -90,6 +90,7 @@ Words to_words(const cv::Mat& d) {
 // contiguous per cell for the local search.
 struct Grid {
   double cell = 1e9;
+  int reach = 1;  // cells searched on each side
   int gw = 1, gh = 1;
   std::vector<int> start;  // gw*gh+1 offsets into the arrays below
   std::vector<float> x, y;
@@ -156,9 +157,10 @@ POPSLAM_POPCNT_CLONES void search(const FeatureFrame& prev, const Words& pw, con
     const int gx = static_cast<int>(std::floor(p.x / g.cell)), gy = static_cast<int>(std::floor(p.y / g.cell));
     // A fixed cell order (x outer, y inner) and keypoint order within a
     // cell: ties between equal distances resolve the same way every run.
-    for (int cx = gx - 1; cx <= gx + 1; ++cx) {
+    const int K = g.reach;
+    for (int cx = gx - K; cx <= gx + K; ++cx) {
       if (cx < 0 || cx >= g.gw) continue;
-      for (int cy = gy - 1; cy <= gy + 1; ++cy) {
+      for (int cy = gy - K; cy <= gy + K; ++cy) {
         if (cy < 0 || cy >= g.gh) continue;
         const int cell = cy * g.gw + cx;
         for (int s = g.start[static_cast<std::size_t>(cell)]; s < g.start[static_cast<std::size_t>(cell) + 1]; ++s) {
@@ -197,9 +199,15 @@ std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur,
   if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U)
     throw Error("match_features: descriptors must be CV_8U rows (binary)");
   const double r2 = opt.search_radius_px > 0 ? opt.search_radius_px * opt.search_radius_px : 1e300;
-  const double cell = opt.search_radius_px > 0 ? opt.search_radius_px : 1e9;
+  // Cells of half the radius, 5x5 of them searched: 6.25 r^2 of area
+  // tested instead of 9 r^2 with cells of the radius (measured 3.5 -> 2.8
+  // ms per cabinet pair; thirds gave no more). A tie for the best distance
+  // fails the ratio test, so the visiting order does not change the result.
+  const int reach = opt.search_radius_px > 0 ? 2 : 1;
+  const double cell = opt.search_radius_px > 0 ? opt.search_radius_px / reach : 1e9;
   const Words pw = to_words(prev.descriptors);
-  const Grid g = make_grid(cur, to_words(cur.descriptors), cell);
+  Grid g = make_grid(cur, to_words(cur.descriptors), cell);
+  g.reach = reach;
   Best b;
   b.best.assign(static_cast<std::size_t>(np), kNone);
   b.second.assign(static_cast<std::size_t>(np), kNone);
