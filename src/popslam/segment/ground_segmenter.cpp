@@ -65,7 +65,14 @@ bool same_number(const std::string& a, const std::string& b) {
 
 class ClassicalGroundSegmenter : public GroundSegmenter {
  public:
-  explicit ClassicalGroundSegmenter(const ClassicalSegmenterOptions& o) : opt_(o) { opt_.check(); }
+  explicit ClassicalGroundSegmenter(const ClassicalSegmenterOptions& o) : opt_(o) {
+    opt_.check();
+    // OpenCV builds its 8-bit Lab conversion tables on first use (~100 ms
+    // measured, once per process): done here so the first frame does not
+    // stall a live run. Results do not depend on it.
+    cv::Mat lab;
+    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)), lab, cv::COLOR_BGR2Lab);
+  }
   SegmentationResult segment(const cv::Mat& bgr, const SegmentationHints& h) override {
     SegmentationResult r;
     if (bgr.empty() || bgr.depth() != CV_8U || (bgr.channels() != 1 && bgr.channels() != 3)) {
