@@ -316,7 +316,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     x.emplace_back(q.x, q.y);
   }
   est.with_depth = static_cast<int>(X.size());
-  if (est.with_depth < opt.min_inliers) return est;
+  if (est.with_depth < opt.min_inliers) {
+    est.failure = "too few matches with depth";
+    return est;
+  }
 
   const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
   cv::Mat rvec, tvec;
@@ -349,9 +352,12 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     ok = cv::solvePnPRansac(X, x, K, cv::noArray(), rvec, tvec, false, opt.ransac_iterations,
                             static_cast<float>(opt.ransac_reprojection_px), 0.999, inl, cv::SOLVEPNP_EPNP);
   }
+  est.ransac_inliers = ok ? static_cast<int>(inl.size()) : 0;
   if (!ok || static_cast<int>(inl.size()) < opt.min_inliers ||
-      inl.size() < opt.min_inlier_ratio * static_cast<double>(X.size()))
+      inl.size() < opt.min_inlier_ratio * static_cast<double>(X.size())) {
+    est.failure = "too few RANSAC inliers";
     return est;
+  }
   // Refine on the inliers (Levenberg-Marquardt on the reprojection error).
   std::vector<cv::Point3d> Xi;
   std::vector<cv::Point2d> xi;
@@ -367,7 +373,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   est.rms_px = std::sqrt(ss / static_cast<double>(proj.size()));
   // The refinement can slide to a wrong minimum on near-degenerate (e.g.
   // coplanar, clustered) inliers: its inliers must still fit.
-  if (!(est.rms_px <= opt.ransac_reprojection_px)) return est;
+  if (!(est.rms_px <= opt.ransac_reprojection_px)) {
+    est.failure = "refined inliers no longer fit";
+    return est;
+  }
 
   cv::Matx33d Rm;
   cv::Rodrigues(rvec, Rm);
@@ -377,10 +386,15 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   const SE3 T_cur_prev(R, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
   est.T_prev_cur = T_cur_prev.inverse();
   for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(est.T_prev_cur.data()[i])) return est;
+    if (!std::isfinite(est.T_prev_cur.data()[i])) {
+      est.failure = "non-finite pose";
+      return est;
+    }
   const Eigen::Matrix<double, 6, 1> motion = est.T_prev_cur.log();
-  if (motion.head<3>().norm() > opt.max_translation || motion.tail<3>().norm() > opt.max_rotation_deg * M_PI / 180.0)
+  if (motion.head<3>().norm() > opt.max_translation || motion.tail<3>().norm() > opt.max_rotation_deg * M_PI / 180.0) {
+    est.failure = "motion too large";
     return est;
+  }
   est.inliers = static_cast<int>(inl.size());
   const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / est.inliers);
   const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;

@@ -85,6 +85,8 @@ struct OdometryEstimate {
   int with_depth = 0; // of which the previous keypoint had a plane depth
   int inliers = 0;
   double rms_px = 0;  // reprojection RMS of the inliers
+  int ransac_inliers = 0;  // consensus size found, also when rejected
+  std::string failure;     // why ok is false (empty when ok), for logs
   Eigen::Matrix<double, 6, 6> sqrt_info = Eigen::Matrix<double, 6, 6>::Zero();  // for Log(Z^-1 T_a^-1 T_b)
 };
 

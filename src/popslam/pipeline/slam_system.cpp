@@ -389,8 +389,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
                                              features, matches, m.opt.features);
       r.odometry_inliers = e.inliers;
-      spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}", k, e.matches, e.with_depth,
-                    e.inliers, e.rms_px, e.ok ? "" : " (motion model)");
+      spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}{}", k, e.matches, e.with_depth,
+                    e.ok ? e.inliers : e.ransac_inliers, e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
       if (e.ok) odo = e;
     }
   }
