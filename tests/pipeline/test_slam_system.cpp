@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "popslam/core/yaml_config.h"
@@ -147,6 +148,33 @@ TEST(SlamSystem, RejectsBadSetup) {
   g.init = "gt";
   SlamSystem slam(Camera(500, 500, 160, 120, 320, 240), g);
   EXPECT_THROW(slam.process(FrameInput{}), Error);
+}
+
+// A grey frame runs as its BGR expansion (same trajectory); an image of
+// another type is refused with the frame named, not read as BGR bytes.
+TEST(SlamSystem, GreyFramesAsBgrOtherTypesRefused) {
+  const synth::SynthSequence seq = small_room(15);
+  SlamOptions opt;
+  opt.init = "gt";
+  SlamSystem a(seq.camera, opt), b(seq.camera, opt);
+  for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
+    const auto& f = seq.frames[i];
+    cv::Mat grey, grey_bgr;
+    cv::cvtColor(f.rgb, grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(grey, grey_bgr, cv::COLOR_GRAY2BGR);
+    const KeyframeResult ra = a.process({f.timestamp, "f", grey, f.ground_mask, f.T_world_cam, {}});
+    const KeyframeResult rb = b.process({f.timestamp, "f", grey_bgr, f.ground_mask, f.T_world_cam, {}});
+    for (int j = 0; j < 7; ++j) EXPECT_EQ(ra.T_world_cam.data()[j], rb.T_world_cam.data()[j]);
+  }
+  SlamSystem c(seq.camera, opt);
+  cv::Mat wide;
+  seq.frames[0].rgb.convertTo(wide, CV_16UC3, 256);
+  try {
+    c.process({seq.frames[0].timestamp, "frame_0", wide, {}, seq.frames[0].T_world_cam, {}});
+    ADD_FAILURE() << "a 16-bit image was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_0"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SlamOptions, DefaultConfigParsesBack) {

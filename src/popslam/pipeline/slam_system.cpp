@@ -365,9 +365,23 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.timestamp = f.timestamp;
   const int k = r.keyframe;
 
+  // The colour image (a grey one is expanded) and its grey version, made
+  // once for the line detector and the features.
+  cv::Mat bgr = f.rgb, gray;
+  if (!bgr.empty()) {
+    if (bgr.type() == CV_8UC1) {
+      gray = bgr;
+      cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+    } else if (bgr.type() == CV_8UC3) {
+      cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    } else {
+      throw Error("SlamSystem::process: frame " + f.stem + ": the image must be 8-bit BGR or grey");
+    }
+  }
+
   // Lines first: the vanishing-point start needs them before the pose.
   auto t0 = std::chrono::steady_clock::now();
-  const LineSegments lines = f.rgb.empty() ? LineSegments{} : detect_lines(f.rgb, m.opt.lines);
+  const LineSegments lines = gray.empty() ? LineSegments{} : detect_lines(gray, m.opt.lines);
   // The Manhattan frame of this image, once: start (init = vp), attitude
   // and rotation priors.
   const VanishingPointResult vp =
@@ -379,8 +393,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   FeatureFrame features;
   std::optional<OdometryEstimate> odo;
   std::vector<cv::DMatch> matches;  // previous keyframe -> this one (odometry and rotation arbitration)
-  if (m.opt.odometry == "features" && !f.rgb.empty()) {
-    features = extract_features(f.rgb, m.opt.features);
+  if (m.opt.odometry == "features" && !gray.empty()) {
+    features = extract_features(gray, m.opt.features);
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
       std::vector<Plane> planes_cam;
@@ -493,13 +507,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   cv::Mat mask;
   if (m.opt.use_masks_when_given && !f.ground_mask.empty()) {
     mask = f.ground_mask;
-  } else if (!f.rgb.empty()) {
+  } else if (!bgr.empty()) {
     SegmentationHints hints;
     hints.camera = m.cam;
     hints.T_world_cam = T_pred;
     hints.stem = f.stem;
     hints.timestamp = f.timestamp;
-    SegmentationResult seg = m.segmenter->segment(f.rgb, hints);
+    SegmentationResult seg = m.segmenter->segment(bgr, hints);
     if (seg.ok) mask = seg.mask;
   }
   // No ground pixel: no ground-wall boundary, nothing to pop up.
@@ -620,15 +634,15 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.planes_measured = static_cast<int>(kf.planes.size());
 
   // Dense samples for the model (every cloud_step-th pixel of a sent plane).
-  if (!model.plane_index.empty() && !f.rgb.empty()) {
+  if (!model.plane_index.empty() && !bgr.empty()) {
     const int step = m.opt.cloud_step;
     for (int v = step / 2; v < model.plane_index.rows; v += step) {
       const short* row = model.plane_index.ptr<short>(v);
-      const cv::Vec3b* img = f.rgb.ptr<cv::Vec3b>(std::min(v, f.rgb.rows - 1));
+      const cv::Vec3b* img = bgr.ptr<cv::Vec3b>(std::min(v, bgr.rows - 1));
       for (int u = step / 2; u < model.plane_index.cols; u += step) {
         const int pi = row[u];
         if (pi < 0 || pi >= static_cast<int>(plane_of_model.size()) || plane_of_model[static_cast<std::size_t>(pi)] < 0) continue;
-        const cv::Vec3b c = img[std::min(u, f.rgb.cols - 1)];
+        const cv::Vec3b c = img[std::min(u, bgr.cols - 1)];
         kf.pixels.push_back({static_cast<std::uint16_t>(u), static_cast<std::uint16_t>(v),
                              kf.landmark[static_cast<std::size_t>(plane_of_model[static_cast<std::size_t>(pi)])], c[0], c[1], c[2]});
       }
