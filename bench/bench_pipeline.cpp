@@ -4,6 +4,8 @@
 // Issue 5 target: the whole keyframe <= 15 ms (paper: 49.4 ms with a GPU).
 #include <benchmark/benchmark.h>
 
+#include <opencv2/core.hpp>
+
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
@@ -12,6 +14,7 @@
 using namespace popslam;
 
 static void BM_SlamKeyframe_Cabinet(benchmark::State& state) {
+  cv::setNumThreads(1);  // one core, as the issue's target states
   const std::string dir = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   Camera cam = load_camera("tum-fr3");
   Sequence seq = read_sequence(dir);
