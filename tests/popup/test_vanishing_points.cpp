@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "popslam/core/error.h"
 #include "popslam/popup/popup.h"
 #include "popslam/popup/synthetic_manhattan.h"
 #include "popslam/popup/vanishing_points.h"
@@ -57,6 +58,30 @@ TEST(VanishingPoints, MedianErrorBelowOneDegreeOnNoisyFramesWithOutliers) {
   EXPECT_NEAR(est.roll, tru.roll, 1.5 * kDeg);
   EXPECT_NEAR(est.pitch, tru.pitch, 1.5 * kDeg);
   EXPECT_EQ(est.height, 1.0);
+}
+
+// A room turned by 37 deg in its dataset's world: per-frame Manhattan
+// estimates (each in its own one of the 4 yaw symmetries, 0.5 deg of
+// rotation noise) give errors of the noise only once the yaw is fitted; a
+// fitted yaw that is off would add to every frame.
+TEST(VanishingPoints, FittedManhattanYawLeavesThePerFrameError) {
+  const Eigen::Matrix3d R_wm = Eigen::AngleAxisd(37 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Eigen::Matrix3d> R_mc, R_wc;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Matrix3d R_true = Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                   Eigen::AngleAxisd(-M_PI / 2 - 0.2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    const Eigen::Vector3d axis = Eigen::Vector3d(std::sin(i), std::cos(2.0 * i), 0.5).normalized();
+    const Eigen::Matrix3d E = Eigen::AngleAxisd(0.5 * kDeg, axis).toRotationMatrix();
+    const Eigen::Matrix3d sym = Eigen::AngleAxisd((i % 4) * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    R_wc.push_back(R_true);
+    R_mc.push_back(sym * R_wm.transpose() * E * R_true);
+  }
+  const std::vector<double> e = manhattan_rotation_errors_fitted_yaw(R_mc, R_wc);
+  ASSERT_EQ(e.size(), 40u);
+  // The fitted yaw averages the noise's yaw parts: within ~0.5/sqrt(40) deg.
+  for (double x : e) EXPECT_NEAR(x / kDeg, 0.5, 0.15);
+  EXPECT_TRUE(manhattan_rotation_errors_fitted_yaw({}, {}).empty());
+  EXPECT_THROW(manhattan_rotation_errors_fitted_yaw(R_mc, {}), Error);
 }
 
 TEST(VanishingPoints, TooFewLinesFailCleanly) {

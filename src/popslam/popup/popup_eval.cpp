@@ -64,6 +64,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     rep.notes.push_back(s.str());
   }
   std::vector<double> normal_err, gnd_err, wall_err, vp_err, ms;
+  std::vector<Eigen::Matrix3d> vp_R_mc, vp_R_wc;
   std::size_t n = seq.frames.size();
   if (opt.max_frames > 0) n = std::min<std::size_t>(n, opt.max_frames);
   Progress progress("popup-eval", n);
@@ -153,6 +154,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       if (vp->ok) {
         ++rep.vp_ok;
         vp_err.push_back(gravity_angle_error(vp->R_world_cam, T.rotation()) * 180 / M_PI);
+        vp_R_mc.push_back(vp->R_world_cam);
+        vp_R_wc.push_back(T.rotation());
       }
     }
     if (!opt.overlay_dir.empty() && opt.overlay_every > 0 && i % opt.overlay_every == 0) {
@@ -171,6 +174,10 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   rep.wall_normal_error_mean_deg = mean_of(wall_err);
   rep.vp_gravity_median_deg = median_of(vp_err);
   rep.vp_gravity_mean_deg = mean_of(vp_err);
+  std::vector<double> rot_err = manhattan_rotation_errors_fitted_yaw(vp_R_mc, vp_R_wc);
+  for (double& e : rot_err) e *= 180 / M_PI;
+  rep.vp_rotation_median_deg = median_of(rot_err);
+  rep.vp_rotation_mean_deg = mean_of(rot_err);
   rep.popup_ms_mean = mean_of(ms);
   return rep;
 }
@@ -190,7 +197,9 @@ std::string PopupEvalReport::to_text() const {
     << " more have no GT plane covering half of their pixels; ground mean "
     << ground_normal_error_mean_deg << ", walls mean " << wall_normal_error_mean_deg << ")\n";
   s << "VP rotation (gravity direction, roll+pitch) error: median " << vp_gravity_median_deg << " deg, mean "
-    << vp_gravity_mean_deg << " deg (" << vp_ok << "/" << frames << " frames solved)\n";
+    << vp_gravity_mean_deg << " deg (" << vp_ok << "/" << frames << " frames solved); full rotation (the dataset's"
+    << " Manhattan yaw fitted once, mod 90 deg): median " << vp_rotation_median_deg << " deg, mean "
+    << vp_rotation_mean_deg << " deg\n";
   s << "pop-up time (lines + edges + pop-up + dense maps, this run): " << popup_ms_mean << " ms/frame\n";
   for (const auto& n : notes) s << "note: " << n << "\n";
   return s.str();

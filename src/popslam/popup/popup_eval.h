@@ -50,6 +50,9 @@ struct PopupEvalReport {
   int frames_without_walls = 0;
   int vp_ok = 0;
   double vp_gravity_median_deg = 0, vp_gravity_mean_deg = 0;
+  // Full rotation (gravity and yaw), the dataset's Manhattan yaw fitted
+  // once over the frames (manhattan_rotation_errors_fitted_yaw).
+  double vp_rotation_median_deg = 0, vp_rotation_mean_deg = 0;
   double popup_ms_mean = 0;       // lines + edges + pop-up, per frame (wall clock)
   std::vector<std::string> notes;
   std::string to_text() const;

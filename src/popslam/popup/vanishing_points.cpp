@@ -194,4 +194,24 @@ double manhattan_rotation_error(const Eigen::Matrix3d& R_est, const Eigen::Matri
   return best;
 }
 
+std::vector<double> manhattan_rotation_errors_fitted_yaw(const std::vector<Eigen::Matrix3d>& R_mc,
+                                                         const std::vector<Eigen::Matrix3d>& R_wc) {
+  if (R_mc.size() != R_wc.size()) throw Error("manhattan_rotation_errors_fitted_yaw: as many estimates as true rotations needed");
+  std::vector<double> out;
+  if (R_mc.empty()) return out;
+  // Each frame's sample R_wc R_mc^T of the world-from-Manhattan rotation is
+  // nearly a yaw (both frames z-up); 4 psi folds the 90 deg symmetry.
+  double c = 0, s = 0;
+  for (std::size_t i = 0; i < R_mc.size(); ++i) {
+    const Eigen::Matrix3d S = R_wc[i] * R_mc[i].transpose();
+    const double psi = std::atan2(S(1, 0), S(0, 0));
+    c += std::cos(4 * psi);
+    s += std::sin(4 * psi);
+  }
+  const double psi0 = std::atan2(s, c) / 4;
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(psi0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (std::size_t i = 0; i < R_mc.size(); ++i) out.push_back(manhattan_rotation_error(Rz * R_mc[i], R_wc[i]));
+  return out;
+}
+
 }  // namespace popslam

@@ -72,4 +72,13 @@ double gravity_angle_error(const Eigen::Matrix3d& R_world_cam_a, const Eigen::Ma
 /// z-up Manhattan frame (rotations by k * 90 degrees about world z) [rad].
 double manhattan_rotation_error(const Eigen::Matrix3d& R_world_cam_est, const Eigen::Matrix3d& R_world_cam_true);
 
+/// Full rotation errors of per-frame Manhattan rotations R_mc (camera to a
+/// z-up Manhattan frame, as estimated) against true camera rotations R_wc of
+/// a dataset whose world is z-up but not aligned with the room's walls: the
+/// one yaw psi of the Manhattan frame in the world (mod 90 deg) is fitted over
+/// all frames (circular mean of 4 psi_k), then each frame's error is
+/// manhattan_rotation_error(Rz(psi) R_mc, R_wc) [rad]. Empty input: empty.
+std::vector<double> manhattan_rotation_errors_fitted_yaw(const std::vector<Eigen::Matrix3d>& R_mc,
+                                                         const std::vector<Eigen::Matrix3d>& R_wc);
+
 }  // namespace popslam
