@@ -1,6 +1,5 @@
 // popslam eval-segment: thin wrapper over segment/segmentation_eval.h
 // (floor IoU, precision, recall of a ground segmenter over a dataset).
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -56,13 +55,6 @@ void add_segment_command(CLI::App& app) {
   cmd->add_option("--max-frames", a->data.max_frames, "score at most this many frames (0 = all)");
   cmd->add_flag("--json", a->json, "print one JSON object instead of text lines");
   cmd->callback([a] {
-    // The default logger writes to stdout; keep stdout one JSON object
-    // (io warns e.g. about images listed but missing).
-    if (a->json) {
-      const auto level = spdlog::get_level();
-      spdlog::set_default_logger(spdlog::stderr_color_mt("eval-segment"));
-      spdlog::set_level(level);
-    }
     SegmentFileOptions file;
     load_options(a->config, file);
     SegmentOptions& opt = file.segment;

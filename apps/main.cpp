@@ -1,4 +1,5 @@
 // popslam: monocular plane SLAM for low-texture indoor scenes.
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -7,6 +8,9 @@
 #include "popslam/core/error.h"
 
 int main(int argc, char** argv) {
+  // Logs (progress, warnings) go to stderr: stdout carries the results that
+  // scripts parse (eval figures, JSON, configs).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("popslam"));
   CLI::App app{"popslam: monocular pop-up plane SLAM for low-texture indoor scenes"};
   app.require_subcommand(1);
   bool verbose = false;

@@ -104,6 +104,16 @@ TEST(CliSegment, IclJsonIsOneObjectOnStdout) {
   }
 }
 
+// Every command logs to stderr: the text figures on stdout stay parseable
+// (the scripts read them with awk) while the reader's warning is still shown.
+TEST(CliSegment, WarningsGoToStderrNotStdout) {
+  const CliRun r = run("eval-segment --dataset " + quote(kData + "icl_office_kt3") + " --max-frames 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mean_iou"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("associations.txt"), std::string::npos) << r.err;
+}
+
 TEST(CliSegment, BadInputExitsWithTwo) {
   const CliRun missing = run("eval-segment --dataset /nonexistent/popslam_seg_dir");
   EXPECT_EQ(missing.code, 2);
