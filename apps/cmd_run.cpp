@@ -18,6 +18,7 @@ void add_run_command(CLI::App& app) {
   run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the first ground-truth pose (metric; as the paper on TUM)");
   run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry = file)");
   run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config, 10)");
+  run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0)");
   run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)");
   run->add_flag("!--no-progress", cfg->progress, "no progress bar");
   run->add_option("--out", cfg->out, "output folder")->required();

@@ -195,6 +195,28 @@ TEST(SlamOptions, DefaultConfigParsesBack) {
   EXPECT_THROW(load_options(path, o), InputError);
 }
 
+// --first-frame: keyframes first, first + every, ...; the trajectory and its
+// GT start at that frame; an index outside the sequence is refused.
+TEST(RunSequence, FirstFrameShiftsTheKeyframes) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto out = std::filesystem::temp_directory_path() / "popslam_test_first_frame";
+  std::filesystem::remove_all(out);
+  RunConfig cfg = gt_start_run(data, "tum-fr3", out, 20);
+  cfg.first_frame = 7;
+  run_sequence(cfg);
+  const Sequence seq = read_sequence(data);
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  ASSERT_EQ(est.size(), 3u);  // frames 7, 27, 47 of 58
+  EXPECT_NEAR(est[0].t, seq.frames[7].timestamp, 1e-6);
+  EXPECT_NEAR(est[2].t, seq.frames[47].timestamp, 1e-6);
+  // Started from the GT pose of frame 7.
+  EXPECT_LT((est[0].T_world_cam.translation() - seq.frames[7].T_world_cam_gt->translation()).norm(), 1e-6);
+  cfg.first_frame = 58;
+  EXPECT_THROW(run_sequence(cfg), InputError);
+  cfg.first_frame = -1;
+  EXPECT_THROW(run_sequence(cfg), InputError);
+}
+
 // Real data: the first keyframes of TUM fr3/cabinet with the classical
 // segmenter, started from the first GT pose.
 TEST(RunSequence, CabinetKeyframesOutputs) {

@@ -81,7 +81,11 @@ RunSummary run_sequence(const RunConfig& cfg) {
 
   SlamSystem slam(cam, opt);
   std::vector<std::size_t> kf_frames;
-  for (std::size_t i = 0; i < seq.frames.size(); i += static_cast<std::size_t>(opt.keyframe_every)) kf_frames.push_back(i);
+  if (cfg.first_frame < 0 || cfg.first_frame >= static_cast<int>(seq.frames.size()))
+    throw InputError(cfg.dataset, 0, "first frame " + std::to_string(cfg.first_frame) + " is outside the sequence's " +
+                                         std::to_string(seq.frames.size()) + " frames");
+  for (auto i = static_cast<std::size_t>(cfg.first_frame); i < seq.frames.size(); i += static_cast<std::size_t>(opt.keyframe_every))
+    kf_frames.push_back(i);
   Progress progress("slam", kf_frames.size(), cfg.progress);
   for (std::size_t fi : kf_frames) {
     const SequenceFrame& sf = seq.frames[fi];

@@ -17,6 +17,7 @@ struct RunConfig {
   std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry = file)
   bool init_from_gt = false;      // overrides options.init
   int keyframe_every = 0;         // > 0 overrides options.keyframe_every
+  int first_frame = 0;            // the first keyframe is this frame index (0-based)
   double camera_height = 0;       // > 0 overrides options.camera_height
   bool progress = true;
 };
