@@ -3,12 +3,16 @@
 # (no alignment, from the first ground-truth pose) as metres and % of the GT
 # path, and for the real sets the map's depth and plane-normal errors.
 #
-#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick]
+#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide]
 #
 # Sets: synthetic room / office / corridor-turns (150 frames, keyframe every
 # 5; seed 1 and the held-out seed 11, plus loop60 600 frames at seed 11), TUM
 # fr3/cabinet keyframes (every 1st and 2nd frame) and ICL office kt3 (every
-# 1st and 3rd). --quick runs the real sets only. Needs build/apps/popslam and
+# 1st and 3rd). --quick runs the real sets only; --wide adds the same real
+# sequences started at other frames (cabinet every 2nd from frame 1, every
+# 3rd from frames 0-2; ICL every 3rd from frames 1-2), so that a change is
+# not judged on one run of a system whose runs move with single settings,
+# and prints the mean % of path over the real runs. Needs build/apps/popslam and
 # ../shared/data (POPSLAM_SHARED_DIR overrides). Prints one line per run.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -17,12 +21,14 @@ data="${POPSLAM_SHARED_DIR:-$here/../shared}/data"
 work="${TMPDIR:-/tmp}/popslam_slam_figures"
 config=""
 quick=0
+wide=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) config="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --quick) quick=1; shift ;;
-    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick]" >&2; exit 2 ;;
+    --wide) wide=1; shift ;;
+    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick] [--wide]" >&2; exit 2 ;;
   esac
 done
 [ -x "$bin" ] || { echo "error: $bin not built (cmake --build build)" >&2; exit 2; }
@@ -45,16 +51,21 @@ run_synth() {  # preset frames seed
   echo "synth seed $s $p: ATE $(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt")"
 }
 
-run_real() {  # name folder camera every
-  local o="$work/out_$1_$4"
-  "$bin" run --dataset "$data/$2" --camera "$3" --init-from-gt --keyframe-every "$4" "${cfg[@]}" --out "$o" \
-    --no-progress > "$o.log" 2>&1
-  local depth planes
+real_pct=()
+run_real() {  # name folder camera every [first]
+  local first=${5:-0}
+  local o="$work/out_$1_$4" label="$1 every $4"
+  if [ "$first" != 0 ]; then o="${o}_from$first"; label="$label from frame $first"; fi
+  "$bin" run --dataset "$data/$2" --camera "$3" --init-from-gt --keyframe-every "$4" --first-frame "$first" "${cfg[@]}" \
+    --out "$o" --no-progress > "$o.log" 2>&1
+  local depth planes a
   depth=$("$bin" eval-depth --dataset "$data/$2" --camera "$3" --pred "$o/depth" 2> /dev/null |
     awk '$1 == "mean_abs_error" {e = $2} $1 == "within_0.1m" {w = $2} END {printf "%.3f m, %.1f %% within 0.1 m", e, w}')
   planes=$("$bin" eval-planes --dataset "$data/$2" --camera "$3" --run "$o" 2> /dev/null |
     awk '$1 == "mean_normal_error" {m = $2} $1 == "median_normal_error" {d = $2} END {printf "%.2f / %.2f deg", m, d}')
-  echo "$1 every $4: ATE $(ate "$o/groundtruth_keyframes.txt" "$o/trajectory.txt") | depth $depth | normals mean/median $planes"
+  a=$(ate "$o/groundtruth_keyframes.txt" "$o/trajectory.txt")
+  real_pct+=("$(echo "$a" | awk '{print $3}')")
+  echo "$label: ATE $a | depth $depth | normals mean/median $planes"
 }
 
 if [ "$quick" = 0 ]; then
@@ -67,3 +78,9 @@ run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 1
 run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2
 run_real icl icl_office_kt3 icl 1
 run_real icl icl_office_kt3 icl 3
+if [ "$wide" = 1 ]; then
+  run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2 1
+  for f in 0 1 2; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 3 "$f"; done
+  for f in 1 2; do run_real icl icl_office_kt3 icl 3 "$f"; done
+fi
+printf '%s\n' "${real_pct[@]}" | awk '{s += $1; n++} END {printf "real runs: %d, mean ATE %.1f %% of path\n", n, s / n}'
