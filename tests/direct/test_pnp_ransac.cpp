@@ -114,6 +114,37 @@ TEST(PnpRansac, NoisyPixelsGiveTheLeastSquaresAccuracy) {
   }
 }
 
+// All points on one plane (a single wall or cabinet face, the common case
+// of pop-up depth): the planar pose ambiguity of minimal samples is resolved
+// by scoring every AP3P solution over all points.
+TEST(PnpRansac, SinglePlaneScene) {
+  for (unsigned seed : {5u, 6u, 7u}) {
+    Data d = make(90, 0.3, 0.5, seed);
+    // Move every point onto the wall z = 3.5 along its viewing ray from the
+    // origin, then re-project the inliers.
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> N(0, 0.5);
+    for (std::size_t i = 0; i < d.X.size(); ++i) {
+      d.X[i] *= 3.5 / d.X[i].z();
+      if (d.outlier[i]) continue;
+      const auto uv = kCam.project(d.T.rotation() * d.X[i] + d.T.translation());
+      ASSERT_TRUE(uv.has_value());
+      d.x[i] = *uv + Eigen::Vector2d(N(rng), N(rng));
+    }
+    const PnpRansacResult r = pnp_ransac(kCam, d.X, d.x, {});
+    ASSERT_TRUE(r.ok) << seed;
+    const SE3 o = oracle(d);
+    const double er = rotation_error_deg(r.T_cam_world, d.T), eo = rotation_error_deg(o, d.T);
+    const double et = (r.T_cam_world.translation() - d.T.translation()).norm(),
+                 eto = (o.translation() - d.T.translation()).norm();
+    std::printf("plane seed %u: %.4f deg %.5f m (least squares on the true inliers: %.4f deg %.5f m)\n", seed, er, et,
+                eo, eto);
+    // Same bound as NoisyPixelsGiveTheLeastSquaresAccuracy.
+    EXPECT_LT(er, 1.2 * eo + 0.02) << seed;
+    EXPECT_LT(et, 1.2 * eto + 0.001) << seed;
+  }
+}
+
 TEST(PnpRansac, SameInputSameOutput) {
   const Data d = make(60, 0.3, 1.0, 9);
   const PnpRansacResult a = pnp_ransac(kCam, d.X, d.x, {}), b = pnp_ransac(kCam, d.X, d.x, {});
