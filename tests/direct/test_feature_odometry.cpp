@@ -147,7 +147,8 @@ TEST(FeatureOdometry, GridMatchingEqualsAllPairs) {
   for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 12) {
     const FeatureFrame fa = extract_features(load_rgb(seq.frames[k].rgb_path), opt);
     const FeatureFrame fb = extract_features(load_rgb(seq.frames[k + 1].rgb_path), opt);
-    for (const double radius : {160.0, 40.0, 0.0}) {
+    // 0.1 px: cells of 0.05 px, more than the grid holds (clamped at its border).
+    for (const double radius : {160.0, 40.0, 0.1, 0.0}) {
       FeatureOdometryOptions o = opt;
       o.search_radius_px = radius;
       const std::vector<cv::DMatch> got = match_features(fa, fb, o), want = all_pairs_match(fa, fb, o);

@@ -154,7 +154,9 @@ POPSLAM_POPCNT_CLONES void search(const FeatureFrame& prev, const Words& pw, con
     const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
     const std::uint64_t* a = pw.row(i);
     const auto ui = static_cast<std::size_t>(i);
-    const int gx = static_cast<int>(std::floor(p.x / g.cell)), gy = static_cast<int>(std::floor(p.y / g.cell));
+    // Clamped like the cur keypoints' cells (make_grid): a keypoint outside
+    // the grid still visits the border cells that hold the clamped ones.
+    const int gx = cell_coord(p.x, g.cell, g.gw), gy = cell_coord(p.y, g.cell, g.gh);
     // A fixed cell order (x outer, y inner) and keypoint order within a
     // cell: ties between equal distances resolve the same way every run.
     const int K = g.reach;

@@ -1,11 +1,14 @@
 #pragma once
 // Absolute pose from 3D-2D correspondences, robust to outliers: RANSAC over
-// minimal 3-point (AP3P) samples with local optimisation (LO-RANSAC). Each
-// new best sample is refined by Levenberg-Marquardt on its inliers and the
-// inliers are recounted at the refined pose, so the consensus set comes from
-// a least-squares pose, not from three noisy points. A minimal sample costs
-// a closed-form solve (EPnP on 5 points needs an SVD), and 3-point samples
-// need fewer draws for the same confidence.
+// minimal 3-point (AP3P) samples with local optimisation (LO-RANSAC). Every
+// sample pose that reaches lo_candidate_ratio of the best consensus so far
+// is refit by Gauss-Newton on its points within lo_factor * threshold_px and
+// its inliers recounted at the refit pose, so the consensus set comes from a
+// least-squares pose, not from three noisy points (a noisy minimal pose of
+// a right sample can count fewer inliers than the best so far, so refining
+// only new bests missed the consensus). A minimal sample costs a closed-form
+// solve (EPnP on 5 points needs an SVD), and 3-point samples need fewer
+// draws for the same confidence.
 #include <Eigen/Core>
 #include <vector>
 
