@@ -418,6 +418,18 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   // mean; the target is 2 deg, 4 catches a broken map.
   const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
   EXPECT_LT(pe.mean_angle_deg, 4.0);
+  // stats.json accounts for every keyframe after the first: feature odometry
+  // used, or the reason it was not (measured 26 used; 24 too few RANSAC
+  // inliers, 5 too few matches with depth, 2 contradicted by the VPs).
+  std::ifstream is(out / "stats.json");
+  const auto st = nlohmann::json::parse(is);
+  int rejected = 0;
+  for (const auto& [reason, n] : st["odometry_rejections"].items()) {
+    EXPECT_FALSE(reason.empty());
+    rejected += n.get<int>();
+  }
+  EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
+  EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 15);  // fewer: the odometry broke (EPnP gave 20)
 }
 
 // A keyframe's support: run-length encoding of its landmark ids and the depth

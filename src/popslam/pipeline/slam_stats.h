@@ -24,6 +24,10 @@ struct SlamStats {
   int keyframes_without_planes = 0;    // nothing popped up
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_file_odometry = 0;     // motion from the external odometry file
+  /// Keyframes after the first whose feature odometry was not used, by
+  /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
+  /// points"): they took the motion model.
+  std::map<std::string, int> odometry_rejections;
   int keyframes_under_constrained = 0; // observed normals span < 3 directions
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected

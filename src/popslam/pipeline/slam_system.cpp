@@ -393,6 +393,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   FeatureFrame features;
   std::optional<OdometryEstimate> odo;
   std::vector<cv::DMatch> matches;  // previous keyframe -> this one (odometry and rotation arbitration)
+  std::string odo_rejection;        // why a feature odometry estimate was not used
   if (m.opt.odometry == "features" && !gray.empty()) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
@@ -405,7 +406,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       r.odometry_inliers = e.inliers;
       spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}{}", k, e.matches, e.with_depth,
                     e.ok ? e.inliers : e.ransac_inliers, e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
-      if (e.ok) odo = e;
+      if (e.ok)
+        odo = e;
+      else
+        odo_rejection = e.failure;
     }
   }
   if (m.opt.odometry == "file" && k > 0 && f.T_odom_cam && m.kfs.back().T_odom_cam) {
@@ -490,6 +494,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (odo && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
         spdlog::debug("kf {} feature odometry contradicted by the vanishing points: motion model", k);
         odo.reset();
+        odo_rejection = "contradicted by the vanishing points";
         r.odometry_ok = false;
         T_pred = m.predict(k);
       }
@@ -697,6 +702,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
   if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
   if (r.odometry_ok) ++(m.opt.odometry == "file" ? m.stats.keyframes_file_odometry : m.stats.keyframes_feature_odometry);
+  if (!r.odometry_ok && !odo_rejection.empty()) ++m.stats.odometry_rejections[odo_rejection];
   if (r.under_constrained) ++m.stats.keyframes_under_constrained;
   r.ms_total = ms_since(t_total);
   auto& st = m.stats.stage_ms;
