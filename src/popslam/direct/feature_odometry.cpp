@@ -15,19 +15,19 @@
 namespace popslam {
 
 void FeatureOdometryOptions::check() const {
-  if (max_features < 10) throw Error("odometry.max_features must be >= 10");
-  if (pyramid_levels < 1 || pyramid_levels > 12) throw Error("odometry.pyramid_levels must be in [1, 12]");
-  if (fast_threshold < 1) throw Error("odometry.fast_threshold must be >= 1");
-  if (!(ratio > 0 && ratio <= 1)) throw Error("odometry.ratio must be in (0, 1]");
-  if (!(search_radius_px >= 0)) throw Error("odometry.search_radius_px must be >= 0");
-  if (max_hamming < 1 || max_hamming > 256) throw Error("odometry.max_hamming must be in [1, 256]");
-  if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("odometry: bad RANSAC settings");
-  if (pnp != "epnp" && pnp != "lo-ap3p") throw Error("odometry.pnp must be epnp or lo-ap3p, got '" + pnp + "'");
-  if (min_inliers < 6) throw Error("odometry.min_inliers must be >= 6 (PnP)");
-  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("odometry.min_inlier_ratio must be in [0, 1]");
-  if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("odometry: max_translation and max_rotation_deg must be > 0");
+  if (max_features < 10) throw Error("features.max_features must be >= 10");
+  if (pyramid_levels < 1 || pyramid_levels > 12) throw Error("features.pyramid_levels must be in [1, 12]");
+  if (fast_threshold < 1) throw Error("features.fast_threshold must be >= 1");
+  if (!(ratio > 0 && ratio <= 1)) throw Error("features.ratio must be in (0, 1]");
+  if (!(search_radius_px >= 0)) throw Error("features.search_radius_px must be >= 0");
+  if (max_hamming < 1 || max_hamming > 256) throw Error("features.max_hamming must be in [1, 256]");
+  if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("features: bad RANSAC settings");
+  if (pnp != "epnp" && pnp != "lo-ap3p") throw Error("features.pnp must be epnp or lo-ap3p, got '" + pnp + "'");
+  if (min_inliers < 6) throw Error("features.min_inliers must be >= 6 (PnP)");
+  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("features.min_inlier_ratio must be in [0, 1]");
+  if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
   if (!(max_depth > 0) || !(sigma_translation > 0) || !(sigma_rotation_deg > 0) || reference_inliers < 1)
-    throw Error("odometry: max_depth, sigmas and reference_inliers must be > 0");
+    throw Error("features: max_depth, sigmas and reference_inliers must be > 0");
 }
 
 FeatureFrame extract_features(const cv::Mat& image, const FeatureOdometryOptions& opt) {
