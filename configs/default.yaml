@@ -46,6 +46,36 @@ odometry: features
 odometry_file_sigma_translation: 0.02
 # odometry = file: std of a keyframe-to-keyframe rotation [deg]
 odometry_file_sigma_rotation_deg: 0.5
+# odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction
+photometric_fallback: false
+# the direct alignment is used only if its rotation stays this close to the predicted one (the vanishing points' when they gave it) [deg]
+photometric_max_rotation_change_deg: 1.5
+# odometry factor std of a direct alignment, translation [m]
+photometric_sigma_translation: 0.029999999999999999
+# odometry factor std of a direct alignment, rotation [deg]
+photometric_sigma_rotation_deg: 1
+# direct alignment of photometric_fallback (direct/)
+photometric:
+  # pyramid levels (each halves the image)
+  levels: 4
+  # the last level aligned (0 = full resolution; 1 = half: 4x fewer pixels)
+  finest_level: 0
+  # Levenberg-Marquardt iterations per level
+  iterations: 30
+  # reference pixels used: gradient magnitude at least this [grey levels / px]
+  min_gradient: 10
+  # reference pixels per level, evenly subsampled
+  max_points: 4000
+  # Huber threshold of the intensity residual [grey levels]
+  huber: 8
+  # brightness gain prior: per point, a 1 % change of the gain costs like this many grey levels of residual
+  gain_prior: 1
+  # reference depths beyond this are not used [m]
+  max_depth: 10
+  # the result is rejected when fewer of the projected points are within the Huber threshold
+  min_inlier_fraction: 0.29999999999999999
+  # the result is rejected when the inliers' RMS residual exceeds this [grey levels]
+  max_rms: 12
 # how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both
 wall_factor: both
 # std of a ground-edge endpoint's distance to the projected wall-floor line [px]

@@ -118,6 +118,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"keyframes_without_planes", s.keyframes_without_planes},
                          {"keyframes_feature_odometry", s.keyframes_feature_odometry},
                          {"keyframes_file_odometry", s.keyframes_file_odometry},
+                         {"keyframes_photometric_odometry", s.keyframes_photometric_odometry},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},
                          {"rejected_solves", s.rejected_solves},

@@ -24,6 +24,7 @@ struct SlamStats {
   int keyframes_without_planes = 0;    // nothing popped up
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_file_odometry = 0;     // motion from the external odometry file
+  int keyframes_photometric_odometry = 0;  // of keyframes_feature_odometry: from the direct alignment fallback
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
   /// points"): they took the motion model.

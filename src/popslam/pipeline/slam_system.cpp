@@ -86,6 +86,7 @@ struct KeyframeData {
   std::vector<FactorId> factor;     // per plane, -1 = no plane factor (wall by edge only)
   std::vector<PixelSample> pixels;
   FeatureFrame features;            // plane = index into planes (odometry = features)
+  cv::Mat gray, plane_index;        // photometric_fallback: image and pop-up plane index (index into planes)
   std::optional<SE3> T_odom_cam;    // odometry = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
 };
@@ -124,6 +125,9 @@ void SlamOptions::check() const {
   if (!(odometry_file_sigma_translation > 0) || !(odometry_file_sigma_rotation_deg > 0))
     throw Error("slam options: the odometry_file sigmas must be > 0");
   features.check();
+  photometric.check();
+  if (!(photometric_max_rotation_change_deg > 0) || !(photometric_sigma_translation > 0) || !(photometric_sigma_rotation_deg > 0))
+    throw Error("slam options: photometric_max_rotation_change_deg and the photometric sigmas must be > 0");
   if (wall_factor != "plane" && wall_factor != "edge" && wall_factor != "both")
     throw Error("slam options: wall_factor must be plane, edge or both, not '" + wall_factor + "'");
   if (!(edge_sigma_px > 0) || !(wall_vertical_sigma_deg > 0))
@@ -207,6 +211,9 @@ struct SlamSystem::Impl {
 
   std::vector<KeyframeData> kfs;
   SlamStats stats;
+  // photometric_fallback: buffers reused from keyframe to keyframe.
+  PhotometricAligner aligner;
+  cv::Mat photometric_depth;
   bool finished = false;
 
   Impl(const Camera& c, SlamOptions o)
@@ -505,6 +512,51 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       vp_prior.emplace(T_pred, L);
     }
   }
+  // Direct alignment where the feature odometry failed (option): from the
+  // prediction, whose rotation is the vanishing points' when they gave one.
+  if (m.opt.photometric_fallback && !odo && k > 0 && m.opt.odometry == "features" && !gray.empty() &&
+      !m.kfs.back().gray.empty()) {
+    const auto t_pa = std::chrono::steady_clock::now();
+    const KeyframeData& prev = m.kfs.back();
+    const SE3 T_prev = m.graph.pose(prev.pose);
+    // Pop-up depth of the previous keyframe's pixels on its planes at its
+    // current pose estimate: z = -d / (n . K^-1 (u, v, 1)), linear in u.
+    cv::Mat& depth = m.photometric_depth;
+    depth.create(prev.plane_index.size(), CV_32F);
+    depth.setTo(0);
+    for (int v = 0; v < depth.rows; ++v) {
+      const short* pi = prev.plane_index.ptr<short>(v);
+      float* d = depth.ptr<float>(v);
+      for (int u = 0; u < depth.cols; ++u) {
+        if (pi[u] < 0 || pi[u] >= static_cast<int>(prev.planes.size())) continue;
+        const Plane& pl = prev.planes[static_cast<std::size_t>(pi[u])].plane_cam;
+        const Eigen::Vector3d n = pl.normal();
+        const double den = n.x() * (u - m.cam.cx()) / m.cam.fx() + n.y() * (v - m.cam.cy()) / m.cam.fy() + n.z();
+        const double z = std::abs(den) > 1e-9 ? -pl.offset() / den : 0;
+        if (std::isfinite(z) && z > 0) d[u] = static_cast<float>(z);
+      }
+    }
+    const SE3 T_init = T_pred.inverse() * T_prev;  // T_cur_prev
+    const PhotometricAlignmentResult pa = m.aligner.align(m.cam, prev.gray, depth, gray, T_init, m.opt.photometric);
+    const double dR = Eigen::AngleAxisd(T_init.rotation().transpose() * pa.T_cur_ref.rotation()).angle();
+    spdlog::debug("kf {} direct alignment: {} points, inliers {:.2f}, rms {:.1f}, rotation change {:.2f} deg{}", k, pa.points,
+                  pa.inlier_fraction, pa.rms, dR / kDeg,
+                  pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg ? "" : " (not used)");
+    if (pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg) {
+      OdometryEstimate e;
+      e.ok = true;
+      e.T_prev_cur = pa.T_cur_ref.inverse();
+      e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.photometric_sigma_translation),
+                                          Eigen::Vector3d::Constant(m.opt.photometric_sigma_rotation_deg * kDeg));
+      if (finite_pose(e.T_prev_cur)) {
+        odo = e;
+        T_pred = T_prev * e.T_prev_cur;
+        r.odometry_ok = true;
+        ++m.stats.keyframes_photometric_odometry;
+      }
+    }
+    r.ms_odometry += ms_since(t_pa);
+  }
   r.T_world_cam_predicted = T_pred;
 
   // 1. Ground mask (the prediction gives the segmenter the horizon).
@@ -667,7 +719,22 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       pl = pl >= 0 && pl < static_cast<int>(plane_of_model.size()) ? plane_of_model[static_cast<std::size_t>(pl)] : -1;
     kf.features = std::move(features);
   }
-  if (!m.kfs.empty()) m.kfs.back().features = FeatureFrame{};
+  if (m.opt.photometric_fallback && !model.plane_index.empty() && !gray.empty()) {
+    kf.gray = gray.clone();  // a grey input frame may be the caller's reused buffer
+    kf.plane_index = model.plane_index.clone();
+    for (int v = 0; v < kf.plane_index.rows; ++v) {
+      short* pi = kf.plane_index.ptr<short>(v);
+      for (int u = 0; u < kf.plane_index.cols; ++u)
+        pi[u] = pi[u] >= 0 && pi[u] < static_cast<int>(plane_of_model.size())
+                    ? static_cast<short>(plane_of_model[static_cast<std::size_t>(pi[u])])
+                    : short(-1);
+    }
+  }
+  if (!m.kfs.empty()) {
+    m.kfs.back().features = FeatureFrame{};
+    m.kfs.back().gray = cv::Mat();
+    m.kfs.back().plane_index = cv::Mat();
+  }
   m.kfs.push_back(std::move(kf));
 
   // 6. Optimisation, 7. re-pop-up.

@@ -45,6 +45,7 @@
 #include "popslam/backend/plane_graph.h"
 #include "popslam/backend/plane_noise.h"
 #include "popslam/direct/feature_odometry.h"
+#include "popslam/direct/photometric_alignment.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/io/trajectory.h"
 #include "popslam/lines/edge_selection.h"
@@ -108,6 +109,10 @@ struct SlamOptions {
   std::string wall_factor = "both";
   double odometry_file_sigma_translation = 0.02;
   double odometry_file_sigma_rotation_deg = 0.5;
+  bool photometric_fallback = false;
+  double photometric_max_rotation_change_deg = 1.5;
+  double photometric_sigma_translation = 0.03;
+  double photometric_sigma_rotation_deg = 1.0;
   double edge_sigma_px = 20.0;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
@@ -128,6 +133,7 @@ struct SlamOptions {
   PlaneNoiseOptions plane_noise;
   MotionOptions motion;
   FeatureOdometryOptions features;
+  PhotometricAlignmentOptions photometric;
 
   template <class V>
   void visit(V& v) {
@@ -148,6 +154,11 @@ struct SlamOptions {
     v("odometry", odometry, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, direct/; falls back to the motion model), constant_velocity (the paper's Pop-up Plane SLAM) or file (relative motions of a metric external odometry, `popslam run --odometry FILE`; the motion model where it has no pose)");
     v("odometry_file_sigma_translation", odometry_file_sigma_translation, "odometry = file: std of a keyframe-to-keyframe translation [m]");
     v("odometry_file_sigma_rotation_deg", odometry_file_sigma_rotation_deg, "odometry = file: std of a keyframe-to-keyframe rotation [deg]");
+    v("photometric_fallback", photometric_fallback, "odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction");
+    v("photometric_max_rotation_change_deg", photometric_max_rotation_change_deg, "the direct alignment is used only if its rotation stays this close to the predicted one (the vanishing points' when they gave it) [deg]");
+    v("photometric_sigma_translation", photometric_sigma_translation, "odometry factor std of a direct alignment, translation [m]");
+    v("photometric_sigma_rotation_deg", photometric_sigma_rotation_deg, "odometry factor std of a direct alignment, rotation [deg]");
+    v("photometric", photometric, "direct alignment of photometric_fallback (direct/)");
     v("wall_factor", wall_factor, "how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both");
     v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");

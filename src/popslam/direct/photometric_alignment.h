@@ -1,0 +1,82 @@
+#pragma once
+// Direct (photometric) alignment of a reference keyframe to the current
+// image: the reference pixels with a strong gradient and a depth (from the
+// pop-up planes) are warped into the current image by T_cur_ref, and the pose
+// minimises the robust intensity difference, coarse to fine over an image
+// pyramid, with an affine brightness model (gain, offset) for auto-exposure.
+// This is the tracking step of LSD-SLAM / DSO on pop-up depth instead of a
+// stereo-estimated semi-dense depth; it needs no feature matches, so it can
+// hold where ORB matching fails in low texture, but only within the basin of
+// convergence of the initial pose (a few pixels at the coarsest level).
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "popslam/geometry/camera.h"
+#include "popslam/geometry/se3.h"
+
+namespace popslam {
+
+struct PhotometricAlignmentOptions {
+  int levels = 4;                // pyramid levels (each halves the image)
+  int finest_level = 0;          // the last level aligned (0 = full resolution)
+  int iterations = 30;           // Levenberg-Marquardt iterations per level
+  double min_gradient = 10.0;    // reference pixels: gradient magnitude at least this [grey levels / px]
+  int max_points = 4000;         // per level, evenly subsampled
+  double huber = 8.0;            // Huber threshold of the intensity residual [grey levels]
+  double gain_prior = 1.0;       // per point, a 1 % gain change costs like this many grey levels
+  double max_depth = 10.0;       // reference depths beyond this are not used [m]
+  double min_inlier_fraction = 0.3;  // at the finest level, of the points that project into the image
+  double max_rms = 12.0;         // at the finest level, of the inlier residuals [grey levels]
+
+  template <class V>
+  void visit(V& v) {
+    v("levels", levels, "pyramid levels (each halves the image)");
+    v("finest_level", finest_level, "the last level aligned (0 = full resolution; 1 = half: 4x fewer pixels)");
+    v("iterations", iterations, "Levenberg-Marquardt iterations per level");
+    v("min_gradient", min_gradient, "reference pixels used: gradient magnitude at least this [grey levels / px]");
+    v("max_points", max_points, "reference pixels per level, evenly subsampled");
+    v("huber", huber, "Huber threshold of the intensity residual [grey levels]");
+    v("gain_prior", gain_prior, "brightness gain prior: per point, a 1 % change of the gain costs like this many grey levels of residual");
+    v("max_depth", max_depth, "reference depths beyond this are not used [m]");
+    v("min_inlier_fraction", min_inlier_fraction, "the result is rejected when fewer of the projected points are within the Huber threshold");
+    v("max_rms", max_rms, "the result is rejected when the inliers' RMS residual exceeds this [grey levels]");
+  }
+  void check() const;
+};
+
+struct PhotometricAlignmentResult {
+  bool ok = false;
+  SE3 T_cur_ref;
+  double gain = 1, offset = 0;  // I_cur ~ gain * I_ref + offset
+  int points = 0;               // finest level aligned: points projecting into the image
+  double inlier_fraction = 0;   // finest level: residual within the Huber threshold
+  double rms = 0;               // finest level: RMS of the inlier residuals [grey levels]
+};
+
+/// The alignment with its image pyramids kept between calls: a caller that
+/// aligns every keyframe reuses the buffers instead of allocating (and, on
+/// Linux, page-faulting in) ~10 MB per call, which cost more than the
+/// alignment itself (measured 13.4 -> 5.1 ms per cabinet pair).
+class PhotometricAligner {
+ public:
+  /// ref_gray, cur_gray: CV_8UC1 of the camera's size; ref_depth: CV_32F
+  /// camera z of the reference pixels [m] (<= 0 or not finite: no depth).
+  PhotometricAlignmentResult align(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
+                                   const cv::Mat& cur_gray, const SE3& T_cur_ref_initial,
+                                   const PhotometricAlignmentOptions& opt);
+
+  struct Level {
+    cv::Mat ref, cur, gx, gy, rgx, rgy, depth;  // CV_32F
+    double fx = 0, fy = 0, cx = 0, cy = 0;
+  };
+
+ private:
+  std::vector<Level> levels_;
+};
+
+/// One-off alignment (PhotometricAligner::align with fresh buffers).
+PhotometricAlignmentResult align_photometric(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
+                                             const cv::Mat& cur_gray, const SE3& T_cur_ref_initial,
+                                             const PhotometricAlignmentOptions& opt);
+
+}  // namespace popslam
