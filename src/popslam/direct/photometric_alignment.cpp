@@ -118,9 +118,9 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
     e.H.noalias() += w * J * J.transpose();
     e.g.noalias() += w * r * J;
   }
-  // Brightness prior: per point, a log-gain change of 1 % costs like
-  // prior_grey / 100 grey levels (without it the gain can collapse towards 0
-  // and explain the image by the offset alone).
+  // Brightness prior: per point, a log-gain change of 1 % costs like a
+  // residual of prior_grey grey levels (without it the gain can collapse
+  // towards 0 and explain the image by the offset alone).
   const double n = static_cast<double>(pts.size());
   const double s = 100 * prior_grey;
   e.cost += 0.5 * n * s * s * a * a;

@@ -61,6 +61,7 @@ class PhotometricAligner {
  public:
   /// ref_gray, cur_gray: CV_8UC1 of the camera's size; ref_depth: CV_32F
   /// camera z of the reference pixels [m] (<= 0 or not finite: no depth).
+  /// cam is used as a pinhole (undistorted images).
   PhotometricAlignmentResult align(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
                                    const cv::Mat& cur_gray, const SE3& T_cur_ref_initial,
                                    const PhotometricAlignmentOptions& opt);
