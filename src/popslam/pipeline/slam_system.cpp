@@ -86,7 +86,7 @@ struct KeyframeData {
   std::vector<FactorId> factor;     // per plane, -1 = no plane factor (wall by edge only)
   std::vector<PixelSample> pixels;
   FeatureFrame features;            // plane = index into planes (odometry = features)
-  cv::Mat gray, plane_index;        // photometric_fallback: image and pop-up plane index (index into planes)
+  cv::Mat gray;                     // photometric_fallback: the image (newest keyframe only)
   std::optional<SE3> T_odom_cam;    // odometry = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
 };
@@ -213,7 +213,6 @@ struct SlamSystem::Impl {
   SlamStats stats;
   // photometric_fallback: buffers reused from keyframe to keyframe.
   PhotometricAligner aligner;
-  cv::Mat photometric_depth;
   bool finished = false;
 
   Impl(const Camera& c, SlamOptions o)
@@ -515,27 +514,14 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // Direct alignment where the feature odometry failed (option): from the
   // prediction, whose rotation is the vanishing points' when they gave one.
   if (m.opt.photometric_fallback && !odo && k > 0 && m.opt.odometry == "features" && !gray.empty() &&
-      !m.kfs.back().gray.empty()) {
+      !m.kfs.back().gray.empty() && m.kfs.back().support.rows == gray.rows) {
     const auto t_pa = std::chrono::steady_clock::now();
     const KeyframeData& prev = m.kfs.back();
     const SE3 T_prev = m.graph.pose(prev.pose);
-    // Pop-up depth of the previous keyframe's pixels on its planes at its
-    // current pose estimate: z = -d / (n . K^-1 (u, v, 1)), linear in u.
-    cv::Mat& depth = m.photometric_depth;
-    depth.create(prev.plane_index.size(), CV_32F);
-    depth.setTo(0);
-    for (int v = 0; v < depth.rows; ++v) {
-      const short* pi = prev.plane_index.ptr<short>(v);
-      float* d = depth.ptr<float>(v);
-      for (int u = 0; u < depth.cols; ++u) {
-        if (pi[u] < 0 || pi[u] >= static_cast<int>(prev.planes.size())) continue;
-        const Plane& pl = prev.planes[static_cast<std::size_t>(pi[u])].plane_cam;
-        const Eigen::Vector3d n = pl.normal();
-        const double den = n.x() * (u - m.cam.cx()) / m.cam.fx() + n.y() * (v - m.cam.cy()) / m.cam.fy() + n.z();
-        const double z = std::abs(den) > 1e-9 ? -pl.offset() / den : 0;
-        if (std::isfinite(z) && z > 0) d[u] = static_cast<float>(z);
-      }
-    }
+    // The previous keyframe's own pop-up pixels on the optimised landmark
+    // planes at its current pose estimate.
+    const cv::Mat depth =
+        render_support(m.cam, T_prev, m.map.landmarks(), prev.support, m.opt.popup.max_depth, m.opt.popup.near_clip).depth;
     const SE3 T_init = T_pred.inverse() * T_prev;  // T_cur_prev
     const PhotometricAlignmentResult pa = m.aligner.align(m.cam, prev.gray, depth, gray, T_init, m.opt.photometric);
     const double dR = Eigen::AngleAxisd(T_init.rotation().transpose() * pa.T_cur_ref.rotation()).angle();
@@ -719,21 +705,11 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       pl = pl >= 0 && pl < static_cast<int>(plane_of_model.size()) ? plane_of_model[static_cast<std::size_t>(pl)] : -1;
     kf.features = std::move(features);
   }
-  if (m.opt.photometric_fallback && !model.plane_index.empty() && !gray.empty()) {
+  if (m.opt.photometric_fallback && !gray.empty())
     kf.gray = gray.clone();  // a grey input frame may be the caller's reused buffer
-    kf.plane_index = model.plane_index.clone();
-    for (int v = 0; v < kf.plane_index.rows; ++v) {
-      short* pi = kf.plane_index.ptr<short>(v);
-      for (int u = 0; u < kf.plane_index.cols; ++u)
-        pi[u] = pi[u] >= 0 && pi[u] < static_cast<int>(plane_of_model.size())
-                    ? static_cast<short>(plane_of_model[static_cast<std::size_t>(pi[u])])
-                    : short(-1);
-    }
-  }
   if (!m.kfs.empty()) {
     m.kfs.back().features = FeatureFrame{};
     m.kfs.back().gray = cv::Mat();
-    m.kfs.back().plane_index = cv::Mat();
   }
   m.kfs.push_back(std::move(kf));
 
