@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -304,17 +305,21 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
                                    const FeatureOdometryOptions& opt) {
   OdometryEstimate est;
   est.matches = static_cast<int>(matches.size());
+  // The 3D-2D pairs for OpenCV (epnp, the refinement) and for pnp_ransac.
   std::vector<cv::Point3d> X;
   std::vector<cv::Point2d> x;
+  std::vector<Eigen::Vector3d> Xe;
+  std::vector<Eigen::Vector2d> xe;
   for (const cv::DMatch& m : matches) {
     const auto qi = static_cast<std::size_t>(m.queryIdx);
     if (qi >= depth.size()) continue;
     const double z = depth[qi];
     if (!(z > 0.1 && z < opt.max_depth)) continue;
     const cv::Point2f& p = prev.keypoints[qi].pt;
-    const Eigen::Vector3d P = z * cam.ray(Eigen::Vector2d(p.x, p.y));
-    X.emplace_back(P.x(), P.y(), P.z());
     const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
+    Xe.push_back(z * cam.ray(Eigen::Vector2d(p.x, p.y)));
+    xe.emplace_back(q.x, q.y);
+    X.emplace_back(Xe.back().x(), Xe.back().y(), Xe.back().z());
     x.emplace_back(q.x, q.y);
   }
   est.with_depth = static_cast<int>(X.size());
@@ -328,12 +333,6 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   std::vector<int> inl;
   bool ok = false;
   if (opt.pnp == "lo-ap3p") {
-    std::vector<Eigen::Vector3d> Xe;
-    std::vector<Eigen::Vector2d> xe;
-    for (std::size_t i = 0; i < X.size(); ++i) {
-      Xe.emplace_back(X[i].x, X[i].y, X[i].z);
-      xe.emplace_back(x[i].x, x[i].y);
-    }
     PnpRansacOptions po;
     po.threshold_px = opt.ransac_reprojection_px;
     po.max_iterations = opt.ransac_iterations;
@@ -341,13 +340,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     ok = pr.ok;
     if (ok) {
       inl = pr.inliers;
-      const Eigen::Matrix3d Rr = pr.T_cam_world.rotation();
-      cv::Matx33d Rm;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) Rm(r, c) = Rr(r, c);
+      cv::Mat Rm;
+      cv::eigen2cv(Eigen::Matrix3d(pr.T_cam_world.rotation()), Rm);
       cv::Rodrigues(Rm, rvec);
-      const Eigen::Vector3d t = pr.T_cam_world.translation();
-      tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+      cv::eigen2cv(Eigen::Vector3d(pr.T_cam_world.translation()), tvec);
     }
   } else {
     // cv::solvePnPRansac seeds its sampler with a fixed state: deterministic.
@@ -380,12 +376,13 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     return est;
   }
 
-  cv::Matx33d Rm;
+  cv::Mat Rm;
   cv::Rodrigues(rvec, Rm);
   Eigen::Matrix3d R;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R(r, c) = Rm(r, c);
-  const SE3 T_cur_prev(R, Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
+  Eigen::Vector3d t;
+  cv::cv2eigen(Rm, R);
+  cv::cv2eigen(tvec, t);
+  const SE3 T_cur_prev(R, t);
   est.T_prev_cur = T_cur_prev.inverse();
   for (int i = 0; i < 7; ++i)
     if (!std::isfinite(est.T_prev_cur.data()[i])) {

@@ -131,11 +131,6 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
   return e;
 }
 
-SE3 apply(const SE3& T, const Eigen::Matrix<double, 6, 1>& xi) {
-  // Left update T <- exp(xi) T with xi = [rho, omega] as SE3::exp.
-  return SE3::exp(xi) * T;
-}
-
 }  // namespace
 
 PhotometricAlignmentResult align_photometric(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
@@ -232,7 +227,7 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
       A.diagonal() += lambda * (cur.H.diagonal().array() + 1e-6).matrix();
       const Eigen::Matrix<double, 8, 1> d = A.ldlt().solve(-cur.g);
       if (!d.allFinite()) break;
-      const SE3 Tn = apply(T, d.head<6>());
+      const SE3 Tn = SE3::exp(d.head<6>()) * T;  // left update, xi = [rho, omega] as evaluate()'s Jacobian
       const double an = a + d(6), bn = b + d(7);
       const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, true);
       if (next.cost < cur.cost) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <random>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "popslam/core/error.h"
 
@@ -18,12 +19,11 @@ struct Model {
 };
 
 Model from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Matx33d Rm;
+  cv::Mat Rm;
   cv::Rodrigues(rvec, Rm);
   Model m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m.R(r, c) = Rm(r, c);
-  m.t = Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  cv::cv2eigen(Rm, m.R);
+  cv::cv2eigen(tvec, m.t);
   return m;
 }
 

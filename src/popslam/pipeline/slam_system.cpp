@@ -525,10 +525,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     const SE3 T_init = T_pred.inverse() * T_prev;  // T_cur_prev
     const PhotometricAlignmentResult pa = m.aligner.align(m.cam, prev.gray, depth, gray, T_init, m.opt.photometric);
     const double dR = Eigen::AngleAxisd(T_init.rotation().transpose() * pa.T_cur_ref.rotation()).angle();
+    const bool use = pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg;
     spdlog::debug("kf {} direct alignment: {} points, inliers {:.2f}, rms {:.1f}, rotation change {:.2f} deg{}", k, pa.points,
-                  pa.inlier_fraction, pa.rms, dR / kDeg,
-                  pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg ? "" : " (not used)");
-    if (pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg) {
+                  pa.inlier_fraction, pa.rms, dR / kDeg, use ? "" : " (not used)");
+    if (use) {
       OdometryEstimate e;
       e.ok = true;
       e.T_prev_cur = pa.T_cur_ref.inverse();
