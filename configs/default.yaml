@@ -292,6 +292,8 @@ popup:
   top_line_max_slope_deg: 8
   # top lines lower than this above the floor are ignored [m]
   top_line_min_height: 0.20000000000000001
+  # a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]
+  top_line_min_piece_px: 10
   # collinear pieces of a top edge: max height difference on the wall [m]
   top_line_group_tol: 0.029999999999999999
   # with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the SLAM figures of the issue tracker's closing notes: ATE rmse
 # (no alignment, from the first ground-truth pose) as metres and % of the GT
-# path, and for the real sets the map's depth and plane-normal errors.
+# path, and the map's depth and plane-normal errors against the GT depth.
 #
 #   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide]
 #
@@ -43,12 +43,22 @@ ate() {
     awk '$1 == "rmse" {r = $2} $1 == "gt_length" {l = $2} END {printf "%.3f m %.1f %%", r, (l > 0 ? 100 * r / l : 0)}'
 }
 
+# "depth ... | normals ..." of a run's map against the GT depth: dataset camera out.
+map_figures() {
+  local depth planes
+  depth=$("$bin" eval-depth --dataset "$1" --camera "$2" --pred "$3/depth" 2> /dev/null |
+    awk '$1 == "mean_abs_error" {e = $2} $1 == "within_0.1m" {w = $2} END {printf "%.3f m, %.1f %% within 0.1 m", e, w}')
+  planes=$("$bin" eval-planes --dataset "$1" --camera "$2" --run "$3" 2> /dev/null |
+    awk '$1 == "mean_normal_error" {m = $2} $1 == "median_normal_error" {d = $2} END {printf "%.2f / %.2f deg", m, d}')
+  echo "depth $depth | normals mean/median $planes"
+}
+
 run_synth() {  # preset frames seed
   local p=$1 n=$2 s=$3 d="$work/synth_s$3/$1"
   [ -f "$d/groundtruth.txt" ] || "$bin" synth --preset "$p" --frames "$n" --seed "$s" --out "$d" > /dev/null 2>&1
   "$bin" run --dataset "$d" --camera "$d/calib.yaml" --masks "$d/masks" --init-from-gt --keyframe-every 5 \
     "${cfg[@]}" --out "$work/out_s${s}_$p" --no-progress > "$work/out_s${s}_$p.log" 2>&1
-  echo "synth seed $s $p: ATE $(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt")"
+  echo "synth seed $s $p: ATE $(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt") | $(map_figures "$d" "$d/calib.yaml" "$work/out_s${s}_$p")"
 }
 
 real_pct=()
@@ -58,14 +68,10 @@ run_real() {  # name folder camera every [first]
   if [ "$first" != 0 ]; then o="${o}_from$first"; label="$label from frame $first"; fi
   "$bin" run --dataset "$data/$2" --camera "$3" --init-from-gt --keyframe-every "$4" --first-frame "$first" "${cfg[@]}" \
     --out "$o" --no-progress > "$o.log" 2>&1
-  local depth planes a
-  depth=$("$bin" eval-depth --dataset "$data/$2" --camera "$3" --pred "$o/depth" 2> /dev/null |
-    awk '$1 == "mean_abs_error" {e = $2} $1 == "within_0.1m" {w = $2} END {printf "%.3f m, %.1f %% within 0.1 m", e, w}')
-  planes=$("$bin" eval-planes --dataset "$data/$2" --camera "$3" --run "$o" 2> /dev/null |
-    awk '$1 == "mean_normal_error" {m = $2} $1 == "median_normal_error" {d = $2} END {printf "%.2f / %.2f deg", m, d}')
+  local a
   a=$(ate "$o/groundtruth_keyframes.txt" "$o/trajectory.txt")
   real_pct+=("$(echo "$a" | awk '{print $3}')")
-  echo "$label: ATE $a | depth $depth | normals mean/median $planes"
+  echo "$label: ATE $a | $(map_figures "$data/$2" "$3" "$o")"
 }
 
 if [ "$quick" = 0 ]; then

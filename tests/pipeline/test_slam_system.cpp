@@ -110,6 +110,27 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   EXPECT_EQ(grounds, 1);
   EXPECT_FALSE(out.cloud.empty());
   for (const auto& c : out.cloud) ASSERT_TRUE(c.p.allFinite());
+
+  // The map's depth at the final poses (what OUT/depth holds) against the
+  // rendered truth. Measured 0.45 m mean (half-height partitions whose top
+  // line is missed at 320x240 still hide the room behind them); 0.84 m when
+  // the pop-up did not cut walls at the image's top lines. 0.6 separates.
+  double err = 0;
+  long n = 0;
+  for (std::size_t k = 0; k < out.trajectory.size(); ++k) {
+    const cv::Mat& gt_depth = seq.frames[5 * k].depth;
+    const cv::Mat d = render_support(seq.camera, out.trajectory[k].T_world_cam, out.landmarks, out.support[k],
+                                     opt.popup.max_depth, opt.popup.near_clip)
+                          .depth;
+    ASSERT_EQ(d.size(), gt_depth.size());
+    for (int v = 0; v < d.rows; ++v)
+      for (int u = 0; u < d.cols; ++u) {
+        const float a = d.at<float>(v, u), b = gt_depth.at<float>(v, u);
+        if (a > 0 && b > 0) err += std::abs(a - b), ++n;
+      }
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_LT(err / n, 0.6) << n << " px compared";
 }
 
 TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
@@ -253,21 +274,25 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
 }
 
 // A wall x = 1 with its ground edge from y = 2.5 to 3.5 seen from the origin:
-// perpendicular distance 1 m, range to the polygon centre ~ |(1, 3, 1.25)|.
-TEST(SlamSystem, MeasurementRangeIsTheRangeToThePolygonCentre) {
+// perpendicular distance 1 m, range to the centre of the 2.5 m high wall
+// |(1, 3, 1.25)|, also when its top is cut lower (an object face): the
+// pop-up plane comes from the same foot edge, so its noise must not change.
+TEST(SlamSystem, MeasurementRangeIsTheRangeToTheFullWallCentre) {
   PoppedPlane w;
   w.label = PlaneLabel::kWall;
   w.plane_world = Plane::from_point_normal(Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0));
   w.polygon_world = {{1, 2.5, 0}, {1, 3.5, 0}, {1, 3.5, 2.5}, {1, 2.5, 2.5}};
   w.distance_to_camera = 1.0;
   const SE3 T;  // camera at the origin
-  EXPECT_NEAR(measurement_range(w, T), std::sqrt(1.0 + 9.0 + 1.25 * 1.25), 1e-12);
+  EXPECT_NEAR(measurement_range(w, T, 2.5), std::sqrt(1.0 + 9.0 + 1.25 * 1.25), 1e-12);
+  w.polygon_world = {{1, 2.5, 0}, {1, 3.5, 0}, {1, 3.5, 0.6}, {1, 2.5, 0.6}};
+  EXPECT_NEAR(measurement_range(w, T, 2.5), std::sqrt(1.0 + 9.0 + 1.25 * 1.25), 1e-12);
   // The ground keeps its own distance (camera height).
   PoppedPlane g;
   g.label = PlaneLabel::kGround;
   g.distance_to_camera = 1.2;
   g.polygon_world = {{-1, 1, -1.2}, {1, 1, -1.2}, {1, 3, -1.2}};
-  EXPECT_DOUBLE_EQ(measurement_range(g, T), 1.2);
+  EXPECT_DOUBLE_EQ(measurement_range(g, T, 2.5), 1.2);
 }
 
 // Camera 1 m above the floor at the origin looking along world +y (x right,

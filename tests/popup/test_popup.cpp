@@ -309,6 +309,26 @@ TEST(PopupObjects, TopEdgeLineOnTheFaceBoundsIt) {
   EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(below.y()), std::lround(below.x())), 1);
 }
 
+TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {
+  // Camera 0.5 m high, the height of the box top: every top edge at that
+  // height images onto the horizon, so one image line runs over the face and
+  // past it (faces of equal height, synthetic room). Looking along +x,
+  // 10 deg towards +y, at the box front face y = 2 nearly edge-on: the line's
+  // left end is beyond the face's vanishing point, where its ray meets the
+  // face plane behind the camera. Judged on the whole segment it gave no top.
+  const SE3 T0 = pose_from_roll_pitch_height(0, 10 * kDeg, 0.5, -80 * kDeg);
+  const SE3 T(T0.rotation(), Eigen::Vector3d(-3, 1.4, 0.5));
+  const cv::Mat mask = box_scene_floor_mask(T, -0.6, 0.6, 2.0, 2.5, 0.5, 8.0);
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0})};
+  const double v_horizon = kCam.cy() - kCam.fy() * std::tan(10 * kDeg);
+  const LineSegment horizon{{5, v_horizon}, {634, v_horizon}};
+  EXPECT_EQ(pop_up(kCam, T, edges, mask, PopupOptions{}).planes.at(1).top_height, 0.0);
+  const PopupModel m = pop_up(kCam, T, edges, mask, PopupOptions{}, {horizon});
+  ASSERT_EQ(m.planes.size(), 2u);
+  // Exact: the horizon's piece above the face is the image of its top edge.
+  EXPECT_NEAR(m.planes[1].top_height, 0.5, 1e-9);
+}
+
 TEST(PopupObjects, EdgeWithoutFloorBelowIsNotAWallFoot) {
   // The box's top back edge borders the floor seen behind the box (floor
   // above it in the image, the box top below): an edge selector may return

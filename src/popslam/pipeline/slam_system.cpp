@@ -40,11 +40,9 @@ SE3 pose_from_up(const Eigen::Vector3d& up_cam, double height) {
   return SE3(Eigen::Matrix3d(Rt.transpose()), Eigen::Vector3d(0, 0, height));
 }
 
-double measurement_range(const PoppedPlane& p, const SE3& T_world_cam) {
-  if (p.label != PlaneLabel::kWall || p.polygon_world.empty()) return p.distance_to_camera;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& X : p.polygon_world) c += X;
-  c /= static_cast<double>(p.polygon_world.size());
+double measurement_range(const PoppedPlane& p, const SE3& T_world_cam, double full_height) {
+  if (p.label != PlaneLabel::kWall || p.polygon_world.size() < 2) return p.distance_to_camera;
+  const Eigen::Vector3d c = 0.5 * (p.polygon_world[0] + p.polygon_world[1]) + Eigen::Vector3d(0, 0, 0.5 * full_height);
   const double range = (c - T_world_cam.translation()).norm();
   return std::isfinite(range) ? std::max(range, p.distance_to_camera) : p.distance_to_camera;
 }
@@ -153,6 +151,7 @@ struct SlamSystem::Impl {
   PlaneErrorModel error_model;
   PlaneGraph graph;
   std::unique_ptr<GroundSegmenter> segmenter;
+  PopupOptions popup_opt;  // opt.popup without the Manhattan snapping (see step 3 of process)
   LandmarkMap map;
   std::vector<PlaneId> graph_plane;  // per landmark id
   // World-from-Manhattan rotation (vp_rotation_sigma_deg > 0): first from
@@ -217,15 +216,22 @@ struct SlamSystem::Impl {
 
   Impl(const Camera& c, SlamOptions o)
       : cam(c), opt(std::move(o)), error_model(parse_plane_error_model(opt.backend.plane_error)), graph(opt.backend),
-        segmenter(make_ground_segmenter(opt.segment)) {}
+        segmenter(make_ground_segmenter(opt.segment)),
+        popup_opt(opt.popup) {
+    popup_opt.snap_walls_to_manhattan = false;
+  }
 
   // The noise grows with how far the plane's image support is from the camera
   // (Sec. IV-B), i.e. the range to its polygon, not the perpendicular
   // camera-plane distance: a wall seen obliquely is near the camera's plane
   // but its ground edge is metres away (the perpendicular distance gave such
   // walls the information of a wall at 0.5 m and they dragged the yaw).
+  // Walls cut at an object's top keep the full-height range: the plane comes
+  // from the same foot edge.
   Eigen::Matrix3d sqrt_info(const PoppedPlane& p, const SE3& T) const {
-    return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T), 1e-3), opt.plane_noise, error_model);
+    const double H = opt.popup.use_ceiling ? opt.popup.ceiling_height : opt.popup.wall_height;
+    return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T, H), 1e-3), opt.plane_noise,
+                                  error_model);
   }
 
   struct UpDirection {
@@ -573,10 +579,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // 3. Pop-up at the predicted pose.
   t0 = std::chrono::steady_clock::now();
   PopupModel model;
-  // Walls are not snapped to the Manhattan frame here (no lines or frame
-  // passed): tried, it moved ATE both ways (cabinet 6 -> 21 %, held-out
-  // synthetic 3.0 -> 2.1 % on loop60), so the SLAM keeps the edge normals.
-  if (!mask.empty()) model = pop_up(m.cam, T_pred, sel.edges, mask, m.opt.popup);
+  // The image lines cut walls at object tops (a cabinet face is not a wall
+  // up to 3 m hiding what is behind it): map depth on synthetic room seed 1
+  // 0.61 -> 0.12 m, cabinet 12.9 -> 12.0 cm. Walls are not snapped to the
+  // Manhattan frame here (popup_opt): tried, it moved ATE both ways (cabinet
+  // 6 -> 21 %, held-out synthetic 3.0 -> 2.1 % on loop60), so the SLAM keeps
+  // the edge normals.
+  if (!mask.empty()) model = pop_up(m.cam, T_pred, sel.edges, mask, m.popup_opt, lines);
   r.ms_popup = ms_since(t0);
 
   // 4. Association of the good planes.

@@ -221,10 +221,12 @@ struct SlamOutput {
 /// for init = vp; up_cam from the vertical vanishing point, Sec. III-C eq. (4)).
 SE3 pose_from_up(const Eigen::Vector3d& up_cam, double height);
 
-/// Range [m] from the camera centre to a wall's polygon centre (at least the
-/// perpendicular distance); other planes: their distance_to_camera. The
-/// plane measurement noise grows with it (Sec. IV-B).
-double measurement_range(const PoppedPlane& p, const SE3& T_world_cam);
+/// Range [m] from the camera centre to the centre of a wall of full_height
+/// standing on its ground edge (polygon_world[0..1]; at least the
+/// perpendicular distance), whatever the height its polygon was cut at;
+/// other planes: their distance_to_camera. The plane measurement noise grows
+/// with it (Sec. IV-B).
+double measurement_range(const PoppedPlane& p, const SE3& T_world_cam, double full_height);
 /// True for a wall whose sine of the viewing angle, distance_to_camera over
 /// the range to the nearest point of its ground edge, is below
 /// sin(min_view_angle_deg): seen nearly edge-on all along, its pop-up normal

@@ -41,6 +41,7 @@ void PopupOptions::check() const {
   if (!(top_line_max_slope_deg >= 0 && top_line_max_slope_deg < 90))
     throw Error("popup option 'top_line_max_slope_deg' must be in [0, 90)");
   nonneg(top_line_min_height, "top_line_min_height");
+  nonneg(top_line_min_piece_px, "top_line_min_piece_px");
   nonneg(top_line_group_tol, "top_line_group_tol");
   nonneg(floor_below_px, "floor_below_px");
   nonneg(refine_edge_px, "refine_edge_px");
@@ -366,7 +367,8 @@ LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, co
 // Top edge of an object face from the image lines: the lowest segment that,
 // back-projected on the wall plane, is a horizontal 3D line (slope below
 // top_line_max_slope_deg) between top_line_min_height and the wall top,
-// overlapping top_line_min_overlap of the edge's columns.
+// overlapping top_line_min_overlap of the edge's columns; a line is judged
+// by its piece above the edge.
 std::optional<double> top_line_height(const Camera& cam, const SE3& T, const PoppedPlane& w,
                                       const LineSegments& lines, const PopupOptions& opt) {
   const double H = w.top_height > 0 ? w.top_height : (opt.use_ceiling ? opt.ceiling_height : opt.wall_height);
@@ -391,8 +393,13 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
   for (const LineSegment& l : lines) {
     if (!l.p0.allFinite() || !l.p1.allFinite()) continue;
     const double u0 = std::max(l.u_min(), e.u_min()), u1 = std::min(l.u_max(), e.u_max());
-    if (u1 <= u0) continue;
-    const auto A = on_plane(l.p0), B = on_plane(l.p1);
+    if (u1 <= u0 || u1 - u0 < opt.top_line_min_piece_px) continue;
+    // Only the part of the line above this wall's edge lies on it: a top
+    // line running over several walls (faces at one height, a line along
+    // the horizon) is tested on its piece above each wall.
+    const Eigen::Vector2d dl = l.p1 - l.p0;
+    const auto at_u = [&](double u) -> Eigen::Vector2d { return l.p0 + dl * ((u - l.p0.x()) / dl.x()); };
+    const auto A = on_plane(at_u(u0)), B = on_plane(at_u(u1));
     if (!A || !B) continue;
     const double horiz = (*B - *A).head<2>().norm();
     if (!(horiz > 0) || std::abs(B->z() - A->z()) > max_slope * horiz) continue;

@@ -43,6 +43,7 @@ struct PopupOptions {
   double top_line_min_overlap = 0.9;  // its column overlap / the edge's column span
   double top_line_max_slope_deg = 8.0;  // max 3D angle to the horizontal on the plane [deg]
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
+  double top_line_min_piece_px = 10.0;  // a line's piece above the edge narrower than this: slope is noise [px]
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
   // With a mask: the image line chosen as a wall's foot is often a few
   // pixels above the floor contact (skirting boards, shadows); at a few
@@ -91,6 +92,7 @@ struct PopupOptions {
     v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
+    v("top_line_min_piece_px", top_line_min_piece_px, "a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]");
     v("top_line_group_tol", top_line_group_tol, "collinear pieces of a top edge: max height difference on the wall [m]");
     v("refine_edges_to_mask", refine_edges_to_mask, "with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)");
     v("refine_edge_px", refine_edge_px, "how far from the line the mask boundary is looked for [px]");
