@@ -5,7 +5,10 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include <opencv2/imgproc.hpp>
+
 #include "popslam/direct/feature_odometry.h"
+#include "popslam/direct/photometric_alignment.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
@@ -16,6 +19,7 @@ namespace {
 
 struct Pair {
   cv::Mat a, b, depth_a;
+  SE3 T_ba;  // ground truth, T_cam_b_cam_a
 };
 const std::vector<Pair>& pairs() {
   static const std::vector<Pair> p = [] {
@@ -23,7 +27,8 @@ const std::vector<Pair>& pairs() {
     std::vector<Pair> v;
     for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 6)
       v.push_back({load_rgb(seq.frames[k].rgb_path), load_rgb(seq.frames[k + 1].rgb_path),
-                   load_depth(seq.frames[k].depth_path)});
+                   load_depth(seq.frames[k].depth_path),
+                   seq.frames[k + 1].T_world_cam_gt->inverse() * *seq.frames[k].T_world_cam_gt});
     return v;
   }();
   return p;
@@ -82,8 +87,37 @@ void BM_Match(benchmark::State& st) {
   st.counters["matches"] = benchmark::Counter(n, benchmark::Counter::kAvgIterations);
 }
 
+// Direct alignment (the SLAM's photometric_fallback) on the same pairs with
+// their GT depth, from the true rotation and no translation (what the
+// vanishing points give the SLAM); counters: LM iterations, results ok.
+void BM_PhotometricAlign(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const Camera cam = load_camera("tum-fr3");
+  std::vector<std::pair<cv::Mat, cv::Mat>> grey;
+  for (const Pair& p : pairs()) {
+    cv::Mat a, b;
+    cv::cvtColor(p.a, a, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(p.b, b, cv::COLOR_BGR2GRAY);
+    grey.emplace_back(a, b);
+  }
+  PhotometricAligner aligner;
+  const PhotometricAlignmentOptions opt;
+  std::size_t i = 0;
+  double iterations = 0, ok = 0;
+  for (auto _ : st) {
+    const std::size_t k = i++ % grey.size();
+    const SE3 start(Eigen::Matrix3d(pairs()[k].T_ba.rotation()), Eigen::Vector3d::Zero());
+    const PhotometricAlignmentResult r = aligner.align(cam, grey[k].first, pairs()[k].depth_a, grey[k].second, start, opt);
+    iterations += r.iterations;
+    ok += r.ok;
+  }
+  st.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  st.counters["ok"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
+}
+
 }  // namespace
 
+BENCHMARK(BM_PhotometricAlign)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Match)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);

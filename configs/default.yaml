@@ -60,8 +60,10 @@ photometric:
   levels: 4
   # the last level aligned (0 = full resolution; 1 = half: 4x fewer pixels)
   finest_level: 0
-  # Levenberg-Marquardt iterations per level
+  # Levenberg-Marquardt iterations per level (at most)
   iterations: 30
+  # a level stops after an accepted step that lowers the robust cost by less than this fraction (0 = only at iterations)
+  min_cost_decrease: 0.0001
   # reference pixels used: gradient magnitude at least this [grey levels / px]
   min_gradient: 10
   # reference pixels per level, evenly subsampled

@@ -14,6 +14,7 @@ void PhotometricAlignmentOptions::check() const {
   if (levels < 1 || levels > 8) throw Error("photometric.levels must be in [1, 8]");
   if (finest_level < 0 || finest_level >= levels) throw Error("photometric.finest_level must be in [0, levels)");
   if (iterations < 1) throw Error("photometric.iterations must be >= 1");
+  if (!(min_cost_decrease >= 0 && min_cost_decrease < 1)) throw Error("photometric.min_cost_decrease must be in [0, 1)");
   if (!(min_gradient >= 0) || max_points < 10 || !(huber > 0) || !(max_depth > 0))
     throw Error("photometric: min_gradient >= 0, max_points >= 10, huber > 0 and max_depth > 0 needed");
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1) || !(max_rms > 0))
@@ -24,12 +25,19 @@ namespace {
 
 using Level = PhotometricAligner::Level;
 
-float bilinear(const cv::Mat& m, double x, double y) {
+// Intensity and gradients at a sub-pixel position of a CV_32FC4 (I, gx, gy,
+// 0) image: one set of bilinear weights for the three.
+struct Sample {
+  double i, gx, gy;
+};
+Sample bilinear3(const cv::Mat& m, double x, double y) {
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const double ax = x - x0, ay = y - y0;
-  const float* r0 = m.ptr<float>(y0);
-  const float* r1 = m.ptr<float>(y0 + 1);
-  return static_cast<float>((1 - ay) * ((1 - ax) * r0[x0] + ax * r0[x0 + 1]) + ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]));
+  const float* a = m.ptr<float>(y0) + 4 * x0;
+  const float* c = m.ptr<float>(y0 + 1) + 4 * x0;
+  const double w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
+  const auto at = [&](int k) { return w00 * a[k] + w01 * a[4 + k] + w10 * c[k] + w11 * c[4 + k]; };
+  return {at(0), at(1), at(2)};
 }
 
 // Depth of the coarser level: per 2x2 block the nearest valid depth (a plane
@@ -49,10 +57,7 @@ void down_depth(const cv::Mat& d, cv::Mat& out) {
   }
 }
 
-struct Point {
-  Eigen::Vector3d P;  // reference camera frame
-  double intensity;
-};
+using Point = PhotometricAligner::RefPoint;
 
 struct Eval {
   double cost = 0;
@@ -69,9 +74,17 @@ double huber_cost(double r, double k) {
 
 // Residuals r = I_cur(pi(T P)) - (exp(a) I_ref + b) over the points; with
 // jac, the Gauss-Newton system in (xi [rho, omega] left perturbation, a, b).
+// With jac, the weighted Jacobian rows (sqrt(w) J) and residuals go to
+// Jw, rw (kept by the caller), and H = Jw^T Jw, g = Jw^T rw are one matrix
+// product: ~2x faster than a per-point rank-one update.
 Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, double a, double b, double k, double prior_grey,
-              bool jac) {
+              bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
   Eval e;
+  if (jac && Jw.rows() < static_cast<Eigen::Index>(pts.size())) {
+    Jw.resize(static_cast<Eigen::Index>(pts.size()), 8);
+    rw.resize(static_cast<Eigen::Index>(pts.size()));
+  }
+  Eigen::Index n_rows = 0;
   const Eigen::Matrix3d R = T.rotation();
   const Eigen::Vector3d t = T.translation();
   const double ga = std::exp(a);
@@ -92,7 +105,8 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
       continue;
     }
     ++e.projected;
-    const double r = bilinear(L.cur, x, y) - (ga * p.intensity + b);
+    const Sample smp = bilinear3(L.cur_ig, x, y);
+    const double r = smp.i - (ga * p.intensity + b);
     e.cost += huber_cost(r, k);
     if (std::abs(r) <= k) {
       ++e.inliers;
@@ -100,23 +114,21 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
     }
     if (!jac) continue;
     const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
-    const double dx = bilinear(L.gx, x, y), dy = bilinear(L.gy, x, y);
+    const double dx = smp.gx, dy = smp.gy;
     // d(pixel)/dq, then dq/dxi = [I, -[q]x].
     const double j0 = dx * L.fx * iz, j1 = dy * L.fy * iz;
     const double j2 = -(dx * L.fx * q.x() + dy * L.fy * q.y()) * iz * iz;
-    Eigen::Matrix<double, 8, 1> J;
-    J(0) = j0;
-    J(1) = j1;
-    J(2) = j2;
     // (j0 j1 j2) * -[q]x, the columns of -[q]x being (0, -qz, qy),
     // (qz, 0, -qx) and (-qy, qx, 0).
-    J(3) = -j1 * q.z() + j2 * q.y();
-    J(4) = j0 * q.z() - j2 * q.x();
-    J(5) = -j0 * q.y() + j1 * q.x();
-    J(6) = -ga * p.intensity;
-    J(7) = -1;
-    e.H.noalias() += w * J * J.transpose();
-    e.g.noalias() += w * r * J;
+    const double sw = std::sqrt(w);
+    const double J[8] = {j0, j1, j2, -j1 * q.z() + j2 * q.y(), j0 * q.z() - j2 * q.x(), -j0 * q.y() + j1 * q.x(),
+                         -ga * p.intensity, -1.0};
+    for (int c = 0; c < 8; ++c) Jw(n_rows, c) = sw * J[c];
+    rw(n_rows++) = sw * r;
+  }
+  if (jac && n_rows > 0) {
+    e.H.noalias() = Jw.topRows(n_rows).transpose() * Jw.topRows(n_rows);
+    e.g.noalias() = Jw.topRows(n_rows).transpose() * rw.head(n_rows);
   }
   // Brightness prior: per point, a log-gain change of 1 % costs like a
   // residual of prior_grey grey levels (without it the gain can collapse
@@ -185,6 +197,17 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
     // Central differences (half the Sobel-1 kernel): grey levels per pixel.
     cv::Sobel(lv.cur, lv.gx, CV_32F, 1, 0, 1, 0.5);
     cv::Sobel(lv.cur, lv.gy, CV_32F, 0, 1, 1, 0.5);
+    lv.cur_ig.create(lv.cur.size(), CV_32FC4);
+    for (int v = 0; v < lv.cur.rows; ++v) {
+      const float *i = lv.cur.ptr<float>(v), *gx = lv.gx.ptr<float>(v), *gy = lv.gy.ptr<float>(v);
+      float* o = lv.cur_ig.ptr<float>(v);
+      for (int u = 0; u < lv.cur.cols; ++u, o += 4) {
+        o[0] = i[u];
+        o[1] = gx[u];
+        o[2] = gy[u];
+        o[3] = 0;
+      }
+    }
     cv::Sobel(lv.ref, lv.rgx, CV_32F, 1, 0, 1, 0.5);
     cv::Sobel(lv.ref, lv.rgy, CV_32F, 0, 1, 1, 0.5);
   }
@@ -193,50 +216,48 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
   double a = 0, b = 0;
   for (int l = used - 1; l >= finest; --l) {
     const Level& lv = L[static_cast<std::size_t>(l)];
-    const cv::Mat& rgx = lv.rgx;
-    const cv::Mat& rgy = lv.rgy;
-    // Two passes (count, then every stride-th): no per-level buffer of all
-    // candidate pixels.
-    auto candidate = [&](int u, int v) {
+    // Candidates (depth in range, gradient above min_gradient) in row-major
+    // order, then every stride-th of them; the index buffer persists.
+    const float g2 = static_cast<float>(opt.min_gradient * opt.min_gradient);
+    const float zmax = static_cast<float>(opt.max_depth);
+    candidates_.clear();
+    for (int v = 1; v < lv.ref.rows - 1; ++v) {
+      const float *z = lv.depth.ptr<float>(v), *gx = lv.rgx.ptr<float>(v), *gy = lv.rgy.ptr<float>(v);
+      for (int u = 1; u < lv.ref.cols - 1; ++u)
+        if (z[u] > 0.1f && z[u] < zmax && gx[u] * gx[u] + gy[u] * gy[u] >= g2)  // NaN fails the depth test
+          candidates_.push_back(v * lv.ref.cols + u);
+    }
+    const std::size_t stride =
+        std::max<std::size_t>(1, (candidates_.size() + static_cast<std::size_t>(opt.max_points) - 1) /
+                                     static_cast<std::size_t>(opt.max_points));
+    pts_.clear();
+    for (std::size_t i = 0; i < candidates_.size(); i += stride) {
+      const int u = candidates_[i] % lv.ref.cols, v = candidates_[i] / lv.ref.cols;
       const float z = lv.depth.at<float>(v, u);
-      if (!(std::isfinite(z) && z > 0.1f && z < opt.max_depth)) return false;
-      const float gx = rgx.at<float>(v, u), gy = rgy.at<float>(v, u);
-      return gx * gx + gy * gy >= opt.min_gradient * opt.min_gradient;
-    };
-    std::size_t count = 0;
-    for (int v = 1; v < lv.ref.rows - 1; ++v)
-      for (int u = 1; u < lv.ref.cols - 1; ++u) count += candidate(u, v);
-    const std::size_t stride = std::max<std::size_t>(1, (count + static_cast<std::size_t>(opt.max_points) - 1) /
-                                                            static_cast<std::size_t>(opt.max_points));
-    std::vector<Point> pts;
-    pts.reserve(count / stride + 1);
-    std::size_t i = 0;
-    for (int v = 1; v < lv.ref.rows - 1; ++v)
-      for (int u = 1; u < lv.ref.cols - 1; ++u) {
-        if (!candidate(u, v)) continue;
-        if (i++ % stride != 0) continue;
-        const float z = lv.depth.at<float>(v, u);
-        pts.push_back({Eigen::Vector3d((u - lv.cx) / lv.fx * z, (v - lv.cy) / lv.fy * z, z), lv.ref.at<float>(v, u)});
-      }
+      pts_.push_back({Eigen::Vector3d((u - lv.cx) / lv.fx * z, (v - lv.cy) / lv.fy * z, z), lv.ref.at<float>(v, u)});
+    }
+    const std::vector<Point>& pts = pts_;
     if (pts.size() < 30) continue;  // nothing to align at this level
 
     double lambda = 1e-3;
-    Eval cur = evaluate(lv, pts, T, a, b, opt.huber, opt.gain_prior, true);
+    Eval cur = evaluate(lv, pts, T, a, b, opt.huber, opt.gain_prior, true, Jw_, rw_);
     for (int it = 0; it < opt.iterations; ++it) {
+      ++res.iterations;
       Eigen::Matrix<double, 8, 8> A = cur.H;
       A.diagonal() += lambda * (cur.H.diagonal().array() + 1e-6).matrix();
       const Eigen::Matrix<double, 8, 1> d = A.ldlt().solve(-cur.g);
       if (!d.allFinite()) break;
       const SE3 Tn = SE3::exp(d.head<6>()) * T;  // left update, xi = [rho, omega] as evaluate()'s Jacobian
       const double an = a + d(6), bn = b + d(7);
-      const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, true);
+      const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, true, Jw_, rw_);
       if (next.cost < cur.cost) {
+        const bool converged = cur.cost - next.cost < opt.min_cost_decrease * cur.cost || d.head<6>().norm() < 1e-6;
         T = Tn;
         a = an;
         b = bn;
         cur = next;
         lambda = std::max(lambda / 2, 1e-7);
-        if (d.head<6>().norm() < 1e-6) break;
+        if (converged) break;
       } else {
         lambda *= 4;
         if (lambda > 1e4) break;

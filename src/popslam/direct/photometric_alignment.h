@@ -8,6 +8,7 @@
 // stereo-estimated semi-dense depth; it needs no feature matches, so it can
 // hold where ORB matching fails in low texture, but only within the basin of
 // convergence of the initial pose (a few pixels at the coarsest level).
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -19,7 +20,8 @@ namespace popslam {
 struct PhotometricAlignmentOptions {
   int levels = 4;                // pyramid levels (each halves the image)
   int finest_level = 0;          // the last level aligned (0 = full resolution)
-  int iterations = 30;           // Levenberg-Marquardt iterations per level
+  int iterations = 30;           // Levenberg-Marquardt iterations per level (at most)
+  double min_cost_decrease = 1e-4;  // a level stops after a step that lowers the cost by less than this fraction
   double min_gradient = 10.0;    // reference pixels: gradient magnitude at least this [grey levels / px]
   int max_points = 4000;         // per level, evenly subsampled
   double huber = 8.0;            // Huber threshold of the intensity residual [grey levels]
@@ -32,7 +34,8 @@ struct PhotometricAlignmentOptions {
   void visit(V& v) {
     v("levels", levels, "pyramid levels (each halves the image)");
     v("finest_level", finest_level, "the last level aligned (0 = full resolution; 1 = half: 4x fewer pixels)");
-    v("iterations", iterations, "Levenberg-Marquardt iterations per level");
+    v("iterations", iterations, "Levenberg-Marquardt iterations per level (at most)");
+    v("min_cost_decrease", min_cost_decrease, "a level stops after an accepted step that lowers the robust cost by less than this fraction (0 = only at iterations)");
     v("min_gradient", min_gradient, "reference pixels used: gradient magnitude at least this [grey levels / px]");
     v("max_points", max_points, "reference pixels per level, evenly subsampled");
     v("huber", huber, "Huber threshold of the intensity residual [grey levels]");
@@ -51,6 +54,7 @@ struct PhotometricAlignmentResult {
   int points = 0;               // finest level aligned: points projecting into the image
   double inlier_fraction = 0;   // finest level: residual within the Huber threshold
   double rms = 0;               // finest level: RMS of the inlier residuals [grey levels]
+  int iterations = 0;           // Levenberg-Marquardt iterations over all levels
 };
 
 /// The alignment with its image pyramids kept between calls: a caller that
@@ -68,11 +72,20 @@ class PhotometricAligner {
 
   struct Level {
     cv::Mat ref, cur, gx, gy, rgx, rgy, depth;  // CV_32F
+    cv::Mat cur_ig;  // CV_32FC4: cur, gx, gy, 0 (one bilinear lookup for the three)
     double fx = 0, fy = 0, cx = 0, cy = 0;
+  };
+  struct RefPoint {
+    Eigen::Vector3d P;  // reference camera frame
+    double intensity;
   };
 
  private:
   std::vector<Level> levels_;
+  std::vector<int> candidates_;  // per level: reference pixels usable as points
+  std::vector<RefPoint> pts_;
+  Eigen::Matrix<double, Eigen::Dynamic, 8> Jw_;  // weighted Jacobian rows of one evaluation
+  Eigen::VectorXd rw_;
 };
 
 /// One-off alignment (PhotometricAligner::align with fresh buffers).
