@@ -112,9 +112,9 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   for (const auto& c : out.cloud) ASSERT_TRUE(c.p.allFinite());
 
   // The map's depth at the final poses (what OUT/depth holds) against the
-  // rendered truth. Measured 0.45 m mean (half-height partitions whose top
-  // line is missed at 320x240 still hide the room behind them); 0.84 m when
-  // the pop-up did not cut walls at the image's top lines. 0.6 separates.
+  // rendered truth. Measured 0.45 m mean (faces whose top line is missed at
+  // 320x240 still hide what is behind them); 0.84 m when the pop-up did not
+  // cut walls at the image's top lines. 0.6 separates the two.
   double err = 0;
   long n = 0;
   for (std::size_t k = 0; k < out.trajectory.size(); ++k) {

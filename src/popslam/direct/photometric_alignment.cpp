@@ -74,9 +74,10 @@ double huber_cost(double r, double k) {
 
 // Residuals r = I_cur(pi(T P)) - (exp(a) I_ref + b) over the points; with
 // jac, the Gauss-Newton system in (xi [rho, omega] left perturbation, a, b).
-// With jac, the weighted Jacobian rows (sqrt(w) J) and residuals go to
-// Jw, rw (kept by the caller), and H = Jw^T Jw, g = Jw^T rw are one matrix
-// product: ~2x faster than a per-point rank-one update.
+// The weighted Jacobian rows (sqrt(w) J) and residuals go to Jw, rw (kept
+// by the caller), and H = Jw^T Jw, g = Jw^T rw are one matrix product
+// instead of per-point rank-one updates (bench_odometry: the one bilinear
+// lookup took an alignment 15.1 -> 13.3 ms, the product 13.3 -> 11.5 ms).
 Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, double a, double b, double k, double prior_grey,
               bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
   Eval e;
