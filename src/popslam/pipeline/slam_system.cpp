@@ -229,9 +229,8 @@ struct SlamSystem::Impl {
   // Walls cut at an object's top keep the full-height range: the plane comes
   // from the same foot edge.
   Eigen::Matrix3d sqrt_info(const PoppedPlane& p, const SE3& T) const {
-    const double H = opt.popup.use_ceiling ? opt.popup.ceiling_height : opt.popup.wall_height;
-    return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T, H), 1e-3), opt.plane_noise,
-                                  error_model);
+    return plane_sqrt_information(p.plane_cam, std::max(measurement_range(p, T, opt.popup.full_wall_height()), 1e-3),
+                                  opt.plane_noise, error_model);
   }
 
   struct UpDirection {

@@ -156,7 +156,7 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const Li
   w.ground_edge = edge;
   w.plane_world = Plane(n_w, -n_w.dot(*P0));
   w.plane_cam = w.plane_world.transformed_to(T);
-  const double H = opt.use_ceiling ? opt.ceiling_height : opt.wall_height;
+  const double H = opt.full_wall_height();
   const Eigen::Vector3d up(0, 0, H);
   w.polygon_world = {*P0, *P1, *P1 + up, *P0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
@@ -190,7 +190,7 @@ bool snap_wall_to_manhattan(const Camera& cam, const SE3& T, const std::vector<E
   const Eigen::Vector3d Q0 = P0 - (best_n.dot(P0) + d) * best_n, Q1 = P1 - (best_n.dot(P1) + d) * best_n;
   w.plane_world = Plane(best_n, d);
   w.plane_cam = w.plane_world.transformed_to(T);
-  const double H = w.top_height > 0 ? w.top_height : (opt.use_ceiling ? opt.ceiling_height : opt.wall_height);
+  const double H = w.top_height > 0 ? w.top_height : opt.full_wall_height();
   const Eigen::Vector3d up(0, 0, H);
   w.polygon_world = {Q0, Q1, Q1 + up, Q0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
@@ -221,7 +221,7 @@ void set_wall_top(const Camera& cam, const SE3& T, double h, const PopupOptions&
 // object_height_quantile of these bounds when enough columns have one.
 std::optional<double> object_top_height(const Camera& cam, const SE3& T, const PoppedPlane& w, const cv::Mat& mask,
                                         const PopupOptions& opt) {
-  const double H = opt.use_ceiling ? opt.ceiling_height : opt.wall_height;
+  const double H = opt.full_wall_height();
   const Eigen::Vector3d n = w.plane_cam.normal();
   const double d = w.plane_cam.offset();
   const Eigen::Matrix3d R = T.rotation();
@@ -371,7 +371,7 @@ LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, co
 // by its piece above the edge.
 std::optional<double> top_line_height(const Camera& cam, const SE3& T, const PoppedPlane& w,
                                       const LineSegments& lines, const PopupOptions& opt) {
-  const double H = w.top_height > 0 ? w.top_height : (opt.use_ceiling ? opt.ceiling_height : opt.wall_height);
+  const double H = w.top_height > 0 ? w.top_height : opt.full_wall_height();
   const Eigen::Vector3d n = w.plane_cam.normal();
   const double d = w.plane_cam.offset();
   const auto on_plane = [&](const Eigen::Vector2d& uv) -> std::optional<Eigen::Vector3d> {

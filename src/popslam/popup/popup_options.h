@@ -65,6 +65,9 @@ struct PopupOptions {
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
   double sigma_height = 0.02;    // std of camera height [m]
 
+  /// Height of a wall whose top is not cut: the ceiling's when there is one.
+  double full_wall_height() const { return use_ceiling ? ceiling_height : wall_height; }
+
   template <class V>
   void visit(V& v) {
     v("use_ceiling", use_ceiling, "add a horizontal ceiling plane at ceiling_height");
