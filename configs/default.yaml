@@ -258,6 +258,8 @@ popup:
   near_clip: 0.050000000000000003
   # ground edges shorter than this are ignored [px]
   min_edge_length: 5
+  # a wall whose image polygon (clipped to the image, after its top is cut) covers less than this fraction of the image is not good (0 = off)
+  min_wall_image_fraction: 0
   # label ground-mask pixels below the horizon as ground
   ground_from_mask: true
   # ground-mask pixels below the horizon stay ground even where a wall plane is nearer (a wall edge inside the floor is spurious there)

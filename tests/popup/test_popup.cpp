@@ -72,6 +72,29 @@ TEST(PopupWall, FarWallIsNotGoodAndEdgeAboveHorizonIsRejected) {
   EXPECT_FALSE(pop_up_wall(kCam, T, sky, PopupOptions{}).has_value());
 }
 
+// A wall of which the image shows a strip of 15 rows above its edge (the
+// edge near the image top) is not good; the same edge lower in the image,
+// with 300 rows of wall above it, is.
+TEST(PopupWall, WallShowingAlmostNothingOfItselfIsNotGood) {
+  const SE3 T = pose_from_roll_pitch_height(0, 40 * kDeg, 1.1);  // horizon far above the image
+  const PopupOptions opt;
+  const double min_px = opt.min_wall_image_fraction * kCam.width() * kCam.height();  // 2458 px
+  const PopupModel top = pop_up(kCam, T, {LineSegment{{200, 15}, {300, 15}}}, cv::Mat(), opt);
+  ASSERT_EQ(top.planes.size(), 2u);
+  EXPECT_FALSE(top.planes[1].good);  // ~100 x 15 px visible
+  bool warned = false;
+  for (const auto& w : top.warnings) warned |= w.find("too little of the image") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(cv::countNonZero(top.labels == static_cast<int>(PlaneLabel::kWall)), 0);
+  const PopupModel low = pop_up(kCam, T, {LineSegment{{200, 300}, {300, 300}}}, cv::Mat(), opt);
+  ASSERT_EQ(low.planes.size(), 2u);
+  EXPECT_TRUE(low.planes[1].good);
+  EXPECT_GT(cv::countNonZero(low.labels == static_cast<int>(PlaneLabel::kWall)), min_px);
+  PopupOptions off = opt;
+  off.min_wall_image_fraction = 0;
+  EXPECT_TRUE(pop_up(kCam, T, {LineSegment{{200, 15}, {300, 15}}}, cv::Mat(), off).planes[1].good);
+}
+
 class PopupScene : public ::testing::Test {
  protected:
   SE3 T = pose_from_roll_pitch_height(2 * kDeg, 8 * kDeg, 1.1, 0);

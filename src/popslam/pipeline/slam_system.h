@@ -126,6 +126,10 @@ struct SlamOptions {
   PopupOptions popup = [] {
     PopupOptions p;
     p.compute_sigma = false;
+    // Small walls stay: their ground edges still constrain the poses
+    // (with the single-image default of 0.008, cabinet every frame went
+    // 4.0 -> 12.0 % of the path, every 2nd 2.5 -> 9.2 %).
+    p.min_wall_image_fraction = 0;
     return p;
   }();
   AssociationOptions association;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
 #include "popslam/lines/edge_selection.h"
@@ -25,6 +26,8 @@ void PopupOptions::check() const {
   pos(max_depth, "max_depth");
   pos(near_clip, "near_clip");
   nonneg(min_edge_length, "min_edge_length");
+  if (!(min_wall_image_fraction >= 0 && min_wall_image_fraction < 1))
+    throw Error("popup option 'min_wall_image_fraction' must be in [0, 1)");
   nonneg(sigma_px, "sigma_px");
   nonneg(sigma_roll_deg, "sigma_roll_deg");
   nonneg(sigma_pitch_deg, "sigma_pitch_deg");
@@ -89,6 +92,21 @@ double xy_distance_to_segment(const Eigen::Vector2d& c, const Eigen::Vector2d& a
 }
 
 Plane ceiling_plane_world(double h) { return Plane(Eigen::Vector4d(0, 0, 1, -h)); }
+
+// Area of a convex image polygon inside the image rectangle [px^2].
+double visible_image_area(const Camera& cam, const std::vector<Eigen::Vector2d>& poly) {
+  if (poly.size() < 3) return 0;
+  std::vector<cv::Point2f> p, frame = {{0, 0}, {static_cast<float>(cam.width()), 0},
+                                       {static_cast<float>(cam.width()), static_cast<float>(cam.height())},
+                                       {0, static_cast<float>(cam.height())}};
+  for (const auto& q : poly) {
+    if (!q.allFinite()) return 0;
+    p.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+  }
+  std::vector<cv::Point2f> hull, inside;
+  cv::convexHull(p, hull);  // orientation as intersectConvexConvex needs it
+  return hull.size() < 3 ? 0 : std::max(0.0, static_cast<double>(cv::intersectConvexConvex(hull, frame, inside)));
+}
 
 void warn(PopupModel& m, const std::string& msg) {
   spdlog::warn("pop-up: {}", msg);
@@ -632,6 +650,16 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   if (opt.bound_walls_by_lines && !image_lines.empty())
     for (auto& w : walls)
       if (const auto top = top_line_height(cam, T, w, image_lines, opt)) set_wall_top(cam, T, *top, opt, w);
+  if (opt.min_wall_image_fraction > 0) {
+    const double min_area = opt.min_wall_image_fraction * cam.width() * cam.height();
+    int tiny = 0;
+    for (auto& w : walls)
+      if (w.good && visible_image_area(cam, w.polygon_image) < min_area) {
+        w.good = false;
+        ++tiny;
+      }
+    if (tiny > 0) warn(m, std::to_string(tiny) + " wall(s) cover too little of the image to be trusted: not good");
+  }
   std::sort(walls.begin(), walls.end(),
             [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
   if (rejected > 0)

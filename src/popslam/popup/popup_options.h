@@ -13,6 +13,12 @@ struct PopupOptions {
   double max_depth = 15.0;       // pixels deeper than this stay unlabelled [m]
   double near_clip = 0.05;       // polygons are clipped at this camera z [m]
   double min_edge_length = 5.0;  // shorter ground edges are ignored [px]
+  // A wall of which the image shows almost nothing above its edge (the edge
+  // runs near the image top, or the face is cut low and far away) has no
+  // evidence of being a wall: TUM cabinet's spurious walls (a cable at the
+  // image top, a floor-coloured blob on the cabinet top, 90 deg off the GT)
+  // cover 670-1843 px, the smallest real face 3267 px.
+  double min_wall_image_fraction = 0.008;  // of the image area, its polygon clipped to the image
   bool ground_from_mask = true;  // mask pixels below the horizon are ground
   bool ground_from_edges = true; // floor fan between the camera and the walls
   bool mask_over_walls = true;   // mask ground pixels stay ground even behind a wall
@@ -77,6 +83,7 @@ struct PopupOptions {
     v("max_depth", max_depth, "pixels whose plane depth exceeds this are left unlabelled [m]");
     v("near_clip", near_clip, "polygons are clipped at this camera-frame depth [m]");
     v("min_edge_length", min_edge_length, "ground edges shorter than this are ignored [px]");
+    v("min_wall_image_fraction", min_wall_image_fraction, "a wall whose image polygon (clipped to the image, after its top is cut) covers less than this fraction of the image is not good (0 = off)");
     v("ground_from_mask", ground_from_mask, "label ground-mask pixels below the horizon as ground");
     v("mask_over_walls", mask_over_walls, "ground-mask pixels below the horizon stay ground even where a wall plane is nearer (a wall edge inside the floor is spurious there)");
     v("ground_from_edges", ground_from_edges, "without a mask: label the floor fan between the camera and the walls as ground");
