@@ -298,6 +298,16 @@ popup:
   top_line_min_height: 0.20000000000000001
   # a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]
   top_line_min_piece_px: 10
+  # with a mask and image lines: mask floor pixels on an object's top (between a cut face's top edge and an image line on that height behind it) are not ground
+  clear_floor_on_object_tops: false
+  # an object top's far edge is at least this far behind its face [m]
+  object_top_min_depth: 0.10000000000000001
+  # and at most this far [m]
+  object_top_max_depth: 1.5
+  # max angle between the far edge and the face's top edge on the top's plane [deg]
+  object_top_parallel_deg: 10
+  # the far edge's overlap along the top edge, as a fraction of the top edge's length
+  object_top_min_overlap: 0.5
   # collinear pieces of a top edge: max height difference on the wall [m]
   top_line_group_tol: 0.029999999999999999
   # with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
 #include "popslam/popup/plane_render.h"
@@ -330,6 +331,39 @@ TEST(PopupObjects, TopEdgeLineOnTheFaceBoundsIt) {
   EXPECT_NE(m.plane_index.at<std::int16_t>(std::lround(above.y()), std::lround(above.x())), 1);
   const Eigen::Vector2d below = *kCam.project(Tcw * Eigen::Vector3d(0, 2.0, 0.4));
   EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(below.y()), std::lround(below.x())), 1);
+}
+
+TEST(PopupObjects, FloorColouredObjectTopIsNotGround) {
+  // The 0.5 m box of TopEdgeLineOnTheFaceBoundsIt, its top (y in [2, 2.5])
+  // in the mask as if it were floor (a shiny top reflecting the floor). With
+  // the image lines of its front and back top edges the top is not ground;
+  // the floor beside the box stays ground.
+  const SE3 T = pose_from_roll_pitch_height(0, 15 * kDeg, 1.2);
+  const SE3 Tcw = T.inverse();
+  const auto px = [&](double x, double y, double z) { return *kCam.project(Tcw * Eigen::Vector3d(x, y, z)); };
+  cv::Mat mask = box_scene_floor_mask(T, -0.6, 0.6, 2.0, 2.5, 0.5, 4.0);
+  std::vector<cv::Point> top_px;
+  for (const auto& q : {px(-0.6, 2.0, 0.5), px(0.6, 2.0, 0.5), px(0.6, 2.5, 0.5), px(-0.6, 2.5, 0.5)})
+    top_px.emplace_back(std::lround(q.x()), std::lround(q.y()));
+  cv::fillConvexPoly(mask, top_px, cv::Scalar(255));
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0})};
+  const LineSegment front{px(-0.6, 2.0, 0.5), px(0.6, 2.0, 0.5)}, back{px(-0.6, 2.5, 0.5), px(0.6, 2.5, 0.5)};
+  const Eigen::Vector2d on_top = px(0, 2.25, 0.5), beside = px(1.5, 3.0, 0);
+  const auto index_at = [](const PopupModel& m, const Eigen::Vector2d& q) {
+    return m.plane_index.at<std::int16_t>(std::lround(q.y()), std::lround(q.x()));
+  };
+  const PopupModel m = pop_up(kCam, T, edges, mask, PopupOptions{}, {front, back});
+  ASSERT_EQ(m.planes.size(), 2u);
+  // Cut where the (floor-coloured) top starts in the mask: a mask row is
+  // ~4 mm of face height at 2 m.
+  ASSERT_NEAR(m.planes[1].top_height, 0.5, 0.01);
+  EXPECT_NE(index_at(m, on_top), 0);
+  EXPECT_EQ(index_at(m, beside), 0);
+  // Without the far edge nothing tells the top from floor seen behind the box.
+  EXPECT_EQ(index_at(pop_up(kCam, T, edges, mask, PopupOptions{}, {front}), on_top), 0);
+  PopupOptions off;
+  off.clear_floor_on_object_tops = false;
+  EXPECT_EQ(index_at(pop_up(kCam, T, edges, mask, off, {front, back}), on_top), 0);
 }
 
 TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {

@@ -11,8 +11,8 @@ namespace {
 
 const std::string kCabinet = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
 
-// Ground-truth floor masks: the pop-up's own error. Measured 3.50 cm,
-// 97.7 %, 1.29 deg (median 1.28), coverage 72.8 %.
+// Ground-truth floor masks: the pop-up's own error. Measured 3.51 cm,
+// 97.7 %, 1.29 deg (median 1.28), coverage 72.6 %.
 TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   PopupEvalOptions opt;
   opt.ground = "gt";
@@ -25,20 +25,22 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   EXPECT_GE(r.depth.coverage(), 0.60);
 }
 
-// The classical segmentation: measured 5.81 cm, 91.0 %, normals mean 2.05
+// The classical segmentation: measured 4.70 cm, 91.9 %, normals mean 2.05
 // deg. Walls that show almost nothing of themselves (popup
 // min_wall_image_fraction) were 90 deg off the GT (a cable at the image top,
-// a floor-coloured blob on the cabinet top) and made the mean 3.58 deg;
-// 2.5 deg lies between the two.
-TEST(PopupEvalReal, CabinetWithClassicalSegmentationHasNoSpuriousWalls) {
+// a floor-coloured blob on the cabinet top) and made the mean 3.58 deg
+// (2.5 lies between the two; the 2 deg is not met); floor-coloured
+// cabinet tops (clear_floor_on_object_tops) made the depth error 5.81 cm.
+TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   PopupEvalOptions opt;
   opt.ground = "classical";
   opt.use_vp = false;
   const PopupEvalReport r = evaluate_popup_sequence(kCabinet, "tum-fr3", opt);
   ASSERT_EQ(r.frames, 58);
   EXPECT_LE(r.normal_error_mean_deg, 2.5);
-  EXPECT_LE(r.depth.mean_abs_error(), 0.06);  // measured 5.81 cm: the 5 cm is not met here
+  EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
+  EXPECT_GE(r.depth.coverage(), 0.60);  // measured 82.4 %
 }
 
 }  // namespace

@@ -26,6 +26,12 @@ void PopupOptions::check() const {
   pos(max_depth, "max_depth");
   pos(near_clip, "near_clip");
   nonneg(min_edge_length, "min_edge_length");
+  nonneg(object_top_min_depth, "object_top_min_depth");
+  pos(object_top_max_depth, "object_top_max_depth");
+  if (!(object_top_parallel_deg > 0 && object_top_parallel_deg < 90))
+    throw Error("popup option 'object_top_parallel_deg' must be in (0, 90)");
+  if (!(object_top_min_overlap > 0 && object_top_min_overlap <= 1))
+    throw Error("popup option 'object_top_min_overlap' must be in (0, 1]");
   if (!(min_wall_image_fraction >= 0 && min_wall_image_fraction < 1))
     throw Error("popup option 'min_wall_image_fraction' must be in [0, 1)");
   nonneg(sigma_px, "sigma_px");
@@ -446,6 +452,50 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
   return std::nullopt;
 }
 
+// The top of an object face cut at height h below the camera: the nearest
+// image line that lies on the plane z = h behind the face's top edge,
+// parallel to it and overlapping it (the top's far edge), gives the top's
+// world polygon (front edge, far edge's depth). nullopt without such a line.
+std::optional<std::vector<Eigen::Vector3d>> object_top_polygon(const Camera& cam, const SE3& T, const PoppedPlane& w,
+                                                               const LineSegments& lines, const PopupOptions& opt) {
+  const double h = w.top_height;
+  const Eigen::Vector3d c = T.translation();
+  if (!(h > 0 && h < c.z()) || w.polygon_world.size() < 2) return std::nullopt;
+  const Eigen::Vector3d Q0 = w.polygon_world[0] + Eigen::Vector3d(0, 0, h);
+  const Eigen::Vector3d Q1 = w.polygon_world[1] + Eigen::Vector3d(0, 0, h);
+  const Eigen::Vector2d a = (Q1 - Q0).head<2>();
+  const double len = a.norm();
+  if (!(len > 0)) return std::nullopt;
+  const Eigen::Vector2d along = a / len;
+  Eigen::Vector2d into(-along.y(), along.x());  // horizontal, away from the camera
+  if (into.dot((Q0 - c).head<2>()) < 0) into = -into;
+  // Ray through uv meets z = h in front of the camera (world point).
+  const auto on_top = [&](const Eigen::Vector2d& uv) -> std::optional<Eigen::Vector3d> {
+    const Eigen::Vector3d r = T.rotation() * cam.ray(uv);
+    if (!(r.z() < 0)) return std::nullopt;
+    return Eigen::Vector3d(c + r * ((h - c.z()) / r.z()));
+  };
+  const double cos_par = std::cos(opt.object_top_parallel_deg * M_PI / 180.0);
+  std::optional<double> best;
+  for (const LineSegment& l : lines) {
+    if (!l.p0.allFinite() || !l.p1.allFinite()) continue;
+    const auto A = on_top(l.p0), B = on_top(l.p1);
+    if (!A || !B) continue;
+    const Eigen::Vector2d ab = (*B - *A).head<2>();
+    if (!(ab.norm() > 0) || std::abs(ab.normalized().dot(along)) < cos_par) continue;
+    const double da = into.dot((*A - Q0).head<2>()), db = into.dot((*B - Q0).head<2>());
+    const double depth = 0.5 * (da + db);
+    if (depth < opt.object_top_min_depth || depth > opt.object_top_max_depth) continue;
+    const double s0 = along.dot((*A - Q0).head<2>()), s1 = along.dot((*B - Q0).head<2>());
+    const double overlap = std::min(std::max(s0, s1), len) - std::max(std::min(s0, s1), 0.0);
+    if (overlap < opt.object_top_min_overlap * len) continue;
+    if (!best || depth < *best) best = depth;
+  }
+  if (!best) return std::nullopt;
+  const Eigen::Vector3d back(into.x() * *best, into.y() * *best, 0);
+  return std::vector<Eigen::Vector3d>{Q0, Q1, Q1 + back, Q0 + back};
+}
+
 // Ground (or ceiling at height h) polygon: the fan from the camera's foot
 // point through the walls' floor endpoints in image order.
 std::vector<Eigen::Vector3d> floor_fan(const SE3& T, const std::vector<PoppedPlane>& walls, double h) {
@@ -650,6 +700,25 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   if (opt.bound_walls_by_lines && !image_lines.empty())
     for (auto& w : walls)
       if (const auto top = top_line_height(cam, T, w, image_lines, opt)) set_wall_top(cam, T, *top, opt, w);
+  if (opt.clear_floor_on_object_tops && mask_has_floor && !image_lines.empty()) {
+    cv::Mat top_px;  // object-top pixels, drawn once any is found
+    for (const auto& w : walls) {
+      if (!w.good) continue;
+      const auto top = object_top_polygon(cam, T, w, image_lines, opt);
+      if (!top) continue;
+      const std::vector<Eigen::Vector2d> img = project_polygon(cam, T, *top, opt.near_clip);
+      if (img.size() < 3) continue;
+      std::vector<cv::Point> pts;
+      for (const auto& q : img) pts.emplace_back(cvRound(q.x()), cvRound(q.y()));
+      if (top_px.empty()) top_px = cv::Mat::zeros(mask.size(), CV_8U);
+      cv::fillConvexPoly(top_px, pts, cv::Scalar(255));
+    }
+    if (!top_px.empty()) {
+      cv::Mat cleared = mask.clone();  // the caller's mask stays as it is
+      cleared.setTo(0, top_px);
+      mask = cleared;
+    }
+  }
   if (opt.min_wall_image_fraction > 0) {
     const double min_area = opt.min_wall_image_fraction * cam.width() * cam.height();
     int tiny = 0;

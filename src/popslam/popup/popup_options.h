@@ -51,6 +51,16 @@ struct PopupOptions {
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
   double top_line_min_piece_px = 10.0;  // a line's piece above the edge narrower than this: slope is noise [px]
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
+  // An object face cut at a height below the camera shows the object's top
+  // right above its top edge: when an image line lies on that height as the
+  // top's far edge (parallel to the face's top edge, behind it), the mask's
+  // floor pixels between the two edges are the top, not floor (a shiny
+  // cabinet top reflects the floor's colour).
+  bool clear_floor_on_object_tops = true;  // with a mask and image lines
+  double object_top_min_depth = 0.1;   // nearest far edge behind the face [m]
+  double object_top_max_depth = 1.5;   // farthest [m]
+  double object_top_parallel_deg = 10.0;  // far edge vs the face's top edge direction [deg]
+  double object_top_min_overlap = 0.5;    // far edge's overlap along the top edge / its length
   // With a mask: the image line chosen as a wall's foot is often a few
   // pixels above the floor contact (skirting boards, shadows); at a few
   // metres a pixel is centimetres of wall depth. Each edge is moved onto the
@@ -103,6 +113,11 @@ struct PopupOptions {
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
     v("top_line_min_piece_px", top_line_min_piece_px, "a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]");
+    v("clear_floor_on_object_tops", clear_floor_on_object_tops, "with a mask and image lines: mask floor pixels on an object's top (between a cut face's top edge and an image line on that height behind it) are not ground");
+    v("object_top_min_depth", object_top_min_depth, "an object top's far edge is at least this far behind its face [m]");
+    v("object_top_max_depth", object_top_max_depth, "and at most this far [m]");
+    v("object_top_parallel_deg", object_top_parallel_deg, "max angle between the far edge and the face's top edge on the top's plane [deg]");
+    v("object_top_min_overlap", object_top_min_overlap, "the far edge's overlap along the top edge, as a fraction of the top edge's length");
     v("top_line_group_tol", top_line_group_tol, "collinear pieces of a top edge: max height difference on the wall [m]");
     v("refine_edges_to_mask", refine_edges_to_mask, "with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)");
     v("refine_edge_px", refine_edge_px, "how far from the line the mask boundary is looked for [px]");
