@@ -10,9 +10,10 @@ namespace popslam {
 namespace {
 
 const std::string kCabinet = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
+const std::string kIcl = POPSLAM_SHARED_DIR "/data/icl_office_kt3";
 
-// Ground-truth floor masks: the pop-up's own error. Measured 3.51 cm,
-// 97.7 %, 1.29 deg (median 1.28), coverage 72.6 %.
+// Ground-truth floor masks: the pop-up's own error. Measured 3.06 cm,
+// 98.3 %, 1.28 deg (median 1.27), coverage 71.9 %.
 TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   PopupEvalOptions opt;
   opt.ground = "gt";
@@ -25,7 +26,7 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   EXPECT_GE(r.depth.coverage(), 0.60);
 }
 
-// The classical segmentation: measured 4.70 cm, 91.9 %, normals mean 2.05
+// The classical segmentation: measured 4.62 cm, 92.1 %, normals mean 2.05
 // deg. Walls that show almost nothing of themselves (popup
 // min_wall_image_fraction) were 90 deg off the GT (a cable at the image top,
 // a floor-coloured blob on the cabinet top) and made the mean 3.58 deg
@@ -40,7 +41,24 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   EXPECT_LE(r.normal_error_mean_deg, 2.5);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
-  EXPECT_GE(r.depth.coverage(), 0.60);  // measured 82.4 %
+  EXPECT_GE(r.depth.coverage(), 0.60);  // measured 82.2 %
+}
+
+// ICL office kt3 with GT floor masks: measured 9.31 cm, 92.9 % within
+// 0.1 m, normals 0.87 deg, coverage 15.3 %. The floor is seen only in
+// strips, walls are popped up only from their floor contacts and filing
+// cabinets or desks stand in front of most of them: the 5 cm and 60 %
+// coverage targets are not met. 10 cm guards the mean (11.2 cm when object
+// faces were cut only by lines over 90 % of their edge).
+TEST(PopupEvalReal, IclWithGtFloorMasks) {
+  PopupEvalOptions opt;
+  opt.ground = "gt";
+  opt.use_vp = false;
+  const PopupEvalReport r = evaluate_popup_sequence(kIcl, "icl", opt);
+  ASSERT_GE(r.frames, 100);
+  EXPECT_LE(r.depth.mean_abs_error(), 0.10);
+  EXPECT_GE(r.depth.fraction_within(), 0.90);
+  EXPECT_LE(r.normal_error_mean_deg, 2.0);
 }
 
 }  // namespace

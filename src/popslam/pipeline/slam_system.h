@@ -136,6 +136,11 @@ struct SlamOptions {
     // odometry succeeded less often (cabinet every frame 29 -> 26 keyframes,
     // 4.0 -> 4.9 % of the path; every 2nd from frame 1 4.9 -> 9.5 %).
     p.clear_floor_on_object_tops = false;
+    // The single-image 0.8 moved the real runs' ATE (cabinet every frame
+    // 4.0 -> 5.6 %, mean of the ten 15.2 -> 15.8 %) and their map depth
+    // (cabinet 12.0 -> 12.4 cm); synthetic map depth improved (office 8.0
+    // -> 6.5 cm).
+    p.top_line_min_overlap = 0.9;
     return p;
   }();
   AssociationOptions association;
