@@ -257,7 +257,7 @@ popup:
   # polygons are clipped at this camera-frame depth [m]
   near_clip: 0.050000000000000003
   # ground edges shorter than this are ignored [px]
-  min_edge_length: 5
+  min_edge_length: 20
   # a wall whose image polygon (clipped to the image, after its top is cut) covers less than this fraction of the image is not good (0 = off)
   min_wall_image_fraction: 0
   # label ground-mask pixels below the horizon as ground

@@ -26,11 +26,11 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   EXPECT_GE(r.depth.coverage(), 0.60);
 }
 
-// The classical segmentation: measured 4.62 cm, 92.1 %, normals mean 2.05
-// deg. Walls that show almost nothing of themselves (popup
-// min_wall_image_fraction) were 90 deg off the GT (a cable at the image top,
-// a floor-coloured blob on the cabinet top) and made the mean 3.58 deg
-// (2.5 lies between the two; the 2 deg is not met); floor-coloured
+// The classical segmentation: measured 4.62 cm, 92.1 %, normals mean 1.94
+// deg, coverage 82.2 %. Before: walls that show almost nothing of themselves
+// (popup min_wall_image_fraction) were 90 deg off the GT (a cable at the
+// image top, a floor-coloured blob on the cabinet top) and made the mean
+// 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured
 // cabinet tops (clear_floor_on_object_tops) made the depth error 5.81 cm.
 TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   PopupEvalOptions opt;
@@ -38,14 +38,14 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   opt.use_vp = false;
   const PopupEvalReport r = evaluate_popup_sequence(kCabinet, "tum-fr3", opt);
   ASSERT_EQ(r.frames, 58);
-  EXPECT_LE(r.normal_error_mean_deg, 2.5);
+  EXPECT_LE(r.normal_error_mean_deg, 2.0);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
-  EXPECT_GE(r.depth.coverage(), 0.60);  // measured 82.2 %
+  EXPECT_GE(r.depth.coverage(), 0.60);
 }
 
-// ICL office kt3 with GT floor masks: measured 9.31 cm, 92.9 % within
-// 0.1 m, normals 0.87 deg, coverage 15.3 %. The floor is seen only in
+// ICL office kt3 with GT floor masks: measured 9.27 cm, 92.9 % within
+// 0.1 m, normals 0.51 deg, coverage 15.2 %. The floor is seen only in
 // strips, walls are popped up only from their floor contacts and filing
 // cabinets or desks stand in front of most of them: the 5 cm and 60 %
 // coverage targets are not met. 10 cm guards the mean (11.2 cm when object

@@ -12,7 +12,11 @@ struct PopupOptions {
   double plane_cam_dist_thre = 10.0;  // "good" walls: xy distance camera-edge [m]
   double max_depth = 15.0;       // pixels deeper than this stay unlabelled [m]
   double near_clip = 0.05;       // polygons are clipped at this camera z [m]
-  double min_edge_length = 5.0;  // shorter ground edges are ignored [px]
+  // Shorter ground edges (after the floor checks trimmed them) are ignored
+  // [px]: edge selection drops selected edges under its post_short (20 px,
+  // the original release's) for their noisy direction; a 16 px edge trimmed
+  // from a longer one gave TUM cabinet's worst wall normal (14 deg).
+  double min_edge_length = 20.0;
   // A wall of which the image shows almost nothing above its edge (the edge
   // runs near the image top, or the face is cut low and far away) has no
   // evidence of being a wall: TUM cabinet's spurious walls (a cable at the
