@@ -298,8 +298,14 @@ popup:
   top_line_min_height: 0.20000000000000001
   # a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]
   top_line_min_piece_px: 10
+  # two walls meeting at a convex corner (one object's sides) share the lower of their tops
+  share_tops_at_corners: true
+  # max floor distance between the two faces' corner ends [m]
+  corner_max_gap: 0.10000000000000001
+  # min angle between the two faces' normals [deg]
+  corner_min_angle_deg: 30
   # with a mask and image lines: mask floor pixels on an object's top (between a cut face's top edge and an image line on that height behind it) are not ground
-  clear_floor_on_object_tops: false
+  clear_floor_on_object_tops: true
   # an object top's far edge is at least this far behind its face [m]
   object_top_min_depth: 0.10000000000000001
   # and at most this far [m]

@@ -366,6 +366,42 @@ TEST(PopupObjects, FloorColouredObjectTopIsNotGround) {
   EXPECT_EQ(index_at(pop_up(kCam, T, edges, mask, off, {front, back}), on_top), 0);
 }
 
+TEST(PopupObjects, FacesAtAConvexCornerShareTheirTop) {
+  // The 0.5 m box seen over its front-right corner (0.6, 2): front face y = 2
+  // and side face x = 0.6. Only the front face's top edge is an image line.
+  const SE3 T0 = pose_from_roll_pitch_height(0, 20 * kDeg, 1.2, 33.7 * kDeg);
+  const SE3 T(T0.rotation(), Eigen::Vector3d(1.8, 0.2, 1.2));
+  const SE3 Tcw = T.inverse();
+  const auto px = [&](double x, double y, double z) { return *kCam.project(Tcw * Eigen::Vector3d(x, y, z)); };
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0}),
+                           project_floor_segment(T, {0.6, 2.0, 0}, {0.6, 2.5, 0})};
+  const LineSegment front_top{px(-0.6, 2.0, 0.5), px(0.6, 2.0, 0.5)};
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, {front_top});
+  ASSERT_EQ(m.planes.size(), 3u);
+  ASSERT_TRUE(m.planes[1].good && m.planes[2].good);
+  EXPECT_NEAR(m.planes[1].top_height, 0.5, 1e-9);
+  EXPECT_NEAR(m.planes[2].top_height, 0.5, 1e-9);
+  // A face's own higher top (a line above it) gives way to the lower one.
+  const LineSegment side_high{px(0.6, 2.0, 0.8), px(0.6, 2.5, 0.8)};
+  const PopupModel h = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, {front_top, side_high});
+  EXPECT_NEAR(h.planes[2].top_height, 0.5, 1e-9);
+  PopupOptions off;
+  off.share_tops_at_corners = false;
+  EXPECT_EQ(pop_up(kCam, T, edges, cv::Mat(), off, {front_top}).planes[2].top_height, 0.0);
+  // A room's concave corner (walls y = 4 and x = 2 seen from inside): a cut
+  // of one wall (a line 0.8 m up on it) does not pass to the other.
+  const SE3 R0 = pose_from_roll_pitch_height(0, 10 * kDeg, 1.2, -20 * kDeg);
+  const SE3 R(R0.rotation(), Eigen::Vector3d(0, 0, 1.2));
+  const auto rpx = [&](double x, double y, double z) { return *kCam.project(R.inverse() * Eigen::Vector3d(x, y, z)); };
+  const LineSegments room{project_floor_segment(R, {0, 4, 0}, {2, 4, 0}), project_floor_segment(R, {2, 4, 0}, {2, 1.5, 0})};
+  const PopupModel c = pop_up(kCam, R, room, cv::Mat(), PopupOptions{}, {LineSegment{rpx(0, 4, 0.8), rpx(2, 4, 0.8)}});
+  ASSERT_EQ(c.planes.size(), 3u);
+  int cut = 0, full = 0;
+  for (int i = 1; i < 3; ++i) (c.planes[i].top_height > 0 ? cut : full) += 1;
+  EXPECT_EQ(cut, 1);
+  EXPECT_EQ(full, 1);
+}
+
 TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {
   // Camera 0.5 m high, the height of the box top: every top edge at that
   // height images onto the horizon, so one image line runs over the face and

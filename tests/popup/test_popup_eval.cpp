@@ -12,8 +12,8 @@ namespace {
 const std::string kCabinet = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
 const std::string kIcl = POPSLAM_SHARED_DIR "/data/icl_office_kt3";
 
-// Ground-truth floor masks: the pop-up's own error. Measured 3.06 cm,
-// 98.3 %, 1.28 deg (median 1.27), coverage 71.9 %.
+// Ground-truth floor masks: the pop-up's own error. Measured 2.30 cm,
+// 99.2 %, 1.28 deg (median 1.27), coverage 70.6 %.
 TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   PopupEvalOptions opt;
   opt.ground = "gt";
@@ -26,8 +26,8 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
   EXPECT_GE(r.depth.coverage(), 0.60);
 }
 
-// The classical segmentation: measured 4.62 cm, 92.1 %, normals mean 1.94
-// deg, coverage 82.2 %. Before: walls that show almost nothing of themselves
+// The classical segmentation: measured 4.14 cm, 92.8 %, normals mean 1.90
+// deg, coverage 81.4 %. Before: walls that show almost nothing of themselves
 // (popup min_wall_image_fraction) were 90 deg off the GT (a cable at the
 // image top, a floor-coloured blob on the cabinet top) and made the mean
 // 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured

@@ -130,12 +130,6 @@ struct SlamOptions {
     // (with the single-image default of 0.008, cabinet every frame went
     // 4.0 -> 12.0 % of the path, every 2nd 2.5 -> 9.2 %).
     p.min_wall_image_fraction = 0;
-    // Object tops stay as the mask has them: clearing them improved the
-    // cabinet map depth by ~1 cm in all six runs of slam_figures.sh --wide,
-    // but features there lose their (wrong, floor) depth and the feature
-    // odometry succeeded less often (cabinet every frame 29 -> 26 keyframes,
-    // 4.0 -> 4.9 % of the path; every 2nd from frame 1 4.9 -> 9.5 %).
-    p.clear_floor_on_object_tops = false;
     // The single-image 0.8 moved the real runs' ATE (cabinet every frame
     // 4.0 -> 5.6 %, mean of the ten 15.2 -> 15.8 %) and their map depth
     // (cabinet 12.0 -> 12.4 cm); synthetic map depth improved (office 8.0

@@ -26,6 +26,9 @@ void PopupOptions::check() const {
   pos(max_depth, "max_depth");
   pos(near_clip, "near_clip");
   nonneg(min_edge_length, "min_edge_length");
+  nonneg(corner_max_gap, "corner_max_gap");
+  if (!(corner_min_angle_deg > 0 && corner_min_angle_deg < 90))
+    throw Error("popup option 'corner_min_angle_deg' must be in (0, 90)");
   nonneg(object_top_min_depth, "object_top_min_depth");
   pos(object_top_max_depth, "object_top_max_depth");
   if (!(object_top_parallel_deg > 0 && object_top_parallel_deg < 90))
@@ -452,6 +455,29 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
   return std::nullopt;
 }
 
+// True when walls a and b meet at a convex corner seen from camera centre c:
+// floor endpoints within max_gap, normals at least min_angle apart, and each
+// wall's far endpoint behind the other's plane (a room's concave corner has
+// them on the camera's side).
+bool convex_corner(const PoppedPlane& a, const PoppedPlane& b, const Eigen::Vector3d& c, const PopupOptions& opt) {
+  if (a.polygon_world.size() < 2 || b.polygon_world.size() < 2) return false;
+  int ia = 0, ib = 0;
+  double gap = 1e300;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const double g = (a.polygon_world[i] - b.polygon_world[j]).head<2>().norm();
+      if (g < gap) gap = g, ia = i, ib = j;
+    }
+  if (gap > opt.corner_max_gap) return false;
+  const Eigen::Vector3d na = a.plane_world.normal(), nb = b.plane_world.normal();
+  if (std::abs(na.dot(nb)) > std::cos(opt.corner_min_angle_deg * M_PI / 180.0)) return false;
+  const auto behind = [&](const PoppedPlane& p, const Eigen::Vector3d& x) {
+    const double sc = p.plane_world.signed_distance(c), sx = p.plane_world.signed_distance(x);
+    return sc * sx < 0;
+  };
+  return behind(a, b.polygon_world[1 - ib]) && behind(b, a.polygon_world[1 - ia]);
+}
+
 // The top of an object face cut at height h below the camera: the nearest
 // image line that lies on the plane z = h behind the face's top edge,
 // parallel to it and overlapping it (the top's far edge), gives the top's
@@ -700,6 +726,24 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   if (opt.bound_walls_by_lines && !image_lines.empty())
     for (auto& w : walls)
       if (const auto top = top_line_height(cam, T, w, image_lines, opt)) set_wall_top(cam, T, *top, opt, w);
+  if (opt.share_tops_at_corners) {
+    // The lower top wins (a face's own top line may be missed, and a higher
+    // line taken, e.g. the object's far top edge); repeated so that a top
+    // passes along a chain of faces. Tops only decrease: it terminates.
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (auto& b : walls) {
+        if (!b.good) continue;
+        for (const auto& a : walls) {
+          if (&a == &b || !a.good || !(a.top_height > 0)) continue;
+          if (b.top_height > 0 && a.top_height >= b.top_height - opt.top_line_group_tol) continue;
+          if (!convex_corner(a, b, T.translation(), opt)) continue;
+          set_wall_top(cam, T, a.top_height, opt, b);
+          changed = true;
+        }
+      }
+    }
+  }
   if (opt.clear_floor_on_object_tops && mask_has_floor && !image_lines.empty()) {
     cv::Mat top_px;  // object-top pixels, drawn once any is found
     for (const auto& w : walls) {

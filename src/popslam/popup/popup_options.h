@@ -65,6 +65,14 @@ struct PopupOptions {
   // top's far edge (parallel to the face's top edge, behind it), the mask's
   // floor pixels between the two edges are the top, not floor (a shiny
   // cabinet top reflects the floor's colour).
+  // Two faces meeting at a convex corner (each one's far end behind the
+  // other's plane, as seen from the camera) are sides of one object and
+  // share its top, the lower of theirs: a face whose top edge was not found
+  // (TUM cabinet: a shaded side face ran 3 m up past the top), or that took
+  // a line above it, takes its neighbour's.
+  bool share_tops_at_corners = true;
+  double corner_max_gap = 0.1;      // floor distance between the faces' corner ends [m]
+  double corner_min_angle_deg = 30;  // between the faces' normals [deg]
   bool clear_floor_on_object_tops = true;  // with a mask and image lines
   double object_top_min_depth = 0.1;   // nearest far edge behind the face [m]
   double object_top_max_depth = 1.5;   // farthest [m]
@@ -122,6 +130,9 @@ struct PopupOptions {
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");
     v("top_line_min_piece_px", top_line_min_piece_px, "a line is tested on its piece above the wall's edge; pieces narrower than this are ignored [px]");
+    v("share_tops_at_corners", share_tops_at_corners, "two walls meeting at a convex corner (one object's sides) share the lower of their tops");
+    v("corner_max_gap", corner_max_gap, "max floor distance between the two faces' corner ends [m]");
+    v("corner_min_angle_deg", corner_min_angle_deg, "min angle between the two faces' normals [deg]");
     v("clear_floor_on_object_tops", clear_floor_on_object_tops, "with a mask and image lines: mask floor pixels on an object's top (between a cut face's top edge and an image line on that height behind it) are not ground");
     v("object_top_min_depth", object_top_min_depth, "an object top's far edge is at least this far behind its face [m]");
     v("object_top_max_depth", object_top_max_depth, "and at most this far [m]");
