@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
@@ -495,6 +496,19 @@ TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
   }
   // Non-standard camera: a broken contract, not image content.
   EXPECT_THROW(pop_up(kCam.flip_y_convention(), T, edges, cv::Mat(), PopupOptions{}), Error);
+  // Out-of-range options of the object and small-wall rules.
+  for (const auto& bad : std::vector<std::function<void(PopupOptions&)>>{
+           [](PopupOptions& o) { o.min_wall_image_fraction = -0.1; },
+           [](PopupOptions& o) { o.min_wall_image_fraction = 1.0; },
+           [](PopupOptions& o) { o.object_top_parallel_deg = 0; },
+           [](PopupOptions& o) { o.object_top_min_overlap = 1.5; },
+           [](PopupOptions& o) { o.object_top_max_depth = 0; },
+           [](PopupOptions& o) { o.corner_min_angle_deg = 90; },
+           [](PopupOptions& o) { o.corner_max_gap = std::nan(""); }}) {
+    PopupOptions o;
+    bad(o);
+    EXPECT_THROW(o.check(), Error);
+  }
 }
 
 }  // namespace
