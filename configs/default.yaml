@@ -82,6 +82,10 @@ photometric:
 wall_factor: both
 # std of a ground-edge endpoint's distance to the projected wall-floor line [px]
 edge_sigma_px: 20
+# a wall cut at an object's top also measures the top line (PlaneGraph::add_top_edge, sigma edge_sigma_px): the landmark's top height is estimated with the poses, and foot and top together hold the camera height relative to the object
+top_edge_factors: true
+# a top measured more than this fraction away from the landmark's estimate is another line (a drawer, the far top edge): no factor
+top_edge_agree: 0.25
 # std of the prior that a wall landmark measured by edges is vertical [deg]
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image

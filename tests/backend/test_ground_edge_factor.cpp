@@ -101,6 +101,98 @@ TEST(GroundEdgeFactor, JacobiansMatchCentralDifferences) {
   }
 }
 
+// A horizontal edge higher on the wall (an object face's top, z = 0.55):
+// zero on its exact image, not on the floor line's; the Jacobians, the
+// height's included, match central differences there.
+TEST(GroundEdgeFactor, EdgeAtAHeightOnTheWall) {
+  const SE3 T = camera(0.02, -0.25, 0.1, 1.2);
+  const Plane w = wall(0.05, 3.0);
+  const auto [A, B] = base_points(w);
+  const Eigen::Vector3d up(0, 0, 0.55);
+  const Eigen::Vector2d a = project(T, A + up), b = project(T, B + up);
+  EXPECT_LT(ground_edge_error(T, w, a, b, kK, nullptr, nullptr, 0.55).norm(), 1e-9);
+  EXPECT_GT(ground_edge_error(T, w, a, b, kK).cwiseAbs().minCoeff(), 20.0);
+  constexpr double kH = 1e-6;
+  const Eigen::Vector2d p0 = a + Eigen::Vector2d(3, -4), p1 = b;
+  const auto e = [&](const SE3& X, const Plane& W, double h) {
+    return ground_edge_error(X, W, p0, p1, kK, nullptr, nullptr, h);
+  };
+  Eigen::Matrix<double, 2, 6> Jx;
+  Eigen::Matrix<double, 2, 3> Jp;
+  Eigen::Vector2d Jh;
+  ground_edge_error(T, w, p0, p1, kK, &Jx, &Jp, 0.55, &Jh);
+  for (int c = 0; c < 6; ++c) {
+    Vec6 d = Vec6::Zero();
+    d(c) = kH;
+    const Eigen::Vector2d num = (e(T * SE3::exp(d), w, 0.55) - e(T * SE3::exp(-d), w, 0.55)) / (2 * kH);
+    EXPECT_LT((num - Jx.col(c)).norm(), 1e-4 * (1 + num.norm())) << "pose col " << c;
+  }
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    d(c) = kH;
+    const Eigen::Vector2d num = (e(T, w.retract(d), 0.55) - e(T, w.retract(-d), 0.55)) / (2 * kH);
+    EXPECT_LT((num - Jp.col(c)).norm(), 1e-4 * (1 + num.norm())) << "plane col " << c;
+  }
+  const Eigen::Vector2d num_h = (e(T, w, 0.55 + kH) - e(T, w, 0.55 - kH)) / (2 * kH);
+  EXPECT_LT((num_h - Jh).norm(), 1e-4 * (1 + num_h.norm()));
+  // At height 0 the edge is the floor contact, as before.
+  EXPECT_LT((e(T, w, 0.0) - ground_edge_error(T, w, p0, p1, kK)).norm(), 1e-12);
+}
+
+// One object face (a wall 2 m ahead with its top at 0.55 m) seen from three
+// poses whose heights differ (1.2 / 1.1 / 1.3 m); the odometry says the
+// camera stayed at one height (sigma 5 cm) and gives the rotation (as the
+// vanishing points do; the two lines' image positions leave pitch, height
+// and distance one degree of freedom), the first pose is known. Foot edges
+// alone leave the heights to the odometry; with the top edges the
+// landmark's top (started 0.15 m wrong) is recovered and the heights follow
+// the object.
+TEST(GroundEdgeFactor, TopEdgesHoldTheCameraHeightAtAnObject) {
+  const Plane w = wall(0.0, 2.0);
+  const std::vector<SE3> truth = {camera(0.0, -0.35, 0.0, 1.2), camera(0.0, -0.3, 0.15, 1.1),
+                                  camera(0.0, -0.4, -0.15, 1.3)};
+  const auto [A, B] = base_points(w);
+  const Eigen::Vector3d up(0, 0, 0.55);
+  const auto solve = [&](bool tops) {
+    PlaneGraphOptions opt;
+    opt.robust_loss = "none";
+    PlaneGraph g(opt);
+    std::vector<PoseId> ids;
+    for (std::size_t k = 0; k < truth.size(); ++k) ids.push_back(g.add_pose(truth[0], static_cast<double>(k)));
+    g.add_pose_prior(ids[0], truth[0], Matrix6d::Identity() * 1e3);
+    Matrix6d L = Matrix6d::Identity() * 1e3;  // rotation 1 mrad
+    L.block<3, 3>(0, 0) = Eigen::Matrix3d::Identity() / 0.05;
+    for (std::size_t k = 1; k < truth.size(); ++k) {
+      SE3 z = truth[k - 1].inverse() * truth[k];
+      const Eigen::Vector3d level = truth[k - 1].rotation().transpose() *
+                                    Eigen::Vector3d(0, 0, truth[k - 1].translation().z() - truth[k].translation().z());
+      z = SE3(z.rotation(), Eigen::Vector3d(z.translation() + level));  // no height change
+      g.add_odometry(ids[k - 1], ids[k], z, L);
+    }
+    const PlaneId pid = g.add_plane(w, PlaneLabel::kWall);
+    g.add_vertical_prior(pid, 0.01);
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      g.add_ground_edge(ids[k], pid, project(truth[k], A), project(truth[k], B), kK, 1.0);
+      if (tops) g.add_top_edge(ids[k], pid, project(truth[k], A + up), project(truth[k], B + up), kK, 1.0, 0.7);
+    }
+    EXPECT_TRUE(g.optimize_batch().ok);
+    if (tops) {
+      EXPECT_TRUE(g.top_height(pid).has_value());
+      EXPECT_NEAR(*g.top_height(pid), 0.55, 1e-3);
+    } else {
+      EXPECT_FALSE(g.top_height(pid).has_value());
+    }
+    double worst = 0;
+    for (std::size_t k = 1; k < truth.size(); ++k)
+      worst = std::max(worst, std::abs(g.pose(ids[k]).translation().z() - truth[k].translation().z()));
+    return worst;
+  };
+  // Measured 36 mm without the top edges, 5.3 mm with them (the rest is the
+  // compromise with the odometry's wrong height change, 5 cm sigma).
+  EXPECT_GT(solve(false), 0.03);
+  EXPECT_LT(solve(true), 0.01);
+}
+
 TEST(GroundEdgeFactor, LineAtInfinityIsNaNNotACrash) {
   // m = 0 when the wall's floor line passes through the camera centre: a
   // camera on the floor (height 0) inside the wall's plane.

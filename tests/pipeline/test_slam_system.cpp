@@ -108,13 +108,16 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
     }
   }
   EXPECT_EQ(grounds, 1);
+  // Box faces cut at their top lines measure those lines too.
+  EXPECT_GT(out.stats.top_edge_factors, 0);
   EXPECT_FALSE(out.cloud.empty());
   for (const auto& c : out.cloud) ASSERT_TRUE(c.p.allFinite());
 
   // The map's depth at the final poses (what OUT/depth holds) against the
-  // rendered truth. Measured 0.45 m mean (faces whose top line is missed at
-  // 320x240 still hide what is behind them); 0.84 m when the pop-up did not
-  // cut walls at the image's top lines. 0.6 separates the two.
+  // rendered truth. Measured 0.18 m mean (0.45 m before faces of one object
+  // shared their top and top lines were measured: faces whose top line is
+  // missed at 320x240 hid what is behind them); 0.84 m when the pop-up did
+  // not cut walls at the image's top lines. 0.6 separates the last two.
   double err = 0;
   long n = 0;
   for (std::size_t k = 0; k < out.trajectory.size(); ++k) {
@@ -230,8 +233,11 @@ TEST(RunSequence, FirstFrameShiftsTheKeyframes) {
   ASSERT_EQ(est.size(), 3u);  // frames 7, 27, 47 of 58
   EXPECT_NEAR(est[0].t, seq.frames[7].timestamp, 1e-6);
   EXPECT_NEAR(est[2].t, seq.frames[47].timestamp, 1e-6);
-  // Started from the GT pose of frame 7.
-  EXPECT_LT((est[0].T_world_cam.translation() - seq.frames[7].T_world_cam_gt->translation()).norm(), 1e-6);
+  // Started from the GT pose of frame 7: held there by the first-pose prior
+  // (sigma 1 mm; the other factors move it by micrometres), while the
+  // neighbouring frames are centimetres away.
+  EXPECT_LT((est[0].T_world_cam.translation() - seq.frames[7].T_world_cam_gt->translation()).norm(), 1e-3);
+  EXPECT_GT((seq.frames[6].T_world_cam_gt->translation() - seq.frames[7].T_world_cam_gt->translation()).norm(), 5e-3);
   cfg.first_frame = 58;
   EXPECT_THROW(run_sequence(cfg), InputError);
   cfg.first_frame = -1;

@@ -5,20 +5,24 @@
 
 #include "popslam/backend/factors.h"
 #include "popslam/backend/lie_jacobians.h"
+#include "popslam/geometry/so3.h"
 
 namespace popslam::backend {
 
 Eigen::Vector2d ground_edge_error(const SE3& T, const Plane& wall, const Eigen::Vector2d& p0,
                                   const Eigen::Vector2d& p1, const Intrinsics& K, Eigen::Matrix<double, 2, 6>* J_pose,
-                                  Eigen::Matrix<double, 2, 3>* J_plane) {
-  static const Plane kFloor(Eigen::Vector4d(0, 0, 1, 0));
-  const bool want = J_pose || J_plane;
-  Eigen::Matrix<double, 4, 6> Aw_xi, Ag_xi;
+                                  Eigen::Matrix<double, 2, 3>* J_plane, double height, Eigen::Vector2d* J_height) {
+  const bool want = J_pose || J_plane || J_height;
+  Eigen::Matrix<double, 4, 6> Aw_xi;
   Eigen::Matrix<double, 4, 3> Aw_dd;
   const Eigen::Vector4d uw = plane_to_camera(T, wall, want ? &Aw_xi : nullptr, want ? &Aw_dd : nullptr);
-  const Eigen::Vector4d ug = plane_to_camera(T, kFloor, want ? &Ag_xi : nullptr, nullptr);
-  const Eigen::Vector3d nw = uw.head<3>(), ng = ug.head<3>();
-  const double dw = uw(3), dg = ug(3);
+  // The horizontal plane (0, 0, 1, -height) in the camera frame (as
+  // plane_to_camera, unnormalised: m is homogeneous in it): (R^T e_z, t_z - h).
+  const Eigen::Vector3d nw = uw.head<3>(), ng = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  const double dw = uw(3), dg = T.translation().z() - height;
+  Eigen::Matrix<double, 4, 6> Ag_xi = Eigen::Matrix<double, 4, 6>::Zero();
+  Ag_xi.block<3, 3>(0, 3) = hat<double>(ng);
+  Ag_xi.block<1, 3>(3, 0) = ng.transpose();
   const Eigen::Vector3d m = dg * nw - dw * ng;
 
   const double fx = K(0), fy = K(1), cx = K(2), cy = K(3);
@@ -49,6 +53,7 @@ Eigen::Vector2d ground_edge_error(const SE3& T, const Plane& wall, const Eigen::
       const Eigen::Matrix3d dm_dd = dg * Aw_dd.topRows<3>() - ng * Aw_dd.row(3);
       *J_plane = de_dm * dm_dd;
     }
+    if (J_height) *J_height = -(de_dm * nw);  // d dg / dh = -1
   }
   return e;
 }
@@ -66,6 +71,25 @@ bool GroundEdgeCost::Evaluate(double const* const* parameters, double* residuals
   using RowMat24 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
   if (jx) Eigen::Map<RowMat27>{jacobians[0]} = w_ * Jx * pose_minus_jacobian(parameters[0]);
   if (jp) Eigen::Map<RowMat24>{jacobians[1]} = w_ * Jp * plane_minus_jacobian(wall.data());
+  return true;
+}
+
+bool TopEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  const SE3 T = SE3::from_data(parameters[0]);
+  const Plane wall(Eigen::Vector4d(parameters[1][0], parameters[1][1], parameters[1][2], parameters[1][3]));
+  Eigen::Matrix<double, 2, 6> Jx;
+  Eigen::Matrix<double, 2, 3> Jp;
+  Eigen::Vector2d Jh;
+  const bool jx = jacobians && jacobians[0], jp = jacobians && jacobians[1], jh = jacobians && jacobians[2];
+  const Eigen::Vector2d e = ground_edge_error(T, wall, p0_, p1_, K_, jx ? &Jx : nullptr, jp ? &Jp : nullptr,
+                                              parameters[2][0], jh ? &Jh : nullptr);
+  if (!e.allFinite()) return false;
+  Eigen::Map<Eigen::Vector2d>{residuals} = w_ * e;
+  using RowMat27 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
+  using RowMat24 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
+  if (jx) Eigen::Map<RowMat27>{jacobians[0]} = w_ * Jx * pose_minus_jacobian(parameters[0]);
+  if (jp) Eigen::Map<RowMat24>{jacobians[1]} = w_ * Jp * plane_minus_jacobian(wall.data());
+  if (jh) Eigen::Map<Eigen::Vector2d>{jacobians[2]} = w_ * Jh;
   return true;
 }
 

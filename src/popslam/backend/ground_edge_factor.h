@@ -29,14 +29,18 @@ namespace popslam::backend {
 /// Pinhole intrinsics (fx, fy, cx, cy) of the image the edge was detected in.
 using Intrinsics = Eigen::Vector4d;
 
-/// Signed distances [px] of p0 and p1 to the image of wall ∩ {z = 0}, with
-/// Jacobians w.r.t. the right pose perturbation (2x6) and the wall's left
-/// tangent (2x3). Returns NaN when the line's image is undefined (the line
-/// passes through the camera centre or lies in the camera's principal plane).
+/// Signed distances [px] of p0 and p1 to the image of wall ∩ {z = height}
+/// (height 0: the floor contact; > 0: a horizontal edge on the wall, an
+/// object face's top), with Jacobians w.r.t. the right pose perturbation
+/// (2x6), the wall's left tangent (2x3) and the height (2x1). The plane
+/// z = height enters like the floor, with camera-frame offset t_z - height.
+/// Returns NaN when the line's image is undefined (the line passes through
+/// the camera centre or lies in the camera's principal plane).
 Eigen::Vector2d ground_edge_error(const SE3& T_world_cam, const Plane& wall_world, const Eigen::Vector2d& p0,
                                   const Eigen::Vector2d& p1, const Intrinsics& K,
                                   Eigen::Matrix<double, 2, 6>* J_pose = nullptr,
-                                  Eigen::Matrix<double, 2, 3>* J_plane = nullptr);
+                                  Eigen::Matrix<double, 2, 3>* J_plane = nullptr, double height = 0.0,
+                                  Eigen::Vector2d* J_height = nullptr);
 
 /// Residual = ground_edge_error / sigma_px.
 class GroundEdgeCost final : public ceres::SizedCostFunction<2, 7, 4> {
@@ -48,6 +52,20 @@ class GroundEdgeCost final : public ceres::SizedCostFunction<2, 7, 4> {
     p0_ = p0;
     p1_ = p1;
   }
+
+ private:
+  Eigen::Vector2d p0_, p1_;
+  Intrinsics K_;
+  double w_;
+};
+
+/// Top edge of an object face: ground_edge_error at the height held by a
+/// third parameter block (the landmark's top height, estimated with it).
+class TopEdgeCost final : public ceres::SizedCostFunction<2, 7, 4, 1> {
+ public:
+  TopEdgeCost(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Intrinsics& K, double sigma_px)
+      : p0_(p0), p1_(p1), K_(K), w_(1.0 / sigma_px) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
  private:
   Eigen::Vector2d p0_, p1_;

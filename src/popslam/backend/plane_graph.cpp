@@ -50,6 +50,8 @@ namespace {
 // kEdge: pose + plane like kPlane; kVertical: a plane constraint that, unlike
 // kPlanePrior, does not mark the plane as the (fixed) ground.
 enum class FactorType { kPlane, kEdge, kOdometry, kPosePrior, kPlanePrior, kVertical };
+// An object top this low is a skirting or mask noise, not a height reference.
+constexpr double kMinTopHeight = 0.05;
 
 struct PoseNode {
   SE3 T;
@@ -64,11 +66,14 @@ struct PlaneNode {
   std::vector<int> factors;
   int prior_factors = 0;
   int vertical_factors = 0;
+  double top = 0;        // height of the object top measured by top edges (a parameter block)
+  bool has_top = false;
 };
 
 struct Factor {
   FactorType type = FactorType::kPlane;
   int pose_a = -1, pose_b = -1, plane = -1;
+  bool top_edge = false;  // kEdge on the plane's top height (third block)
   bool alive = true;
   std::unique_ptr<ceres::CostFunction> cost;
 };
@@ -167,12 +172,16 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
   // Snapshot of the variables, restored if the solve goes wrong.
   std::vector<SE3> pose_backup;
   std::vector<Plane> plane_backup;
+  std::vector<double> top_backup;
+  std::unordered_set<int> const_plane_set(sel.const_planes.begin(), sel.const_planes.end());
+  std::unordered_set<int> tops_added;
   for (int i : sel.var_poses) {
     pose_backup.push_back(poses[i].T);
     problem.AddParameterBlock(poses[i].T.data(), 7, &pose_manifold);
   }
   for (int i : sel.var_planes) {
     plane_backup.push_back(planes[i].p);
+    top_backup.push_back(planes[i].top);
     problem.AddParameterBlock(planes[i].p.data(), 4, &plane_manifold);
   }
   for (int i : sel.const_poses) {
@@ -188,7 +197,15 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     switch (f.type) {
       case FactorType::kPlane:
       case FactorType::kEdge:
-        problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data());
+        if (f.top_edge) {
+          double* top = &planes[f.plane].top;
+          problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data(), top);
+          if (tops_added.insert(f.plane).second) {
+            if (const_plane_set.count(f.plane)) problem.SetParameterBlockConstant(top);
+          }
+        } else {
+          problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data());
+        }
         break;
       case FactorType::kOdometry:
         problem.AddResidualBlock(f.cost.get(), nullptr, poses[f.pose_a].T.data(), poses[f.pose_b].T.data());
@@ -223,14 +240,17 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
 
   bool finite = true;
   for (int i : sel.var_poses) finite = finite && finite_se3(poses[i].T);
-  for (int i : sel.var_planes) finite = finite && finite_plane(planes[i].p);
+  for (int i : sel.var_planes) finite = finite && finite_plane(planes[i].p) && std::isfinite(planes[i].top);
   out.iterations = static_cast<int>(sum.iterations.size());
   out.initial_cost = sum.initial_cost;
   out.final_cost = sum.final_cost;
   out.message = sum.message;
   if (!finite || sum.termination_type == ceres::FAILURE || !std::isfinite(sum.final_cost)) {
     for (size_t k = 0; k < sel.var_poses.size(); ++k) poses[sel.var_poses[k]].T = pose_backup[k];
-    for (size_t k = 0; k < sel.var_planes.size(); ++k) planes[sel.var_planes[k]].p = plane_backup[k];
+    for (size_t k = 0; k < sel.var_planes.size(); ++k) {
+      planes[sel.var_planes[k]].p = plane_backup[k];
+      planes[sel.var_planes[k]].top = top_backup[k];
+    }
     out.ok = false;
     out.message = std::string(finite ? "solver failure: " : "non-finite result reverted: ") + sum.message;
     ++failed_solves;
@@ -336,6 +356,32 @@ FactorId PlaneGraph::add_ground_edge(PoseId pose, PlaneId wall, const Eigen::Vec
   return id;
 }
 
+FactorId PlaneGraph::add_top_edge(PoseId pose, PlaneId wall, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                                  const Eigen::Vector4d& K, double sigma_px, double initial_top) {
+  impl_->check_pose(pose);
+  wall = impl_->resolve(wall);
+  if (!p0.allFinite() || !p1.allFinite() || !K.allFinite() || !(K(0) > 0) || !(K(1) > 0))
+    throw Error("PlaneGraph::add_top_edge: non-finite edge or bad intrinsics");
+  if (!(sigma_px > 0)) throw Error("PlaneGraph::add_top_edge: sigma_px must be > 0");
+  PlaneNode& n = impl_->planes[wall];
+  if (!n.has_top) {
+    if (!(std::isfinite(initial_top) && initial_top >= kMinTopHeight))
+      throw Error("PlaneGraph::add_top_edge: the initial top height must be >= " + std::to_string(kMinTopHeight) + " m");
+    n.top = initial_top;
+    n.has_top = true;
+  }
+  Factor f;
+  f.type = FactorType::kEdge;
+  f.top_edge = true;
+  f.pose_a = pose;
+  f.plane = wall;
+  f.cost = std::make_unique<backend::TopEdgeCost>(p0, p1, K, sigma_px);
+  const int id = impl_->add_factor(std::move(f));
+  impl_->poses[pose].factors.push_back(id);
+  n.factors.push_back(id);
+  return id;
+}
+
 FactorId PlaneGraph::add_vertical_prior(PlaneId plane, double sigma) {
   plane = impl_->resolve(plane);
   if (!(sigma > 0)) throw Error("PlaneGraph::add_vertical_prior: sigma must be > 0");
@@ -418,6 +464,10 @@ void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
     if (f.type == FactorType::kPlanePrior) ++k.prior_factors;
     if (f.type == FactorType::kVertical) ++k.vertical_factors;
     k.factors.push_back(fid);
+  }
+  if (d.has_top && !k.has_top) {
+    k.top = d.top;
+    k.has_top = true;
   }
   d.factors.clear();
   d.prior_factors = 0;
@@ -552,6 +602,10 @@ void PlaneGraph::set_pose(PoseId id, const SE3& T) {
   impl_->poses[id].T = T;
 }
 const Plane& PlaneGraph::plane(PlaneId id) const { return impl_->planes[impl_->resolve(id)].p; }
+std::optional<double> PlaneGraph::top_height(PlaneId id) const {
+  const PlaneNode& n = impl_->planes[impl_->resolve(id)];
+  return n.has_top ? std::optional<double>(n.top) : std::nullopt;
+}
 void PlaneGraph::set_plane(PlaneId id, const Plane& p) {
   if (!finite_plane(p)) throw Error("PlaneGraph::set_plane: non-finite plane");
   impl_->planes[impl_->resolve(id)].p = p;

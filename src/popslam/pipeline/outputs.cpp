@@ -121,6 +121,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"keyframes_photometric_odometry", s.keyframes_photometric_odometry},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},
+                         {"top_edge_factors", s.top_edge_factors},
                          {"rejected_solves", s.rejected_solves},
                          {"degenerate_landmarks", s.degenerate_landmarks},
                          {"init", s.init}};

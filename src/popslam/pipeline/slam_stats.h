@@ -30,6 +30,7 @@ struct SlamStats {
   /// points"): they took the motion model.
   std::map<std::string, int> odometry_rejections;
   int keyframes_under_constrained = 0; // observed normals span < 3 directions
+  int top_edge_factors = 0;            // object-top edge factors (SlamOptions::top_edge_factors)
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
   std::string init;                    // "gt" or "vp" or "level"

@@ -122,6 +122,7 @@ void SlamOptions::check() const {
     throw Error("slam options: odometry must be features, constant_velocity or file, not '" + odometry + "'");
   if (!(odometry_file_sigma_translation > 0) || !(odometry_file_sigma_rotation_deg > 0))
     throw Error("slam options: the odometry_file sigmas must be > 0");
+  if (!(top_edge_agree > 0 && std::isfinite(top_edge_agree))) throw Error("slam options: top_edge_agree must be > 0");
   features.check();
   photometric.check();
   if (!(photometric_max_rotation_change_deg > 0) || !(photometric_sigma_translation > 0) || !(photometric_sigma_rotation_deg > 0))
@@ -675,6 +676,19 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (!m.graph.has_vertical_prior(gid)) m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
       m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,
                               Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()), m.opt.edge_sigma_px);
+      if (m.opt.top_edge_factors && p.top_height >= m.opt.popup.min_object_height && p.top_height >= 0.05 &&
+          p.polygon_world.size() == 4) {
+        // The observed top line: the popped top edge projected with the pose
+        // it was popped at (the image line itself).
+        const auto a = m.cam.project(T_pred.inverse() * p.polygon_world[3]);
+        const auto b = m.cam.project(T_pred.inverse() * p.polygon_world[2]);
+        const std::optional<double> top = m.graph.top_height(gid);
+        if (a && b && (!top || std::abs(p.top_height - *top) <= m.opt.top_edge_agree * *top)) {
+          m.graph.add_top_edge(kf.pose, gid, *a, *b, Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()),
+                               m.opt.edge_sigma_px, p.top_height);
+          ++m.stats.top_edge_factors;
+        }
+      }
     }
     const bool plane_factor = (!edge || m.opt.wall_factor == "both") &&
                               (p.label != PlaneLabel::kGround || m.opt.motion.ground_measurement);

@@ -114,6 +114,8 @@ struct SlamOptions {
   double photometric_sigma_translation = 0.03;
   double photometric_sigma_rotation_deg = 1.0;
   double edge_sigma_px = 20.0;
+  bool top_edge_factors = true;
+  double top_edge_agree = 0.25;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
@@ -170,6 +172,8 @@ struct SlamOptions {
     v("photometric", photometric, "direct alignment of photometric_fallback (direct/)");
     v("wall_factor", wall_factor, "how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both");
     v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
+    v("top_edge_factors", top_edge_factors, "a wall cut at an object's top also measures the top line (PlaneGraph::add_top_edge, sigma edge_sigma_px): the landmark's top height is estimated with the poses, and foot and top together hold the camera height relative to the object");
+    v("top_edge_agree", top_edge_agree, "a top measured more than this fraction away from the landmark's estimate is another line (a drawer, the far top edge): no factor");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
