@@ -12,13 +12,17 @@ namespace {
 const std::string kCabinet = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
 const std::string kIcl = POPSLAM_SHARED_DIR "/data/icl_office_kt3";
 
+PopupEvalReport evaluate(const std::string& dataset, const std::string& camera, const std::string& ground) {
+  PopupEvalOptions opt;
+  opt.ground = ground;
+  opt.use_vp = false;
+  return evaluate_popup_sequence(dataset, camera, opt);
+}
+
 // Ground-truth floor masks: the pop-up's own error. Measured 2.30 cm,
 // 99.2 %, 1.28 deg (median 1.27), coverage 70.6 %.
 TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
-  PopupEvalOptions opt;
-  opt.ground = "gt";
-  opt.use_vp = false;
-  const PopupEvalReport r = evaluate_popup_sequence(kCabinet, "tum-fr3", opt);
+  const PopupEvalReport r = evaluate(kCabinet, "tum-fr3", "gt");
   ASSERT_EQ(r.frames, 58);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
@@ -33,10 +37,7 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
 // 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured
 // cabinet tops (clear_floor_on_object_tops) made the depth error 5.81 cm.
 TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
-  PopupEvalOptions opt;
-  opt.ground = "classical";
-  opt.use_vp = false;
-  const PopupEvalReport r = evaluate_popup_sequence(kCabinet, "tum-fr3", opt);
+  const PopupEvalReport r = evaluate(kCabinet, "tum-fr3", "classical");
   ASSERT_EQ(r.frames, 58);
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
@@ -51,10 +52,7 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
 // coverage targets are not met. 10 cm guards the mean (11.2 cm when object
 // faces were cut only by lines over 90 % of their edge).
 TEST(PopupEvalReal, IclWithGtFloorMasks) {
-  PopupEvalOptions opt;
-  opt.ground = "gt";
-  opt.use_vp = false;
-  const PopupEvalReport r = evaluate_popup_sequence(kIcl, "icl", opt);
+  const PopupEvalReport r = evaluate(kIcl, "icl", "gt");
   ASSERT_GE(r.frames, 100);
   EXPECT_LE(r.depth.mean_abs_error(), 0.10);
   EXPECT_GE(r.depth.fraction_within(), 0.90);

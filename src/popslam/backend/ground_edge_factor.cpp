@@ -58,39 +58,42 @@ Eigen::Vector2d ground_edge_error(const SE3& T, const Plane& wall, const Eigen::
   return e;
 }
 
-bool GroundEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const SE3 T = SE3::from_data(parameters[0]);
-  const Plane wall(Eigen::Vector4d(parameters[1][0], parameters[1][1], parameters[1][2], parameters[1][3]));
-  Eigen::Matrix<double, 2, 6> Jx;
-  Eigen::Matrix<double, 2, 3> Jp;
-  const bool jx = jacobians && jacobians[0], jp = jacobians && jacobians[1];
-  const Eigen::Vector2d e = ground_edge_error(T, wall, p0_, p1_, K_, jx ? &Jx : nullptr, jp ? &Jp : nullptr);
-  if (!e.allFinite()) return false;
-  Eigen::Map<Eigen::Vector2d>{residuals} = w_ * e;
-  using RowMat27 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
-  using RowMat24 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
-  if (jx) Eigen::Map<RowMat27>{jacobians[0]} = w_ * Jx * pose_minus_jacobian(parameters[0]);
-  if (jp) Eigen::Map<RowMat24>{jacobians[1]} = w_ * Jp * plane_minus_jacobian(wall.data());
-  return true;
-}
+namespace {
 
-bool TopEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const SE3 T = SE3::from_data(parameters[0]);
-  const Plane wall(Eigen::Vector4d(parameters[1][0], parameters[1][1], parameters[1][2], parameters[1][3]));
+// Both costs: residual w e and the Jacobians asked for (row-major, w.r.t. the
+// pose's 7 and the plane's 4 ambient parameters, and the height).
+bool evaluate_edge(const double* pose, const double* plane, double height, const Eigen::Vector2d& p0,
+                   const Eigen::Vector2d& p1, const Intrinsics& K, double w, double* residuals, double* J_pose,
+                   double* J_plane, double* J_height) {
+  const SE3 T = SE3::from_data(pose);
+  const Plane wall(Eigen::Vector4d(plane[0], plane[1], plane[2], plane[3]));
   Eigen::Matrix<double, 2, 6> Jx;
   Eigen::Matrix<double, 2, 3> Jp;
   Eigen::Vector2d Jh;
-  const bool jx = jacobians && jacobians[0], jp = jacobians && jacobians[1], jh = jacobians && jacobians[2];
-  const Eigen::Vector2d e = ground_edge_error(T, wall, p0_, p1_, K_, jx ? &Jx : nullptr, jp ? &Jp : nullptr,
-                                              parameters[2][0], jh ? &Jh : nullptr);
+  const Eigen::Vector2d e = ground_edge_error(T, wall, p0, p1, K, J_pose ? &Jx : nullptr, J_plane ? &Jp : nullptr,
+                                              height, J_height ? &Jh : nullptr);
   if (!e.allFinite()) return false;
-  Eigen::Map<Eigen::Vector2d>{residuals} = w_ * e;
+  Eigen::Map<Eigen::Vector2d>{residuals} = w * e;
   using RowMat27 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
   using RowMat24 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
-  if (jx) Eigen::Map<RowMat27>{jacobians[0]} = w_ * Jx * pose_minus_jacobian(parameters[0]);
-  if (jp) Eigen::Map<RowMat24>{jacobians[1]} = w_ * Jp * plane_minus_jacobian(wall.data());
-  if (jh) Eigen::Map<Eigen::Vector2d>{jacobians[2]} = w_ * Jh;
+  if (J_pose) Eigen::Map<RowMat27>{J_pose} = w * Jx * pose_minus_jacobian(pose);
+  if (J_plane) Eigen::Map<RowMat24>{J_plane} = w * Jp * plane_minus_jacobian(wall.data());
+  if (J_height) Eigen::Map<Eigen::Vector2d>{J_height} = w * Jh;
   return true;
+}
+
+double* jacobian(double** jacobians, int i) { return jacobians ? jacobians[i] : nullptr; }
+
+}  // namespace
+
+bool GroundEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  return evaluate_edge(parameters[0], parameters[1], 0.0, p0_, p1_, K_, w_, residuals, jacobian(jacobians, 0),
+                       jacobian(jacobians, 1), nullptr);
+}
+
+bool TopEdgeCost::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  return evaluate_edge(parameters[0], parameters[1], parameters[2][0], p0_, p1_, K_, w_, residuals,
+                       jacobian(jacobians, 0), jacobian(jacobians, 1), jacobian(jacobians, 2));
 }
 
 }  // namespace popslam::backend
