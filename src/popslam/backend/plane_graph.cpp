@@ -50,8 +50,6 @@ namespace {
 // kEdge: pose + plane like kPlane; kVertical: a plane constraint that, unlike
 // kPlanePrior, does not mark the plane as the (fixed) ground.
 enum class FactorType { kPlane, kEdge, kOdometry, kPosePrior, kPlanePrior, kVertical };
-// An object top this low is a skirting or mask noise, not a height reference.
-constexpr double kMinTopHeight = 0.05;
 
 struct PoseNode {
   SE3 T;
@@ -365,8 +363,8 @@ FactorId PlaneGraph::add_top_edge(PoseId pose, PlaneId wall, const Eigen::Vector
   if (!(sigma_px > 0)) throw Error("PlaneGraph::add_top_edge: sigma_px must be > 0");
   PlaneNode& n = impl_->planes[wall];
   if (!n.has_top) {
-    if (!(std::isfinite(initial_top) && initial_top >= kMinTopHeight))
-      throw Error("PlaneGraph::add_top_edge: the initial top height must be >= " + std::to_string(kMinTopHeight) + " m");
+    if (!(std::isfinite(initial_top) && initial_top >= PlaneGraph::kMinTopHeight))
+      throw Error("PlaneGraph::add_top_edge: the initial top height must be >= " + std::to_string(PlaneGraph::kMinTopHeight) + " m");
     n.top = initial_top;
     n.has_top = true;
   }

@@ -156,12 +156,14 @@ class PlaneGraph {
                            const Eigen::Vector4d& K, double sigma_px);
   /// Top edge of an object face (backend/ground_edge_factor.h TopEdgeCost):
   /// the wall's line at the landmark's top height h must project through
-  /// p0-p1; h is a variable of the landmark, set to initial_top (>= 0.05 m)
+  /// p0-p1; h is a variable of the landmark, set to initial_top (>= kMinTopHeight)
   /// by its first top edge and estimated with the poses from then on (held
   /// where the wall is held; not bounded: a bound made the cabinet solves
   /// 1.5x slower). Uses the configured robust loss.
   FactorId add_top_edge(PoseId pose, PlaneId wall, const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
                         const Eigen::Vector4d& K, double sigma_px, double initial_top);
+  /// Lowest initial_top [m]: lower is a skirting or mask noise, not a height reference.
+  static constexpr double kMinTopHeight = 0.05;
   /// The landmark's top height, if a top edge measured it.
   std::optional<double> top_height(PlaneId id) const;
   /// Prior that a plane is vertical (normal z = 0), sigma on n_z (~ the tilt

@@ -676,8 +676,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       if (!m.graph.has_vertical_prior(gid)) m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
       m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,
                               Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()), m.opt.edge_sigma_px);
-      if (m.opt.top_edge_factors && p.top_height >= m.opt.popup.min_object_height && p.top_height >= 0.05 &&
-          p.polygon_world.size() == 4) {
+      if (m.opt.top_edge_factors && p.top_height >= PlaneGraph::kMinTopHeight && p.polygon_world.size() == 4) {
         // The observed top line: the popped top edge projected with the pose
         // it was popped at (the image line itself).
         const auto a = m.cam.project(T_pred.inverse() * p.polygon_world[3]);
