@@ -171,8 +171,6 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
   std::vector<SE3> pose_backup;
   std::vector<Plane> plane_backup;
   std::vector<double> top_backup;
-  std::unordered_set<int> const_plane_set(sel.const_planes.begin(), sel.const_planes.end());
-  std::unordered_set<int> tops_added;
   for (int i : sel.var_poses) {
     pose_backup.push_back(poses[i].T);
     problem.AddParameterBlock(poses[i].T.data(), 7, &pose_manifold);
@@ -196,11 +194,11 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
       case FactorType::kPlane:
       case FactorType::kEdge:
         if (f.top_edge) {
+          // The top is held wherever its wall is.
           double* top = &planes[f.plane].top;
+          const bool first = !problem.HasParameterBlock(top);
           problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data(), top);
-          if (tops_added.insert(f.plane).second) {
-            if (const_plane_set.count(f.plane)) problem.SetParameterBlockConstant(top);
-          }
+          if (first && problem.IsParameterBlockConstant(planes[f.plane].p.data())) problem.SetParameterBlockConstant(top);
         } else {
           problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data());
         }

@@ -495,11 +495,13 @@ std::optional<std::vector<Eigen::Vector3d>> object_top_polygon(const Camera& cam
   const Eigen::Vector2d along = a / len;
   Eigen::Vector2d into(-along.y(), along.x());  // horizontal, away from the camera
   if (into.dot((Q0 - c).head<2>()) < 0) into = -into;
-  // Ray through uv meets z = h in front of the camera (world point).
+  // Ray through uv meets z = h in front of the camera: the floor
+  // back-projection from the camera lowered by h, raised again.
+  const SE3 T_low(Eigen::Matrix3d(T.rotation()), Eigen::Vector3d(c - Eigen::Vector3d(0, 0, h)));
   const auto on_top = [&](const Eigen::Vector2d& uv) -> std::optional<Eigen::Vector3d> {
-    const Eigen::Vector3d r = T.rotation() * cam.ray(uv);
-    if (!(r.z() < 0)) return std::nullopt;
-    return Eigen::Vector3d(c + r * ((h - c.z()) / r.z()));
+    const auto P = back_project_to_ground(cam, T_low, uv);
+    if (!P) return std::nullopt;
+    return Eigen::Vector3d(*P + Eigen::Vector3d(0, 0, h));
   };
   const double cos_par = std::cos(opt.object_top_parallel_deg * M_PI / 180.0);
   std::optional<double> best;
