@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -18,6 +19,7 @@
 #include "popslam/popup/popup_eval.h"
 #include "popslam/popup/popup_io.h"
 #include "popslam/popup/vanishing_points.h"
+#include "popslam/segment/ceiling_segmentation.h"
 #include "popslam/segment/ground_segmenter.h"
 
 namespace popslam::cli {
@@ -41,8 +43,9 @@ struct PopupCommandOptions {
 };
 
 struct PopupArgs {
-  std::string image, camera, mask, pose, out, config;
-  double height = 1.0, roll_deg = 0, pitch_deg = 0;
+  std::string image, camera, mask, pose, out, config, ceiling_mask;
+  double height = 1.0, roll_deg = 0, pitch_deg = 0, ceiling_height = 0;
+  bool ceiling_classical = false;
   bool pose_from_vp = false;
   int cloud_step = 2;
 };
@@ -102,7 +105,25 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
   }
   const Eigen::Vector3d vvp = vertical_vanishing_point(cam, T);
   const EdgeSelection sel = select_ground_edges(lines, mask, o.edges, &vvp);
-  const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp);
+  std::optional<CeilingEvidence> ceiling;
+  if (!a.ceiling_mask.empty() || a.ceiling_classical) {
+    ceiling.emplace();
+    ceiling->height = a.ceiling_height;
+    if (!a.ceiling_mask.empty()) {
+      ceiling->mask = load_mask(a.ceiling_mask);
+    } else {
+      SegmentOptions so = o.segment;
+      so.backend = "classical";
+      auto seg = make_ground_segmenter(so);
+      SegmentationHints hints;
+      hints.camera = cam;
+      hints.T_world_cam = T;
+      auto r = segment_ceiling(*seg, rgb, hints);
+      if (r.ok) ceiling->mask = r.mask;
+    }
+    ceiling->edges = select_ceiling_edges(lines, ceiling->mask, o.edges, &vvp).edges;
+  }
+  const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp, ceiling ? &*ceiling : nullptr);
   write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
   int walls = 0;
   for (const auto& p : m.planes) walls += p.label == PlaneLabel::kWall;
@@ -125,6 +146,16 @@ void add_popup_command(CLI::App& app) {
   cmd->add_option("--image", a->image, "input image")->required()->check(CLI::ExistingFile);
   cmd->add_option("--camera", a->camera, "camera preset (tum-fr1|tum-fr2|tum-fr3|icl) or calibration YAML")->required();
   cmd->add_option("--mask", a->mask, "ground mask PNG (255 = ground); default: the configured segmentation");
+  auto* cm = cmd->add_option("--ceiling-mask", a->ceiling_mask,
+                             "ceiling mask PNG (255 = ceiling): walls are also popped from ceiling-wall edges");
+  auto* cc = cmd->add_flag("--ceiling-classical", a->ceiling_classical,
+                           "the same with the classical segmentation of the upside-down image (weaker: on ICL it "
+                           "leaks into shaded walls)");
+  cm->excludes(cc);
+  cmd->add_option("--ceiling-height", a->ceiling_height,
+                  "ceiling height above the floor [m]; 0 = from walls showing both contacts, else popup.ceiling_height "
+                  "when popup.use_ceiling")
+      ->capture_default_str();
   auto* pose = cmd->add_option("--pose", a->pose,
                                "camera-to-world pose \"tx ty tz qx qy qz qw\" (TUM order) in a z-up world, floor z = 0");
   auto* vp = cmd->add_flag("--pose-from-vp", a->pose_from_vp,
@@ -155,6 +186,17 @@ void add_popup_command(CLI::App& app) {
   ev->add_option("--masks", *masks, "folder of ground masks (sets --seg masks)");
   ev->add_option("--seg", e->ground, "ground source: gt (GT floor masks) | classical | masks | onnx")
       ->check(CLI::IsMember({"gt", "classical", "masks", "onnx"}))
+      ->capture_default_str();
+  ev->add_option("--ceiling", e->ceiling,
+                 "ceiling evidence (walls also popped from ceiling-wall edges): none | gt (GT ceiling masks) | classical")
+      ->check(CLI::IsMember({"none", "gt", "classical"}))
+      ->capture_default_str();
+  ev->add_option("--ceiling-height", e->ceiling_height,
+                 "ceiling height: image (from walls showing both contacts) | gt (the dataset's)")
+      ->check(CLI::IsMember({"image", "gt"}))
+      ->capture_default_str();
+  ev->add_option("--ceiling-boundary-tol", e->ceiling_edges.boundary_tol_px,
+                 "ceiling boundary pieces straight within this are candidate edges [px] (0 = the image's lines only)")
       ->capture_default_str();
   ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
   ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");

@@ -232,6 +232,8 @@ edges:
   min_hole_fraction: 0.002
   # side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)
   closing_kernel: 11
+  # candidates must have non-ground rows this far above them (in half their columns) (0 = off; see CeilingEdgeOptions)
+  non_ground_above_px: 0
   # points of the ground contour this close to the image border are not part of xi [px]
   curve_border_px: 2
   # cut horizontally overlapping selected edges at the middle of their overlap
@@ -330,6 +332,12 @@ popup:
   manhattan_snap_deg: 10
   # the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]
   manhattan_max_gravity_deg: 3
+  # with ceiling evidence (a ceiling mask and its edges): also pop up walls from ceiling-wall edges
+  walls_from_ceiling: true
+  # a wall popped from the ceiling whose floor contact the ground mask does not show ends this far below the camera [m]
+  ceiling_wall_bottom: 0
+  # with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling
+  ceiling_from_mask: true
   # compute the per-pixel depth standard deviation
   compute_sigma: false
   # pixel noise of edge endpoints and pixels [px]

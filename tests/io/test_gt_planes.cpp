@@ -156,6 +156,11 @@ TEST(GtPlanes, IclFloorIsMinusYAfterConversion) {
   const cv::Mat mr = gt_floor_mask_refined(load_depth(seq.frames[0].depth_path), cam, *seq.frames[0].T_world_cam_gt,
                                            fa.floor_world);
   EXPECT_LT(cv::countNonZero(mr ^ m), 0.02 * cv::countNonZero(m));
+  // The ceiling: measured 2.390 m above the floor (a z histogram of the
+  // fused GT points peaks in its 2.35-2.40 m bin), 0.9 m above the cameras.
+  ASSERT_TRUE(fa.ceiling_height.has_value());
+  EXPECT_GT(*fa.ceiling_height, 2.35);
+  EXPECT_LT(*fa.ceiling_height, 2.42);
 }
 
 TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
@@ -176,6 +181,7 @@ TEST(GtPlanes, CabinetWorldIsAlreadyFloorAligned) {
     EXPECT_GT(h, 0.85);
     EXPECT_LT(h, 1.4);
   }
+  EXPECT_FALSE(fa.ceiling_height.has_value());  // the camera looks down at the cabinet
   int looking_down = 0;
   for (std::size_t i = 5; i < seq.frames.size(); i += 10) {
     const SE3 Tf = fa.T_floor_world * *seq.frames[i].T_world_cam_gt;

@@ -297,3 +297,51 @@ TEST(SelectGroundEdges, ObjectSurroundedByFloorGivesItsFoot) {
   opt.min_hole_fraction = 1.0;
   EXPECT_TRUE(ground_boundary_curve(mask, opt.closing_kernel, opt.curve_border_px, opt.min_hole_fraction).empty());
 }
+
+// The ceiling version: the corner mask turned upside down is a ceiling
+// above a two-edge boundary (0,179)-(320,229)-(639,159).
+TEST(SelectCeilingEdges, MirrorOfTheGroundSelectionAndNoLampEdges) {
+  cv::Mat ceiling;
+  cv::flip(corner_mask(), ceiling, 0);
+  const Eigen::Vector2d L(0, 179), C(320, 229), R(639, 159);
+  const auto on = [](Eigen::Vector2d a, Eigen::Vector2d b, double t0, double t1) {
+    return LineSegment{a + t0 * (b - a), a + t1 * (b - a)};
+  };
+  const LineSegments walls{on(L, C, 0.05, 0.95), on(C, R, 0.05, 0.95)};
+  // A lamp's or tile's edge parallel to the left boundary 20 px above it and
+  // longer: in I_close, ceiling "behind" it, but ceiling on both sides too.
+  const LineSegment lamp{Eigen::Vector2d(0, 159), Eigen::Vector2d(330, 211)};
+  CeilingEdgeOptions no_pieces;
+  no_pieces.boundary_tol_px = 0;
+  const EdgeSelection sel = select_ceiling_edges({walls[0], walls[1], lamp}, ceiling, {}, nullptr, no_pieces);
+  ASSERT_EQ(sel.edges.size(), 2u);
+  for (const auto& p : {sel.edges[0].p0, sel.edges[0].p1}) EXPECT_LT(dist_to_line(p, L, C), 2.0);
+  for (const auto& p : {sel.edges[1].p0, sel.edges[1].p1}) EXPECT_LT(dist_to_line(p, C, R), 2.0);
+  // Without the wall-below test the longer lamp line wins the left side.
+  CeilingEdgeOptions no_test = no_pieces;
+  no_test.wall_below_px = 0;
+  const EdgeSelection lax = select_ceiling_edges({walls[0], walls[1], lamp}, ceiling, {}, nullptr, no_test);
+  bool lamp_taken = false;
+  for (const auto& e : lax.edges) lamp_taken |= dist_to_line(e.p0, lamp.p0, lamp.p1) < 2.0 && e.u_max() > 100;
+  EXPECT_TRUE(lamp_taken);
+  // The mirror property: the same as the ground selection of the flipped
+  // input, flipped back.
+  const auto flip = [](const Eigen::Vector2d& p) { return Eigen::Vector2d(p.x(), 479.0 - p.y()); };
+  EdgeSelectionOptions mirror;
+  mirror.min_hole_fraction = 1.0;
+  mirror.non_ground_above_px = no_pieces.wall_below_px;
+  const EdgeSelection g = select_ground_edges({{flip(walls[0].p0), flip(walls[0].p1)}, {flip(walls[1].p0), flip(walls[1].p1)},
+                                               {flip(lamp.p0), flip(lamp.p1)}},
+                                              corner_mask(), mirror);
+  ASSERT_EQ(g.edges.size(), sel.edges.size());
+  for (std::size_t k = 0; k < g.edges.size(); ++k) {
+    EXPECT_LT((flip(g.edges[k].p0) - sel.edges[k].p0).norm(), 1e-9);
+    EXPECT_LT((flip(g.edges[k].p1) - sel.edges[k].p1).norm(), 1e-9);
+  }
+  // No lines at all: the boundary's straight pieces are the candidates.
+  const EdgeSelection pieces = select_ceiling_edges({}, ceiling);
+  ASSERT_EQ(pieces.edges.size(), 2u);
+  for (const auto& p : {pieces.edges[0].p0, pieces.edges[0].p1}) EXPECT_LT(dist_to_line(p, L, C), 2.0);
+  for (const auto& p : {pieces.edges[1].p0, pieces.edges[1].p1}) EXPECT_LT(dist_to_line(p, C, R), 2.0);
+  EXPECT_THROW(select_ceiling_edges({}, ceiling, {}, nullptr, CeilingEdgeOptions{.boundary_tol_px = -1}), Error);
+}

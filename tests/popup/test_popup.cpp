@@ -444,6 +444,122 @@ TEST(PopupObjects, EdgeWithoutFloorBelowIsNotAWallFoot) {
   EXPECT_EQ(pop_up(kCam, T, edges, mask, off).planes.size(), 3u);
 }
 
+// Ray-cast ceiling mask: the ceiling z = hc seen before the wall y = yw.
+cv::Mat ceiling_scene_mask(const SE3& T, double hc, double yw) {
+  cv::Mat mask(kCam.height(), kCam.width(), CV_8U, cv::Scalar(0));
+  const Eigen::Vector3d c = T.translation();
+  for (int v = 0; v < kCam.height(); ++v)
+    for (int u = 0; u < kCam.width(); ++u) {
+      const Eigen::Vector3d r = T.rotation() * kCam.ray({double(u), double(v)});
+      if (!(r.z() > 0)) continue;
+      const double t_ceiling = (hc - c.z()) / r.z();
+      const double t_wall = r.y() > 0 ? (yw - c.y()) / r.y() : 1e30;
+      if (t_ceiling < t_wall) mask.at<std::uint8_t>(v, u) = 255;
+    }
+  return mask;
+}
+
+// A wall at y = 4 under a 2.4 m ceiling, seen by a camera 1.5 m high looking
+// down 10 deg; a 0.8 m desk at y in [3, 3.5] across the view hides the
+// wall's floor contact, so only its ceiling contact can pop it up.
+struct CeilingScene : ::testing::Test {
+  const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.5);
+  const double hc = 2.4, yw = 4.0;
+  const SE3 Tcw = T.inverse();
+  LineSegment ceiling_edge() const {
+    return {*kCam.project(Tcw * Eigen::Vector3d(-1.5, yw, hc)), *kCam.project(Tcw * Eigen::Vector3d(1.5, yw, hc))};
+  }
+  Eigen::Vector2i pixel(const Eigen::Vector3d& p) const {
+    const Eigen::Vector2d q = *kCam.project(Tcw * p);
+    return {static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y()))};
+  }
+  int wall_index(const PopupModel& m) const {
+    for (std::size_t i = 0; i < m.planes.size(); ++i)
+      if (m.planes[i].label == PlaneLabel::kWall && m.planes[i].edge_height > 0) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+TEST_F(CeilingScene, WallPoppedFromItsCeilingEdgeEndsAtTheCamerasHeight) {
+  const cv::Mat floor = box_scene_floor_mask(T, -3, 3, 3.0, 3.5, 0.8, yw);
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc};
+  const PopupModel m = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &ce);
+  const int w = wall_index(m);
+  ASSERT_GE(w, 0);
+  const PoppedPlane& p = m.planes[static_cast<std::size_t>(w)];
+  // Exact geometry: the edge is the image of the wall's ceiling line.
+  EXPECT_NEAR(std::abs(p.plane_world.normal().y()), 1.0, 1e-12);
+  EXPECT_NEAR(p.plane_world.signed_distance(Eigen::Vector3d(0, yw, 1)), 0.0, 1e-9);
+  EXPECT_LT(p.plane_world.signed_distance(T.translation()), 0.0);  // the normal points away, as a floor wall's
+  // The desk hides its foot: it ends at the camera's height (1.5 m).
+  EXPECT_NEAR(p.bottom_height, 1.5, 1e-12);
+  const Eigen::Vector2i hi = pixel({0, yw, 2.0}), lo = pixel({0, yw, 1.2});
+  EXPECT_EQ(m.plane_index.at<std::int16_t>(hi.y(), hi.x()), w);
+  EXPECT_NEAR(m.depth.at<float>(hi.y(), hi.x()), depth_on_world_plane(T, Plane(Eigen::Vector3d(0, 1, 0), -yw), hi.x(), hi.y()),
+              1e-5 * 5);  // float depth
+  EXPECT_NE(m.plane_index.at<std::int16_t>(lo.y(), lo.x()), w);
+  // The ceiling mask's pixels are the ceiling plane.
+  const Eigen::Vector2i cp = pixel({0.3, 3.8, hc});  // 23 deg above the optical axis: row 24
+  EXPECT_EQ(m.labels.at<std::uint8_t>(cp.y(), cp.x()), static_cast<std::uint8_t>(PlaneLabel::kCeiling));
+  EXPECT_NEAR(m.depth.at<float>(cp.y(), cp.x()),
+              depth_on_world_plane(T, Plane(Eigen::Vector3d(0, 0, 1), -hc), cp.x(), cp.y()), 1e-5 * 5);
+  // Allowed 0.5 m below the camera, it reaches the pixel at 1.2 m.
+  PopupOptions lower;
+  lower.ceiling_wall_bottom = 0.5;
+  const PopupModel m2 = pop_up(kCam, T, {}, floor, lower, {}, nullptr, &ce);
+  EXPECT_EQ(m2.plane_index.at<std::int16_t>(lo.y(), lo.x()), wall_index(m2));
+  // Re-pop-up at another pose: the edge back-projected onto the ceiling
+  // again (not the floor), the bottom kept.
+  const SE3 T2 = pose_from_roll_pitch_height(0, 9 * kDeg, 1.5);
+  const auto re = re_pop_up(m.planes, kCam, T2, PopupOptions{});
+  const PoppedPlane& r = re[static_cast<std::size_t>(w)];
+  EXPECT_EQ(r.edge_height, hc);
+  EXPECT_NEAR(r.polygon_world[0].z(), 1.5, 1e-12);
+  const auto fresh = pop_up_wall(kCam, T2, p.ground_edge, PopupOptions{}, hc);
+  ASSERT_TRUE(fresh.has_value());
+  EXPECT_NEAR((r.plane_world.coeffs() - fresh->plane_world.coeffs()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(r.polygon_world[2].z(), hc, 1e-12);
+}
+
+TEST_F(CeilingScene, FloorContactSeenOrPoppedDecidesTheWallsExtent) {
+  // No desk (the box is out of view): the mask shows floor up to the wall.
+  const cv::Mat floor = box_scene_floor_mask(T, 20, 21, 20, 21, 0.8, yw);
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc};
+  const PopupModel m = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &ce);
+  const int w = wall_index(m);
+  ASSERT_GE(w, 0);
+  EXPECT_EQ(m.planes[static_cast<std::size_t>(w)].bottom_height, 0.0);  // seen down to the floor
+  // With the floor edge the wall is popped from the floor, ends at the
+  // ceiling, and the ceiling edge adds no second copy of it.
+  const LineSegments floor_edge{project_floor_segment(T, {-1.5, yw, 0}, {1.5, yw, 0})};
+  const PopupModel both = pop_up(kCam, T, floor_edge, floor, PopupOptions{}, {}, nullptr, &ce);
+  EXPECT_EQ(wall_index(both), -1);
+  int walls = 0;
+  for (const auto& p : both.planes) walls += p.label == PlaneLabel::kWall;
+  ASSERT_EQ(walls, 1);
+  EXPECT_NEAR(both.planes[1].polygon_world[2].z(), hc, 1e-12);
+  // Height unknown: the floor wall and the ceiling edge above it give it.
+  const auto h = estimate_ceiling_height(kCam, T, both.planes, ce.edges);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(*h, hc, 1e-9);
+  CeilingEvidence unknown = ce;
+  unknown.height = 0;
+  const PopupModel est = pop_up(kCam, T, floor_edge, floor, PopupOptions{}, {}, nullptr, &unknown);
+  ASSERT_EQ(est.planes.back().label, PlaneLabel::kCeiling);
+  EXPECT_NEAR(-est.planes.back().plane_world.offset(), hc, 1e-9);
+  // Without a wall to measure it on, there is no ceiling (and a warning).
+  const PopupModel none = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &unknown);
+  for (const auto& p : none.planes) EXPECT_NE(p.label, PlaneLabel::kCeiling);
+  EXPECT_EQ(wall_index(none), -1);
+  EXPECT_FALSE(none.warnings.empty());
+  // A ceiling below the camera is refused, never used.
+  CeilingEvidence low = ce;
+  low.height = 1.0;
+  const PopupModel bad = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &low);
+  EXPECT_EQ(wall_index(bad), -1);
+  EXPECT_TRUE(all_finite(bad.depth));
+}
+
 TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
   const SE3 T = pose_from_roll_pitch_height(0, 10 * kDeg, 1.0);
   const LineSegments edges{project_floor_segment(T, {-1, 3, 0}, {1, 3, 0})};

@@ -59,5 +59,30 @@ TEST(PopupEvalReal, IclWithGtFloorMasks) {
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
 }
 
+// ICL with GT floor and ceiling masks, the ceiling's height estimated in
+// each image (walls showing both contacts): walls are also popped from
+// their ceiling contacts, above the desks and cabinets that hide their
+// feet. Measured: 7.59 cm, 91.9 % within 0.1 m, coverage 33.9 % (15.2 %
+// without), normals 0.36 deg; height found in 90 of 100 frames, 0.99 cm off.
+TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
+  PopupEvalOptions opt;
+  opt.ground = "gt";
+  opt.use_vp = false;
+  opt.ceiling = "gt";
+  const PopupEvalReport r = evaluate_popup_sequence(kIcl, "icl", opt);
+  const PopupEvalReport floor_only = evaluate(kIcl, "icl", "gt");
+  ASSERT_GE(r.frames, 100);
+  // Twice the coverage, and the added walls lower the mean error.
+  EXPECT_GE(r.depth.coverage(), 2 * floor_only.depth.coverage());
+  EXPECT_LT(r.depth.mean_abs_error(), floor_only.depth.mean_abs_error());
+  EXPECT_GE(r.depth.fraction_within(), 0.90);
+  EXPECT_LE(r.normal_error_mean_deg, 2.0);
+  EXPECT_GE(r.ceiling_frames, 80);
+  // The image's ceiling height against the GT's: a pixel of a ceiling edge
+  // 4 m away is ~1 cm (0.9 m above the camera).
+  EXPECT_LE(r.ceiling_height_error_mean, 0.02);
+  EXPECT_GE(r.ceiling_depth.fraction_within(), 0.90);
+}
+
 }  // namespace
 }  // namespace popslam

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/segment/ceiling_segmentation.h"
 #include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/segment/segmentation_eval.h"
@@ -38,6 +39,24 @@ TEST(Horizon, LevelAndPitchedCamera) {
   EXPECT_NEAR((*half)[100], 0.5 * (240 - 500 * std::tan(th)), 1.0);
   // Looking straight down: no horizon row.
   EXPECT_FALSE(floor_horizon_rows(kCam, pitched_camera(M_PI / 2, 1), 640, 480));
+}
+
+// The upside-down image's hints: their horizon is the original's, turned
+// upside down (rows v -> 479 - v), for level, pitched and rolled cameras.
+TEST(Horizon, MirroredHintsTurnItUpsideDown) {
+  for (const auto& [pitch, roll] : {std::pair{0.0, 0.0}, {0.2, 0.0}, {-0.1, 0.05}, {0.15, -0.1}}) {
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const SE3 T(pitched_camera(pitch, 1.3).rotation() * Rz, Eigen::Vector3d(0.4, -1, 1.3));
+    SegmentationHints h;
+    h.camera = kCam;
+    h.T_world_cam = T;
+    const SegmentationHints m = mirrored_hints(h);
+    ASSERT_TRUE(m.camera && m.T_world_cam);
+    EXPECT_NEAR(m.T_world_cam->rotation().determinant(), 1.0, 1e-12);
+    const auto a = floor_horizon_rows(kCam, T, 640, 480), b = floor_horizon_rows(*m.camera, *m.T_world_cam, 640, 480);
+    ASSERT_TRUE(a && b);
+    for (int u : {0, 200, 639}) EXPECT_NEAR((*b)[u], 479.0 - (*a)[u], 1e-9) << pitch << " " << roll;
+  }
 }
 
 namespace {

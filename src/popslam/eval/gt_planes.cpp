@@ -219,6 +219,22 @@ FloorAlignment estimate_floor(const Sequence& seq, const Camera& cam, const Floo
   fa.up_sign = n(fa.up_axis) >= 0 ? 1 : -1;
   fa.axis_angle_deg = std::acos(std::min(1.0, std::abs(n(fa.up_axis)))) * 180.0 / M_PI;
   for (const auto& c : centres) fa.camera_heights.push_back(best_plane.signed_distance(c));
+  // The ceiling: the best-supported level plane above every camera, when it
+  // is a large part of the view (a shelf top above the cameras is not).
+  int ceiling = -1;
+  double ceiling_level = 0;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    const Plane pl = planes[k].plane.oriented_towards(up_hint);
+    if (pl.normal().dot(up_hint) < cos_tilt || planes[k].num_inliers < opt.min_ceiling_fraction * P.size()) continue;
+    double min_gap = 1e300;
+    for (const auto& c : centres) min_gap = std::min(min_gap, -pl.signed_distance(c));
+    if (min_gap < opt.min_camera_height) continue;
+    if (ceiling < 0 || planes[k].num_inliers > planes[ceiling].num_inliers) {
+      ceiling = static_cast<int>(k);
+      ceiling_level = -pl.offset();
+    }
+  }
+  if (ceiling >= 0) fa.ceiling_height = ceiling_level - chosen->level;
   return fa;
 }
 

@@ -12,6 +12,7 @@
 // Deterministic: the only randomness is a std::mt19937 seeded from options.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "popslam/core/error.h"
@@ -78,6 +79,7 @@ struct FloorOptions {
   double max_tilt_deg = 35;       // floor normal vs. the cameras' mean image-up direction
   double min_camera_height = 0.2;  // every camera must be this far above the floor [m]
   double merge_distance = 0.15;   // horizontal planes this close to the lowest one are the same floor [m]
+  double min_ceiling_fraction = 0.05;  // of the fused points, for a level plane above the cameras to be the ceiling
 
   template <class V>
   void visit(V& v) {
@@ -86,6 +88,7 @@ struct FloorOptions {
     v("max_tilt_deg", max_tilt_deg, "max angle between floor normal and mean camera up [deg]");
     v("min_camera_height", min_camera_height, "min height of every GT camera above the floor [m]");
     v("merge_distance", merge_distance, "horizontal planes within this of the lowest form the floor [m]");
+    v("min_ceiling_fraction", min_ceiling_fraction, "a level plane above every camera is the ceiling when it holds this fraction of the fused points");
   }
   void check() const {
     ransac.check();
@@ -93,6 +96,8 @@ struct FloorOptions {
     if (!(max_tilt_deg > 0 && max_tilt_deg < 90)) throw Error("FloorOptions: max_tilt_deg must be in (0, 90)");
     if (!(min_camera_height >= 0)) throw Error("FloorOptions: min_camera_height must be >= 0");
     if (!(merge_distance >= 0)) throw Error("FloorOptions: merge_distance must be >= 0");
+    if (!(min_ceiling_fraction > 0 && min_ceiling_fraction <= 1))
+      throw Error("FloorOptions: min_ceiling_fraction must be in (0, 1]");
   }
 };
 
@@ -105,6 +110,10 @@ struct FloorAlignment {
   int support = 0;        // fused points on the floor
   double rms = 0;         // RMS distance of those points [m]
   std::vector<double> camera_heights;  // per GT frame of the sequence, metres above the floor
+  /// Height above the floor of the ceiling (a level RANSAC plane above every
+  /// camera holding min_ceiling_fraction of the fused points); nullopt when
+  /// the views show none.
+  std::optional<double> ceiling_height;
 };
 
 /// Floor of a sequence: GT depth of num_frames frames is back-projected with

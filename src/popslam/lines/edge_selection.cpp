@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
@@ -15,7 +16,7 @@ void EdgeSelectionOptions::check() const {
   if (!(vertical_vp_deg >= 0 && vertical_vp_deg < 90)) throw Error("edge selection: vertical_vp_deg must be in [0, 90)");
   const double vals[] = {vertical_deg, min_length,  close_px,  overlap_px,      pre_merge_dist,
                          pre_merge_angle_deg, curve_border_px, post_short, bind_px, merge_dist,
-                         merge_angle_deg, extend_px};
+                         merge_angle_deg, extend_px, non_ground_above_px};
   for (double x : vals)
     if (!(x >= 0) || !std::isfinite(x)) throw Error("edge selection: thresholds must be finite and >= 0");
   if (vertical_deg >= 90) throw Error("edge selection: vertical_deg must be < 90");
@@ -297,6 +298,27 @@ bool ground_below_edge(const LineSegment& e, const cv::Mat& mask, double below_p
   return static_cast<double>(good) >= fraction * static_cast<double>(ok.size());
 }
 
+namespace {
+// True when in at least half of the edge's columns (inside the image) the
+// ground_run_px rows starting gap_px above the edge are mostly not ground.
+bool non_ground_above_edge(const LineSegment& e, const cv::Mat& mask, double gap_px, int run_px) {
+  const int u0 = std::max(0, static_cast<int>(std::ceil(e.u_min())));
+  const int u1 = std::min(mask.cols - 1, static_cast<int>(std::floor(e.u_max())));
+  if (u1 < u0 || !(e.p1.x() != e.p0.x())) return false;
+  int n = 0, other = 0;
+  for (int u = u0; u <= u1; ++u) {
+    const double v_line = e.p0.y() + (e.p1.y() - e.p0.y()) * (u - e.p0.x()) / (e.p1.x() - e.p0.x());
+    const int v_b = static_cast<int>(std::floor(v_line - gap_px)), v_a = v_b - run_px + 1;
+    if (v_a < 0 || v_b >= mask.rows) continue;
+    ++n;
+    int ground = 0;
+    for (int v = v_a; v <= v_b; ++v) ground += mask.at<std::uint8_t>(v, u) > 127;
+    other += 2 * ground <= run_px;
+  }
+  return n > 0 && 2 * other >= n;
+}
+}  // namespace
+
 // ----------------------------------------------------------- the pipeline ---
 
 EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask, const EdgeSelectionOptions& opt,
@@ -344,6 +366,8 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     if (!curve.within(s, opt.close_px)) continue;
     if (opt.require_ground_below &&
         !ground_below_edge(s, ground_mask, opt.ground_below_px, opt.ground_run_px, opt.ground_below_fraction))
+      continue;
+    if (opt.non_ground_above_px > 0 && !non_ground_above_edge(s, ground_mask, opt.non_ground_above_px, opt.ground_run_px))
       continue;
     close.push_back(s);
   }
@@ -453,6 +477,58 @@ cv::Mat draw_edge_selection(const cv::Mat& bgr, const EdgeSelection& sel) {
     cv::circle(out, pt(s.p1), 4, {0, 255, 0}, 2);
   }
   return out;
+}
+
+void CeilingEdgeOptions::check() const {
+  if (!(wall_below_px >= 0) || !(boundary_tol_px >= 0) || !(boundary_min_px >= 0) || !std::isfinite(wall_below_px) ||
+      !std::isfinite(boundary_tol_px) || !std::isfinite(boundary_min_px))
+    throw Error("ceiling edge options must be finite and >= 0");
+}
+
+EdgeSelection select_ceiling_edges(const LineSegments& lines, const cv::Mat& ceiling_mask,
+                                   const EdgeSelectionOptions& opt, const Eigen::Vector3d* vertical_vp,
+                                   const CeilingEdgeOptions& co) {
+  co.check();
+  // Turned upside down, the ceiling is a region at the image bottom bounded
+  // by its wall edges, and every rule of the ground selection (edge close to
+  // the boundary, region "below" it, no 3D verticals) reads the same.
+  const double last = ceiling_mask.empty() ? 0.0 : ceiling_mask.rows - 1.0;
+  const auto flip = [last](const Eigen::Vector2d& p) { return Eigen::Vector2d(p.x(), last - p.y()); };
+  LineSegments flipped;
+  flipped.reserve(lines.size());
+  for (const auto& l : lines) flipped.push_back({flip(l.p0), flip(l.p1)});
+  cv::Mat mask;
+  if (!ceiling_mask.empty()) cv::flip(ceiling_mask, mask, 0);
+  // Holes in the ceiling region are lamps and vents on the ceiling plane,
+  // not objects standing in the room: only the outer contour is xi.
+  EdgeSelectionOptions o = opt;
+  o.min_hole_fraction = 1.0;
+  o.non_ground_above_px = co.wall_below_px;
+  if (co.boundary_tol_px > 0 && !mask.empty() && mask.type() == CV_8UC1) {
+    const std::vector<Eigen::Vector2d> xi =
+        ground_boundary_curve(mask, o.closing_kernel, o.curve_border_px, o.min_hole_fraction);
+    // Runs of adjacent contour points (xi has gaps where it met the border).
+    std::size_t start = 0;
+    for (std::size_t k = 1; k <= xi.size(); ++k) {
+      if (k < xi.size() && (xi[k] - xi[k - 1]).norm() <= 1.5) continue;
+      std::vector<cv::Point2f> run, poly;
+      for (std::size_t j = start; j < k; ++j) run.emplace_back(static_cast<float>(xi[j].x()), static_cast<float>(xi[j].y()));
+      start = k;
+      if (run.size() < 2) continue;
+      cv::approxPolyDP(run, poly, co.boundary_tol_px, false);
+      for (std::size_t j = 1; j < poly.size(); ++j) {
+        const LineSegment seg{Eigen::Vector2d(poly[j - 1].x, poly[j - 1].y), Eigen::Vector2d(poly[j].x, poly[j].y)};
+        if (seg.length() >= co.boundary_min_px) flipped.push_back(seg);
+      }
+    }
+  }
+  std::optional<Eigen::Vector3d> vvp;
+  if (vertical_vp) vvp = Eigen::Vector3d(vertical_vp->x(), last * vertical_vp->z() - vertical_vp->y(), vertical_vp->z());
+  EdgeSelection sel = select_ground_edges(flipped, mask, o, vvp ? &*vvp : nullptr);
+  for (auto& p : sel.boundary) p = flip(p);
+  for (auto* set : {&sel.candidates, &sel.edges})
+    for (auto& e : *set) e = LineSegment{flip(e.p0), flip(e.p1)}.left_to_right();
+  return sel;
 }
 
 }  // namespace popslam

@@ -55,6 +55,11 @@ struct EdgeSelectionOptions {
   int ground_run_px = 3;
   double ground_below_fraction = 0.5;
   double curve_border_px = 2.0;
+  // A boundary edge has the other region right above it. Off for the ground
+  // (kept as measured); select_ceiling_edges sets it: there, lines of
+  // ceiling tiles and lamps run parallel to the boundary within close_px and
+  // have ceiling on both sides.
+  double non_ground_above_px = 0.0;
   bool trim_overlaps = true;
   double post_short = 20.0;
   double bind_px = 15.0;
@@ -78,6 +83,7 @@ struct EdgeSelectionOptions {
     v("ground_below_fraction", ground_below_fraction, "fraction of an edge's columns that must have ground below it");
     v("min_hole_fraction", min_hole_fraction, "holes of the ground region (objects surrounded by floor) larger than this fraction of the image add their outline to xi (>= 1 = outer contour only)");
     v("closing_kernel", closing_kernel, "side of the square morphological closing applied to the mask before extracting xi [px] (<= 1 = none)");
+    v("non_ground_above_px", non_ground_above_px, "candidates must have non-ground rows this far above them (in half their columns) (0 = off; see CeilingEdgeOptions)");
     v("curve_border_px", curve_border_px, "points of the ground contour this close to the image border are not part of xi [px]");
     v("trim_overlaps", trim_overlaps, "cut horizontally overlapping selected edges at the middle of their overlap");
     v("post_short", post_short, "post-processing: drop selected edges shorter than this [px]");
@@ -160,6 +166,34 @@ cv::Rect boundary_roi(const std::vector<Eigen::Vector2d>& boundary, cv::Size ima
 /// when the attitude is unknown.
 EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& ground_mask,
                                   const EdgeSelectionOptions& opt = {}, const Eigen::Vector3d* vertical_vp = nullptr);
+
+/// Ceiling-wall edges: the same selection on the image turned upside down
+/// (rows v -> rows - 1 - v), where the ceiling region is a "ground" at the
+/// image bottom and a ceiling-wall edge has ceiling "below" it; results
+/// (boundary, candidates, edges) are mapped back to the image's rows. The
+/// region's holes (lamps, vents) are not part of xi, and a candidate needs
+/// non-ceiling rows just below it (past the mask's boundary blur).
+/// ceiling_mask: CV_8U, > 127 = ceiling. vertical_vp as for the ground.
+struct CeilingEdgeOptions {
+  double wall_below_px = 4.0;     // candidates need non-ceiling rows this far below them [px]
+  // Ceiling-wall corners are often too low in contrast for a line detector
+  // (two white surfaces; ICL's shaded side walls): xi itself, as a polyline
+  // within boundary_tol_px, adds its straight pieces as candidates.
+  double boundary_tol_px = 2.0;   // 0 = only the image's lines
+  double boundary_min_px = 40.0;  // shortest such piece [px]
+
+  template <class V>
+  void visit(V& v) {
+    v("wall_below_px", wall_below_px, "a ceiling-wall edge has non-ceiling mask rows this far below it, in half its columns [px]");
+    v("boundary_tol_px", boundary_tol_px, "the ceiling boundary as a polyline within this tolerance adds its straight pieces as candidate edges [px] (0 = off)");
+    v("boundary_min_px", boundary_min_px, "shortest boundary piece used as a candidate [px]");
+  }
+  void check() const;
+};
+
+EdgeSelection select_ceiling_edges(const LineSegments& lines, const cv::Mat& ceiling_mask,
+                                   const EdgeSelectionOptions& opt = {}, const Eigen::Vector3d* vertical_vp = nullptr,
+                                   const CeilingEdgeOptions& ceiling_opt = {});
 
 /// Angle [deg, 0..90] between a segment's line and the direction from its
 /// midpoint to the homogeneous image point vp (0: the line passes through vp).

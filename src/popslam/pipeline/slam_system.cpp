@@ -671,7 +671,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     kf.landmark.push_back(id);
     const PlaneId gid = m.graph_plane[static_cast<std::size_t>(id)];
     const bool wall = p.label == PlaneLabel::kWall;
-    const bool edge = wall && m.opt.wall_factor != "plane" && (p.ground_edge.p1 - p.ground_edge.p0).norm() > 1.0;
+    // Only floor contacts: a wall popped from the ceiling (not made by this
+    // pipeline yet) would need its edge on the ceiling's z.
+    const bool edge = wall && p.edge_height == 0 && m.opt.wall_factor != "plane" &&
+                      (p.ground_edge.p1 - p.ground_edge.p0).norm() > 1.0;
     if (edge) {
       if (!m.graph.has_vertical_prior(gid)) m.graph.add_vertical_prior(gid, m.opt.wall_vertical_sigma_deg * kDeg);
       m.graph.add_ground_edge(kf.pose, gid, p.ground_edge.p0, p.ground_edge.p1,

@@ -26,6 +26,7 @@ void PopupOptions::check() const {
   pos(max_depth, "max_depth");
   pos(near_clip, "near_clip");
   nonneg(min_edge_length, "min_edge_length");
+  nonneg(ceiling_wall_bottom, "ceiling_wall_bottom");
   nonneg(corner_max_gap, "corner_max_gap");
   if (!(corner_min_angle_deg > 0 && corner_min_angle_deg < 90))
     throw Error("popup option 'corner_min_angle_deg' must be in (0, 90)");
@@ -168,24 +169,40 @@ std::optional<Eigen::Vector3d> back_project_to_ground(const Camera& cam, const S
   return P;
 }
 
+std::optional<Eigen::Vector3d> back_project_to_height(const Camera& cam, const SE3& T, const Eigen::Vector2d& uv,
+                                                      double h) {
+  const Eigen::Vector3d t = T.translation();
+  const Eigen::Vector3d r_w = T.rotation() * cam.ray(uv);
+  if (!(std::abs(r_w.z()) > 1e-12)) return std::nullopt;
+  const double lambda = (h - t.z()) / r_w.z();
+  if (!(lambda > 0) || !std::isfinite(lambda)) return std::nullopt;
+  Eigen::Vector3d P = t + lambda * r_w;
+  P.z() = h;
+  return P;
+}
+
 std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T, const LineSegment& edge_in,
-                                       const PopupOptions& opt) {
+                                       const PopupOptions& opt, double edge_height) {
   const LineSegment edge = edge_in.left_to_right();
   if (!edge.p0.allFinite() || !edge.p1.allFinite()) return std::nullopt;
-  const auto P0 = back_project_to_ground(cam, T, edge.p0);
-  const auto P1 = back_project_to_ground(cam, T, edge.p1);
+  const bool on_ceiling = edge_height > 0;
+  const auto P0 = on_ceiling ? back_project_to_height(cam, T, edge.p0, edge_height) : back_project_to_ground(cam, T, edge.p0);
+  const auto P1 = on_ceiling ? back_project_to_height(cam, T, edge.p1, edge_height) : back_project_to_ground(cam, T, edge.p1);
   if (!P0 || !P1) return std::nullopt;
   const Eigen::Vector3d D = *P1 - *P0;
   if (D.head<2>().norm() < 1e-9) return std::nullopt;
-  const Eigen::Vector3d n_w = Eigen::Vector3d::UnitZ().cross(D);  // eq. (4), world frame
+  // Eq. (4), world frame; for a ceiling edge left to right in the image the
+  // same product points away from the camera.
+  const Eigen::Vector3d n_w = Eigen::Vector3d::UnitZ().cross(D);
   PoppedPlane w;
   w.label = PlaneLabel::kWall;
   w.ground_edge = edge;
+  w.edge_height = on_ceiling ? edge_height : 0.0;
   w.plane_world = Plane(n_w, -n_w.dot(*P0));
   w.plane_cam = w.plane_world.transformed_to(T);
-  const double H = opt.full_wall_height();
-  const Eigen::Vector3d up(0, 0, H);
-  w.polygon_world = {*P0, *P1, *P1 + up, *P0 + up};
+  const double H = on_ceiling ? edge_height : opt.full_wall_height();
+  const Eigen::Vector3d F0(P0->x(), P0->y(), 0), F1(P1->x(), P1->y(), 0), up(0, 0, H);
+  w.polygon_world = {F0, F1, F1 + up, F0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
   w.top_height = 0;
   const Eigen::Vector3d c = T.translation();
@@ -217,8 +234,9 @@ bool snap_wall_to_manhattan(const Camera& cam, const SE3& T, const std::vector<E
   const Eigen::Vector3d Q0 = P0 - (best_n.dot(P0) + d) * best_n, Q1 = P1 - (best_n.dot(P1) + d) * best_n;
   w.plane_world = Plane(best_n, d);
   w.plane_cam = w.plane_world.transformed_to(T);
-  const double H = w.top_height > 0 ? w.top_height : opt.full_wall_height();
-  const Eigen::Vector3d up(0, 0, H);
+  // The bottom stays at its height (Q0, Q1 keep P0's, P1's z).
+  const double H = w.top_height > 0 ? w.top_height : w.edge_height > 0 ? w.edge_height : opt.full_wall_height();
+  const Eigen::Vector3d up(0, 0, H - Q0.z());
   w.polygon_world = {Q0, Q1, Q1 + up, Q0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
   const Eigen::Vector3d c = T.translation();
@@ -230,13 +248,25 @@ bool snap_wall_to_manhattan(const Camera& cam, const SE3& T, const std::vector<E
 
 namespace {
 
-// Lowers a wall's polygon top to height h above the floor.
-void set_wall_top(const Camera& cam, const SE3& T, double h, const PopupOptions& opt, PoppedPlane& w) {
-  const Eigen::Vector3d up(0, 0, h);
+// Moves a wall's polygon top to height h above the floor.
+void set_polygon_top(const Camera& cam, const SE3& T, double h, const PopupOptions& opt, PoppedPlane& w) {
   const Eigen::Vector3d P0 = w.polygon_world[0], P1 = w.polygon_world[1];
+  const Eigen::Vector3d up(0, 0, h - P0.z());
   w.polygon_world = {P0, P1, P1 + up, P0 + up};
   w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+}
+
+// Lowers a wall's top to height h: the wall is cut there (an object face).
+void set_wall_top(const Camera& cam, const SE3& T, double h, const PopupOptions& opt, PoppedPlane& w) {
+  set_polygon_top(cam, T, h, opt, w);
   w.top_height = h;
+}
+
+// Raises a wall's polygon bottom to height h above the floor.
+void set_wall_bottom(const Camera& cam, const SE3& T, double h, const PopupOptions& opt, PoppedPlane& w) {
+  for (int k = 0; k < 2; ++k) w.polygon_world[k].z() = h;
+  w.polygon_image = project_polygon(cam, T, w.polygon_world, opt.near_clip);
+  w.bottom_height = h;
 }
 
 // Object face test (rule: a wall hides everything above its edge up to its
@@ -532,10 +562,76 @@ std::vector<Eigen::Vector3d> floor_fan(const SE3& T, const std::vector<PoppedPla
   const Eigen::Vector3d c = T.translation();
   fan.emplace_back(c.x(), c.y(), h);
   for (const auto& w : walls) {
-    fan.push_back(w.polygon_world[0] + Eigen::Vector3d(0, 0, h));
-    fan.push_back(w.polygon_world[1] + Eigen::Vector3d(0, 0, h));
+    fan.emplace_back(w.polygon_world[0].x(), w.polygon_world[0].y(), h);
+    fan.emplace_back(w.polygon_world[1].x(), w.polygon_world[1].y(), h);
   }
   return fan;
+}
+
+// True when the image shows floor right below the wall's floor line (z = 0)
+// in floor_below_fraction of the columns where that line is in the image:
+// the wall is seen down to the floor. Columns whose line leaves the image
+// show nothing either way and do not count.
+bool foot_on_floor(const Camera& cam, const SE3& T, const PoppedPlane& w, const cv::Mat& mask, const PopupOptions& opt) {
+  if (mask.empty()) return false;
+  const Eigen::Vector3d F0(w.polygon_world[0].x(), w.polygon_world[0].y(), 0);
+  const Eigen::Vector3d F1(w.polygon_world[1].x(), w.polygon_world[1].y(), 0);
+  const std::vector<Eigen::Vector2d> img = project_polygon(cam, T, {F0, F1}, opt.near_clip);
+  if (img.size() < 2) return false;
+  const Eigen::Vector2d a = img.front(), b = img.back();
+  if (!(std::abs(b.x() - a.x()) >= 1)) return false;
+  const int u0 = std::max(0, static_cast<int>(std::ceil(std::min(a.x(), b.x()))));
+  const int u1 = std::min(mask.cols - 1, static_cast<int>(std::floor(std::max(a.x(), b.x()))));
+  int seen = 0, floor = 0;
+  for (int u = u0; u <= u1; ++u) {
+    const double v_line = a.y() + (b.y() - a.y()) * (u - a.x()) / (b.x() - a.x());
+    if (!(v_line >= 0 && v_line < mask.rows)) continue;
+    ++seen;
+    int run = 0;
+    const int v_end = std::min<int>(mask.rows - 1, static_cast<int>(v_line + opt.floor_below_px));
+    for (int v = static_cast<int>(v_line); v <= v_end && run < opt.floor_run_px; ++v)
+      run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
+    floor += run >= opt.floor_run_px || v_end == mask.rows - 1 && run > 0;
+  }
+  return seen > 0 && floor >= opt.floor_below_fraction * seen;
+}
+
+// A floor wall already covers this ceiling wall: the same plane (within
+// 5 deg and 0.15 m at the ceiling edge's ends, about the pop-up's error at a
+// few metres) and the ceiling edge's columns inside its image span.
+bool covered_by_floor_wall(const PoppedPlane& c, const std::vector<PoppedPlane>& walls) {
+  const double cos_max = std::cos(5.0 * M_PI / 180.0);
+  for (const auto& w : walls) {
+    if (w.edge_height != 0 || !w.good || w.top_height > 0 || w.polygon_image.empty()) continue;
+    if (std::abs(w.plane_world.normal().dot(c.plane_world.normal())) < cos_max) continue;
+    if (std::abs(w.plane_world.signed_distance(c.polygon_world[2])) > 0.15 ||
+        std::abs(w.plane_world.signed_distance(c.polygon_world[3])) > 0.15)
+      continue;
+    double lo = 1e30, hi = -1e30;
+    for (const auto& q : w.polygon_image) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+    if (c.ground_edge.u_min() >= lo - 10 && c.ground_edge.u_max() <= hi + 10) return true;
+  }
+  return false;
+}
+
+// Walls popped from the ceiling's edges (see PopupOptions::walls_from_ceiling).
+void add_ceiling_walls(const Camera& cam, const SE3& T, const LineSegments& edges, const cv::Mat& floor_mask,
+                       const std::vector<Eigen::Vector3d>& manhattan_dirs, const PopupOptions& opt,
+                       std::vector<PoppedPlane>& walls) {
+  const double bottom = std::max(0.0, T.translation().z() - opt.ceiling_wall_bottom);
+  const double min_area = opt.min_wall_image_fraction * cam.width() * cam.height();
+  std::vector<PoppedPlane> added;
+  for (const auto& e : edges) {
+    if (!(e.length() >= opt.min_edge_length)) continue;
+    auto w = pop_up_wall(cam, T, e, opt, opt.ceiling_height);
+    if (!w) continue;
+    if (!manhattan_dirs.empty()) snap_wall_to_manhattan(cam, T, manhattan_dirs, opt.manhattan_snap_deg, opt, *w);
+    if (covered_by_floor_wall(*w, walls)) continue;
+    if (!foot_on_floor(cam, T, *w, floor_mask, opt)) set_wall_bottom(cam, T, bottom, opt, *w);
+    if (w->good && min_area > 0 && visible_image_area(cam, w->polygon_image) < min_area) w->good = false;
+    added.push_back(std::move(*w));
+  }
+  for (auto& w : added) walls.push_back(std::move(w));
 }
 
 // Unit camera-frame plane as a function of (pitch, roll, height) perturbations
@@ -549,7 +645,7 @@ Eigen::Vector4d plane_coeffs_perturbed(const Camera& cam, const SE3& T, const Po
   LineSegment e = p.ground_edge;
   e.p0 += x.segment<2>(0);
   e.p1 += x.segment<2>(2);
-  auto w = pop_up_wall(cam, Tp, e, opt);
+  auto w = pop_up_wall(cam, Tp, e, opt, p.edge_height);
   if (!w) {
     ok = false;
     return ref;
@@ -613,21 +709,43 @@ void fill_sigma(const Camera& cam, const SE3& T, const PopupOptions& opt, PopupM
 }  // namespace
 
 PopupModel pop_up(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask,
-                  const PopupOptions& opt, const LineSegments& image_lines, const VanishingPointResult* manhattan) {
+                  const PopupOptions& opt, const LineSegments& image_lines, const VanishingPointResult* manhattan,
+                  const CeilingEvidence* ceiling) {
   PopupModel m;
-  pop_up_into(cam, T, ground_edges, ground_mask, opt, m, image_lines, manhattan);
+  pop_up_into(cam, T, ground_edges, ground_mask, opt, m, image_lines, manhattan, ceiling);
   return m;
 }
 
 void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edges, const cv::Mat& ground_mask_in,
-                 const PopupOptions& opt, PopupModel& m, const LineSegments& image_lines,
-                 const VanishingPointResult* manhattan) {
-  opt.check();
+                 const PopupOptions& opt_in, PopupModel& m, const LineSegments& image_lines,
+                 const VanishingPointResult* manhattan, const CeilingEvidence* ceiling) {
+  opt_in.check();
   if (!cam.is_standard())
     throw Error("pop-up needs a pinhole camera with fy > 0 and no distortion (see io to_standard_convention)");
   m.T_world_cam = T;
   m.planes.clear();
   m.warnings.clear();
+  // With ceiling evidence every wall ends at the ceiling; its height is
+  // given, or estimated below once the floor walls are known.
+  PopupOptions opt = opt_in;
+  cv::Mat ceiling_mask;
+  if (ceiling) {
+    ceiling_mask = ceiling->mask;
+    if (!ceiling_mask.empty() &&
+        (ceiling_mask.cols != cam.width() || ceiling_mask.rows != cam.height() || ceiling_mask.type() != CV_8U)) {
+      warn(m, "ceiling mask does not match the 8-bit image size: ignored");
+      ceiling_mask = cv::Mat();
+    }
+    if (ceiling->height > 0) {
+      if (std::isfinite(ceiling->height) && ceiling->height > T.translation().z()) {
+        opt.use_ceiling = true;
+        opt.ceiling_height = ceiling->height;
+      } else {
+        warn(m, "ceiling height " + std::to_string(ceiling->height) + " m is not above the camera: ceiling ignored");
+        ceiling = nullptr;
+      }
+    }
+  }
   // Reuse the caller's buffers: fresh 1 MB images cost page faults.
   PlaneRender r{m.depth, m.labels, m.plane_index};
   r.depth.create(cam.height(), cam.width(), CV_32F);
@@ -705,7 +823,9 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     }
     walls.push_back(std::move(*w));
   }
-  if (opt.snap_walls_to_manhattan && !walls.empty()) {
+  const bool ceiling_walls = ceiling && opt.walls_from_ceiling && !ceiling->edges.empty();  // may come below
+  std::vector<Eigen::Vector3d> manhattan_dirs;
+  if (opt.snap_walls_to_manhattan && (!walls.empty() || ceiling_walls)) {
     VanishingPointResult own;
     if (!manhattan && !image_lines.empty()) {
       own = estimate_manhattan_rotation(cam, image_lines);
@@ -715,9 +835,8 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     // (or a wrong pose): its horizontal axes are not trusted either.
     if (manhattan && manhattan->ok &&
         gravity_angle_error(manhattan->R_world_cam, T.rotation()) <= opt.manhattan_max_gravity_deg * M_PI / 180.0) {
-      const std::vector<Eigen::Vector3d> dirs = {manhattan->R_world_cam.row(0).transpose(),
-                                                 manhattan->R_world_cam.row(1).transpose()};
-      for (auto& w : walls) snap_wall_to_manhattan(cam, T, dirs, opt.manhattan_snap_deg, opt, w);
+      manhattan_dirs = {manhattan->R_world_cam.row(0).transpose(), manhattan->R_world_cam.row(1).transpose()};
+      for (auto& w : walls) snap_wall_to_manhattan(cam, T, manhattan_dirs, opt.manhattan_snap_deg, opt, w);
     }
   }
   if (no_floor_below > 0)
@@ -775,20 +894,52 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       }
     if (tiny > 0) warn(m, std::to_string(tiny) + " wall(s) cover too little of the image to be trusted: not good");
   }
+  if (ceiling && !(ceiling->height > 0)) {
+    // Unknown height: from walls seen at both their floor and ceiling
+    // contacts; else the configured one when the options say there is a
+    // ceiling; else no ceiling.
+    const auto h = estimate_ceiling_height(cam, T, walls, ceiling->edges);
+    if (h && *h > T.translation().z() + 0.1) {
+      opt.use_ceiling = true;
+      opt.ceiling_height = *h;
+    } else if (!(opt.use_ceiling && opt.ceiling_height > T.translation().z())) {
+      warn(m, "ceiling height unknown (no wall shows its floor and ceiling contacts): ceiling ignored");
+      ceiling = nullptr;
+      ceiling_mask = cv::Mat();
+    }
+  }
+  if (ceiling) {
+    // Every wall ends at the ceiling; a top found within 5 % of it (the
+    // ceiling line taken as the wall's top line) is the ceiling, not a cut.
+    for (auto& w : walls) {
+      if (w.top_height > 0 && std::abs(w.top_height - opt.ceiling_height) > 0.05 * opt.ceiling_height) continue;
+      set_polygon_top(cam, T, opt.ceiling_height, opt, w);
+      w.top_height = 0;
+    }
+  }
+  if (ceiling && opt.walls_from_ceiling && !ceiling->edges.empty())
+    add_ceiling_walls(cam, T, ceiling->edges, mask_has_floor ? mask : cv::Mat(), manhattan_dirs, opt, walls);
   std::sort(walls.begin(), walls.end(),
             [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
   if (rejected > 0)
     warn(m, std::to_string(rejected) + " ground edge(s) do not meet the floor in front of the camera: skipped");
   if (ground_edges.empty()) warn(m, "no ground-wall edges: ground-only model");
 
-  std::vector<PoppedPlane> good_walls;
+  std::vector<PoppedPlane> good_walls, good_floor_walls;
   for (auto& w : walls)
-    if (w.good) good_walls.push_back(w);
-  ground.polygon_world = floor_fan(T, good_walls, 0.0);
+    if (w.good) {
+      good_walls.push_back(w);
+      if (w.edge_height == 0) good_floor_walls.push_back(w);
+    }
+  // A ceiling wall's floor line may be hidden: the fan ends at seen feet.
+  ground.polygon_world = floor_fan(T, good_floor_walls, 0.0);
   ground.polygon_image = project_polygon(cam, T, ground.polygon_world, opt.near_clip);
   m.planes.push_back(ground);
   for (auto& w : walls) m.planes.push_back(std::move(w));
-  if (opt.use_ceiling && !good_walls.empty()) {
+  const bool ceiling_pixels = !ceiling_mask.empty() && opt.ceiling_from_mask;
+  int ceiling_index = -1;
+  if (opt.use_ceiling && (!good_walls.empty() || ceiling_pixels)) {
+    ceiling_index = static_cast<int>(m.planes.size());
     PoppedPlane ceil;
     ceil.label = PlaneLabel::kCeiling;
     ceil.plane_world = ceiling_plane_world(opt.ceiling_height);
@@ -804,11 +955,13 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   // the mask is the better evidence and the fan is not used.
   if (opt.ground_from_edges && (mask.empty() || !opt.ground_from_mask) && ground.polygon_world.size() >= 3)
     render_plane(cam, T, ground.plane_cam, ground.polygon_world, PlaneLabel::kGround, 0, opt.near_clip, opt.max_depth, r);
-  if (opt.ground_from_mask && !mask.empty()) {
-    const Eigen::Vector3d n = ground.plane_cam.normal();
-    const double d = ground.plane_cam.offset();
+  // Mask pixels on their plane (ground below the horizon, ceiling above:
+  // elsewhere the ray misses the plane in front of the camera).
+  const auto render_mask = [&](const cv::Mat& mk_img, const Plane& plane, PlaneLabel label, int index) {
+    const Eigen::Vector3d n = plane.normal();
+    const double d = plane.offset();
     for (int v = 0; v < cam.height(); ++v) {
-      const std::uint8_t* mk = mask.ptr<std::uint8_t>(v);
+      const std::uint8_t* mk = mk_img.ptr<std::uint8_t>(v);
       float* dep = r.depth.ptr<float>(v);
       std::uint8_t* lab = r.labels.ptr<std::uint8_t>(v);
       std::int16_t* idx = r.plane_index.ptr<std::int16_t>(v);
@@ -820,22 +973,76 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
         const double z = -d / s;
         if (!(z > opt.near_clip && z <= opt.max_depth)) continue;
         dep[u] = static_cast<float>(z);
-        lab[u] = static_cast<std::uint8_t>(PlaneLabel::kGround);
-        idx[u] = 0;
+        lab[u] = static_cast<std::uint8_t>(label);
+        idx[u] = static_cast<std::int16_t>(index);
       }
     }
+  };
+  if (opt.ground_from_mask && !mask.empty()) render_mask(mask, ground.plane_cam, PlaneLabel::kGround, 0);
+  if (ceiling_pixels && ceiling_index >= 0)
+    render_mask(ceiling_mask, m.planes[ceiling_index].plane_cam, PlaneLabel::kCeiling, ceiling_index);
+  cv::Mat keep;  // mask pixels (ground, ceiling) protected from walls
+  if (opt.mask_over_walls) {
+    const bool ground_kept = opt.ground_from_mask && !mask.empty();
+    if (ground_kept && ceiling_pixels && ceiling_index >= 0)
+      keep = (r.plane_index == 0) | (r.plane_index == ceiling_index);
+    else if (ground_kept)
+      keep = r.plane_index == 0;
+    else if (ceiling_pixels && ceiling_index >= 0)
+      keep = r.plane_index == ceiling_index;
   }
-  cv::Mat keep;  // mask-ground pixels protected from walls
-  if (opt.mask_over_walls && opt.ground_from_mask && !mask.empty()) keep = r.plane_index == 0;
   for (std::size_t i = 1; i < m.planes.size(); ++i) {
     const PoppedPlane& p = m.planes[i];
     if (!p.good) continue;
+    if (static_cast<int>(i) == ceiling_index && ceiling_pixels) continue;  // the mask is the better evidence
     render_plane(cam, T, p.plane_cam, p.polygon_world, p.label, static_cast<int>(i), opt.near_clip, opt.max_depth, r,
                  keep);
   }
   if (good_walls.empty() && !walls.empty())
     warn(m, "no wall is within plane_cam_dist_thre of the camera: ground-only model");
   finish();
+}
+
+std::optional<double> estimate_ceiling_height(const Camera& cam, const SE3& T, const std::vector<PoppedPlane>& walls,
+                                              const LineSegments& ceiling_edges) {
+  const Eigen::Vector3d c = T.translation();
+  const double tan_max = std::tan(3.0 * M_PI / 180.0);
+  std::vector<double> h;
+  for (const auto& w : walls) {
+    // A top cut above the camera is the ceiling line itself, taken as the
+    // wall's top line (popup_options.h bound_walls_by_lines).
+    if (w.label != PlaneLabel::kWall || !w.good || w.edge_height != 0 || (w.top_height > 0 && w.top_height < c.z()) ||
+        w.polygon_image.empty())
+      continue;
+    double lo = 1e30, hi = -1e30;
+    for (const auto& q : w.polygon_image) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+    const Eigen::Vector3d n = w.plane_world.normal();
+    const double d = w.plane_world.offset();
+    for (const auto& e_in : ceiling_edges) {
+      const LineSegment e = e_in.left_to_right();
+      const double a = std::max(lo, e.p0.x()), b = std::min(hi, e.p1.x());
+      if (!(b - a >= 20) || !(e.p1.x() - e.p0.x() > 0)) continue;  // a short overlap gives no slope
+      // The edge's piece over the wall, back-projected onto the wall plane.
+      std::optional<Eigen::Vector3d> P[2];
+      const double us[2] = {a, b};
+      for (int k = 0; k < 2; ++k) {
+        const double t = (us[k] - e.p0.x()) / (e.p1.x() - e.p0.x());
+        const Eigen::Vector3d r = T.rotation() * cam.ray(e.p0 + t * (e.p1 - e.p0));
+        const double s = n.dot(r);
+        if (!(std::abs(s) > 1e-9)) continue;
+        const double lambda = -(n.dot(c) + d) / s;
+        if (lambda > 0 && std::isfinite(lambda)) P[k] = c + lambda * r;
+      }
+      if (!P[0] || !P[1]) continue;
+      const Eigen::Vector3d D = *P[1] - *P[0];
+      const double z = 0.5 * (P[0]->z() + P[1]->z());
+      if (std::abs(D.z()) > tan_max * D.head<2>().norm() || !(z > c.z())) continue;
+      h.push_back(z);
+    }
+  }
+  if (h.empty()) return std::nullopt;
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  return h[h.size() / 2];
 }
 
 std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam, const SE3& T,
@@ -852,15 +1059,16 @@ std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const
         p.distance_to_camera = std::abs(opt.ceiling_height - T.translation().z());
         break;
       case PlaneLabel::kWall: {
-        auto w = pop_up_wall(cam, T, p.ground_edge, opt);
+        auto w = pop_up_wall(cam, T, p.ground_edge, opt, p.edge_height);
         if (!w) {
           p.good = false;
           break;
         }
-        const double top = p.top_height;
+        const double top = p.top_height, bottom = p.bottom_height;
         const Eigen::Vector3d dir = p.manhattan_dir_cam;
         p = std::move(*w);
         if (top > 0) set_wall_top(cam, T, top, opt, p);
+        if (bottom > 0) set_wall_bottom(cam, T, bottom, opt, p);
         if (!dir.isZero()) snap_wall_to_manhattan(cam, T, {dir}, opt.manhattan_snap_deg, opt, p);
         break;
       }

@@ -58,14 +58,41 @@ Eigen::Vector3d vertical_vanishing_point(const Camera& cam, const SE3& T_world_c
 std::optional<Eigen::Vector3d> back_project_to_ground(const Camera& cam, const SE3& T_world_cam,
                                                       const Eigen::Vector2d& uv);
 
+/// Intersection of the ray through uv with the horizontal plane z = h (world;
+/// z set to exactly h); nullopt when the ray does not reach it in front of the
+/// camera (for h above the camera: pixel at or below the horizon).
+std::optional<Eigen::Vector3d> back_project_to_height(const Camera& cam, const SE3& T_world_cam,
+                                                      const Eigen::Vector2d& uv, double h);
+
 /// Pops up one wall from a ground-wall edge (eq. 3-4). nullopt when an
 /// endpoint does not hit the floor in front of the camera or the two floor
 /// points coincide. The result has label kWall, plane_cam/plane_world,
 /// polygon_world (bounded: up to the ceiling or wall height), polygon_image
 /// (the polygon projected and clipped to the near plane) and good set as in
 /// reference §1.6 (both endpoints in front, xy distance < plane_cam_dist_thre).
+/// edge_height > 0: the edge is a ceiling-wall edge on the ceiling z =
+/// edge_height (same construction on that plane; the polygon still spans
+/// z = 0 .. edge_height, see PoppedPlane::bottom_height).
 std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam, const LineSegment& edge,
-                                       const PopupOptions& opt);
+                                       const PopupOptions& opt, double edge_height = 0.0);
+
+/// Ceiling evidence for pop_up: the ceiling region and its wall edges, the
+/// mirror image of the ground mask and ground-wall edges (lines/
+/// select_ceiling_edges), and the ceiling height above the floor (estimate
+/// it with estimate_ceiling_height when unknown).
+struct CeilingEvidence {
+  cv::Mat mask;          // CV_8U, non-zero = ceiling; may be empty
+  LineSegments edges;    // ceiling-wall edges, p0.x <= p1.x
+  double height = 0;     // [m] above the floor; must be above the camera
+};
+
+/// Ceiling height from one image: where a ceiling-wall edge runs above a
+/// wall popped from its floor contact (an uncut, good wall of `walls`), its
+/// rays meet that wall at the ceiling. Median over such edges of the height
+/// of that 3D line (when it is horizontal within 3 deg and above the
+/// camera); nullopt when no edge qualifies.
+std::optional<double> estimate_ceiling_height(const Camera& cam, const SE3& T_world_cam,
+                                              const std::vector<PoppedPlane>& walls, const LineSegments& ceiling_edges);
 
 /// The full pop-up of one image: ground (planes[0] when the floor is visible),
 /// one wall per usable edge, the ceiling when opt.use_ceiling, and the dense
@@ -82,16 +109,21 @@ std::optional<PoppedPlane> pop_up_wall(const Camera& cam, const SE3& T_world_cam
 /// opt.snap_walls_to_manhattan walls are snapped to its horizontal axes
 /// (snap_wall_to_manhattan). When null and image_lines are given, it is
 /// estimated from them with default VanishingPointOptions.
+/// ceiling (optional): walls are also popped from its edges (where their
+/// floor contact is hidden, e.g. by furniture, down to
+/// opt.ceiling_wall_bottom below the camera), the ceiling mask's pixels are
+/// labelled ceiling, and every wall ends at ceiling->height.
 PopupModel pop_up(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
                   const cv::Mat& ground_mask, const PopupOptions& opt = {}, const LineSegments& image_lines = {},
-                  const VanishingPointResult* manhattan = nullptr);
+                  const VanishingPointResult* manhattan = nullptr, const CeilingEvidence* ceiling = nullptr);
 
 /// The same into an existing model, reusing its image buffers when their
 /// size matches (no page faults per frame; any cv::Mat sharing those buffers
 /// sees them overwritten).
 void pop_up_into(const Camera& cam, const SE3& T_world_cam, const LineSegments& ground_edges,
                  const cv::Mat& ground_mask, const PopupOptions& opt, PopupModel& out,
-                 const LineSegments& image_lines = {}, const VanishingPointResult* manhattan = nullptr);
+                 const LineSegments& image_lines = {}, const VanishingPointResult* manhattan = nullptr,
+                 const CeilingEvidence* ceiling = nullptr);
 
 /// Manhattan snapping of one popped wall: the horizontal Manhattan
 /// direction (camera frame, in world via T_world_cam, projected on the

@@ -17,6 +17,7 @@
 #include "popslam/popup/popup.h"
 #include "popslam/popup/popup_io.h"
 #include "popslam/popup/synthetic_manhattan.h"
+#include "popslam/segment/ceiling_segmentation.h"
 
 namespace popslam {
 
@@ -46,17 +47,31 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   Sequence seq = read_sequence(dir);
   to_standard_convention(cam, seq);
   if (!cam.is_standard()) throw InputError(camera, 0, "pop-up evaluation needs an undistorted camera");
-  std::unique_ptr<GroundSegmenter> segmenter;
+  std::unique_ptr<GroundSegmenter> segmenter, ceiling_segmenter;
   if (opt.ground != "gt") {
     SegmentOptions so = opt.segment;
     so.backend = opt.ground;
     segmenter = make_ground_segmenter(so);
+  }
+  if (opt.ceiling != "none" && opt.ceiling != "gt" && opt.ceiling != "classical")
+    throw Error("popup-eval: ceiling must be none, gt or classical (got '" + opt.ceiling + "')");
+  if (opt.ceiling_height != "image" && opt.ceiling_height != "gt")
+    throw Error("popup-eval: ceiling_height must be image or gt (got '" + opt.ceiling_height + "')");
+  if (opt.ceiling == "classical") {
+    SegmentOptions so = opt.segment;
+    so.backend = "classical";
+    ceiling_segmenter = make_ground_segmenter(so);
   }
 
   const FloorAlignment floor = estimate_floor(seq, cam, opt.floor);
   PopupEvalReport rep;
   rep.dataset = dir;
   rep.ground = opt.ground;
+  rep.ceiling = opt.ceiling;
+  if (opt.ceiling != "none" && !floor.ceiling_height && (opt.ceiling == "gt" || opt.ceiling_height == "gt"))
+    throw Error("popup-eval: " + dir + ": the GT depth shows no ceiling (needed by ceiling gt)");
+  if (floor.ceiling_height) rep.notes.push_back("ceiling: " + std::to_string(*floor.ceiling_height) + " m above the floor (GT)");
+  std::vector<double> ceiling_h_err, ceiling_iou;
   {
     std::ostringstream s;
     s << "floor: support " << floor.support << " pts, rms " << floor.rms << " m, normal vs axis "
@@ -102,11 +117,51 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     // The VP frame is part of the pop-up when walls are snapped to it.
     std::optional<VanishingPointResult> vp;
     if (opt.popup.snap_walls_to_manhattan) vp = estimate_manhattan_rotation(cam, lines, opt.vp);
-    const PopupModel model = pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr);
+    std::optional<CeilingEvidence> ceiling;
+    cv::Mat gt_ceiling;
+    if (opt.ceiling != "none") {
+      ceiling.emplace();
+      if (floor.ceiling_height)
+        gt_ceiling =
+            gt_floor_mask(gt, cam, T, Plane(Eigen::Vector4d(0, 0, 1, -*floor.ceiling_height)), opt.ceiling_mask_tol);
+      if (opt.ceiling == "gt") {
+        ceiling->mask = gt_ceiling;
+      } else {
+        SegmentationHints hints;
+        hints.camera = cam;
+        hints.T_world_cam = T;
+        SegmentationResult sr = segment_ceiling(*ceiling_segmenter, rgb, hints);
+        if (sr.ok) ceiling->mask = sr.mask;
+        if (!gt_ceiling.empty() && !ceiling->mask.empty()) {
+          const double inter = cv::countNonZero(gt_ceiling & ceiling->mask);
+          const double uni = cv::countNonZero(gt_ceiling | ceiling->mask);
+          if (uni > 0) ceiling_iou.push_back(inter / uni);
+        }
+      }
+      const EdgeSelection cs = select_ceiling_edges(lines, ceiling->mask, opt.edges, &vvp, opt.ceiling_edges);
+      ceiling->edges = cs.edges;
+      if (!opt.overlay_dir.empty() && opt.overlay_every > 0 && i % opt.overlay_every == 0) {
+        std::filesystem::create_directories(opt.overlay_dir);
+        cv::imwrite((std::filesystem::path(opt.overlay_dir) / ("ceiling_" + f.stem() + ".png")).string(),
+                    draw_edge_selection(rgb, cs));
+      }
+      if (opt.ceiling_height == "gt") ceiling->height = *floor.ceiling_height;
+    }
+    const PopupModel model =
+        pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr, ceiling ? &*ceiling : nullptr);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ++rep.frames;
 
     rep.depth.add(depth_error_stats(model.depth, model.labels, gt, {1, 2}));
+    rep.ceiling_depth.add(depth_error_stats(model.depth, model.labels, gt, {3}));
+    rep.all_depth.add(depth_error_stats(model.depth, model.labels, gt, {1, 2, 3}));
+    for (const auto& p : model.planes) {
+      rep.ceiling_walls += p.label == PlaneLabel::kWall && p.good && p.edge_height > 0;
+      if (p.label == PlaneLabel::kCeiling) {
+        ++rep.ceiling_frames;
+        if (floor.ceiling_height) ceiling_h_err.push_back(std::abs(-p.plane_world.offset() - *floor.ceiling_height));
+      }
+    }
     if (spdlog::should_log(spdlog::level::debug)) {
       // Per-plane depth error: which planes carry the frame's error.
       std::vector<double> sum(model.planes.size(), 0.0);
@@ -121,8 +176,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
         }
       for (std::size_t k = 0; k < model.planes.size(); ++k)
         if (cnt[k] > 0)
-          spdlog::debug("popup-eval {} plane {} depth: {} px, mean abs error {:.3f} m, sum {:.0f} m", f.stem(), k,
-                        cnt[k], sum[k] / cnt[k], sum[k]);
+          spdlog::debug("popup-eval {} plane {} depth: {} px, mean abs error {:.3f} m, sum {:.0f} m{}", f.stem(), k,
+                        cnt[k], sum[k] / cnt[k], sum[k], model.planes[k].edge_height > 0 ? " (from the ceiling)" : "");
     }
     int walls = 0;
     for (const auto& p : model.planes) {
@@ -179,6 +234,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   rep.vp_rotation_median_deg = median_of(rot_err);
   rep.vp_rotation_mean_deg = mean_of(rot_err);
   rep.popup_ms_mean = mean_of(ms);
+  rep.ceiling_height_error_mean = mean_of(ceiling_h_err);
+  if (!ceiling_iou.empty()) rep.ceiling_mask_iou = mean_of(ceiling_iou);
   return rep;
 }
 
@@ -192,6 +249,15 @@ std::string PopupEvalReport::to_text() const {
   s << "depth over ground+wall pixels: mean abs error " << 100 * depth.mean_abs_error() << " cm, within 0.1 m "
     << 100 * depth.fraction_within() << " %, compared " << depth.compared << " px\n";
   s << "coverage (labelled ground/wall pixels / image): " << 100 * depth.coverage() << " %\n";
+  if (ceiling != "none") {
+    s << "ceiling (" << ceiling << "): " << ceiling_frames << " frames popped with one, " << ceiling_walls
+      << " good walls from ceiling edges, height error mean " << 100 * ceiling_height_error_mean << " cm";
+    if (ceiling_mask_iou >= 0) s << ", mask IoU vs GT " << ceiling_mask_iou;
+    s << "\n  ceiling pixels: mean abs error " << 100 * ceiling_depth.mean_abs_error() << " cm, within 0.1 m "
+      << 100 * ceiling_depth.fraction_within() << " %, coverage " << 100 * ceiling_depth.coverage() << " %\n"
+      << "  ground+wall+ceiling: mean abs error " << 100 * all_depth.mean_abs_error() << " cm, within 0.1 m "
+      << 100 * all_depth.fraction_within() << " %, coverage " << 100 * all_depth.coverage() << " %\n";
+  }
   s << "plane normal error vs GT RANSAC planes: mean " << normal_error_mean_deg << " deg, median "
     << normal_error_median_deg << " deg over " << planes_matched << " plane observations (" << planes_unmatched
     << " more have no GT plane covering half of their pixels; ground mean "

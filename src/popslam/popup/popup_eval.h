@@ -30,6 +30,19 @@ struct PopupEvalOptions {
   std::string overlay_dir;     // if set, overlay_<stem>.png for every overlay_every-th frame
   int overlay_every = 10;
   bool use_vp = true;          // also measure the VP rotation
+  // Ceiling evidence for the pop-up: none | gt (GT ceiling masks from depth
+  // and pose) | classical (segment/ceiling_segmentation.h); its height:
+  // image (popup estimate_ceiling_height) | gt (the dataset's, FloorAlignment).
+  std::string ceiling = "none";
+  std::string ceiling_height = "image";
+  // GT ceiling mask: pixels within this of the ceiling plane. Not the
+  // floor's 3 cm: the band of wall within 3 cm of the ceiling is 4 px at
+  // 4 m, which moves the mask's boundary (and edges on it) down the wall,
+  // and at the ceiling's grazing view that puts ICL's walls popped from it
+  // 12 cm too far (popup-eval: within 0.1 m 60 % at 3 cm, 96 % at 1 cm).
+  // ICL's depth is rendered: its ceiling is flat to well under 1 cm.
+  double ceiling_mask_tol = 0.01;
+  CeilingEdgeOptions ceiling_edges;
   PopupOptions popup;
   LineDetectorOptions lines;
   EdgeSelectionOptions edges;
@@ -42,6 +55,13 @@ struct PopupEvalReport {
   std::string dataset, ground;
   int frames = 0;
   DepthErrorStats depth;          // ground + wall pixels
+  DepthErrorStats ceiling_depth;  // ceiling pixels (with ceiling evidence)
+  DepthErrorStats all_depth;      // ground + wall + ceiling pixels
+  int ceiling_frames = 0;         // frames popped with a ceiling
+  int ceiling_walls = 0;          // good walls popped from a ceiling edge
+  double ceiling_height_error_mean = 0;  // |used - GT| over ceiling_frames [m] (when the GT has one)
+  double ceiling_mask_iou = -1;   // mean IoU of the ceiling masks vs GT (classical; -1 = not measured)
+  std::string ceiling;
   int planes_matched = 0, planes_unmatched = 0;
   double normal_error_mean_deg = 0, normal_error_median_deg = 0;
   double ground_normal_error_mean_deg = 0, wall_normal_error_mean_deg = 0;

@@ -89,6 +89,12 @@ std::string popup_planes_json(const PopupModel& m, const Camera& cam) {
     q["plane_world"] = vec(p.plane_world.coeffs());
     if (p.label == PlaneLabel::kWall)
       q["ground_edge"] = {vec(p.ground_edge.p0), vec(p.ground_edge.p1)};
+    if (p.label == PlaneLabel::kWall) {
+      // The edge's height: 0 = its floor contact, > 0 = its ceiling contact.
+      q["edge_height"] = p.edge_height;
+      q["top_height"] = p.top_height;
+      q["bottom_height"] = p.bottom_height;
+    }
     q["polygon_image"] = nlohmann::json::array();
     for (const auto& v : p.polygon_image) q["polygon_image"].push_back(vec(v));
     q["polygon_world"] = nlohmann::json::array();

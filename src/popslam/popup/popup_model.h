@@ -30,6 +30,13 @@ struct PoppedPlane {
   /// default (ceiling or wall_height). Set lower when the image shows the
   /// plane is an object face (floor visible above it), kept by re-pop-up.
   double top_height = 0;
+  /// Walls: height of the edge the wall was popped from: 0 = a ground-wall
+  /// edge (ground_edge), > 0 = a ceiling-wall edge on the ceiling at that
+  /// height (ground_edge then holds the ceiling edge).
+  double edge_height = 0;
+  /// Walls: height of the polygon bottom [m]; > 0 for a wall popped from the
+  /// ceiling whose floor contact is hidden (furniture may stand before it).
+  double bottom_height = 0;
   /// Walls: camera-frame Manhattan direction (from vanishing points) the
   /// normal was snapped to; zero = normal from the ground edge. Re-pop-up
   /// snaps again with the new pose.

@@ -93,6 +93,16 @@ struct PopupOptions {
   bool snap_walls_to_manhattan = true;  // only when pop_up is given image lines or a VP result
   double manhattan_snap_deg = 10.0;      // gate between edge normal and Manhattan axis [deg]
   double manhattan_max_gravity_deg = 3.0;  // VP vertical vs pose vertical, else the VP is not used [deg]
+  // With ceiling evidence (pop_up's CeilingEvidence): a wall is also popped
+  // from a ceiling-wall edge. Where the image shows floor right below its
+  // floor line the wall reaches the floor; elsewhere its foot is hidden
+  // (desks, cabinets stand before it) and it ends ceiling_wall_bottom below
+  // the camera: furniture rarely stands above eye height. ICL with GT masks
+  // (popup-eval --ceiling gt), 0 / 0.3 / 0.6 m: depth 7.6 / 8.8 / 11.5 cm,
+  // coverage 34 / 40 / 46 % (chosen on the same data).
+  bool walls_from_ceiling = true;
+  double ceiling_wall_bottom = 0.0;   // [m] below the camera height (clamped at the floor)
+  bool ceiling_from_mask = true;      // ceiling-mask pixels above the horizon are ceiling
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -144,6 +154,9 @@ struct PopupOptions {
     v("snap_walls_to_manhattan", snap_walls_to_manhattan, "given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal");
     v("manhattan_snap_deg", manhattan_snap_deg, "max angle between a wall's edge normal and a Manhattan axis for snapping [deg]");
     v("manhattan_max_gravity_deg", manhattan_max_gravity_deg, "the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]");
+    v("walls_from_ceiling", walls_from_ceiling, "with ceiling evidence (a ceiling mask and its edges): also pop up walls from ceiling-wall edges");
+    v("ceiling_wall_bottom", ceiling_wall_bottom, "a wall popped from the ceiling whose floor contact the ground mask does not show ends this far below the camera [m]");
+    v("ceiling_from_mask", ceiling_from_mask, "with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
     v("sigma_roll_deg", sigma_roll_deg, "roll uncertainty [deg]");
