@@ -558,6 +558,26 @@ TEST_F(CeilingScene, FloorContactSeenOrPoppedDecidesTheWallsExtent) {
   const PopupModel bad = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &low);
   EXPECT_EQ(wall_index(bad), -1);
   EXPECT_TRUE(all_finite(bad.depth));
+  CeilingEvidence nan_height = ce;
+  nan_height.height = std::nan("");
+  const PopupModel nan_model = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &nan_height);
+  EXPECT_EQ(wall_index(nan_model), -1);
+  EXPECT_TRUE(all_finite(nan_model.depth));
+  // A ceiling mask of another size is ignored (with a warning); the edges
+  // still give the wall.
+  CeilingEvidence small = ce;
+  small.mask = cv::Mat(10, 10, CV_8U, cv::Scalar(255));
+  const PopupModel sm = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &small);
+  EXPECT_GE(wall_index(sm), 0);
+  bool warned = false;
+  for (const auto& w : sm.warnings) warned |= w.find("ceiling mask") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // Without its mask the ceiling is the fan from the camera to the walls'
+  // tops (as the floor without a mask): exact where it is drawn.
+  const Eigen::Vector2i cp = pixel({0.3, 3.8, hc});
+  EXPECT_EQ(sm.labels.at<std::uint8_t>(cp.y(), cp.x()), static_cast<std::uint8_t>(PlaneLabel::kCeiling));
+  EXPECT_NEAR(sm.depth.at<float>(cp.y(), cp.x()),
+              depth_on_world_plane(T, Plane(Eigen::Vector3d(0, 0, 1), -hc), cp.x(), cp.y()), 1e-5 * 5);
 }
 
 TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {

@@ -736,8 +736,12 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       warn(m, "ceiling mask does not match the 8-bit image size: ignored");
       ceiling_mask = cv::Mat();
     }
-    if (ceiling->height > 0) {
-      if (std::isfinite(ceiling->height) && ceiling->height > T.translation().z()) {
+    if (!std::isfinite(ceiling->height)) {
+      warn(m, "ceiling height is not finite: ceiling ignored");
+      ceiling = nullptr;
+      ceiling_mask = cv::Mat();
+    } else if (ceiling->height > 0) {
+      if (ceiling->height > T.translation().z()) {
         opt.use_ceiling = true;
         opt.ceiling_height = ceiling->height;
       } else {
