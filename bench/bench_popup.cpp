@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "popslam/eval/gt_planes.h"
+#include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/lines/edge_selection.h"
@@ -13,6 +15,7 @@
 #include "popslam/popup/plane_render.h"
 #include "popslam/popup/popup.h"
 #include "popslam/popup/vanishing_points.h"
+#include "popslam/segment/ceiling_segmentation.h"
 #include "popslam/segment/classical_segmenter.h"
 
 namespace {
@@ -105,6 +108,74 @@ void BM_VanishingPoints(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(estimate_manhattan_rotation(f.cam, lines).ok);
 }
 BENCHMARK(BM_VanishingPoints)->Unit(benchmark::kMillisecond);
+
+// Walls from the ceiling (docs/popup.md) on ICL office kt3 frame 21 with
+// GT roll/pitch/height: the ceiling edge selection and the pop-up given a
+// GT ceiling mask, and the classical ceiling segmentation.
+struct IclFrame {
+  Camera cam = load_camera("icl");
+  cv::Mat rgb, floor_mask, ceiling_mask;
+  SE3 T;
+  LineSegments lines, floor_edges;
+  IclFrame() {
+    Sequence seq = read_sequence(std::string(POPSLAM_SHARED_DIR) + "/data/icl_office_kt3");
+    to_standard_convention(cam, seq);
+    const FloorAlignment fa = estimate_floor(seq, cam);
+    const SequenceFrame& f = seq.frames[20];
+    rgb = load_rgb(f.rgb_path);
+    const cv::Mat gt = load_depth(f.depth_path, seq.depth_scale);
+    T = fa.T_floor_world * *f.T_world_cam_gt;
+    floor_mask = gt_floor_mask(gt, cam, *f.T_world_cam_gt, fa.floor_world);
+    ceiling_mask = gt_floor_mask(gt, cam, T, Plane(Eigen::Vector4d(0, 0, 1, -fa.ceiling_height.value_or(2.4))), 0.01);
+    lines = detect_lines(rgb);
+    const Eigen::Vector3d vvp = vertical_vanishing_point(cam, T);
+    floor_edges = select_ground_edges(lines, floor_mask, {}, &vvp).edges;
+  }
+};
+const IclFrame& icl_frame() {
+  static const IclFrame f;
+  return f;
+}
+
+void BM_CeilingEdgesAndPopUp(benchmark::State& st) {
+  const IclFrame& f = icl_frame();
+  const Eigen::Vector3d vvp = vertical_vanishing_point(f.cam, f.T);
+  PopupOptions po;
+  po.compute_sigma = false;
+  PopupModel m;
+  int walls = 0;
+  for (auto _ : st) {
+    CeilingEvidence ce{f.ceiling_mask, select_ceiling_edges(f.lines, f.ceiling_mask, {}, &vvp).edges, 0.0};
+    pop_up_into(f.cam, f.T, f.floor_edges, f.floor_mask, po, m, f.lines, nullptr, &ce);
+    benchmark::DoNotOptimize(m.depth.data);
+  }
+  for (const auto& p : m.planes) walls += p.label == PlaneLabel::kWall && p.good;
+  st.counters["walls"] = walls;
+}
+BENCHMARK(BM_CeilingEdgesAndPopUp)->Unit(benchmark::kMillisecond);
+
+// The same frame without the ceiling: the difference is the ceiling's cost.
+void BM_FloorOnlyPopUp(benchmark::State& st) {
+  const IclFrame& f = icl_frame();
+  PopupOptions po;
+  po.compute_sigma = false;
+  PopupModel m;
+  for (auto _ : st) {
+    pop_up_into(f.cam, f.T, f.floor_edges, f.floor_mask, po, m, f.lines);
+    benchmark::DoNotOptimize(m.depth.data);
+  }
+}
+BENCHMARK(BM_FloorOnlyPopUp)->Unit(benchmark::kMillisecond);
+
+void BM_CeilingClassicalSegmentation(benchmark::State& st) {
+  const IclFrame& f = icl_frame();
+  const auto seg = make_ground_segmenter(SegmentOptions{});  // classical
+  SegmentationHints h;
+  h.camera = f.cam;
+  h.T_world_cam = f.T;
+  for (auto _ : st) benchmark::DoNotOptimize(segment_ceiling(*seg, f.rgb, h).mask.data);
+}
+BENCHMARK(BM_CeilingClassicalSegmentation)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
