@@ -591,7 +591,8 @@ bool foot_on_floor(const Camera& cam, const SE3& T, const PoppedPlane& w, const 
     const int v_end = std::min<int>(mask.rows - 1, static_cast<int>(v_line + opt.floor_below_px));
     for (int v = static_cast<int>(v_line); v <= v_end && run < opt.floor_run_px; ++v)
       run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
-    floor += run >= opt.floor_run_px || v_end == mask.rows - 1 && run > 0;
+    // A run cut short by the image bottom counts: the floor leaves the view.
+    floor += run >= opt.floor_run_px || (v_end == mask.rows - 1 && run > 0);
   }
   return seen > 0 && floor >= opt.floor_below_fraction * seen;
 }
