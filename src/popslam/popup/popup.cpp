@@ -569,9 +569,10 @@ std::vector<Eigen::Vector3d> floor_fan(const SE3& T, const std::vector<PoppedPla
 }
 
 // True when the image shows floor right below the wall's floor line (z = 0)
-// in floor_below_fraction of the columns where that line is in the image:
-// the wall is seen down to the floor. Columns whose line leaves the image
-// show nothing either way and do not count.
+// in floor_below_fraction of the columns where that line is in the image
+// with room for a floor run below it (floor_below_columns): the wall is seen
+// down to the floor. Elsewhere the image shows nothing either way, and a
+// line below the image must not count as floor.
 bool foot_on_floor(const Camera& cam, const SE3& T, const PoppedPlane& w, const cv::Mat& mask, const PopupOptions& opt) {
   if (mask.empty()) return false;
   const Eigen::Vector3d F0(w.polygon_world[0].x(), w.polygon_world[0].y(), 0);
@@ -580,21 +581,21 @@ bool foot_on_floor(const Camera& cam, const SE3& T, const PoppedPlane& w, const 
   if (img.size() < 2) return false;
   const Eigen::Vector2d a = img.front(), b = img.back();
   if (!(std::abs(b.x() - a.x()) >= 1)) return false;
-  const int u0 = std::max(0, static_cast<int>(std::ceil(std::min(a.x(), b.x()))));
-  const int u1 = std::min(mask.cols - 1, static_cast<int>(std::floor(std::max(a.x(), b.x()))));
-  int seen = 0, floor = 0;
-  for (int u = u0; u <= u1; ++u) {
-    const double v_line = a.y() + (b.y() - a.y()) * (u - a.x()) / (b.x() - a.x());
-    if (!(v_line >= 0 && v_line < mask.rows)) continue;
-    ++seen;
-    int run = 0;
-    const int v_end = std::min<int>(mask.rows - 1, static_cast<int>(v_line + opt.floor_below_px));
-    for (int v = static_cast<int>(v_line); v <= v_end && run < opt.floor_run_px; ++v)
-      run = mask.at<std::uint8_t>(v, u) ? run + 1 : 0;
-    // A run cut short by the image bottom counts: the floor leaves the view.
-    floor += run >= opt.floor_run_px || (v_end == mask.rows - 1 && run > 0);
+  // v is linear in u: the columns with 0 <= v <= rows - 1 - floor_run_px.
+  const double slope = (b.y() - a.y()) / (b.x() - a.x()), v_max = mask.rows - 1.0 - opt.floor_run_px;
+  double lo = std::max(0.0, std::min(a.x(), b.x())), hi = std::min(mask.cols - 1.0, std::max(a.x(), b.x()));
+  const auto v_at = [&](double u) { return a.y() + slope * (u - a.x()); };
+  if (std::abs(slope) < 1e-12) {
+    if (!(a.y() >= 0 && a.y() <= v_max)) return false;
+  } else {
+    const double u_top = a.x() - a.y() / slope, u_bottom = a.x() + (v_max - a.y()) / slope;
+    lo = std::max(lo, std::min(u_top, u_bottom));
+    hi = std::min(hi, std::max(u_top, u_bottom));
   }
-  return seen > 0 && floor >= opt.floor_below_fraction * seen;
+  if (!(hi - lo >= 1)) return false;
+  int u0 = 0;
+  const std::vector<char> ok = floor_below_columns({{lo, v_at(lo)}, {hi, v_at(hi)}}, mask, opt, u0);
+  return !ok.empty() && std::count(ok.begin(), ok.end(), 1) >= opt.floor_below_fraction * static_cast<double>(ok.size());
 }
 
 // A floor wall already covers this ceiling wall: the same plane (within
