@@ -103,6 +103,13 @@ double xy_distance_to_segment(const Eigen::Vector2d& c, const Eigen::Vector2d& a
 
 Plane ceiling_plane_world(double h) { return Plane(Eigen::Vector4d(0, 0, 1, -h)); }
 
+// Image columns [min u, max u] of a plane's image polygon (non-empty).
+std::pair<double, double> column_span(const PoppedPlane& p) {
+  double lo = 1e30, hi = -1e30;
+  for (const auto& q : p.polygon_image) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+  return {lo, hi};
+}
+
 // Area of a convex image polygon inside the image rectangle [px^2].
 double visible_image_area(const Camera& cam, const std::vector<Eigen::Vector2d>& poly) {
   if (poly.size() < 3) return 0;
@@ -609,8 +616,7 @@ bool covered_by_floor_wall(const PoppedPlane& c, const std::vector<PoppedPlane>&
     if (std::abs(w.plane_world.signed_distance(c.polygon_world[2])) > 0.15 ||
         std::abs(w.plane_world.signed_distance(c.polygon_world[3])) > 0.15)
       continue;
-    double lo = 1e30, hi = -1e30;
-    for (const auto& q : w.polygon_image) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+    const auto [lo, hi] = column_span(w);
     if (c.ground_edge.u_min() >= lo - 10 && c.ground_edge.u_max() <= hi + 10) return true;
   }
   return false;
@@ -1020,8 +1026,7 @@ std::optional<double> estimate_ceiling_height(const Camera& cam, const SE3& T, c
     if (w.label != PlaneLabel::kWall || !w.good || w.edge_height != 0 || (w.top_height > 0 && w.top_height < c.z()) ||
         w.polygon_image.empty())
       continue;
-    double lo = 1e30, hi = -1e30;
-    for (const auto& q : w.polygon_image) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+    const auto [lo, hi] = column_span(w);
     const Eigen::Vector3d n = w.plane_world.normal();
     const double d = w.plane_world.offset();
     for (const auto& e_in : ceiling_edges) {
