@@ -30,6 +30,7 @@ struct PopupCommandOptions {
   PopupOptions popup;
   LineDetectorOptions lines;
   EdgeSelectionOptions edges;
+  CeilingEdgeOptions ceiling_edges;
   VanishingPointOptions vp;
   SegmentOptions segment;
   template <class V>
@@ -37,6 +38,7 @@ struct PopupCommandOptions {
     v("popup", popup, "pop-up geometry and depth uncertainty");
     v("lines", lines, "line segment detection");
     v("edges", edges, "ground-wall edge selection");
+    v("ceiling_edges", ceiling_edges, "ceiling-wall edge selection (--ceiling-mask, --ceiling-classical)");
     v("vp", vp, "vanishing-point rotation (--pose-from-vp)");
     v("segment", segment, "ground segmentation when --mask is not given");
   }
@@ -121,7 +123,7 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
       auto r = segment_ceiling(*seg, rgb, hints);
       if (r.ok) ceiling->mask = r.mask;
     }
-    ceiling->edges = select_ceiling_edges(lines, ceiling->mask, o.edges, &vvp).edges;
+    ceiling->edges = select_ceiling_edges(lines, ceiling->mask, o.edges, &vvp, o.ceiling_edges).edges;
   }
   const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp, ceiling ? &*ceiling : nullptr);
   write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
@@ -166,7 +168,7 @@ void add_popup_command(CLI::App& app) {
   pose->excludes(vp)->excludes(roll)->excludes(pitch);
   vp->excludes(roll)->excludes(pitch);
   cmd->add_option("--out", a->out, "output folder")->required();
-  cmd->add_option("--config", a->config, "YAML with optional blocks popup, lines, edges, vp, segment");
+  cmd->add_option("--config", a->config, "YAML with optional blocks popup, lines, edges, ceiling_edges, vp, segment");
   cmd->add_option("--cloud-step", a->cloud_step, "write every n-th pixel to cloud.ply")->capture_default_str();
   cmd->callback([a, cmd] { run_popup(*a, cmd); });
 
@@ -202,7 +204,7 @@ void add_popup_command(CLI::App& app) {
   ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");
   ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->capture_default_str();
   ev->add_option("--synthetic-vp", *synth, "instead: VP rotation error on n synthetic Manhattan frames");
-  ev->add_option("--config", *cfg, "YAML with optional blocks popup, lines, edges, vp, segment");
+  ev->add_option("--config", *cfg, "YAML with optional blocks popup, lines, edges, ceiling_edges, vp, segment");
   ev->callback([=] {
     PopupCommandOptions o;
     load_options(*cfg, o);
@@ -216,6 +218,12 @@ void add_popup_command(CLI::App& app) {
     e->lines = o.lines;
     e->edges = o.edges;
     e->segment = o.segment;
+    if (!ev->count("--ceiling-boundary-tol")) e->ceiling_edges = o.ceiling_edges;
+    else {
+      const double tol = e->ceiling_edges.boundary_tol_px;
+      e->ceiling_edges = o.ceiling_edges;
+      e->ceiling_edges.boundary_tol_px = tol;
+    }
     if (!masks->empty()) {
       e->ground = "masks";
       e->segment.masks.dir = *masks;
