@@ -19,15 +19,19 @@ PopupEvalReport evaluate(const std::string& dataset, const std::string& camera, 
   return evaluate_popup_sequence(dataset, camera, opt);
 }
 
-// Ground-truth floor masks: the pop-up's own error. Measured 2.30 cm,
-// 99.2 %, 1.28 deg (median 1.27), coverage 70.6 %.
-TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
-  const PopupEvalReport r = evaluate(kCabinet, "tum-fr3", "gt");
+// Issue 4's single-image targets, on all 58 cabinet keyframes.
+void expect_single_image_targets(const PopupEvalReport& r) {
   ASSERT_EQ(r.frames, 58);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
   EXPECT_GE(r.depth.coverage(), 0.60);
+}
+
+// Ground-truth floor masks: the pop-up's own error. Measured 2.30 cm,
+// 99.2 %, 1.28 deg (median 1.27), coverage 70.6 %.
+TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
+  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "gt"));
 }
 
 // The classical segmentation: measured 4.14 cm, 92.8 %, normals mean 1.90
@@ -37,12 +41,7 @@ TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
 // 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured
 // cabinet tops (clear_floor_on_object_tops) made the depth error 5.81 cm.
 TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
-  const PopupEvalReport r = evaluate(kCabinet, "tum-fr3", "classical");
-  ASSERT_EQ(r.frames, 58);
-  EXPECT_LE(r.normal_error_mean_deg, 2.0);
-  EXPECT_LE(r.depth.mean_abs_error(), 0.05);
-  EXPECT_GE(r.depth.fraction_within(), 0.90);
-  EXPECT_GE(r.depth.coverage(), 0.60);
+  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "classical"));
 }
 
 // ICL office kt3 with GT floor masks: measured 9.27 cm, 92.9 % within
