@@ -197,9 +197,6 @@ void add_popup_command(CLI::App& app) {
                  "ceiling height: image (from walls showing both contacts) | gt (the dataset's)")
       ->check(CLI::IsMember({"image", "gt"}))
       ->capture_default_str();
-  ev->add_option("--ceiling-boundary-tol", e->ceiling_edges.boundary_tol_px,
-                 "ceiling boundary pieces straight within this are candidate edges [px] (0 = the image's lines only)")
-      ->capture_default_str();
   ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
   ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");
   ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->capture_default_str();
@@ -218,12 +215,7 @@ void add_popup_command(CLI::App& app) {
     e->lines = o.lines;
     e->edges = o.edges;
     e->segment = o.segment;
-    if (!ev->count("--ceiling-boundary-tol")) e->ceiling_edges = o.ceiling_edges;
-    else {
-      const double tol = e->ceiling_edges.boundary_tol_px;
-      e->ceiling_edges = o.ceiling_edges;
-      e->ceiling_edges.boundary_tol_px = tol;
-    }
+    e->ceiling_edges = o.ceiling_edges;
     if (!masks->empty()) {
       e->ground = "masks";
       e->segment.masks.dir = *masks;
