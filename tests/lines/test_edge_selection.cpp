@@ -345,3 +345,22 @@ TEST(SelectCeilingEdges, MirrorOfTheGroundSelectionAndNoLampEdges) {
   for (const auto& p : {pieces.edges[1].p0, pieces.edges[1].p1}) EXPECT_LT(dist_to_line(p, C, R), 2.0);
   EXPECT_THROW(select_ceiling_edges({}, ceiling, {}, nullptr, CeilingEdgeOptions{.boundary_tol_px = -1}), Error);
 }
+
+// Post-processing merges collinear neighbours until none is left: a short
+// piece of another slant between two halves of one floor line merges with
+// one half first, and the result with the other (TUM cabinet keyframe 7,
+// the FLD pieces of the cabinet's foot after the greedy step; the left
+// half and the short piece differ by 13 deg, more than merge_angle_deg).
+TEST(SelectGroundEdges, MergesCollinearNeighboursToTheEnd) {
+  cv::Mat mask(480, 640, CV_8UC1, cv::Scalar(0));
+  const std::vector<cv::Point> poly{{0, 314}, {164, 335}, {368, 362}, {479, 372}, {639, 380}, {639, 479}, {0, 479}};
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+  const LineSegments lines{{{164, 335}, {368, 359.3}}, {{368, 366.4}, {393, 363.7}}, {{393, 369.3}, {478.8, 372.1}}};
+  EdgeSelectionOptions opt;
+  opt.pre_merge = false;  // the pieces as the greedy step left them
+  opt.extend_px = 0;
+  const EdgeSelection sel = select_ground_edges(lines, mask, opt);
+  ASSERT_EQ(sel.edges.size(), 1u);
+  EXPECT_NEAR(sel.edges[0].p0.x(), 164, 1e-9);
+  EXPECT_NEAR(sel.edges[0].p1.x(), 478.8, 1e-9);
+}

@@ -433,6 +433,10 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
     if (col) {
       S[i] = LineSegment{a.p0, b.p1};
       S.erase(S.begin() + static_cast<long>(i) + 1);
+      // The joined edge may now be collinear with its left neighbour, which a
+      // short piece of another slant kept apart (cabinet keyframe 7: a 25 px
+      // piece at -6 deg between two halves of one floor line at 4-7 deg).
+      if (i > 0) --i;
     } else {
       ++i;
     }
