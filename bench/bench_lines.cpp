@@ -1,5 +1,6 @@
 // Line detection + ground edge selection on the real corridor samples
 // (640x480/512). Paper Sec. VI: 13.2 ms for this stage; target <= 3 ms.
+// fld (written here) and fld_ximgproc give the same segments.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -77,7 +78,9 @@ void BM_DetectAndSelectRoi(benchmark::State& st) {
 BENCHMARK(BM_DetectAndSelectRoi)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectLines, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectLines, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectLines, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelectEdges)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectAndSelect, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DetectAndSelect, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectAndSelect, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

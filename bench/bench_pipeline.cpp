@@ -13,7 +13,7 @@
 
 using namespace popslam;
 
-static void BM_SlamKeyframe_Cabinet(benchmark::State& state) {
+static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& line_method) {
   cv::setNumThreads(1);  // one core, as the target states
   const std::string dir = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   Camera cam = load_camera("tum-fr3");
@@ -22,6 +22,7 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state) {
   for (const auto& f : seq.frames) frames.push_back({f.timestamp, f.stem(), load_rgb(f.rgb_path), {}, f.T_world_cam_gt, {}});
   SlamOptions opt;
   opt.init = "gt";
+  opt.lines.method = line_method;
   std::size_t i = 0;
   std::unique_ptr<SlamSystem> slam;
   double total = 0;
@@ -40,6 +41,11 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state) {
   }
   state.counters["ms_per_keyframe"] = n ? total / n : 0;
 }
-BENCHMARK(BM_SlamKeyframe_Cabinet)->Unit(benchmark::kMillisecond)->Iterations(58);
+// fld_ximgproc gives the same segments as fld (so the same keyframes): the
+// pair shows what the detector written here saves per keyframe.
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld, std::string("fld"))->Unit(benchmark::kMillisecond)->Iterations(58);
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_ximgproc, std::string("fld_ximgproc"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(58);
 
 BENCHMARK_MAIN();

@@ -180,7 +180,7 @@ segment:
     threshold: 0.5
 # line segment detection (lines/)
 lines:
-  # line detector: lsd (OpenCV LSD) | fld (ximgproc FastLineDetector)
+  # line detector: fld (Fast Line Detector, fast_line_detector.h) | fld_ximgproc (OpenCV's, same segments, slower) | lsd (OpenCV LSD)
   method: fld
   # LSD refinement: none | std | adv (LSD_REFINE_*; the original release used adv)
   lsd_refine: std
@@ -198,9 +198,9 @@ lines:
   fld_canny_th1: 50
   # FLD: second Canny hysteresis threshold
   fld_canny_th2: 50
-  # FLD: Canny Sobel aperture (3, 5 or 7; 0 = no Canny)
+  # FLD: Canny Sobel aperture (3, 5 or 7; fld_ximgproc also 0 = the image is an edge map)
   fld_canny_aperture: 3
-  # FLD: merge collinear segments
+  # fld_ximgproc only: merge collinear segments
   fld_do_merge: false
 # ground-wall edge selection (lines/, Sec. III-B)
 edges:

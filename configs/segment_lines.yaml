@@ -86,7 +86,7 @@ segment:
     # ground where the ground probability exceeds this
     threshold: 0.5
 lines:
-  # line detector: lsd (OpenCV LSD) | fld (ximgproc FastLineDetector)
+  # line detector: fld (Fast Line Detector, fast_line_detector.h) | fld_ximgproc (OpenCV's, same segments, slower) | lsd (OpenCV LSD)
   method: fld
   # LSD refinement: none | std | adv (LSD_REFINE_*; the original release used adv)
   lsd_refine: std
@@ -104,9 +104,9 @@ lines:
   fld_canny_th1: 50
   # FLD: second Canny hysteresis threshold
   fld_canny_th2: 50
-  # FLD: Canny Sobel aperture (3, 5 or 7; 0 = no Canny)
+  # FLD: Canny Sobel aperture (3, 5 or 7; fld_ximgproc also 0 = the image is an edge map)
   fld_canny_aperture: 3
-  # FLD: merge collinear segments
+  # fld_ximgproc only: merge collinear segments
   fld_do_merge: false
 edges:
   # drop segments within this angle of vertical [deg]

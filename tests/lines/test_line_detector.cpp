@@ -65,19 +65,30 @@ TEST_P(DetectLines, DropsSegmentsHuggingTheBorder) {
   EXPECT_FALSE(detect_lines(img, opt).empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, DetectLines, ::testing::Values("lsd", "fld"));
+INSTANTIATE_TEST_SUITE_P(Methods, DetectLines, ::testing::Values("lsd", "fld", "fld_ximgproc"));
 
 TEST(DetectLines, RejectsBadOptionsAndTypes) {
   LineDetectorOptions opt;
   opt.method = "hough";
   EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
   EXPECT_THROW(detect_lines(cv::Mat(10, 10, CV_32F, cv::Scalar(0)), {}), Error);
+  opt = {};
+  opt.fld_canny_aperture = 0;  // an edge-map input: fld_ximgproc only
+  EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
+  opt.method = "fld_ximgproc";
+  EXPECT_NO_THROW(detect_lines(synthetic_quad(), opt));
+  opt = {};
+  opt.fld_do_merge = true;  // fld_ximgproc only
+  EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
+  opt = {};
+  opt.fld_distance_threshold = 0;
+  EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
 }
 
 TEST(DetectLines, RealCorridorImage) {
   const cv::Mat img = cv::imread(POPSLAM_SHARED_DIR "/data/popup_corridor_samples/rgb_0115.png");
   ASSERT_FALSE(img.empty());
-  for (const char* m : {"lsd", "fld"}) {
+  for (const char* m : {"lsd", "fld", "fld_ximgproc"}) {
     LineDetectorOptions opt;
     opt.method = m;
     const LineSegments segs = detect_lines(img, opt);
@@ -86,6 +97,85 @@ TEST(DetectLines, RealCorridorImage) {
     for (const auto& s : segs) {
       EXPECT_GE(s.u_min(), -1.0);
       EXPECT_LE(s.u_max(), img.cols);
+    }
+  }
+}
+
+// FLD on exact geometry: every segment lies on a side of the quadrilateral
+// and together they cover each side. Canny puts the anti-aliased 40 -> 200
+// step's edge pixels within half a pixel of the true line; a short run on a
+// shallow side's staircase is level and can sit a whole step (1 px) off at
+// its far end: 1.5 px bounds the offset (measured 0.95). A chain is walked
+// one way from its seed and ends where the heading turns 90 deg, so a side
+// may come in pieces (the bottom side in three), and a run starts after its
+// chain's first pixels round the corner: each side is covered to 90 % or
+// more (measured 95-100 %).
+TEST(FastLines, SegmentsLieOnTheSidesOfAQuadrilateralAndCoverThem) {
+  const LineSegments segs = detect_lines(synthetic_quad());  // fld, the default
+  const std::vector<Eigen::Vector2d> q{{100, 300}, {500, 260}, {520, 420}, {120, 440}};
+  std::vector<double> covered(4, 0.0);
+  for (const auto& s : segs) {
+    int side = -1;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d a = q[k], b = q[(k + 1) % 4], d = (b - a).normalized(), n(-d.y(), d.x());
+      if (std::abs(n.dot(s.p0 - a)) < 1.5 && std::abs(n.dot(s.p1 - a)) < 1.5) side = k;
+    }
+    ASSERT_GE(side, 0) << s.p0.transpose() << " - " << s.p1.transpose() << " is on no side";
+    covered[side] += s.length();
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(covered[k], 0.9 * (q[(k + 1) % 4] - q[k]).norm()) << "side " << k;
+}
+
+// A circle has no straight run longer than the tolerance allows: it comes
+// out as chords on it, at both ends and at the middle, where a chord is
+// farthest from the arc. Bound: the run's pixels are within the tolerance
+// (1.414 px) of the line they were tested against, Canny's pixels within
+// 0.71 px (half a diagonal) of the circle, and the final refit moves the
+// line by a fraction of a pixel: 2.5 px (measured 2.0).
+TEST(FastLines, ACircleBecomesChordsOnIt) {
+  cv::Mat img(480, 640, CV_8UC1, cv::Scalar(40));
+  const Eigen::Vector2d c(320, 240);
+  const double r = 150;
+  cv::circle(img, {320, 240}, 150, cv::Scalar(200), cv::FILLED, cv::LINE_AA);
+  const LineDetectorOptions opt;
+  const LineSegments segs = detect_lines(img, opt);
+  ASSERT_GT(segs.size(), 8u);
+  const double tol = 2.5;
+  double covered = 0;
+  for (const auto& s : segs) {
+    EXPECT_NEAR((s.p0 - c).norm(), r, tol);
+    EXPECT_NEAR((s.p1 - c).norm(), r, tol);
+    EXPECT_NEAR((0.5 * (s.p0 + s.p1) - c).norm(), r, tol);
+    covered += s.length();
+  }
+  // Nearly all of the circumference is on some chord: a run ends where the
+  // arc leaves the tolerance band and the next starts there (measured 98 %,
+  // 21 chords).
+  EXPECT_GT(covered, 0.9 * 2 * M_PI * r);
+}
+
+// The detector written here reproduces ximgproc's FastLineDetector segment
+// by segment, to float precision, on real images (it rounds the line fit
+// as cv::fitLine does, so pixels right at the tolerance are judged alike).
+// A difference means one of the two changed: the pop-up and SLAM figures
+// were measured with these segments.
+TEST(FastLines, SameSegmentsAsXimgprocOnRealImages) {
+  std::vector<std::string> images;
+  for (const char* id : {"0050", "0115", "0185", "0700"})
+    images.push_back(std::string(POPSLAM_SHARED_DIR "/data/popup_corridor_samples/rgb_") + id + ".png");
+  for (const char* id : {"0000", "0007", "0021", "0046"})
+    images.push_back(std::string(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes/raw_imgs/") + id + "_rgb_raw.jpg");
+  LineDetectorOptions ours, theirs;
+  theirs.method = "fld_ximgproc";
+  for (const auto& path : images) {
+    const cv::Mat img = cv::imread(path);
+    ASSERT_FALSE(img.empty()) << path;
+    const LineSegments a = detect_lines(img, ours), b = detect_lines(img, theirs);
+    ASSERT_EQ(a.size(), b.size()) << path;
+    // Orientation included (the SLAM figures depend on it).
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_LT((a[i].p0 - b[i].p0).norm(), 1e-4) << path << " segment " << i;
+      EXPECT_LT((a[i].p1 - b[i].p1).norm(), 1e-4) << path << " segment " << i;
     }
   }
 }

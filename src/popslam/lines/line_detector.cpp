@@ -4,12 +4,13 @@
 #include <opencv2/ximgproc/fast_line_detector.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/lines/fast_line_detector.h"
 
 namespace popslam {
 
 void LineDetectorOptions::check() const {
-  if (method != "lsd" && method != "fld")
-    throw Error("lines.method must be lsd or fld, got '" + method + "'");
+  if (method != "lsd" && method != "fld" && method != "fld_ximgproc")
+    throw Error("lines.method must be fld, fld_ximgproc or lsd, got '" + method + "'");
   if (lsd_refine != "none" && lsd_refine != "std" && lsd_refine != "adv")
     throw Error("lines.lsd_refine must be none, std or adv, got '" + lsd_refine + "'");
   if (!(border_margin >= 0) || !(min_length >= 0) || !(equalize_below >= 0))
@@ -19,6 +20,10 @@ void LineDetectorOptions::check() const {
   if (fld_canny_aperture != 0 && fld_canny_aperture != 3 && fld_canny_aperture != 5 &&
       fld_canny_aperture != 7)
     throw Error("lines.fld_canny_aperture must be 0, 3, 5 or 7");
+  if (method == "fld" && fld_do_merge)
+    throw Error("lines.fld_do_merge is for fld_ximgproc only (fld does not merge)");
+  if (method == "fld" && fld_canny_aperture == 0)
+    throw Error("lines.fld_canny_aperture 0 (the image is an edge map) is for fld_ximgproc only; fld takes 3, 5 or 7");
 }
 
 namespace {
@@ -63,6 +68,11 @@ LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt, 
         : opt.lsd_refine == "std" ? cv::LSD_REFINE_STD
                                   : cv::LSD_REFINE_NONE);
     lsd->detect(sub, raw);
+  } else if (opt.method == "fld") {
+    const FastLineParams fp{opt.fld_canny_th1, opt.fld_canny_th2, opt.fld_canny_aperture, opt.fld_length_threshold,
+                            opt.fld_distance_threshold};
+    for (const LineSegment& s : detect_fast_lines(sub, fp))
+      raw.emplace_back(float(s.p0.x()), float(s.p0.y()), float(s.p1.x()), float(s.p1.y()));
   } else {
     cv::Ptr<cv::ximgproc::FastLineDetector> fld = cv::ximgproc::createFastLineDetector(
         opt.fld_length_threshold, static_cast<float>(opt.fld_distance_threshold),

@@ -2,10 +2,13 @@
 // Line segment detection for the ground-wall boundary (Pop-up SLAM Sec. III-B,
 // "we first extract all the line segments using LSD [von Gioi 2008]").
 //
-// Two OpenCV detectors, selected by LineDetectorOptions::method:
+// Three detectors, selected by LineDetectorOptions::method:
+//  - "fld": the Fast Line Detector written here (fast_line_detector.h), the
+//    segments of ximgproc's to the bit in under half its time;
+//  - "fld_ximgproc": cv::ximgproc::createFastLineDetector itself (also
+//    offers fld_do_merge and an edge-map input);
 //  - "lsd": cv::createLineSegmentDetector (OpenCV defaults; refinement
-//    selectable, LSD_REFINE_ADV in the original release);
-//  - "fld": cv::ximgproc::createFastLineDetector (faster, similar output).
+//    selectable, LSD_REFINE_ADV in the original release), 10x slower.
 // Dark images (mean < equalize_below) are histogram-equalised first, as the
 // original code does. Segments with both endpoints within border_margin of
 // the same image border are dropped (they trace the image frame, not walls).
@@ -31,7 +34,7 @@ struct LineDetectorOptions {
 
   template <class V>
   void visit(V& v) {
-    v("method", method, "line detector: lsd (OpenCV LSD) | fld (ximgproc FastLineDetector)");
+    v("method", method, "line detector: fld (Fast Line Detector, fast_line_detector.h) | fld_ximgproc (OpenCV's, same segments, slower) | lsd (OpenCV LSD)");
     v("lsd_refine", lsd_refine, "LSD refinement: none | std | adv (LSD_REFINE_*; the original release used adv)");
     v("border_margin", border_margin, "drop segments with both endpoints within this distance of the same image border [px]");
     v("min_length", min_length, "drop segments shorter than this [px] (0 = keep all)");
@@ -40,8 +43,8 @@ struct LineDetectorOptions {
     v("fld_distance_threshold", fld_distance_threshold, "FLD: max point-to-line distance when fitting [px]");
     v("fld_canny_th1", fld_canny_th1, "FLD: first Canny hysteresis threshold");
     v("fld_canny_th2", fld_canny_th2, "FLD: second Canny hysteresis threshold");
-    v("fld_canny_aperture", fld_canny_aperture, "FLD: Canny Sobel aperture (3, 5 or 7; 0 = no Canny)");
-    v("fld_do_merge", fld_do_merge, "FLD: merge collinear segments");
+    v("fld_canny_aperture", fld_canny_aperture, "FLD: Canny Sobel aperture (3, 5 or 7; fld_ximgproc also 0 = the image is an edge map)");
+    v("fld_do_merge", fld_do_merge, "fld_ximgproc only: merge collinear segments");
   }
   /// Throws popslam::Error on an unknown method or out-of-range value.
   void check() const;
