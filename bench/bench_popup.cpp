@@ -59,19 +59,17 @@ void BM_ClassicalSegmentation(benchmark::State& st) {
 }
 BENCHMARK(BM_ClassicalSegmentation)->Unit(benchmark::kMillisecond);
 
-void BM_LinesLsd(benchmark::State& st) {
-  const Frame& f = frame();
-  for (auto _ : st) benchmark::DoNotOptimize(detect_lines(f.rgb).size());
-}
-BENCHMARK(BM_LinesLsd)->Unit(benchmark::kMillisecond);
-
-void BM_LinesFld(benchmark::State& st) {
+// One cabinet frame through each line detector (BM_LinesLsd used the
+// default, fld, until session 8).
+void BM_Lines(benchmark::State& st, const std::string& method) {
   const Frame& f = frame();
   LineDetectorOptions o;
-  o.method = "fld";
+  o.method = method;
   for (auto _ : st) benchmark::DoNotOptimize(detect_lines(f.rgb, o).size());
 }
-BENCHMARK(BM_LinesFld)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
 
 void BM_PopUpDense(benchmark::State& st) {
   const Frame& f = frame();
