@@ -60,8 +60,10 @@ void BM_DetectAndSelect(benchmark::State& st, std::string method) {
   }
 }
 // FLD only in the band around the ground boundary (where I_close can hold).
-// Measured slower than the full image on these samples (the band covers most
-// of the image and xi is extracted twice); kept to show it.
+// Slower than the full image with ximgproc's FLD (the band covers most of
+// the image and xi is extracted twice); with the FLD written here it is
+// 1.78 vs 2.10 ms (session 8). The SLAM needs the whole image's lines for
+// the vanishing points and object tops, so it does not use the band.
 void BM_DetectAndSelectRoi(benchmark::State& st) {
   cv::setNumThreads(1);
   const EdgeSelectionOptions eo;
