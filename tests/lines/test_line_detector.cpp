@@ -179,3 +179,33 @@ TEST(FastLines, SameSegmentsAsXimgprocOnRealImages) {
     }
   }
 }
+
+// The same agreement on images no dataset has: textured noise (thousands
+// of short, branching chains), sub-images (a region of interest) and images
+// too small for a segment. Sizes down to 1x1 must not crash either detector.
+TEST(FastLines, SameSegmentsAsXimgprocOnNoiseRoisAndTinyImages) {
+  cv::Mat noise(480, 640, CV_8UC1);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(noise, noise, {0, 0}, 2.0);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  LineDetectorOptions ours, theirs;
+  theirs.method = "fld_ximgproc";
+  ours.border_margin = theirs.border_margin = 0;
+  const auto expect_same = [&](const cv::Mat& img, const cv::Rect& roi, const std::string& what) {
+    const LineSegments a = detect_lines(img, ours, roi), b = detect_lines(img, theirs, roi);
+    ASSERT_EQ(a.size(), b.size()) << what;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_LT((a[i].p0 - b[i].p0).norm(), 1e-4) << what << " segment " << i;
+      EXPECT_LT((a[i].p1 - b[i].p1).norm(), 1e-4) << what << " segment " << i;
+    }
+  };
+  expect_same(noise, {}, "noise");
+  EXPECT_GT(detect_lines(noise, ours).size(), 100u);  // the test has chains to compare
+  expect_same(noise, {100, 50, 300, 200}, "noise roi");
+  expect_same(synthetic_quad(), {90, 250, 200, 100}, "quad roi");
+  for (const cv::Size s : {cv::Size(1, 1), cv::Size(3, 3), cv::Size(7, 7), cv::Size(640, 2), cv::Size(12, 40)}) {
+    const cv::Mat tiny = noise(cv::Rect(0, 0, s.width, s.height)).clone();
+    expect_same(tiny, {}, std::to_string(s.width) + "x" + std::to_string(s.height));
+  }
+}

@@ -54,6 +54,17 @@ struct LineFit {
   }
 };
 
+// FLD's filter, on the float endpoints it outputs: at least L long, and not
+// with both ends within 5 px of the same image border.
+bool kept(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int L, int w, int h) {
+  const float x1 = static_cast<float>(a.x()), y1 = static_cast<float>(a.y());
+  const float x2 = static_cast<float>(b.x()), y2 = static_cast<float>(b.y());
+  if (std::sqrt((x1 - x2) * (x1 - x2) + (y1 - y2) * (y1 - y2)) < static_cast<float>(L)) return false;
+  const float fw = static_cast<float>(w), fh = static_cast<float>(h);
+  return !((x1 <= 5.0f && x2 <= 5.0f) || (y1 <= 5.0f && y2 <= 5.0f) || (x1 >= fw - 5.0f && x2 >= fw - 5.0f) ||
+           (y1 >= fh - 5.0f && y2 >= fh - 5.0f));
+}
+
 // FLD's orientation: p0 -> p1 keeps the brighter side on the left (image
 // axes, y down), judged by the grey values one pixel either side at ten
 // points along the segment. Something downstream depends on it: without it
@@ -197,7 +208,7 @@ LineSegments detect_fast_lines(const cv::Mat& gray, const FastLineParams& p) {
         };
         const Eigen::Vector2d a = clamped(fit.project(sx0, sy0));
         const Eigen::Vector2d b = clamped(fit.project(chain[last].x, chain[last].y));
-        if ((b - a).norm() >= L) out.push_back(oriented(gray, a, b));
+        if (kept(a, b, L, gray.cols, gray.rows)) out.push_back(oriented(gray, a, b));
         i = last;  // with the loop's ++i: the next run starts after this one
       }
     }

@@ -28,8 +28,8 @@ struct FastLineParams {
 /// Segments of an 8-bit single-channel image in pixel coordinates (pixel
 /// centres at integers), in the order their chains are met in a raster scan.
 /// Deterministic; an image smaller than 3x3 gives none; another type throws
-/// popslam::Error. ximgproc also drops segments with both ends within 5 px
-/// of one border: detect_lines' border_margin (10 px) does that here.
+/// popslam::Error. As ximgproc, drops segments with both ends within 5 px of
+/// the same image border.
 LineSegments detect_fast_lines(const cv::Mat& gray, const FastLineParams& p);
 
 }  // namespace popslam

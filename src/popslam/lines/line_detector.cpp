@@ -59,6 +59,9 @@ LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt, 
   cv::Rect roi(0, 0, gray.cols, gray.rows);
   if (roi_in.area() > 0) roi &= roi_in;
   if (roi.width < 2 || roi.height < 2) return {};
+  // FLD drops every segment with both ends within 5 px of one border, so an
+  // image under 6 px in a dimension has none (and ximgproc's would throw).
+  if (opt.method != "lsd" && (roi.width < 6 || roi.height < 6)) return {};
   const cv::Mat sub = gray(roi);
   std::vector<cv::Vec4f> raw;
   if (opt.method == "lsd") {
