@@ -5,13 +5,14 @@
 // runs by growing a least-squares line while the next pixel stays within a
 // distance of it.
 //
-// It gives the segments of OpenCV's ximgproc::FastLineDetector, to the bit
-// (test_line_detector: every segment of the corridor samples and TUM cabinet
-// keyframes), so that everything tuned on that detector keeps its figures.
-// It runs in well under half the time: ximgproc spends three quarters of its
-// time outside Canny, building small cv::Mat products and calling
-// cv::fitLine once per pixel it tests, where this keeps five running sums
-// (bench_lines, docs/lines.md).
+// It gives the segments of OpenCV's ximgproc::FastLineDetector, to the bit,
+// order and orientation included (every image of the corridor samples, TUM
+// cabinet, ICL kt3 and synthetic loop60, docs/lines.md; test_line_detector
+// checks real, noise and tiny images), so that everything tuned on that
+// detector keeps its figures. It runs in under half the time: ximgproc
+// spends three quarters of its time outside Canny, on small cv::Mat
+// products and allocations and a cv::fitLine for every run it starts and
+// every pixel it rejects, where this keeps five running sums (bench_lines).
 #include <opencv2/core.hpp>
 
 #include "popslam/lines/line_segment.h"
