@@ -154,6 +154,22 @@ TEST(FastLines, ACircleBecomesChordsOnIt) {
   EXPECT_GT(covered, 0.9 * 2 * M_PI * r);
 }
 
+namespace {
+// fld and fld_ximgproc give the same segments, in the same order and
+// orientation (the SLAM figures depend on both), to float precision.
+void expect_same_as_ximgproc(const cv::Mat& img, const cv::Rect& roi, double border_margin, const std::string& what) {
+  LineDetectorOptions ours, theirs;
+  theirs.method = "fld_ximgproc";
+  ours.border_margin = theirs.border_margin = border_margin;
+  const LineSegments a = detect_lines(img, ours, roi), b = detect_lines(img, theirs, roi);
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_LT((a[i].p0 - b[i].p0).norm(), 1e-4) << what << " segment " << i;
+    EXPECT_LT((a[i].p1 - b[i].p1).norm(), 1e-4) << what << " segment " << i;
+  }
+}
+}  // namespace
+
 // The detector written here reproduces ximgproc's FastLineDetector segment
 // by segment, to float precision, on real images (it rounds the line fit
 // as cv::fitLine does, so pixels right at the tolerance are judged alike).
@@ -165,22 +181,14 @@ TEST(FastLines, SameSegmentsAsXimgprocOnRealImages) {
     images.push_back(std::string(POPSLAM_SHARED_DIR "/data/popup_corridor_samples/rgb_") + id + ".png");
   for (const char* id : {"0000", "0007", "0021", "0046"})
     images.push_back(std::string(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes/raw_imgs/") + id + "_rgb_raw.jpg");
-  LineDetectorOptions ours, theirs;
-  theirs.method = "fld_ximgproc";
   for (const auto& path : images) {
     const cv::Mat img = cv::imread(path);
     ASSERT_FALSE(img.empty()) << path;
-    const LineSegments a = detect_lines(img, ours), b = detect_lines(img, theirs);
-    ASSERT_EQ(a.size(), b.size()) << path;
-    // Orientation included (the SLAM figures depend on it).
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      EXPECT_LT((a[i].p0 - b[i].p0).norm(), 1e-4) << path << " segment " << i;
-      EXPECT_LT((a[i].p1 - b[i].p1).norm(), 1e-4) << path << " segment " << i;
-    }
+    expect_same_as_ximgproc(img, {}, LineDetectorOptions{}.border_margin, path);
   }
 }
 
-// The same agreement on images no dataset has: textured noise (thousands
+// The same agreement on images no dataset has: textured noise (many
 // of short, branching chains), sub-images (a region of interest) and images
 // too small for a segment. Sizes down to 1x1 must not crash either detector.
 TEST(FastLines, SameSegmentsAsXimgprocOnNoiseRoisAndTinyImages) {
@@ -189,23 +197,13 @@ TEST(FastLines, SameSegmentsAsXimgprocOnNoiseRoisAndTinyImages) {
   rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, noise, {0, 0}, 2.0);
   cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  LineDetectorOptions ours, theirs;
-  theirs.method = "fld_ximgproc";
-  ours.border_margin = theirs.border_margin = 0;
-  const auto expect_same = [&](const cv::Mat& img, const cv::Rect& roi, const std::string& what) {
-    const LineSegments a = detect_lines(img, ours, roi), b = detect_lines(img, theirs, roi);
-    ASSERT_EQ(a.size(), b.size()) << what;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      EXPECT_LT((a[i].p0 - b[i].p0).norm(), 1e-4) << what << " segment " << i;
-      EXPECT_LT((a[i].p1 - b[i].p1).norm(), 1e-4) << what << " segment " << i;
-    }
-  };
-  expect_same(noise, {}, "noise");
-  EXPECT_GT(detect_lines(noise, ours).size(), 100u);  // the test has chains to compare
-  expect_same(noise, {100, 50, 300, 200}, "noise roi");
-  expect_same(synthetic_quad(), {90, 250, 200, 100}, "quad roi");
+  // No border filter of detect_lines: ximgproc's own 5 px rule is compared too.
+  expect_same_as_ximgproc(noise, {}, 0, "noise");
+  EXPECT_GT(detect_lines(noise).size(), 100u);  // the test has chains to compare
+  expect_same_as_ximgproc(noise, {100, 50, 300, 200}, 0, "noise roi");
+  expect_same_as_ximgproc(synthetic_quad(), {90, 250, 200, 100}, 0, "quad roi");
   for (const cv::Size s : {cv::Size(1, 1), cv::Size(3, 3), cv::Size(7, 7), cv::Size(640, 2), cv::Size(12, 40)}) {
     const cv::Mat tiny = noise(cv::Rect(0, 0, s.width, s.height)).clone();
-    expect_same(tiny, {}, std::to_string(s.width) + "x" + std::to_string(s.height));
+    expect_same_as_ximgproc(tiny, {}, 0, std::to_string(s.width) + "x" + std::to_string(s.height));
   }
 }
