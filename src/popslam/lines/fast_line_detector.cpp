@@ -133,6 +133,9 @@ LineSegments detect_fast_lines(const cv::Mat& gray, const FastLineParams& p) {
   // Compared as ximgproc does, with the tolerance in float.
   const double tol = static_cast<float>(p.tolerance_px);
   const double max_x = gray.cols - 1.0, max_y = gray.rows - 1.0;
+  const auto clamped = [&](const Eigen::Vector2d& q) {  // into the image, as ximgproc's endpoints
+    return Eigen::Vector2d(std::clamp(q.x(), 0.0, max_x), std::clamp(q.y(), 0.0, max_y));
+  };
   LineFit fit;
 
   for (int y = 1; y < h - 1; ++y) {
@@ -190,9 +193,8 @@ LineSegments detect_fast_lines(const cv::Mat& gray, const FastLineParams& p) {
         fit.solve();
         // The run's start: its first pixel moved onto this first line and
         // rounded to a pixel (FLD's rule).
-        const Eigen::Vector2d s0 = fit.project(chain[i].x, chain[i].y);
-        const double sx0 = cvRound(static_cast<float>(std::clamp(s0.x(), 0.0, max_x)));
-        const double sy0 = cvRound(static_cast<float>(std::clamp(s0.y(), 0.0, max_y)));
+        const Eigen::Vector2d s0 = clamped(fit.project(chain[i].x, chain[i].y));
+        const double sx0 = cvRound(static_cast<float>(s0.x())), sy0 = cvRound(static_cast<float>(s0.y()));
         int last = i + L;
         for (int k = i + L + 1; k < total; ++k) {
           if (fit.distance(chain[k]) > tol) {
@@ -203,9 +205,6 @@ LineSegments detect_fast_lines(const cv::Mat& gray, const FastLineParams& p) {
           last = k;
         }
         fit.solve();
-        const auto clamped = [&](const Eigen::Vector2d& q) {
-          return Eigen::Vector2d(std::clamp(q.x(), 0.0, max_x), std::clamp(q.y(), 0.0, max_y));
-        };
         const Eigen::Vector2d a = clamped(fit.project(sx0, sy0));
         const Eigen::Vector2d b = clamped(fit.project(chain[last].x, chain[last].y));
         if (kept(a, b, L, gray.cols, gray.rows)) out.push_back(oriented(gray, a, b));
