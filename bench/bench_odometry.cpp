@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/direct/feature_matching.h"
 #include "popslam/direct/feature_odometry.h"
 #include "popslam/direct/photometric_alignment.h"
 #include "popslam/io/calibration.h"
@@ -73,7 +74,11 @@ void BM_MatchAndPnP(benchmark::State& st, std::string pnp) {
   st.counters["ok"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
 }
 
-void BM_Match(benchmark::State& st) {
+void BM_Match(benchmark::State& st, MatchKernel kernel) {
+  if (!match_kernel_available(kernel)) {
+    st.SkipWithError("this CPU cannot run the kernel");
+    return;
+  }
   FeatureOdometryOptions opt;
   opt.max_features = static_cast<int>(st.range(0));
   std::vector<std::pair<FeatureFrame, FeatureFrame>> ff;
@@ -82,7 +87,7 @@ void BM_Match(benchmark::State& st) {
   double n = 0;
   for (auto _ : st) {
     const std::size_t k = i++ % ff.size();
-    n += static_cast<double>(match_features(ff[k].first, ff[k].second, opt).size());
+    n += static_cast<double>(match_features(ff[k].first, ff[k].second, opt, kernel).size());
   }
   st.counters["matches"] = benchmark::Counter(n, benchmark::Counter::kAvgIterations);
 }
@@ -118,7 +123,8 @@ void BM_PhotometricAlign(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_PhotometricAlign)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Match)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Match, scalar, MatchKernel::scalar)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);

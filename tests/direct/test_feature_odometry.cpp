@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "popslam/direct/feature_matching.h"
 #include "popslam/direct/feature_odometry.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
@@ -98,70 +99,6 @@ TEST(FeatureOdometry, EpipolarSupportPrefersTheTrueRotation) {
               pairs, frac_true / pairs, frac_wrong / pairs);
   EXPECT_GE(preferred, pairs * 4 / 5);
   EXPECT_LT(frac_wrong, 0.8 * frac_true);
-}
-
-// The definition of match_features written out as an all-pairs search: for
-// each prev keypoint the best and second-best Hamming distance over the cur
-// keypoints within the radius (first best kept on ties), the ratio test, and
-// mutual best (the smaller prev index wins a cur keypoint on ties).
-std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFrame& b, const FeatureOdometryOptions& o) {
-  const int na = a.descriptors.rows, nb = b.descriptors.rows;
-  constexpr int kNone = 1 << 30;
-  std::vector<int> best(na, kNone), second(na, kNone), best_j(na, -1), back(nb, kNone), back_i(nb, -1);
-  for (int i = 0; i < na; ++i)
-    for (int j = 0; j < nb; ++j) {
-      const cv::Point2f d = a.keypoints[i].pt - b.keypoints[j].pt;
-      if (o.search_radius_px > 0 && d.x * d.x + d.y * d.y > o.search_radius_px * o.search_radius_px) continue;
-      const int h = static_cast<int>(cv::norm(a.descriptors.row(i), b.descriptors.row(j), cv::NORM_HAMMING));
-      if (h < best[i]) {
-        second[i] = best[i];
-        best[i] = h;
-        best_j[i] = j;
-      } else if (h < second[i]) {
-        second[i] = h;
-      }
-      if (h < back[j]) {
-        back[j] = h;
-        back_i[j] = i;
-      }
-    }
-  std::vector<cv::DMatch> out;
-  for (int i = 0; i < na; ++i) {
-    const int j = best_j[i];
-    if (j < 0 || best[i] > o.max_hamming || (second[i] < kNone && best[i] > o.ratio * second[i]) || back_i[j] != i)
-      continue;
-    out.emplace_back(i, j, static_cast<float>(best[i]));
-  }
-  return out;
-}
-
-// The grid search of match_features is an acceleration only: on real cabinet
-// pairs it returns exactly the all-pairs matches, with and without a radius.
-// The visiting order cannot matter: ties between prev keypoints resolve to
-// the smaller index in both, and a tie for a prev keypoint's best distance
-// fails the ratio test whichever cur keypoint is kept.
-TEST(FeatureOdometry, GridMatchingEqualsAllPairs) {
-  const Sequence seq = read_sequence(kCabinet);
-  FeatureOdometryOptions opt;
-  int compared = 0;
-  for (std::size_t k = 0; k + 1 < seq.frames.size(); k += 12) {
-    const FeatureFrame fa = extract_features(load_rgb(seq.frames[k].rgb_path), opt);
-    const FeatureFrame fb = extract_features(load_rgb(seq.frames[k + 1].rgb_path), opt);
-    // 0.1 px: cells of 0.05 px, more than the grid holds (clamped at its border).
-    for (const double radius : {160.0, 40.0, 0.1, 0.0}) {
-      FeatureOdometryOptions o = opt;
-      o.search_radius_px = radius;
-      const std::vector<cv::DMatch> got = match_features(fa, fb, o), want = all_pairs_match(fa, fb, o);
-      ASSERT_EQ(got.size(), want.size()) << "pair " << k << " radius " << radius;
-      for (std::size_t i = 0; i < got.size(); ++i) {
-        EXPECT_EQ(got[i].queryIdx, want[i].queryIdx);
-        EXPECT_EQ(got[i].trainIdx, want[i].trainIdx);
-        EXPECT_EQ(got[i].distance, want[i].distance);
-      }
-      compared += static_cast<int>(got.size());
-    }
-  }
-  EXPECT_GT(compared, 100);  // the pairs have ~80 matches each at 160 px
 }
 
 TEST(FeatureOdometry, EpipolarSupportNeedsTwoMatches) {

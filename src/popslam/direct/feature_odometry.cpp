@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <random>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -11,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/direct/feature_matching.h"
 #include "popslam/direct/pnp_ransac.h"
 
 namespace popslam {
@@ -55,188 +55,6 @@ void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index) {
     if (u < 0 || v < 0 || u >= plane_index.cols || v >= plane_index.rows) continue;
     frame.plane[i] = plane_index.at<short>(v, u);
   }
-}
-
-namespace {
-
-// Descriptors as 64-bit words (zero-padded): Hamming distance by popcount.
-struct Words {
-  int n = 0, words = 0;
-  std::vector<std::uint64_t> w;
-  const std::uint64_t* row(int i) const { return w.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(words); }
-};
-
-Words to_words(const cv::Mat& d) {
-  Words out;
-  out.n = d.rows;
-  out.words = (d.cols + 7) / 8;
-  out.w.assign(static_cast<std::size_t>(out.n) * static_cast<std::size_t>(out.words), 0);
-  for (int i = 0; i < d.rows; ++i) std::memcpy(out.w.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(out.words), d.ptr<uchar>(i), static_cast<std::size_t>(d.cols));
-  return out;
-}
-
-// The matcher's inner loop is a descriptor comparison per candidate pair
-// (~1M per cabinet keyframe pair: features cluster on the one textured
-// object, so the search radius cannot prune them). The popcnt instruction is
-// not in the x86-64 baseline; target_clones picks it at load time where the
-// CPU has it, without -march flags.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-#define POPSLAM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
-#else
-#define POPSLAM_POPCNT_CLONES
-#endif
-
-// Cur keypoints bucketed in square cells of the search radius (counting
-// sort, keypoint order kept within a cell): positions and descriptors
-// contiguous per cell for the local search.
-struct Grid {
-  double cell = 1e9;
-  int reach = 1;  // cells searched on each side
-  int gw = 1, gh = 1;
-  std::vector<int> start;  // gw*gh+1 offsets into the arrays below
-  std::vector<float> x, y;
-  std::vector<int> id;
-  Words desc;
-};
-
-int cell_coord(float v, double cell, int n) {
-  return std::clamp(static_cast<int>(std::floor(v / cell)), 0, n - 1);
-}
-
-Grid make_grid(const FeatureFrame& cur, const Words& words, double cell) {
-  Grid g;
-  g.cell = cell;
-  float xmax = 0, ymax = 0;
-  for (const cv::KeyPoint& k : cur.keypoints) {
-    xmax = std::max(xmax, k.pt.x);
-    ymax = std::max(ymax, k.pt.y);
-  }
-  g.gw = std::min(1 + static_cast<int>(xmax / cell), 4096);
-  g.gh = std::min(1 + static_cast<int>(ymax / cell), 4096);
-  const int nc = static_cast<int>(cur.keypoints.size());
-  std::vector<int> c(static_cast<std::size_t>(nc));
-  g.start.assign(static_cast<std::size_t>(g.gw * g.gh + 1), 0);
-  for (int j = 0; j < nc; ++j) {
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-    c[static_cast<std::size_t>(j)] = cell_coord(q.y, cell, g.gh) * g.gw + cell_coord(q.x, cell, g.gw);
-    ++g.start[static_cast<std::size_t>(c[static_cast<std::size_t>(j)]) + 1];
-  }
-  for (std::size_t i = 1; i < g.start.size(); ++i) g.start[i] += g.start[i - 1];
-  std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  g.x.resize(static_cast<std::size_t>(nc));
-  g.y.resize(static_cast<std::size_t>(nc));
-  g.id.resize(static_cast<std::size_t>(nc));
-  g.desc.n = nc;
-  g.desc.words = words.words;
-  g.desc.w.resize(words.w.size());
-  for (int j = 0; j < nc; ++j) {
-    const auto s = static_cast<std::size_t>(fill[static_cast<std::size_t>(c[static_cast<std::size_t>(j)])]++);
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-    g.x[s] = q.x;
-    g.y[s] = q.y;
-    g.id[s] = j;
-    std::copy_n(words.row(j), words.words, g.desc.w.data() + s * static_cast<std::size_t>(words.words));
-  }
-  return g;
-}
-
-struct Best {
-  std::vector<int> best, second, best_j;       // per prev keypoint
-  std::vector<int> best_back, best_back_i;     // per cur keypoint
-};
-
-constexpr int kNone = 1 << 30;
-
-// kW > 0: descriptors of exactly kW words (ORB: 4), unrolled; 0: any.
-template <int kW>
-POPSLAM_POPCNT_CLONES void search(const FeatureFrame& prev, const Words& pw, const Grid& g, double r2, Best& b) {
-  const int W = kW > 0 ? kW : pw.words;
-  for (int i = 0; i < pw.n; ++i) {
-    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
-    const std::uint64_t* a = pw.row(i);
-    const auto ui = static_cast<std::size_t>(i);
-    // Clamped like the cur keypoints' cells (make_grid): a keypoint outside
-    // the grid still visits the border cells that hold the clamped ones.
-    const int gx = cell_coord(p.x, g.cell, g.gw), gy = cell_coord(p.y, g.cell, g.gh);
-    // A fixed cell order (x outer, y inner) and keypoint order within a
-    // cell: ties between equal distances resolve the same way every run.
-    const int K = g.reach;
-    for (int cx = gx - K; cx <= gx + K; ++cx) {
-      if (cx < 0 || cx >= g.gw) continue;
-      for (int cy = gy - K; cy <= gy + K; ++cy) {
-        if (cy < 0 || cy >= g.gh) continue;
-        const int cell = cy * g.gw + cx;
-        for (int s = g.start[static_cast<std::size_t>(cell)]; s < g.start[static_cast<std::size_t>(cell) + 1]; ++s) {
-          const auto us = static_cast<std::size_t>(s);
-          const float ex = p.x - g.x[us], ey = p.y - g.y[us];
-          if (ex * ex + ey * ey > r2) continue;
-          const std::uint64_t* q = g.desc.w.data() + us * static_cast<std::size_t>(W);
-          int d = 0;
-          for (int w = 0; w < W; ++w) d += __builtin_popcountll(a[w] ^ q[w]);
-          const int j = g.id[us];
-          const auto uj = static_cast<std::size_t>(j);
-          if (d < b.best[ui]) {
-            b.second[ui] = b.best[ui];
-            b.best[ui] = d;
-            b.best_j[ui] = j;
-          } else if (d < b.second[ui]) {
-            b.second[ui] = d;
-          }
-          if (d < b.best_back[uj] || (d == b.best_back[uj] && i < b.best_back_i[uj])) {
-            b.best_back[uj] = d;
-            b.best_back_i[uj] = i;
-          }
-        }
-      }
-    }
-  }
-}
-
-// Lowe-ratio matches prev -> cur, mutually best, among keypoints within
-// search_radius_px of each other (keyframes move a bounded amount; the
-// radius also turns the O(N^2) descriptor comparison into a local one).
-std::vector<cv::DMatch> match(const FeatureFrame& prev, const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
-  std::vector<cv::DMatch> out;
-  const int np = prev.descriptors.rows, nc = cur.descriptors.rows;
-  if (np == 0 || nc < 2 || prev.descriptors.cols != cur.descriptors.cols) return out;
-  if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U)
-    throw Error("match_features: descriptors must be CV_8U rows (binary)");
-  const double r2 = opt.search_radius_px > 0 ? opt.search_radius_px * opt.search_radius_px : 1e300;
-  // Cells of half the radius, 5x5 of them searched: 6.25 r^2 of area
-  // tested instead of 9 r^2 with cells of the radius (measured 3.5 -> 2.8
-  // ms per cabinet pair; thirds gave no more). A tie for the best distance
-  // fails the ratio test, so the visiting order does not change the result.
-  const int reach = opt.search_radius_px > 0 ? 2 : 1;
-  const double cell = opt.search_radius_px > 0 ? opt.search_radius_px / reach : 1e9;
-  const Words pw = to_words(prev.descriptors);
-  Grid g = make_grid(cur, to_words(cur.descriptors), cell);
-  g.reach = reach;
-  Best b;
-  b.best.assign(static_cast<std::size_t>(np), kNone);
-  b.second.assign(static_cast<std::size_t>(np), kNone);
-  b.best_j.assign(static_cast<std::size_t>(np), -1);
-  b.best_back.assign(static_cast<std::size_t>(nc), kNone);
-  b.best_back_i.assign(static_cast<std::size_t>(nc), -1);
-  if (pw.words == 4)
-    search<4>(prev, pw, g, r2, b);
-  else
-    search<0>(prev, pw, g, r2, b);
-  for (int i = 0; i < np; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    const int j = b.best_j[ui];
-    if (j < 0 || b.best[ui] > opt.max_hamming) continue;
-    if (b.second[ui] < kNone && b.best[ui] > opt.ratio * b.second[ui]) continue;
-    if (b.best_back_i[static_cast<std::size_t>(j)] != i) continue;
-    out.emplace_back(i, j, static_cast<float>(b.best[ui]));
-  }
-  return out;
-}
-
-}  // namespace
-
-std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
-                                       const FeatureOdometryOptions& opt) {
-  return match(prev, cur, opt);
 }
 
 int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureFrame& cur,
@@ -297,7 +115,7 @@ std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& f, const
 
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,
                                    const FeatureFrame& cur, const FeatureOdometryOptions& opt) {
-  return estimate_odometry(cam, prev, depth, cur, match(prev, cur, opt), opt);
+  return estimate_odometry(cam, prev, depth, cur, match_features(prev, cur, opt), opt);
 }
 
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,

@@ -93,15 +93,10 @@ struct OdometryEstimate {
 /// prev_depth: camera-z depth [m] per keypoint of prev (<= 0: unknown).
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& prev_depth,
                                    const FeatureFrame& cur, const FeatureOdometryOptions& opt);
-/// Same, on matches the caller already has (match_features(prev, cur, opt)).
+/// Same, on matches the caller already has (match_features, feature_matching.h).
 OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& prev_depth,
                                    const FeatureFrame& cur, const std::vector<cv::DMatch>& matches,
                                    const FeatureOdometryOptions& opt);
-
-/// Lowe-ratio, mutually best descriptor matches prev -> cur within
-/// search_radius_px (queryIdx into prev, trainIdx into cur).
-std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
-                                       const FeatureOdometryOptions& opt);
 
 /// How many matches a candidate rotation R_cur_prev explains: the largest
 /// number within ransac_reprojection_px of their epipolar lines over

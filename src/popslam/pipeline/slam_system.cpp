@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/direct/feature_matching.h"
 #include "popslam/popup/plane_render.h"
 #include "popslam/popup/popup.h"
 

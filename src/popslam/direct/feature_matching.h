@@ -1,0 +1,30 @@
+#pragma once
+// Descriptor matching between two keyframes' ORB features: for each feature
+// of prev the best and second-best Hamming distance over the features of cur
+// within search_radius_px, Lowe's ratio test, and mutual best.
+#include <opencv2/core/types.hpp>
+#include <vector>
+
+#include "popslam/direct/feature_odometry.h"
+
+namespace popslam {
+
+/// The inner loop that compares descriptors. All kernels return the same
+/// matches (tests/direct/test_feature_matching.cpp); they differ in speed.
+enum class MatchKernel {
+  automatic,  // avx512 where the CPU has it, else scalar
+  scalar,     // one candidate at a time, popcnt where the CPU has it
+  avx512,     // eight candidates at a time (AVX-512 F/VL/BW + VPOPCNTDQ)
+};
+
+/// Whether this CPU can run the kernel (automatic and scalar: always).
+bool match_kernel_available(MatchKernel kernel);
+
+/// Lowe-ratio, mutually best descriptor matches prev -> cur within
+/// search_radius_px (queryIdx into prev, trainIdx into cur), in prev order.
+/// Throws popslam::Error for non-binary descriptors or an unavailable kernel.
+std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
+                                       const FeatureOdometryOptions& opt,
+                                       MatchKernel kernel = MatchKernel::automatic);
+
+}  // namespace popslam
