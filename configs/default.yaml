@@ -462,8 +462,8 @@ features:
   ransac_reprojection_px: 3
   # PnP RANSAC iterations
   ransac_iterations: 200
-  # PnP RANSAC: lo-ap3p (3-point AP3P samples refit on their inliers, direct/pnp_ransac.h) | epnp (OpenCV solvePnPRansac, 5-point EPnP samples; 4x slower)
-  pnp: lo-ap3p
+  # PnP RANSAC: lo-p3p (3-point Lambda Twist samples refit on their inliers, direct/pnp_ransac.h) | lo-ap3p (the same with OpenCV's AP3P for the samples; slower) | epnp (OpenCV solvePnPRansac, 5-point EPnP samples; slower still)
+  pnp: lo-p3p
   # fewer PnP inliers: no estimate (the motion model is kept)
   min_inliers: 15
   # fewer inliers than this fraction of the 3D-2D matches: no estimate

@@ -61,8 +61,10 @@ TEST_P(FeatureOdometryPnp, CabinetConsecutiveKeyframesWithTrueDepth) {
   EXPECT_LT(et[et.size() / 2], 0.03);
   EXPECT_LT(er[er.size() / 2], 1.0);
 }
-INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp, ::testing::Values("epnp", "lo-ap3p"),
-                         [](const auto& info) { return info.param == "epnp" ? std::string("EPnP") : std::string("LoAp3p"); });
+INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp, ::testing::Values("epnp", "lo-ap3p", "lo-p3p"),
+                         [](const auto& info) {
+                           return info.param == "epnp" ? std::string("EPnP") : info.param == "lo-ap3p" ? std::string("LoAp3p") : std::string("LoP3p");
+                         });
 
 // The rotation arbitration of the SLAM (vanishing points vs prediction) on
 // real matches of consecutive cabinet keyframes: the ground-truth relative

@@ -23,7 +23,8 @@ void FeatureOdometryOptions::check() const {
   if (!(search_radius_px >= 0)) throw Error("features.search_radius_px must be >= 0");
   if (max_hamming < 1 || max_hamming > 256) throw Error("features.max_hamming must be in [1, 256]");
   if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("features: bad RANSAC settings");
-  if (pnp != "epnp" && pnp != "lo-ap3p") throw Error("features.pnp must be epnp or lo-ap3p, got '" + pnp + "'");
+  if (pnp != "epnp" && pnp != "lo-p3p" && pnp != "lo-ap3p")
+    throw Error("features.pnp must be lo-p3p, lo-ap3p or epnp, got '" + pnp + "'");
   if (min_inliers < 6) throw Error("features.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("features.min_inlier_ratio must be in [0, 1]");
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
@@ -150,8 +151,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   cv::Mat rvec, tvec;
   std::vector<int> inl;
   bool ok = false;
-  if (opt.pnp == "lo-ap3p") {
+  if (opt.pnp == "lo-p3p" || opt.pnp == "lo-ap3p") {
     PnpRansacOptions po;
+    po.minimal = opt.pnp == "lo-p3p" ? PnpRansacOptions::MinimalSolver::lambda_twist
+                                     : PnpRansacOptions::MinimalSolver::opencv_ap3p;
     po.threshold_px = opt.ransac_reprojection_px;
     po.max_iterations = opt.ransac_iterations;
     const PnpRansacResult pr = pnp_ransac(cam, Xe, xe, po);

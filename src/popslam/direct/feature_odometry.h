@@ -31,7 +31,7 @@ struct FeatureOdometryOptions {
   double search_radius_px = 160.0;
   double ransac_reprojection_px = 3.0;
   int ransac_iterations = 200;
-  std::string pnp = "lo-ap3p";
+  std::string pnp = "lo-p3p";
   int min_inliers = 15;
   double min_inlier_ratio = 0.3;
   double max_depth = 10.0;
@@ -51,7 +51,7 @@ struct FeatureOdometryOptions {
     v("search_radius_px", search_radius_px, "a feature is matched only to features within this image distance (0 = anywhere) [px]");
     v("ransac_reprojection_px", ransac_reprojection_px, "PnP RANSAC inlier threshold [px]");
     v("ransac_iterations", ransac_iterations, "PnP RANSAC iterations");
-    v("pnp", pnp, "PnP RANSAC: lo-ap3p (3-point AP3P samples refit on their inliers, direct/pnp_ransac.h) | epnp (OpenCV solvePnPRansac, 5-point EPnP samples; 4x slower)");
+    v("pnp", pnp, "PnP RANSAC: lo-p3p (3-point Lambda Twist samples refit on their inliers, direct/pnp_ransac.h) | lo-ap3p (the same with OpenCV's AP3P for the samples; slower) | epnp (OpenCV solvePnPRansac, 5-point EPnP samples; slower still)");
     v("min_inliers", min_inliers, "fewer PnP inliers: no estimate (the motion model is kept)");
     v("min_inlier_ratio", min_inlier_ratio, "fewer inliers than this fraction of the 3D-2D matches: no estimate");
     v("max_depth", max_depth, "features whose plane depth exceeds this are not used [m]");

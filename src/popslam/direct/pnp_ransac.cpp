@@ -1,13 +1,16 @@
 #include "popslam/direct/pnp_ransac.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/direct/p3p.h"
 
 namespace popslam {
 
@@ -18,13 +21,27 @@ struct Model {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-Model from_cv(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat Rm;
-  cv::Rodrigues(rvec, Rm);
-  Model m;
-  cv::cv2eigen(Rm, m.R);
-  cv::cv2eigen(tvec, m.t);
-  return m;
+// cv::solveP3P (AP3P) on the same input: normalised rays, identity K.
+int solve_p3p_opencv(const std::array<Eigen::Vector3d, 3>& X, const std::array<Eigen::Vector3d, 3>& y,
+                     std::array<P3pSolution, 4>& out) {
+  std::vector<cv::Point3d> S;
+  std::vector<cv::Point2d> s;
+  for (int k = 0; k < 3; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    S.emplace_back(X[i].x(), X[i].y(), X[i].z());
+    s.emplace_back(y[i].x() / y[i].z(), y[i].y() / y[i].z());
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  if (cv::solveP3P(S, s, cv::Matx33d::eye(), cv::noArray(), rvecs, tvecs, cv::SOLVEPNP_AP3P) <= 0) return 0;
+  int n = 0;
+  for (std::size_t k = 0; k < rvecs.size() && n < 4; ++k) {
+    cv::Mat Rm;
+    cv::Rodrigues(rvecs[k], Rm);
+    P3pSolution& o = out[static_cast<std::size_t>(n++)];
+    cv::cv2eigen(Rm, o.R);
+    cv::cv2eigen(tvecs[k], o.t);
+  }
+  return n;
 }
 
 // MSAC score (sum of squared errors truncated at the threshold: lower is
@@ -100,7 +117,6 @@ PnpRansacResult pnp_ransac(const Camera& cam, const std::vector<Eigen::Vector3d>
   PnpRansacResult res;
   const int n = static_cast<int>(X.size());
   if (n < 4) return res;
-  const cv::Matx33d K(cam.fx(), 0, cam.cx(), 0, cam.fy(), cam.cy(), 0, 0, 1);
   const double th2 = opt.threshold_px * opt.threshold_px;
   std::mt19937 rng(opt.seed);
   std::uniform_int_distribution<int> pick(0, n - 1);
@@ -108,22 +124,23 @@ PnpRansacResult pnp_ransac(const Camera& cam, const std::vector<Eigen::Vector3d>
   double best_score = std::numeric_limits<double>::infinity();
   std::vector<int> best_inliers, inl;
   int needed = opt.max_iterations;
-  std::vector<cv::Point3d> S(3);
-  std::vector<cv::Point2d> s(3);
+  std::array<Eigen::Vector3d, 3> S, s;  // sample points and their rays
+  std::array<P3pSolution, 4> solutions;
   int it = 0;
   for (; it < needed; ++it) {
     int a = pick(rng), b = pick(rng), c = pick(rng);
     if (a == b || a == c || b == c) continue;
     for (int k = 0; k < 3; ++k) {
-      const int i = k == 0 ? a : k == 1 ? b : c;
-      S[static_cast<std::size_t>(k)] = {X[static_cast<std::size_t>(i)].x(), X[static_cast<std::size_t>(i)].y(), X[static_cast<std::size_t>(i)].z()};
-      s[static_cast<std::size_t>(k)] = {x[static_cast<std::size_t>(i)].x(), x[static_cast<std::size_t>(i)].y()};
+      const auto i = static_cast<std::size_t>(k == 0 ? a : k == 1 ? b : c);
+      S[static_cast<std::size_t>(k)] = X[i];
+      s[static_cast<std::size_t>(k)] = {(x[i].x() - cam.cx()) / cam.fx(), (x[i].y() - cam.cy()) / cam.fy(), 1.0};
     }
-    std::vector<cv::Mat> rvecs, tvecs;
     // Degenerate samples (collinear points) give no solution: skipped.
-    if (cv::solveP3P(S, s, K, cv::noArray(), rvecs, tvecs, cv::SOLVEPNP_AP3P) <= 0) continue;
-    for (std::size_t k = 0; k < rvecs.size(); ++k) {
-      Model m = from_cv(rvecs[k], tvecs[k]);
+    const int n_solutions = opt.minimal == PnpRansacOptions::MinimalSolver::lambda_twist
+                                ? solve_p3p(S, s, solutions)
+                                : solve_p3p_opencv(S, s, solutions);
+    for (int k = 0; k < n_solutions; ++k) {
+      Model m{solutions[static_cast<std::size_t>(k)].R, solutions[static_cast<std::size_t>(k)].t};
       if (!m.R.allFinite() || !m.t.allFinite()) continue;
       double sc = score(cam, X, x, m, th2, &inl);
       // A minimal sample's pose is noisy: one near the best count may still

@@ -1,6 +1,6 @@
 #pragma once
 // Absolute pose from 3D-2D correspondences, robust to outliers: RANSAC over
-// minimal 3-point (AP3P) samples with local optimisation (LO-RANSAC). Every
+// minimal 3-point samples (p3p.h) with local optimisation (LO-RANSAC). Every
 // sample pose that reaches lo_candidate_ratio of the best consensus so far
 // is refit by Gauss-Newton on its points within lo_factor * threshold_px and
 // its inliers recounted at the refit pose, so the consensus set comes from a
@@ -25,6 +25,9 @@ struct PnpRansacOptions {
   double lo_factor = 1.5;     // the refit uses the points within lo_factor * threshold_px
   double lo_candidate_ratio = 0.7;  // samples with this fraction of the best's inliers are refined too
   unsigned seed = 1;          // fixed: same input, same output
+  // Minimal solver: Lambda Twist (p3p.h) or OpenCV's AP3P (cv::solveP3P,
+  // 10x the cost per sample; kept to compare against).
+  enum class MinimalSolver { lambda_twist, opencv_ap3p } minimal = MinimalSolver::lambda_twist;
 };
 
 struct PnpRansacResult {
