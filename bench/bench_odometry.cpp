@@ -128,4 +128,5 @@ BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchm
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p, std::string("lo-p3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -46,6 +46,8 @@ odometry: features
 odometry_file_sigma_translation: 0.02
 # odometry = file: std of a keyframe-to-keyframe rotation [deg]
 odometry_file_sigma_rotation_deg: 0.5
+# odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)
+odometry_depth: keyframe
 # odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction
 photometric_fallback: false
 # the direct alignment is used only if its rotation stays this close to the predicted one (the vanishing points' when they gave it) [deg]

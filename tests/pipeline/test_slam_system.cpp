@@ -167,6 +167,9 @@ TEST(SlamSystem, RejectsBadSetup) {
   opt.keyframe_every = 0;
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), opt), Error);
   EXPECT_THROW(SlamSystem(Camera(500, -500, 160, 120, 320, 240), SlamOptions{}), Error);
+  SlamOptions d;
+  d.odometry_depth = "map";  // keyframe | landmarks
+  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), d), Error);
   // init = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.init = "gt";
@@ -461,6 +464,26 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   }
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
   EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 15);  // fewer: the odometry broke (EPnP gave 20)
+}
+
+// odometry_depth: landmarks (the previous keyframe's features take their
+// depth from the landmark planes, not its own pop-up) on the same run:
+// measured 0.42 m (5.0 %), the feature odometry used on 24 keyframes; the
+// bounds are the default's above.
+TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto out = std::filesystem::temp_directory_path() / "popslam_test_cabinet_landmark_depth";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
+  cfg.config = (out / "slam.yaml").string();
+  std::ofstream(cfg.config) << "odometry_depth: landmarks\n";
+  run_sequence(cfg);
+  const AteResult ate = run_ate(out);
+  ASSERT_EQ(ate.pairs, 58u);
+  EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
+  std::ifstream is(out / "stats.json");
+  EXPECT_GE(nlohmann::json::parse(is)["keyframes_feature_odometry"].get<int>(), 15);
 }
 
 // A keyframe's support: run-length encoding of its landmark ids and the depth

@@ -126,6 +126,8 @@ void SlamOptions::check() const {
   if (!(top_edge_agree > 0 && std::isfinite(top_edge_agree))) throw Error("slam options: top_edge_agree must be > 0");
   features.check();
   photometric.check();
+  if (odometry_depth != "keyframe" && odometry_depth != "landmarks")
+    throw Error("slam options: odometry_depth must be keyframe or landmarks, not '" + odometry_depth + "'");
   if (!(photometric_max_rotation_change_deg > 0) || !(photometric_sigma_translation > 0) || !(photometric_sigma_rotation_deg > 0))
     throw Error("slam options: photometric_max_rotation_change_deg and the photometric sigmas must be > 0");
   if (wall_factor != "plane" && wall_factor != "edge" && wall_factor != "both")
@@ -412,7 +414,17 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
       std::vector<Plane> planes_cam;
-      for (const PoppedPlane& p : prev.planes) planes_cam.push_back(p.plane_cam);
+      // The planes the previous keyframe's features lie on, in its camera
+      // at its current estimate: its own re-popped measurements, or the
+      // landmarks they were associated with (several keyframes' estimate).
+      const SE3& T_prev_world = m.graph.pose(prev.pose);
+      for (std::size_t i = 0; i < prev.planes.size(); ++i) {
+        const int lm = i < prev.landmark.size() ? prev.landmark[i] : -1;
+        if (m.opt.odometry_depth == "landmarks" && lm >= 0 && m.map.at(lm).plane_world.coeffs().allFinite())
+          planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_prev_world));
+        else
+          planes_cam.push_back(prev.planes[i].plane_cam);
+      }
       matches = match_features(prev.features, features, m.opt.features);
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
                                              features, matches, m.opt.features);
