@@ -95,6 +95,7 @@ void BM_Match(benchmark::State& st, MatchKernel kernel) {
 // Direct alignment (the SLAM's photometric_fallback) on the same pairs with
 // their GT depth, from the true rotation and no translation (what the
 // vanishing points give the SLAM); counters: LM iterations, results ok.
+// Args: finest level aligned, points per level.
 void BM_PhotometricAlign(benchmark::State& st) {
   cv::setNumThreads(1);
   const Camera cam = load_camera("tum-fr3");
@@ -106,7 +107,9 @@ void BM_PhotometricAlign(benchmark::State& st) {
     grey.emplace_back(a, b);
   }
   PhotometricAligner aligner;
-  const PhotometricAlignmentOptions opt;
+  PhotometricAlignmentOptions opt;
+  opt.finest_level = static_cast<int>(st.range(0));
+  opt.max_points = static_cast<int>(st.range(1));
   std::size_t i = 0;
   double iterations = 0, ok = 0;
   for (auto _ : st) {
@@ -122,7 +125,7 @@ void BM_PhotometricAlign(benchmark::State& st) {
 
 }  // namespace
 
-BENCHMARK(BM_PhotometricAlign)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PhotometricAlign)->Args({0, 4000})->Args({1, 4000})->Args({1, 1000})->Args({2, 4000})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, scalar, MatchKernel::scalar)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);

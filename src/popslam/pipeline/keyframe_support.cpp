@@ -36,6 +36,7 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
     pc[i] = landmarks[i].plane_world.transformed_to(T);
     ok[i] = pc[i].coeffs().allFinite();
   }
+  const bool standard = cam.is_standard();
   for (const KeyframeSupport::Run& run : s.runs) {
     const auto id = static_cast<std::size_t>(run.landmark);
     if (id >= landmarks.size() || !ok[id]) continue;
@@ -43,9 +44,17 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
     std::uint8_t* l = r.labels.ptr<std::uint8_t>(run.v);
     short* pi = r.plane_index.ptr<short>(run.v);
     const Eigen::Vector3d n = pc[id].normal();
+    // Camera::ray without its per-pixel call: for a standard camera it is
+    // ((u - cx) / fx, (v - cy) / fy, 1), and n . ray summed in Eigen's
+    // order, so the depths are the same to the bit.
+    const double ny_ry = n.y() * ((run.v - cam.cy()) / cam.fy());
     for (int u = run.u0; u < run.u0 + run.length; ++u) {
-      const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(u, run.v));
-      const double den = n.dot(ray);
+      double den;
+      if (standard) {
+        den = n.x() * ((u - cam.cx()) / cam.fx()) + ny_ry + n.z();
+      } else {
+        den = n.dot(cam.ray(Eigen::Vector2d(u, run.v)));
+      }
       if (std::abs(den) < 1e-12) continue;
       const double z = -pc[id].offset() / den;
       if (!(z > near_clip && z <= max_depth)) continue;
