@@ -2,13 +2,18 @@
 // pairs, one core: ORB extraction and matching + PnP, per keyframe.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+#include <array>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <random>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/direct/feature_matching.h"
 #include "popslam/direct/feature_odometry.h"
+#include "popslam/direct/p3p.h"
 #include "popslam/direct/photometric_alignment.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
@@ -123,8 +128,63 @@ void BM_PhotometricAlign(benchmark::State& st) {
   st.counters["ok"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
 }
 
+// The minimal solver of the PnP RANSAC on random three-point problems:
+// Lambda Twist (direct/p3p.h) against cv::solveP3P (AP3P) with the
+// conversions pnp_ransac needs (Rodrigues to a rotation matrix).
+std::vector<std::pair<std::array<Eigen::Vector3d, 3>, std::array<Eigen::Vector3d, 3>>> p3p_problems() {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<std::pair<std::array<Eigen::Vector3d, 3>, std::array<Eigen::Vector3d, 3>>> out;
+  for (int k = 0; k < 1000; ++k) {
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(Eigen::Vector4d(U(rng), U(rng), U(rng), U(rng)).normalized()).toRotationMatrix();
+    const Eigen::Vector3d t(U(rng), U(rng), U(rng));
+    std::array<Eigen::Vector3d, 3> X, y;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Eigen::Vector3d pc(1.5 * U(rng), 1.2 * U(rng), 4.0 + 3.0 * U(rng));
+      X[i] = R.transpose() * (pc - t);
+      y[i] = pc / pc.z();
+    }
+    out.emplace_back(X, y);
+  }
+  return out;
+}
+
+void BM_P3p(benchmark::State& st, bool opencv) {
+  cv::setNumThreads(1);
+  const auto problems = p3p_problems();
+  std::size_t i = 0;
+  double solutions = 0;
+  for (auto _ : st) {
+    const auto& [X, y] = problems[i++ % problems.size()];
+    if (!opencv) {
+      std::array<P3pSolution, 4> out;
+      solutions += solve_p3p(X, y, out);
+      benchmark::DoNotOptimize(out);
+      continue;
+    }
+    std::vector<cv::Point3d> S;
+    std::vector<cv::Point2d> s;
+    for (std::size_t k = 0; k < 3; ++k) {
+      S.emplace_back(X[k].x(), X[k].y(), X[k].z());
+      s.emplace_back(y[k].x(), y[k].y());
+    }
+    std::vector<cv::Mat> rv, tv;
+    const int n = cv::solveP3P(S, s, cv::Matx33d::eye(), cv::noArray(), rv, tv, cv::SOLVEPNP_AP3P);
+    for (int k = 0; k < n; ++k) {
+      cv::Mat Rm;
+      cv::Rodrigues(rv[static_cast<std::size_t>(k)], Rm);
+      benchmark::DoNotOptimize(Rm.data);
+    }
+    solutions += n;
+  }
+  st.counters["solutions"] = benchmark::Counter(solutions, benchmark::Counter::kAvgIterations);
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_P3p, lambda_twist, false);
+BENCHMARK_CAPTURE(BM_P3p, opencv_ap3p, true);
 BENCHMARK(BM_PhotometricAlign)->Args({0, 4000})->Args({1, 4000})->Args({1, 1000})->Args({2, 4000})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, scalar, MatchKernel::scalar)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchmark::kMillisecond);
