@@ -146,6 +146,12 @@ TEST(FeatureMatchingKernels, Avx512EqualsScalarOnEveryCabinetPair) {
   EXPECT_GT(matches, 57 * 20);
 }
 
+TEST(FeatureMatchingKernels, AutomaticNamesTheKernelItRuns) {
+  EXPECT_STREQ(automatic_match_kernel(), match_kernel_available(MatchKernel::avx512) ? "avx512" : "scalar");
+  EXPECT_TRUE(match_kernel_available(MatchKernel::scalar));
+  EXPECT_TRUE(match_kernel_available(MatchKernel::automatic));
+}
+
 INSTANTIATE_TEST_SUITE_P(Kernels, FeatureMatching,
                          ::testing::Values(MatchKernel::automatic, MatchKernel::scalar, MatchKernel::avx512),
                          [](const ::testing::TestParamInfo<MatchKernel>& i) {

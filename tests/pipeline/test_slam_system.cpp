@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "popslam/core/yaml_config.h"
+#include "popslam/direct/feature_matching.h"
 #include "popslam/eval/ate.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
@@ -463,6 +464,8 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
     rejected += n.get<int>();
   }
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
+  // Which matcher kernel ran, so timings from different CPUs can be compared.
+  EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
   EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 15);  // fewer: the odometry broke (EPnP gave 20)
 }
 

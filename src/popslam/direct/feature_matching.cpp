@@ -251,6 +251,8 @@ bool match_kernel_available(MatchKernel kernel) {
   return kernel != MatchKernel::avx512 || cpu_has_avx512_kernel();
 }
 
+const char* automatic_match_kernel() { return kernel_name(cpu_has_avx512_kernel() ? MatchKernel::avx512 : MatchKernel::scalar); }
+
 // Lowe-ratio matches prev -> cur, mutually best, among keypoints within
 // search_radius_px of each other (keyframes move a bounded amount; the
 // radius also turns the O(N^2) descriptor comparison into a local one).

@@ -19,6 +19,8 @@ enum class MatchKernel {
 
 /// Whether this CPU can run the kernel (automatic and scalar: always).
 bool match_kernel_available(MatchKernel kernel);
+/// The kernel automatic runs on this CPU: "avx512" or "scalar" (run stats).
+const char* automatic_match_kernel();
 
 /// Lowe-ratio, mutually best descriptor matches prev -> cur within
 /// search_radius_px (queryIdx into prev, trainIdx into cur), in prev order.

@@ -124,7 +124,8 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"top_edge_factors", s.top_edge_factors},
                          {"rejected_solves", s.rejected_solves},
                          {"degenerate_landmarks", s.degenerate_landmarks},
-                         {"init", s.init}};
+                         {"init", s.init},
+                         {"match_kernel", s.match_kernel}};
   auto os = open_out(path);
   os << root.dump(1) << "\n";
 }

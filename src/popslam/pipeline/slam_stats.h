@@ -34,6 +34,7 @@ struct SlamStats {
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
   std::string init;                    // "gt" or "vp" or "level"
+  std::string match_kernel;            // odometry = features: the descriptor matcher's kernel on this CPU (avx512 | scalar)
 };
 
 }  // namespace popslam

@@ -367,6 +367,7 @@ SlamSystem::SlamSystem(const Camera& cam, SlamOptions opt) {
   if (!cam.is_standard()) throw Error("SlamSystem needs a standard camera (fy > 0, no distortion)");
   opt.check();
   impl_ = std::make_unique<Impl>(cam, std::move(opt));
+  if (impl_->opt.odometry == "features") impl_->stats.match_kernel = automatic_match_kernel();
 }
 
 SlamSystem::~SlamSystem() = default;
