@@ -418,11 +418,11 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       // The planes the previous keyframe's features lie on, in its camera
       // at its current estimate: its own re-popped measurements, or the
       // landmarks they were associated with (several keyframes' estimate).
-      const SE3& T_prev_world = m.graph.pose(prev.pose);
+      const SE3& T_world_prev = m.graph.pose(prev.pose);
       for (std::size_t i = 0; i < prev.planes.size(); ++i) {
         const int lm = i < prev.landmark.size() ? prev.landmark[i] : -1;
         if (m.opt.odometry_depth == "landmarks" && lm >= 0 && m.map.at(lm).plane_world.coeffs().allFinite())
-          planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_prev_world));
+          planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_world_prev));
         else
           planes_cam.push_back(prev.planes[i].plane_cam);
       }
