@@ -14,7 +14,7 @@ namespace popslam {
 enum class MatchKernel {
   automatic,  // avx512 where the CPU has it, else scalar
   scalar,     // one candidate at a time, popcnt where the CPU has it
-  avx512,     // eight candidates at a time (AVX-512 F/VL/BW + VPOPCNTDQ)
+  avx512,     // eight candidates at a time (AVX-512 F, VL and VPOPCNTDQ)
 };
 
 /// Whether this CPU can run the kernel (automatic and scalar: always).

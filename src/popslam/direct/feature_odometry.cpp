@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <random>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
