@@ -419,7 +419,7 @@ plane_noise:
   # offset sigma at zero distance [m]
   offset0: 0.02
   # offset sigma growth per squared metre of distance (~ pitch sigma / camera height) [1/m]
-  offset_per_m2: 0.01
+  offset_per_m2: 0.02
   # distances are clamped to at least this [m]
   min_distance: 0.5
   # distances are clamped to at most this [m]

@@ -142,7 +142,17 @@ struct SlamOptions {
   }();
   AssociationOptions association;
   PlaneGraphOptions backend;
-  PlaneNoiseOptions plane_noise;
+  // The SLAM pops walls up at its own attitude estimate, held by the
+  // vanishing points (gravity error 0.8 deg median on TUM cabinet,
+  // popup-eval), not at a ground-truth one: a pitch sigma / height of
+  // 0.02 (1.1 deg at 1 m) instead of the back end's 0.01. Measured with
+  // slam_figures --wide, 0.01 / 0.015 / 0.02 / 0.03: real mean ATE 14.7 /
+  // 14.1 / 13.2 / 13.6 %, synthetic 4.0 / 3.9 / 3.9 / 4.1 %.
+  PlaneNoiseOptions plane_noise = [] {
+    PlaneNoiseOptions n;
+    n.offset_per_m2 = 0.02;
+    return n;
+  }();
   MotionOptions motion;
   FeatureOdometryOptions features;
   PhotometricAlignmentOptions photometric;
