@@ -427,7 +427,9 @@ plane_noise:
 # constant-velocity motion model and gauge priors
 motion:
   # std of the constant-velocity odometry factor, translation [m per keyframe]
-  sigma_translation: 0.29999999999999999
+  sigma_translation: 0.14999999999999999
+  # the same at the second keyframe, where no velocity is known yet (the factor says: no motion) [m]
+  first_motion_sigma_translation: 0.29999999999999999
   # std of the constant-velocity odometry factor, rotation [deg per keyframe]
   sigma_rotation_deg: 10
   # std of the prior on the first pose, translation [m]

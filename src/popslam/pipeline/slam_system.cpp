@@ -94,7 +94,7 @@ struct KeyframeData {
 
 void MotionOptions::check() const {
   auto pos = [](double x) { return std::isfinite(x) && x > 0; };
-  if (!pos(sigma_translation) || !pos(sigma_rotation_deg) || !pos(first_pose_sigma_translation) ||
+  if (!pos(sigma_translation) || !pos(first_motion_sigma_translation) || !pos(sigma_rotation_deg) || !pos(first_pose_sigma_translation) ||
       !pos(first_pose_sigma_rotation_deg) || !pos(ground_prior_sigma_deg) || !pos(ground_prior_sigma_offset))
     throw Error("motion options: every sigma must be > 0");
   if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
@@ -655,7 +655,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   } else {
     // The motion model's relative motion (the same as the prediction's).
     const SE3 vel = m.graph.pose(m.kfs.back().pose).inverse() * m.predict(k);
-    const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.sigma_translation),
+    // At the second keyframe there is no velocity yet: "no motion" is a
+    // guess, not a constant-velocity prediction.
+    const double st = k == 1 ? m.opt.motion.first_motion_sigma_translation : m.opt.motion.sigma_translation;
+    const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(st),
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }

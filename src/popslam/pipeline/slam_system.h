@@ -64,7 +64,14 @@ namespace popslam {
 /// Motion model: the odometry factor between consecutive keyframes carries
 /// the constant-velocity prediction with these standard deviations.
 struct MotionOptions {
-  double sigma_translation = 0.3;
+  // The constant-velocity prediction's error against the GT motion on TUM
+  // cabinet: 0.11 m RMS (3D) per keyframe, 0.17 m at every 2nd keyframe,
+  // i.e. 0.07-0.10 m per axis; 0.3 let one far wall's pop-up move a pose
+  // by 0.3 m. slam_figures --wide, 0.3 / 0.15 / 0.1: real mean ATE 13.2 /
+  // 12.6 / 12.9 %, synthetic 3.9 / 3.8 / 3.9 %; 0.15 with 0.3 at the second
+  // keyframe (no velocity yet): 12.5 / 3.7 %.
+  double sigma_translation = 0.15;
+  double first_motion_sigma_translation = 0.3;
   double sigma_rotation_deg = 10.0;
   double first_pose_sigma_translation = 0.001;
   double first_pose_sigma_rotation_deg = 0.05;
@@ -78,6 +85,7 @@ struct MotionOptions {
   template <class V>
   void visit(V& v) {
     v("sigma_translation", sigma_translation, "std of the constant-velocity odometry factor, translation [m per keyframe]");
+    v("first_motion_sigma_translation", first_motion_sigma_translation, "the same at the second keyframe, where no velocity is known yet (the factor says: no motion) [m]");
     v("sigma_rotation_deg", sigma_rotation_deg, "std of the constant-velocity odometry factor, rotation [deg per keyframe]");
     v("first_pose_sigma_translation", first_pose_sigma_translation, "std of the prior on the first pose, translation [m]");
     v("first_pose_sigma_rotation_deg", first_pose_sigma_rotation_deg, "std of the prior on the first pose, rotation [deg]");
