@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -171,6 +172,11 @@ TEST(SlamSystem, RejectsBadSetup) {
   SlamOptions d;
   d.odometry_depth = "map";  // keyframe | landmarks
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), d), Error);
+  for (const double bad : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    SlamOptions m;
+    m.motion.first_motion_sigma_translation = bad;
+    EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), m), Error) << bad;
+  }
   // init = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.init = "gt";
