@@ -94,8 +94,9 @@ struct KeyframeData {
 
 void MotionOptions::check() const {
   auto pos = [](double x) { return std::isfinite(x) && x > 0; };
-  if (!pos(sigma_translation) || !pos(first_motion_sigma_translation) || !pos(sigma_rotation_deg) || !pos(first_pose_sigma_translation) ||
-      !pos(first_pose_sigma_rotation_deg) || !pos(ground_prior_sigma_deg) || !pos(ground_prior_sigma_offset))
+  if (!pos(sigma_translation) || !pos(first_motion_sigma_translation) || !pos(sigma_rotation_deg) ||
+      !pos(first_pose_sigma_translation) || !pos(first_pose_sigma_rotation_deg) || !pos(ground_prior_sigma_deg) ||
+      !pos(ground_prior_sigma_offset))
     throw Error("motion options: every sigma must be > 0");
   if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
   if (!(height_prior_sigma >= 0 && std::isfinite(height_prior_sigma)))
