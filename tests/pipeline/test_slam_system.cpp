@@ -442,7 +442,8 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
 
 // The main job on real data with the default configuration: TUM fr3/cabinet,
 // every frame a keyframe, classical segmentation, from the first GT pose.
-// Measured 0.35 m ATE over the 8.27 m path (4.2 %; the paper's system on a
+// Measured 0.20 m ATE over the 8.27 m path (2.4 %; 0.35 m before the
+// session-10 noise values; the paper's system on a
 // different TUM sequence: 3.9 %); before the vanishing-point rotation and
 // height priors it was 15 %, and the failure modes seen while choosing them
 // (a PnP on wrong-depth points repeated by the motion model, height drift)
@@ -473,6 +474,14 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   // Which matcher kernel ran, so timings from different CPUs can be compared.
   EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
   EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 15);  // fewer: the odometry broke (EPnP gave 20)
+  // Each odometry factor against the GT relative motion: measured 0.042 m
+  // RMS over the feature odometry's 24, 0.098 m over the motion model's 33.
+  // The odometry must beat the model it replaces.
+  const auto& me = st["motion_error_vs_gt"];
+  EXPECT_EQ(me["features"]["count"].get<int>(), st["keyframes_feature_odometry"].get<int>());
+  EXPECT_EQ(me["features"]["count"].get<int>() + me["motion_model"]["count"].get<int>(), 57);
+  EXPECT_LT(me["features"]["rms_translation_m"].get<double>(), me["motion_model"]["rms_translation_m"].get<double>());
+  EXPECT_GT(me["motion_model"]["rms_translation_m"].get<double>(), 0.0);
 }
 
 // odometry_depth: landmarks (the previous keyframe's features take their

@@ -1,6 +1,7 @@
 #include "popslam/pipeline/outputs.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -126,6 +127,20 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"degenerate_landmarks", s.degenerate_landmarks},
                          {"init", s.init},
                          {"match_kernel", s.match_kernel}};
+  if (!s.motion_error_vs_gt.empty()) {
+    nlohmann::json me = nlohmann::json::object();
+    const auto rms = [](const std::vector<double>& v) {
+      double ss = 0;
+      for (double x : v) ss += x * x;
+      return v.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(v.size()));
+    };
+    for (const auto& [source, e] : s.motion_error_vs_gt)
+      me[source] = {{"count", e.translation_m.size()},
+                    {"rms_translation_m", rms(e.translation_m)},
+                    {"median_translation_m", summarize(e.translation_m).median},
+                    {"rms_rotation_deg", rms(e.rotation_deg)}};
+    root["motion_error_vs_gt"] = me;
+  }
   auto os = open_out(path);
   os << root.dump(1) << "\n";
 }

@@ -35,6 +35,16 @@ struct SlamStats {
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
   std::string init;                    // "gt" or "vp" or "level"
   std::string match_kernel;            // odometry = features: the descriptor matcher's kernel on this CPU (avx512 | scalar)
+  /// Where consecutive keyframes have GT poses: the error of the motion the
+  /// odometry factor between them carries (T_prev_cur of the feature
+  /// odometry, the file or the direct alignment, else the motion model's)
+  /// against the GT relative motion, by source ("features", "photometric",
+  /// "file", "motion_model"). Judges the odometry apart from the graph,
+  /// whose ATE moves with single associations.
+  struct MotionErrors {
+    std::vector<double> translation_m, rotation_deg;
+  };
+  std::map<std::string, MotionErrors> motion_error_vs_gt;
 };
 
 }  // namespace popslam

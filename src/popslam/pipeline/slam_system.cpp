@@ -88,6 +88,7 @@ struct KeyframeData {
   cv::Mat gray;                     // photometric_fallback: the image (newest keyframe only)
   std::optional<SE3> T_odom_cam;    // odometry = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
+  std::optional<SE3> T_world_cam_gt;  // for SlamStats::motion_error_vs_gt
 };
 
 }  // namespace
@@ -411,6 +412,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   std::optional<OdometryEstimate> odo;
   std::vector<cv::DMatch> matches;  // previous keyframe -> this one (odometry and rotation arbitration)
   std::string odo_rejection;        // why a feature odometry estimate was not used
+  std::string odo_source;           // features | file | photometric, when odo is set
   if (m.opt.odometry == "features" && !gray.empty()) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
@@ -434,7 +436,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}{}", k, e.matches, e.with_depth,
                     e.ok ? e.inliers : e.ransac_inliers, e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
       if (e.ok)
-        odo = e;
+        odo = e, odo_source = "features";
       else
         odo_rejection = e.failure;
     }
@@ -446,7 +448,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     e.T_prev_cur = m.kfs.back().T_odom_cam->inverse() * *f.T_odom_cam;
     e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_translation),
                                         Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_rotation_deg * kDeg));
-    if (finite_pose(e.T_prev_cur)) odo = e;
+    if (finite_pose(e.T_prev_cur)) odo = e, odo_source = "file";
   }
   r.odometry_ok = odo.has_value();
   r.ms_odometry = ms_since(t0);
@@ -556,7 +558,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.photometric_sigma_translation),
                                           Eigen::Vector3d::Constant(m.opt.photometric_sigma_rotation_deg * kDeg));
       if (finite_pose(e.T_prev_cur)) {
-        odo = e;
+        odo = e, odo_source = "photometric";
         T_pred = T_prev * e.T_prev_cur;
         r.odometry_ok = true;
         ++m.stats.keyframes_photometric_odometry;
@@ -647,15 +649,19 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // 5. Graph.
   t0 = std::chrono::steady_clock::now();
   kf.pose = m.graph.add_pose(T_pred, f.timestamp);
+  kf.T_world_cam_gt = f.T_world_cam_gt;
+  std::optional<SE3> T_prev_cur_factor;  // what the odometry factor to the previous keyframe says
   if (k == 0) {
     const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_translation),
                                              Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_rotation_deg * kDeg));
     m.graph.add_pose_prior(kf.pose, T_pred, L);
   } else if (odo) {
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, odo->T_prev_cur, odo->sqrt_info);
+    T_prev_cur_factor = odo->T_prev_cur;
   } else {
     // The motion model's relative motion (the same as the prediction's).
     const SE3 vel = m.graph.pose(m.kfs.back().pose).inverse() * m.predict(k);
+    T_prev_cur_factor = vel;
     // At the second keyframe there is no velocity yet: "no motion" is a
     // guess, not a constant-velocity prediction.
     const double st = k == 1 ? m.opt.motion.first_motion_sigma_translation : m.opt.motion.sigma_translation;
@@ -664,6 +670,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
   if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
+  if (T_prev_cur_factor && f.T_world_cam_gt && m.kfs.back().T_world_cam_gt) {
+    const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
+    auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
+    e.translation_m.push_back((T_prev_cur_factor->translation() - G.translation()).norm());
+    e.rotation_deg.push_back(Eigen::AngleAxisd(T_prev_cur_factor->rotation().transpose() * G.rotation()).angle() / kDeg);
+  }
   if (m.opt.motion.height_prior_sigma > 0 && k > 0) {
     // Error Log(P^-1 T) has rho ~ R_P^T (t - t_P): its world-z part is row 2 of R_P.
     const double h0 = m.graph.pose(m.kfs.front().pose).translation().z();

@@ -217,7 +217,7 @@ struct FrameInput {
   std::string stem;          // rgb file name without extension (output names)
   cv::Mat rgb;               // 8-bit BGR
   cv::Mat ground_mask;       // optional CV_8U 255 = ground (masks backend)
-  std::optional<SE3> T_world_cam_gt;  // used only for init = gt on the first keyframe
+  std::optional<SE3> T_world_cam_gt;  // init = gt on the first keyframe; SlamStats::motion_error_vs_gt; debug logs
   std::optional<SE3> T_odom_cam;      // odometry = file: this frame's pose in the odometry's own world frame
 };
 
