@@ -435,10 +435,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       r.odometry_inliers = e.inliers;
       spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}{}", k, e.matches, e.with_depth,
                     e.ok ? e.inliers : e.ransac_inliers, e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
-      if (e.ok)
-        odo = e, odo_source = "features";
-      else
+      if (e.ok) {
+        odo = e;
+        odo_source = "features";
+      } else {
         odo_rejection = e.failure;
+      }
     }
   }
   if (m.opt.odometry == "file" && k > 0 && f.T_odom_cam && m.kfs.back().T_odom_cam) {
@@ -448,7 +450,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     e.T_prev_cur = m.kfs.back().T_odom_cam->inverse() * *f.T_odom_cam;
     e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_translation),
                                         Eigen::Vector3d::Constant(m.opt.odometry_file_sigma_rotation_deg * kDeg));
-    if (finite_pose(e.T_prev_cur)) odo = e, odo_source = "file";
+    if (finite_pose(e.T_prev_cur)) {
+      odo = e;
+      odo_source = "file";
+    }
   }
   r.odometry_ok = odo.has_value();
   r.ms_odometry = ms_since(t0);
@@ -558,7 +563,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.photometric_sigma_translation),
                                           Eigen::Vector3d::Constant(m.opt.photometric_sigma_rotation_deg * kDeg));
       if (finite_pose(e.T_prev_cur)) {
-        odo = e, odo_source = "photometric";
+        odo = e;
+        odo_source = "photometric";
         T_pred = T_prev * e.T_prev_cur;
         r.odometry_ok = true;
         ++m.stats.keyframes_photometric_odometry;
