@@ -1,12 +1,12 @@
 #include "popslam/pipeline/outputs.h"
 
 #include <algorithm>
-#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/eval/error_stats.h"
 
 namespace popslam {
 
@@ -129,16 +129,13 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"match_kernel", s.match_kernel}};
   if (!s.motion_error_vs_gt.empty()) {
     nlohmann::json me = nlohmann::json::object();
-    const auto rms = [](const std::vector<double>& v) {
-      double ss = 0;
-      for (double x : v) ss += x * x;
-      return v.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(v.size()));
-    };
-    for (const auto& [source, e] : s.motion_error_vs_gt)
-      me[source] = {{"count", e.translation_m.size()},
-                    {"rms_translation_m", rms(e.translation_m)},
-                    {"median_translation_m", summarize(e.translation_m).median},
-                    {"rms_rotation_deg", rms(e.rotation_deg)}};
+    for (const auto& [source, e] : s.motion_error_vs_gt) {
+      const ErrorStats t = compute_error_stats(e.translation_m), r = compute_error_stats(e.rotation_deg);
+      me[source] = {{"count", t.count},
+                    {"rms_translation_m", t.rmse},
+                    {"median_translation_m", t.median},
+                    {"rms_rotation_deg", r.rmse}};
+    }
     root["motion_error_vs_gt"] = me;
   }
   auto os = open_out(path);

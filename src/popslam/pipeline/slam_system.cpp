@@ -675,13 +675,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
-  if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
   if (T_prev_cur_factor && f.T_world_cam_gt && m.kfs.back().T_world_cam_gt) {
     const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
     auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
     e.translation_m.push_back((T_prev_cur_factor->translation() - G.translation()).norm());
     e.rotation_deg.push_back(Eigen::AngleAxisd(T_prev_cur_factor->rotation().transpose() * G.rotation()).angle() / kDeg);
   }
+  if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
   if (m.opt.motion.height_prior_sigma > 0 && k > 0) {
     // Error Log(P^-1 T) has rho ~ R_P^T (t - t_P): its world-z part is row 2 of R_P.
     const double h0 = m.graph.pose(m.kfs.front().pose).translation().z();
