@@ -32,6 +32,8 @@ manhattan:
 vp_rotation_sigma_deg: 1
 # ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)
 vp_rotation_gate_deg: 30
+# a vanishing-point rotation farther than vp_rotation_agree_deg from the prediction needs this many segments on each of its three axes (0 = off)
+vp_rotation_far_min_segments: 2
 # a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]
 vp_rotation_agree_deg: 5
 # segments needed on the horizontal vanishing points for the yaw to count
@@ -146,6 +148,16 @@ segment:
     jump_cost: 12
     # colour model re-estimations from the DP labelling (>= 1)
     iterations: 2
+    # contact strips: a run ending at a weak step climbs at most this many work rows of smooth floor-chroma pixels to a strong edge (0 = off)
+    climb_max_rows: 16
+    # ... kept only in runs of at least this many adjacent work columns
+    climb_min_columns: 3
+    # ... the climbed rows' normalised vertical step stays at or below this
+    climb_smooth: 0.29999999999999999
+    # ... and the edge it ends at (and the run's weak start) is judged by this normalised step
+    climb_edge: 0.59999999999999998
+    # ... climbed pixels within this Lab a, b distance of the floor's mean chroma
+    climb_chroma_tolerance: 8
     # bound the floor by the horizon when camera and T_world_cam are given
     use_horizon: true
     # floor starts this far below the horizon [px, full resolution]

@@ -3,7 +3,7 @@
 # (no alignment, from the first ground-truth pose) as metres and % of the GT
 # path, and the map's depth and plane-normal errors against the GT depth.
 #
-#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide]
+#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide | --wider]
 #
 # Sets: synthetic room / office / corridor-turns (150 frames, keyframe every
 # 5; seed 1 and the held-out seed 11, plus loop60 600 frames at seed 11), TUM
@@ -12,7 +12,12 @@
 # sequences started at other frames (cabinet every 2nd from frame 1, every
 # 3rd from frames 0-2; ICL every 3rd from frames 1-2), so that a change is
 # not judged on one run of a system whose runs move with single settings,
-# and prints the mean % of path over the real runs. Needs build/apps/popslam and
+# and prints the mean % of path over the real runs. --wider adds more still:
+# cabinet every 1st from frames 1-3, every 2nd from 2-3, every 3rd from 3-5,
+# and synthetic seeds 2-5 (18 real runs, 19 synthetic): session 11 found the
+# ten --wide runs flattering (cabinet every frame 2.4 % from frame 0 but 8.4
+# and 10.5 % from frames 1 and 2; synthetic rooms of seeds 2-5 17-55 %).
+# Needs build/apps/popslam and
 # ../shared/data (POPSLAM_SHARED_DIR overrides). Prints one line per run.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -22,13 +27,15 @@ work="${TMPDIR:-/tmp}/popslam_slam_figures"
 config=""
 quick=0
 wide=0
+wider=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) config="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --quick) quick=1; shift ;;
     --wide) wide=1; shift ;;
-    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick] [--wide]" >&2; exit 2 ;;
+    --wider) wide=1; wider=1; shift ;;
+    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick] [--wide | --wider]" >&2; exit 2 ;;
   esac
 done
 [ -x "$bin" ] || { echo "error: $bin not built (cmake --build build)" >&2; exit 2; }
@@ -58,9 +65,13 @@ run_synth() {  # preset frames seed
   [ -f "$d/groundtruth.txt" ] || "$bin" synth --preset "$p" --frames "$n" --seed "$s" --out "$d" > /dev/null 2>&1
   "$bin" run --dataset "$d" --camera "$d/calib.yaml" --masks "$d/masks" --init-from-gt --keyframe-every 5 \
     "${cfg[@]}" --out "$work/out_s${s}_$p" --no-progress > "$work/out_s${s}_$p.log" 2>&1
-  echo "synth seed $s $p: ATE $(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt") | $(map_figures "$d" "$d/calib.yaml" "$work/out_s${s}_$p")"
+  local a
+  a=$(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt")
+  synth_pct+=("$(echo "$a" | awk '{print $3}')")
+  echo "synth seed $s $p: ATE $a | $(map_figures "$d" "$d/calib.yaml" "$work/out_s${s}_$p")"
 }
 
+synth_pct=()
 real_pct=()
 run_real() {  # name folder camera every [first]
   local first=${5:-0}
@@ -79,6 +90,11 @@ if [ "$quick" = 0 ]; then
     for p in room office corridor-turns; do run_synth "$p" 150 "$s"; done
   done
   run_synth loop60 600 11
+  if [ "$wider" = 1 ]; then
+    for s in 2 3 4 5; do
+      for p in room office corridor-turns; do run_synth "$p" 150 "$s"; done
+    done
+  fi
 fi
 run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 1
 run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2
@@ -88,5 +104,13 @@ if [ "$wide" = 1 ]; then
   run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2 1
   for f in 0 1 2; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 3 "$f"; done
   for f in 1 2; do run_real icl icl_office_kt3 icl 3 "$f"; done
+fi
+if [ "$wider" = 1 ]; then
+  for f in 1 2 3; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 1 "$f"; done
+  for f in 2 3; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2 "$f"; done
+  for f in 3 4 5; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 3 "$f"; done
+fi
+if [ "${#synth_pct[@]}" -gt 0 ]; then
+  printf '%s\n' "${synth_pct[@]}" | awk '{s += $1; n++} END {printf "synthetic runs: %d, mean ATE %.1f %% of path\n", n, s / n}'
 fi
 printf '%s\n' "${real_pct[@]}" | awk '{s += $1; n++} END {printf "real runs: %d, mean ATE %.1f %% of path\n", n, s / n}'

@@ -461,8 +461,8 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
   EXPECT_LT(pe.mean_angle_deg, 4.0);
   // stats.json accounts for every keyframe after the first: feature odometry
-  // used, or the reason it was not (measured 26 used; 24 too few RANSAC
-  // inliers, 5 too few matches with depth, 2 contradicted by the VPs).
+  // used, or the reason it was not (measured 31 used; 21 too few RANSAC
+  // inliers, 2 too few matches with depth, 3 contradicted by the VPs).
   std::ifstream is(out / "stats.json");
   const auto st = nlohmann::json::parse(is);
   int rejected = 0;
@@ -473,9 +473,12 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
   // Which matcher kernel ran, so timings from different CPUs can be compared.
   EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
-  EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 15);  // fewer: the odometry broke (EPnP gave 20)
-  // Each odometry factor against the GT relative motion: measured 0.042 m
-  // RMS over the feature odometry's 24, 0.098 m over the motion model's 33.
+  // 31 measured; 24 before the floor reached the cabinet's base (the
+  // contact-strip climb, segment/classical_segmenter.h), whose faces give
+  // depth on keyframes 13-21; EPnP gave 20.
+  EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 28);
+  // Each odometry factor against the GT relative motion: measured 0.036 m
+  // RMS over the feature odometry's 31, 0.084 m over the motion model's 26.
   // The odometry must beat the model it replaces.
   const auto& me = st["motion_error_vs_gt"];
   EXPECT_EQ(me["features"]["count"].get<int>(), st["keyframes_feature_odometry"].get<int>());
@@ -486,7 +489,7 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
 
 // odometry_depth: landmarks (the previous keyframe's features take their
 // depth from the landmark planes, not its own pop-up) on the same run:
-// measured 0.42 m (5.0 %), the feature odometry used on 24 keyframes; the
+// measured 0.17 m (2.1 %), the feature odometry used on 31 keyframes; the
 // bounds are the default's above.
 TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
@@ -502,6 +505,33 @@ TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
   std::ifstream is(out / "stats.json");
   EXPECT_GE(nlohmann::json::parse(is)["keyframes_feature_odometry"].get<int>(), 15);
+}
+
+// Synthetic room, seed 2 (the sequence `popslam synth --preset room --frames
+// 150 --seed 2` writes), every 5th frame. Its walls are bare: keyframe 5's
+// vanishing points rest on 4 / 1 / 5 segments and put the camera 37 deg off
+// its true rotation, 29 deg from the prediction; with too few matches to
+// arbitrate, that rotation was taken and the run was lost (2.0 m ATE, 41 %
+// of the path). A rotation that far from the prediction now needs two
+// segments on every axis: measured 0.07 m. 0.3 m is the scale of the other
+// synthetic runs' worst errors (corridor-turns seed 11, 0.33 m).
+TEST(RunSequence, SyntheticRoomSparseVanishingPointsDoNotTurnTheCamera) {
+  const auto dir = std::filesystem::temp_directory_path() / "popslam_test_room_seed2";
+  std::filesystem::remove_all(dir);
+  synth::SynthOptions so;
+  so.trajectory.frames = 150;
+  so.trajectory.seed = so.render.seed = 2;
+  synth::render_to_folder(synth::preset_scene("room"), so, (dir / "seq").string());
+  const auto run = [&](const std::string& name, int min_segments) {
+    RunConfig cfg = gt_start_run((dir / "seq").string(), (dir / "seq" / "calib.yaml").string(), dir / name, 5);
+    cfg.masks = (dir / "seq" / "masks").string();
+    cfg.config = (dir / (name + ".yaml")).string();
+    std::ofstream(cfg.config) << "vp_rotation_far_min_segments: " << min_segments << "\n";
+    run_sequence(cfg);
+    return run_ate(dir / name).stats.rmse;
+  };
+  EXPECT_LT(run("default", SlamOptions{}.vp_rotation_far_min_segments), 0.3);
+  EXPECT_GT(run("off", 0), 1.0);
 }
 
 // A keyframe's support: run-length encoding of its landmark ids and the depth

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -128,6 +129,66 @@ TEST(Classical, FloorBehindOccluderIsAdded) {
   EXPECT_LT(cv::countNonZero(segment_floor_classical(img, opt).mask(behind)), 0.05 * behind.area());
 }
 
+// A box standing on the floor with a contact shadow at its base: the floor
+// darkens over the 40 rows below the box to half its lightness (same
+// chroma). The colour model calls the dark rows "other", so the run stops
+// at a weak step inside the shadow; the climb carries it through the
+// smooth shadow to the box's bottom edge (row 400), the ground-wall edge.
+TEST(Classical, ContactShadowClimbsToTheObjectsBase) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(205, 210, 215));
+  img(cv::Rect(0, 200, 640, 280)).setTo(cv::Scalar(140, 145, 150));
+  img(cv::Rect(220, 260, 200, 140)).setTo(cv::Scalar(40, 60, 150));
+  for (int y = 400; y < 440; ++y) {
+    const double f = 0.5 + 0.4 * (y - 400) / 40.0;
+    img(cv::Rect(200, y, 240, 1)).setTo(cv::Scalar(140 * f, 145 * f, 150 * f));
+  }
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
+  img += noise;
+  const cv::Rect strip(240, 404, 160, 36);
+  ClassicalSegmenterOptions opt;
+  const ClassicalSegmentation with = segment_floor_classical(img, opt);
+  // Edge snapping at full resolution: the boundary on the box's edge to a
+  // pixel or two, the whole strip floor.
+  EXPECT_NEAR(with.boundary[320], 400.0, 2.0);
+  EXPECT_GT(cv::countNonZero(with.mask(strip)), 0.98 * strip.area());
+  opt.climb_max_rows = 0;
+  const ClassicalSegmentation without = segment_floor_classical(img, opt);
+  // Measured: the run ends 24 rows below the box, 55 % of the strip floor.
+  EXPECT_GT(without.boundary[320], 410.0);
+  EXPECT_LT(cv::countNonZero(without.mask(strip)), 0.8 * strip.area());
+  // The run ends 6 work rows (of 120) below the box: a climb limited to 2
+  // rows, which cannot reach the box's step, leaves it there.
+  opt.climb_max_rows = 2;
+  EXPECT_GT(segment_floor_classical(img, opt).boundary[320], 410.0);
+}
+
+// The same on TUM fr3/cabinet keyframe 18 (GT pose hint): the floor just in
+// front of the cabinet is shaded, the run stopped ~40 px short of its base
+// and no wall was popped. With the climb the boundary in the cabinet's
+// columns (x 280..400) is its bottom edge, rows ~312..336 (measured median
+// 325 with, 366 without); the frame's floor IoU rises 0.963 -> 0.987.
+TEST(Classical, CabinetBaseIsTheBoundaryOnRealData) {
+  const auto tum = load_depth_gt_samples(POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes");
+  ASSERT_EQ(tum.size(), 58u);
+  const SegmentationSample& s = tum[18];
+  ASSERT_TRUE(s.hints.camera && s.hints.T_world_cam);
+  const auto median_boundary = [&](const ClassicalSegmenterOptions& opt, double* iou) {
+    const ClassicalSegmentation r = segment_floor_classical(s.bgr, opt, s.hints.camera, s.hints.T_world_cam);
+    *iou = mask_iou(r.mask, s.gt, s.valid);
+    std::vector<double> b(r.boundary.begin() + 280, r.boundary.begin() + 400);
+    std::nth_element(b.begin(), b.begin() + 60, b.end());
+    return b[60];
+  };
+  ClassicalSegmenterOptions opt;
+  double iou_with = 0, iou_without = 0;
+  EXPECT_LT(median_boundary(opt, &iou_with), 335.0);
+  opt.climb_max_rows = 0;
+  EXPECT_GT(median_boundary(opt, &iou_without), 355.0);
+  EXPECT_GT(iou_with, iou_without + 0.01);
+}
+
 TEST(SegmentationDataset, LabelledFolderGetsCameraWhereSizesMatch) {
   SegmentDatasetOptions o;
   o.camera = "tum-fr3";  // 640x480: fits rgb_0115/0185/0700, not rgb_0050 (640x512)
@@ -219,7 +280,7 @@ TEST(Classical, RealDataIoURegression) {
   ASSERT_EQ(tum.size(), 58u);
   const SegmentationScore t = evaluate_segmentation(*seg, tum, "tum");
   EXPECT_EQ(t.n_failed, 0);
-  EXPECT_GT(t.mean_iou, 0.89);
+  EXPECT_GT(t.mean_iou, 0.90);  // measured 0.917 (0.911 before the contact-strip climb)
   for (const auto& f : t.frames) {
     EXPECT_TRUE(std::isfinite(f.iou));
     EXPECT_GE(f.iou, 0.0);

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
@@ -502,7 +503,14 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     // that came from an odometry is kept.
     if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
       const KeyframeData& prev = m.kfs.back();
-      if (static_cast<int>(matches.size()) >= kMinArbitrationMatches) {
+      std::array<int, 3> per_axis{0, 0, 0};
+      for (int a : vp.assignment)
+        if (a >= 0 && a < 3) ++per_axis[static_cast<std::size_t>(a)];
+      if (*std::min_element(per_axis.begin(), per_axis.end()) < m.opt.vp_rotation_far_min_segments) {
+        spdlog::debug("kf {} vp rotation far from the prediction on {} / {} / {} segments: refused", k, per_axis[0],
+                      per_axis[1], per_axis[2]);
+        R.reset();
+      } else if (static_cast<int>(matches.size()) >= kMinArbitrationMatches) {
         const Eigen::Matrix3d R_prev = m.graph.pose(prev.pose).rotation();
         const int s_vp = epipolar_support(m.cam, prev.features, features, matches, R->transpose() * R_prev, m.opt.features);
         const int s_pred = epipolar_support(m.cam, prev.features, features, matches,

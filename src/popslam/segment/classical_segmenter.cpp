@@ -16,6 +16,10 @@ void ClassicalSegmenterOptions::check() const {
     throw Error("segment.classical: floor_uniform must be in (0, 1), other_uniform in (0, 1]");
   if (!(chroma_range >= 4 && chroma_range <= 128)) throw Error("segment.classical.chroma_range must be in [4, 128]");
   if (seed_mode_blur < 0 || seed_mode_blur > 8) throw Error("segment.classical.seed_mode_blur must be in [0, 8]");
+  if (climb_max_rows < 0 || climb_max_rows > 1000) throw Error("segment.classical.climb_max_rows must be in [0, 1000]");
+  if (climb_min_columns < 1) throw Error("segment.classical.climb_min_columns must be >= 1");
+  if (!(climb_smooth >= 0 && climb_smooth <= climb_edge && climb_edge <= 1)) throw Error("segment.classical: need 0 <= climb_smooth <= climb_edge <= 1");
+  if (!(climb_chroma_tolerance >= 0)) throw Error("segment.classical.climb_chroma_tolerance must be >= 0");
   if (!(extra_min_area >= 0 && extra_min_area <= 1) || !(extra_max_texture >= 0))
     throw Error("segment.classical: extra_min_area must be in [0, 1], extra_max_texture >= 0");
   if (!(seed_flood_fraction >= 0 && seed_flood_fraction <= 1)) throw Error("segment.classical.seed_flood_fraction must be in [0, 1]");
@@ -355,6 +359,58 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
         if (v >= b[u] + 2 && llr[v * Ws + u] > 0) is_floor[v * Ws + u] = 1;
         if (v < b[u] - 2) is_other[v * Ws + u] = 1;
       }
+  }
+
+  // ---- contact strips: the floor next to an object's base is often shaded
+  // (contact shadow) or lit differently, so its colour leaves the floor
+  // model and the run stops short of the object, whose bottom edge, the
+  // ground-wall edge the pop-up needs, is then never a boundary. Where the
+  // run ends at a weak step, climb through smooth pixels of floor chroma;
+  // when the climb meets a strong edge within climb_max_rows, the run
+  // extends to it. Runs of fewer than climb_min_columns columns are undone.
+  if (opt.climb_max_rows > 0) {
+    // Mean chroma of the confident floor pixels (run interior, floor LLR).
+    double sa = 0, sb = 0, n = 0;
+    for (int u = 0; u < Ws; ++u)
+      for (int v = b[u] + 2; v < Hs; ++v)
+        if (llr[v * Ws + u] > 0) {
+          const cv::Vec3b& p = lab.at<cv::Vec3b>(v, u);
+          sa += p[1], sb += p[2], n += 1;
+        }
+    if (n > 0) {
+      sa /= n, sb /= n;
+      const auto floor_chroma = [&](int v, int u) {
+        const cv::Vec3b& p = lab.at<cv::Vec3b>(v, u);
+        return std::hypot(p[1] - sa, p[2] - sb) <= opt.climb_chroma_tolerance;
+      };
+      std::vector<int> nb_(Ws, -1);
+      for (int u = 0; u < Ws; ++u) {
+        if (b[u] >= Hs || b[u] <= 0 || g[b[u] * Ws + u] >= opt.climb_edge) continue;
+        for (int v = b[u] - 1, k = 1; v >= std::max(vmin[u], 1) && k <= opt.climb_max_rows; --v, ++k) {
+          if (g[v * Ws + u] > opt.climb_smooth) {
+            // A step begins; its peak (the Sobel response spans ~2 rows) is
+            // the boundary if strong: row p is then the first floor row.
+            int p = v;
+            for (int w = v - 1; w >= std::max(vmin[u], 1) && w >= v - 2; --w)
+              if (g[w * Ws + u] > g[p * Ws + u]) p = w;
+            if (g[p * Ws + u] >= opt.climb_edge) nb_[u] = p;
+            break;
+          }
+          if (!floor_chroma(v, u)) break;
+        }
+      }
+      for (int u = 0; u < Ws;) {
+        if (nb_[u] < 0) {
+          ++u;
+          continue;
+        }
+        int e = u;
+        while (e < Ws && nb_[e] >= 0) ++e;
+        if (e - u >= opt.climb_min_columns)
+          for (int x = u; x < e; ++x) b[x] = nb_[x];
+        u = e;
+      }
+    }
   }
 
   // ---- full resolution: interpolate, then snap to edges within the band.

@@ -28,11 +28,16 @@
 // offsets), i.e. snapped to edges. Floor seen again above an occluder (behind
 // a cabinet), which one run per column cannot hold, is added afterwards as
 // large low-texture blobs of clearly floor-like colour between the curve and
-// the horizon (extra_*). About 1.5 ms CPU at 640x480.
+// the horizon (extra_*). A run that ends at a weak step below a strong edge
+// is extended to that edge through smooth pixels of floor chroma (climb_*):
+// the contact shadow or highlight at an object's base otherwise keeps the
+// object's bottom edge, its ground-wall edge, out of the boundary (TUM
+// cabinet keyframes 13-21: no wall popped at all). About 1.5 ms CPU at
+// 640x480.
 //
 // Measured (bench_segment --eval, all frames, GT pose prior for ICL/TUM, GT
 // floor re-fitted per frame): mean floor IoU 0.60 on the corridor samples
-// (0.66 with a level-camera hint), 0.19 on ICL kt3 and 0.91 on TUM
+// (0.66 with a level-camera hint), 0.19 on ICL kt3 and 0.92 on TUM
 // fr3/cabinet. Known failures: furniture whose colour matches the floor and
 // that touches the floor run is swallowed (ICL: the dark desk front and the
 // carpet differ by only ~5-7 units in Lab a, b, i.e. share one 16-unit chroma
@@ -71,6 +76,11 @@ struct ClassicalSegmenterOptions {
   double w_smooth = 0.6;
   double jump_cost = 12.0;
   int iterations = 2;
+  int climb_max_rows = 16;
+  int climb_min_columns = 3;
+  double climb_smooth = 0.3;
+  double climb_edge = 0.6;
+  double climb_chroma_tolerance = 8.0;
   bool use_horizon = true;
   double horizon_margin_px = 2.0;
   int refine_band_px = 4;
@@ -99,6 +109,11 @@ struct ClassicalSegmenterOptions {
     v("w_smooth", w_smooth, "boundary smoothness: cost per row of change between columns (work resolution)");
     v("jump_cost", jump_cost, "truncation of the smoothness cost (allows jumps at occluders)");
     v("iterations", iterations, "colour model re-estimations from the DP labelling (>= 1)");
+    v("climb_max_rows", climb_max_rows, "contact strips: a run ending at a weak step climbs at most this many work rows of smooth floor-chroma pixels to a strong edge (0 = off)");
+    v("climb_min_columns", climb_min_columns, "... kept only in runs of at least this many adjacent work columns");
+    v("climb_smooth", climb_smooth, "... the climbed rows' normalised vertical step stays at or below this");
+    v("climb_edge", climb_edge, "... and the edge it ends at (and the run's weak start) is judged by this normalised step");
+    v("climb_chroma_tolerance", climb_chroma_tolerance, "... climbed pixels within this Lab a, b distance of the floor's mean chroma");
     v("use_horizon", use_horizon, "bound the floor by the horizon when camera and T_world_cam are given");
     v("horizon_margin_px", horizon_margin_px, "floor starts this far below the horizon [px, full resolution]");
     v("refine_band_px", refine_band_px, "full-resolution edge snapping band, +- rows [px] (0 = none)");
