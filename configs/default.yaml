@@ -158,6 +158,8 @@ segment:
     climb_edge: 0.59999999999999998
     # ... climbed pixels within this Lab a, b distance of the floor's mean chroma
     climb_chroma_tolerance: 8
+    # without a horizon, no floor in the top other_top_fraction of the rows (the non-floor seed)
+    cap_top_without_horizon: true
     # bound the floor by the horizon when camera and T_world_cam are given
     use_horizon: true
     # floor starts this far below the horizon [px, full resolution]

@@ -129,6 +129,29 @@ TEST(Classical, FloorBehindOccluderIsAdded) {
   EXPECT_LT(cv::countNonZero(segment_floor_classical(img, opt).mask(behind)), 0.05 * behind.area());
 }
 
+// Without a horizon the top rows seed the non-floor colours; the floor may
+// not claim them either. A floor-coloured door frame running up the left
+// 60 columns otherwise joins the floor run up to row 0 (corridor sample
+// rgb_0115: IoU 0.39 -> 0.45).
+TEST(Classical, FloorStaysOutOfTheTopRowsWithoutAHorizon) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(205, 210, 215));
+  img(cv::Rect(0, 200, 640, 280)).setTo(cv::Scalar(90, 100, 110));
+  img(cv::Rect(0, 0, 60, 200)).setTo(cv::Scalar(90, 100, 110));
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 4);
+  img += noise;
+  ClassicalSegmenterOptions opt;
+  const cv::Rect top(0, 0, 640, static_cast<int>(opt.other_top_fraction * 480));
+  const ClassicalSegmentation with = segment_floor_classical(img, opt);
+  ASSERT_FALSE(with.used_horizon);
+  EXPECT_EQ(cv::countNonZero(with.mask(top)), 0);
+  // The floor below is untouched: all of rows 204..480.
+  EXPECT_GT(cv::countNonZero(with.mask(cv::Rect(0, 204, 640, 276))), 0.99 * 640 * 276);
+  opt.cap_top_without_horizon = false;
+  EXPECT_GT(cv::countNonZero(segment_floor_classical(img, opt).mask(top)), 0.5 * 60 * top.height);
+}
+
 // A box standing on the floor with a contact shadow at its base: the floor
 // darkens over the 40 rows below the box to half its lightness (same
 // chroma). The colour model calls the dark rows "other", so the run stops
@@ -252,11 +275,11 @@ TEST(Classical, BadInput) {
 // minus two standard errors of the per-frame IoU (sd / sqrt(N)), i.e. how far
 // the mean may move for an equally good method on another N frames, so a real
 // regression fails while a harmless change of a few frames does not:
-//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.911, sd 0.052, SE 0.007 -> 0.89
-//   ICL kt3, 100 frames, GT pose prior:           0.190, sd 0.093, SE 0.009 -> 0.17
+//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.917, sd 0.05, SE 0.007 -> 0.90
+//   ICL kt3, 100 frames, GT pose prior:           0.186, sd 0.09, SE 0.009 -> 0.17 (set at 0.190)
 // (GT floor re-fitted per frame, DepthGtOptions::refine_per_frame.) The
 // corridor set has 4 frames (SE 0.11), too few for that rule: its bounds sit
-// 0.05 below the measured 0.604 (0.662 with a level camera 1 m up, the set's
+// 0.05 below the measured 0.643 (0.662 with a level camera 1 m up, the set's
 // documented setup) as plain regression guards. Only TUM reaches the 0.90
 // target (see classical_segmenter.h for the failure modes).
 TEST(Classical, RealDataIoURegression) {
@@ -264,7 +287,7 @@ TEST(Classical, RealDataIoURegression) {
   const std::string corridor_dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples";
   const SegmentationScore c = evaluate_segmentation(*seg, load_labelled_samples(corridor_dir), "corridor");
   EXPECT_EQ(c.n_failed, 0);
-  EXPECT_GT(c.mean_iou, 0.554);
+  EXPECT_GT(c.mean_iou, 0.59);  // 0.604 before the top rows were kept out without a horizon
   {
     // Level camera 1 m up with the intrinsics of data/README.md.
     auto s = load_labelled_samples(corridor_dir);
@@ -280,7 +303,7 @@ TEST(Classical, RealDataIoURegression) {
   ASSERT_EQ(tum.size(), 58u);
   const SegmentationScore t = evaluate_segmentation(*seg, tum, "tum");
   EXPECT_EQ(t.n_failed, 0);
-  EXPECT_GT(t.mean_iou, 0.90);  // measured 0.917 (0.911 before the contact-strip climb)
+  EXPECT_GT(t.mean_iou, 0.90);  // 0.911 before the contact-strip climb (CabinetBaseIsTheBoundaryOnRealData checks it)
   for (const auto& f : t.frames) {
     EXPECT_TRUE(std::isfinite(f.iou));
     EXPECT_GE(f.iou, 0.0);

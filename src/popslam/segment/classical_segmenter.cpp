@@ -162,6 +162,12 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     }
   }
 
+  // Without a horizon, the "other" seed is the top rows (other_top_fraction):
+  // the floor must not claim them either (a floor-coloured wall or door
+  // running up a whole column otherwise joins the floor run).
+  if (!res.used_horizon && opt.cap_top_without_horizon)
+    std::fill(vmin_full.begin(), vmin_full.end(), opt.other_top_fraction * H);
+
   // ---- work resolution
   const int Ws = std::min(opt.work_width, W);
   const int Hs = std::max(4, static_cast<int>(std::lround(double(H) * Ws / W)));

@@ -19,7 +19,8 @@
 // while allowing jumps at occluders. The floor histogram is seeded with the
 // dominant colour of the bottom-centre band (non-edge pixels within one bin
 // of its mode: the band may also hold furniture); "other" with the pixels
-// above the horizon when it is known, else the top rows. With iterations > 1
+// above the horizon when it is known, else the top rows, which the floor then
+// may not claim either (cap_top_without_horizon). With iterations > 1
 // both are re-estimated from the DP labelling (as in GrabCut). When the
 // camera and T_world_cam (z-up world, floor at z = 0) are given, the horizon
 // of the floor plane also bounds b(u). The DP runs on an image downscaled to
@@ -36,7 +37,7 @@
 // 640x480.
 //
 // Measured (bench_segment --eval, all frames, GT pose prior for ICL/TUM, GT
-// floor re-fitted per frame): mean floor IoU 0.60 on the corridor samples
+// floor re-fitted per frame): mean floor IoU 0.64 on the corridor samples
 // (0.66 with a level-camera hint), 0.19 on ICL kt3 and 0.92 on TUM
 // fr3/cabinet. Known failures: furniture whose colour matches the floor and
 // that touches the floor run is swallowed (ICL: the dark desk front and the
@@ -82,6 +83,7 @@ struct ClassicalSegmenterOptions {
   double climb_edge = 0.6;
   double climb_chroma_tolerance = 8.0;
   bool use_horizon = true;
+  bool cap_top_without_horizon = true;
   double horizon_margin_px = 2.0;
   int refine_band_px = 4;
   double refine_smooth = 0.5;
@@ -114,6 +116,7 @@ struct ClassicalSegmenterOptions {
     v("climb_smooth", climb_smooth, "... the climbed rows' normalised vertical step stays at or below this");
     v("climb_edge", climb_edge, "... and the edge it ends at (and the run's weak start) is judged by this normalised step");
     v("climb_chroma_tolerance", climb_chroma_tolerance, "... climbed pixels within this Lab a, b distance of the floor's mean chroma");
+    v("cap_top_without_horizon", cap_top_without_horizon, "without a horizon, no floor in the top other_top_fraction of the rows (the non-floor seed)");
     v("use_horizon", use_horizon, "bound the floor by the horizon when camera and T_world_cam are given");
     v("horizon_margin_px", horizon_margin_px, "floor starts this far below the horizon [px, full resolution]");
     v("refine_band_px", refine_band_px, "full-resolution edge snapping band, +- rows [px] (0 = none)");
