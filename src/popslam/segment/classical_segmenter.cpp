@@ -389,7 +389,7 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
         const cv::Vec3b& p = lab.at<cv::Vec3b>(v, u);
         return std::hypot(p[1] - sa, p[2] - sb) <= opt.climb_chroma_tolerance;
       };
-      std::vector<int> nb_(Ws, -1);
+      std::vector<int> climbed(Ws, -1);  // new first floor row per column, -1 = none
       for (int u = 0; u < Ws; ++u) {
         if (b[u] >= Hs || b[u] <= 0 || g[b[u] * Ws + u] >= opt.climb_edge) continue;
         for (int v = b[u] - 1, k = 1; v >= std::max(vmin[u], 1) && k <= opt.climb_max_rows; --v, ++k) {
@@ -399,21 +399,21 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
             int p = v;
             for (int w = v - 1; w >= std::max(vmin[u], 1) && w >= v - 2; --w)
               if (g[w * Ws + u] > g[p * Ws + u]) p = w;
-            if (g[p * Ws + u] >= opt.climb_edge) nb_[u] = p;
+            if (g[p * Ws + u] >= opt.climb_edge) climbed[u] = p;
             break;
           }
           if (!floor_chroma(v, u)) break;
         }
       }
       for (int u = 0; u < Ws;) {
-        if (nb_[u] < 0) {
+        if (climbed[u] < 0) {
           ++u;
           continue;
         }
         int e = u;
-        while (e < Ws && nb_[e] >= 0) ++e;
+        while (e < Ws && climbed[e] >= 0) ++e;
         if (e - u >= opt.climb_min_columns)
-          for (int x = u; x < e; ++x) b[x] = nb_[x];
+          for (int x = u; x < e; ++x) b[x] = climbed[x];
         u = e;
       }
     }
