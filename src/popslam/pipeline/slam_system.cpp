@@ -23,6 +23,14 @@ constexpr double kDeg = M_PI / 180.0;
 // for a two-view geometry with a margin over the 2 a translation needs).
 constexpr int kMinArbitrationMatches = 8;
 
+// Segments assigned to each Manhattan axis (x, y, vertical).
+std::array<int, 3> segments_per_axis(const VanishingPointResult& vp) {
+  std::array<int, 3> n{0, 0, 0};
+  for (int a : vp.assignment)
+    if (a >= 0 && a < 3) ++n[static_cast<std::size_t>(a)];
+  return n;
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -172,8 +180,8 @@ struct SlamSystem::Impl {
   std::optional<Eigen::Matrix3d> vp_rotation(const VanishingPointResult& vp, const Eigen::Matrix3d& R_pred, bool first,
                                              double gate_deg) {
     if (!vp.ok) return std::nullopt;
-    int horizontal = 0;
-    for (int a : vp.assignment) horizontal += (a == 0 || a == 1);
+    const std::array<int, 3> per_axis = segments_per_axis(vp);
+    const int horizontal = per_axis[0] + per_axis[1];
     if (horizontal < opt.vp_rotation_min_horizontal) return std::nullopt;
     const Eigen::Matrix3d R_mc = vp.R_world_cam;
     if (!R_world_manhattan) {
@@ -503,9 +511,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     // that came from an odometry is kept.
     if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
       const KeyframeData& prev = m.kfs.back();
-      std::array<int, 3> per_axis{0, 0, 0};
-      for (int a : vp.assignment)
-        if (a >= 0 && a < 3) ++per_axis[static_cast<std::size_t>(a)];
+      const std::array<int, 3> per_axis = segments_per_axis(vp);
       if (*std::min_element(per_axis.begin(), per_axis.end()) < m.opt.vp_rotation_far_min_segments) {
         spdlog::debug("kf {} vp rotation far from the prediction on {} / {} / {} segments: refused", k, per_axis[0],
                       per_axis[1], per_axis[2]);
