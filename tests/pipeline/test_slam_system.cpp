@@ -177,6 +177,9 @@ TEST(SlamSystem, RejectsBadSetup) {
     m.motion.first_motion_sigma_translation = bad;
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), m), Error) << bad;
   }
+  SlamOptions v;
+  v.vp_rotation_far_min_segments = -1;
+  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), v), Error);
   // init = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.init = "gt";

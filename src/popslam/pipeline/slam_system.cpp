@@ -130,6 +130,7 @@ void SlamOptions::check() const {
   if (!(vp_rotation_gate_deg > 0 && vp_rotation_gate_deg < 45))
     throw Error("slam options: vp_rotation_gate_deg must be in (0, 45)");
   if (vp_rotation_min_horizontal < 0) throw Error("slam options: vp_rotation_min_horizontal must be >= 0");
+  if (vp_rotation_far_min_segments < 0) throw Error("slam options: vp_rotation_far_min_segments must be >= 0");
   if (odometry != "features" && odometry != "constant_velocity" && odometry != "file")
     throw Error("slam options: odometry must be features, constant_velocity or file, not '" + odometry + "'");
   if (!(odometry_file_sigma_translation > 0) || !(odometry_file_sigma_rotation_deg > 0))
