@@ -2,6 +2,8 @@
 // (floor IoU, precision, recall of a ground segmenter over a dataset).
 #include <spdlog/spdlog.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -27,7 +29,7 @@ struct SegmentFileOptions {
 
 void add_segment_command(CLI::App& app) {
   struct Args {
-    std::string dataset, config, seg = "classical", masks, masks_prefix, onnx;
+    std::string dataset, config, seg = "classical", masks, masks_prefix, onnx, overlays;
     SegmentDatasetOptions data;
     bool no_prior = false, json = false;
   };
@@ -54,6 +56,8 @@ void add_segment_command(CLI::App& app) {
                   "labelled folders: hint a level camera this high above the floor [m] (needs --camera; 0 = none)");
   cmd->add_option("--max-frames", a->data.max_frames, "score at most this many frames (0 = all)");
   cmd->add_flag("--json", a->json, "print one JSON object instead of text lines");
+  cmd->add_option("--overlays", a->overlays,
+                  "write overlay_<frame>.png here: prediction green, missed GT floor red, false floor blue");
   cmd->callback([a] {
     SegmentFileOptions file;
     load_options(a->config, file);
@@ -70,7 +74,17 @@ void add_segment_command(CLI::App& app) {
     auto seg = make_ground_segmenter(opt);
     std::filesystem::path p = std::filesystem::path(a->dataset).lexically_normal();
     if (p.filename().empty()) p = p.parent_path();  // "dir/"
-    const SegmentationScore s = evaluate_segmentation(*seg, samples, p.filename().string());
+    SegmentationFrameCallback on_frame;
+    if (!a->overlays.empty()) {
+      std::filesystem::create_directories(a->overlays);
+      on_frame = [dir = a->overlays](const SegmentationSample& smp, const cv::Mat& pred, const FrameSegmentationScore&) {
+        const cv::Mat shown = pred.empty() ? cv::Mat(smp.gt.size(), CV_8U, cv::Scalar(0)) : pred;
+        const std::string out = (std::filesystem::path(dir) / ("overlay_" + smp.name + ".png")).string();
+        if (!cv::imwrite(out, draw_segmentation_overlay(smp.bgr, shown, smp.gt, smp.valid)))
+          throw InputError(out, 0, "cannot write");
+      };
+    }
+    const SegmentationScore s = evaluate_segmentation(*seg, samples, p.filename().string(), on_frame);
     std::cout << segmentation_report(s, seg->name(), a->json);
   });
 }

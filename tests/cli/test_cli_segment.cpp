@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 
@@ -46,6 +48,23 @@ TEST(CliSegment, LabelMasksAgainstThemselvesScoreOne) {
   EXPECT_DOUBLE_EQ(j["mean_recall"].get<double>(), 1.0);
   ASSERT_EQ(j["per_frame"].size(), 4u);
   EXPECT_EQ(j["per_frame"][0]["name"], "rgb_0050");
+  // --overlays writes the library's overlay of every frame (here of a
+  // prediction equal to the GT).
+  const fs::path ov = testing::cli_temp_root() / "seg_overlays";
+  fs::remove_all(ov);
+  const CliRun w = run("eval-segment --dataset " + quote(dir) + " --masks " + quote(dir) +
+                       " --masks-prefix label_ --overlays " + quote(ov.string()));
+  ASSERT_EQ(w.code, 0) << w.err;
+  const auto samples = load_labelled_samples(dir);
+  ASSERT_EQ(samples.size(), 4u);
+  for (const auto& smp : samples) {
+    const cv::Mat got = cv::imread((ov / ("overlay_" + smp.name + ".png")).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(got.empty()) << smp.name;
+    const cv::Mat want = draw_segmentation_overlay(smp.bgr, smp.gt, smp.gt, smp.valid);
+    ASSERT_EQ(got.size(), want.size());
+    EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0.0) << smp.name;
+  }
+  fs::remove_all(ov);
 }
 
 // The classical backend through the CLI gives the library's numbers (the

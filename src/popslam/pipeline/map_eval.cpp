@@ -52,7 +52,9 @@ DepthEvalResult evaluate_depth_dir(const std::string& dataset, const std::string
       labels = cv::Mat(pred.size(), CV_8U, cv::Scalar(0));
       labels.setTo(1, pred > 0);
     }
-    r.stats.add(depth_error_stats(pred, labels, gt, {1, 2, 3}));
+    const DepthErrorStats fs_stats = depth_error_stats(pred, labels, gt, {1, 2, 3});
+    r.stats.add(fs_stats);
+    r.per_frame.push_back({f.stem(), fs_stats});
     ++r.frames;
   }
   if (r.frames == 0) throw InputError(pred_dir, 0, "no predicted depth matches a frame with GT depth");
@@ -147,11 +149,19 @@ PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::strin
 std::string depth_eval_report(const DepthEvalResult& r, bool json) {
   std::ostringstream os;
   if (json) {
+    nlohmann::json frames = nlohmann::json::array();
+    for (const DepthEvalFrame& f : r.per_frame)
+      frames.push_back({{"stem", f.stem},
+                        {"mean_abs_error_m", f.stats.mean_abs_error()},
+                        {"within_0.1m", f.stats.fraction_within()},
+                        {"coverage", f.stats.coverage()},
+                        {"compared_pixels", f.stats.compared}});
     os << nlohmann::json{{"mean_abs_error_m", r.stats.mean_abs_error()},
                          {"within_0.1m", r.stats.fraction_within()},
                          {"coverage", r.stats.coverage()},
                          {"frames", r.frames},
-                         {"compared_pixels", r.stats.compared}}
+                         {"compared_pixels", r.stats.compared},
+                         {"per_frame", frames}}
               .dump()
        << "\n";
   } else {

@@ -3,14 +3,21 @@
 // Pop-up SLAM Table I: depth error of the rendered plane map and the normal
 // error of the map planes against RANSAC planes of the GT depth.
 #include <string>
+#include <vector>
 
 #include "popslam/eval/depth_metrics.h"
 
 namespace popslam {
 
+struct DepthEvalFrame {
+  std::string stem;       // rgb file stem of the keyframe
+  DepthErrorStats stats;  // this keyframe alone
+};
+
 struct DepthEvalResult {
   DepthErrorStats stats;  // pixel-weighted over the evaluated keyframes
   int frames = 0;         // keyframes with a prediction and GT depth
+  std::vector<DepthEvalFrame> per_frame;  // in sequence order: where a map's error comes from
 };
 
 /// For every frame of the dataset with GT depth and a predicted
@@ -37,6 +44,9 @@ struct PlaneEvalResult {
 PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::string& format, const std::string& camera,
                                     const std::string& run_dir);
 
+/// Text lines, or one JSON object (mean_abs_error_m, within_0.1m, coverage,
+/// frames, compared_pixels and per_frame: stem, mean_abs_error_m,
+/// within_0.1m, coverage, compared_pixels).
 std::string depth_eval_report(const DepthEvalResult& r, bool json);
 std::string plane_eval_report(const PlaneEvalResult& r, bool json);
 

@@ -209,6 +209,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       if (vp->ok) {
         ++rep.vp_ok;
         vp_err.push_back(gravity_angle_error(vp->R_world_cam, T.rotation()) * 180 / M_PI);
+        spdlog::debug("popup-eval {} vp: gravity error {:.2f} deg, {} inlier segments", f.stem(), vp_err.back(),
+                      vp->inliers);
         vp_R_mc.push_back(vp->R_world_cam);
         vp_R_wc.push_back(T.rotation());
       }

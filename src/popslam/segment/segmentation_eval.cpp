@@ -58,7 +58,7 @@ SegmentationScore summarize_segmentation(const std::vector<FrameSegmentationScor
 }
 
 SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
-                                        const std::string& set_name) {
+                                        const std::string& set_name, const SegmentationFrameCallback& on_frame) {
   SegmentationScore s;
   s.set = set_name;
   double total_ms = 0;
@@ -70,6 +70,7 @@ SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     f.ok = r.ok && r.mask.size() == smp.gt.size() && r.mask.type() == CV_8UC1;
     if (f.ok) f.iou = mask_iou(r.mask, smp.gt, smp.valid, &f.precision, &f.recall);
+    if (on_frame) on_frame(smp, f.ok ? r.mask : cv::Mat(), f);
     s.frames.push_back(f);
   }
   s = summarize_segmentation(s.frames, set_name);

@@ -46,9 +46,13 @@ SegmentationScore summarize_segmentation(const std::vector<FrameSegmentationScor
                                          const std::function<bool(size_t)>& keep = {});
 
 /// Runs seg on every sample and scores it. Never throws for a bad mask: the
-/// frame counts as failed with IoU 0.
+/// frame counts as failed with IoU 0. on_frame (optional) sees each sample
+/// with its predicted mask (empty when the segmenter failed) and its score.
+using SegmentationFrameCallback =
+    std::function<void(const SegmentationSample&, const cv::Mat& pred, const FrameSegmentationScore&)>;
 SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
-                                        const std::string& set_name = "");
+                                        const std::string& set_name = "",
+                                        const SegmentationFrameCallback& on_frame = {});
 
 /// Images rgb_<id>.<ext> with masks label_<id>.png in one folder (the
 /// popup_corridor_samples layout). No hints besides the stem.
