@@ -58,11 +58,12 @@ void BM_ExtractFeatures(benchmark::State& st) {
   st.counters["keypoints"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
 }
 
-void BM_MatchAndPnP(benchmark::State& st, std::string pnp) {
+void BM_MatchAndPnP(benchmark::State& st, std::string pnp, bool by_projection = true) {
   cv::setNumThreads(1);
   FeatureOdometryOptions opt;
   opt.max_features = static_cast<int>(st.range(0));
   opt.pnp = pnp;
+  if (!by_projection) opt.guided_radius_px = 0;  // descriptor matches only
   const Camera cam = load_camera("tum-fr3");
   std::vector<std::pair<FeatureFrame, FeatureFrame>> ff;
   std::vector<std::vector<double>> z;
@@ -192,4 +193,7 @@ BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kM
 BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p, std::string("lo-p3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p_no_search_by_projection, std::string("lo-p3p"), false)
+    ->Arg(1500)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -32,6 +32,8 @@ manhattan:
 vp_rotation_sigma_deg: 1
 # ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)
 vp_rotation_gate_deg: 30
+# after the first keyframe the Manhattan vertical is the axis nearest the predicted up (within manhattan.max_tilt_deg of it) rather than nearest the image's -y: a camera looking down by ~45 deg otherwise swaps up and forward
+vp_up_from_prediction: true
 # a vanishing-point rotation farther than vp_rotation_agree_deg from the prediction needs this many segments on each of its three axes (0 = off)
 vp_rotation_far_min_segments: 2
 # a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]
@@ -498,3 +500,17 @@ features:
   sigma_rotation_deg: 1
   # the sigmas scale with sqrt(reference_inliers / inliers)
   reference_inliers: 100
+  # search by projection: from the PnP's pose (also a rejected consensus), every previous feature with depth is projected and matched to the current features within this radius; the pose is refit on those (0 = off) [px]
+  guided_radius_px: 6
+  # ... ratio test among the candidates within the radius
+  guided_ratio: 0.90000000000000002
+  # ... a RANSAC consensus needs this many inliers to seed the search
+  guided_seed_inliers: 8
+  # ... and the refit pose this many guided inliers to be taken
+  guided_min_inliers: 25
+  # ... and at least this fraction of the matches by projection as inliers (a wrong pose finds matches spread over the radius)
+  guided_min_inlier_ratio: 0.40000000000000002
+  # ... largest Hamming distance of a match by projection [bits of 256]
+  guided_max_hamming: 64
+  # ... match-and-refit rounds
+  guided_rounds: 1

@@ -66,6 +66,62 @@ INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp, ::testing::Values("epnp", 
                            return info.param == "epnp" ? std::string("EPnP") : info.param == "lo-ap3p" ? std::string("LoAp3p") : std::string("LoP3p");
                          });
 
+// Search by projection (guided_radius_px) on the consecutive pairs of the
+// cabinet keyframes, GT depth as the pop-up depth: the descriptor matching
+// alone keeps ~10 % of the GT-consistent pairs, the search from the PnP's
+// pose finds several times more, so the poses rest on about twice the
+// inliers and are more accurate. Wrong poses must not come with it. Pair
+// 0-1 is left out: keyframe 0's GT depth disagrees with its GT pose (the
+// pop-up at that pose puts 3.5 % of the floor's features within 3 % of the
+// GT depth, 81 % over all keyframes), so its GT motion is no reference.
+TEST(FeatureOdometry, SearchByProjectionGivesMorePosesAndMoreInliers) {
+  const Sequence seq = read_sequence(kCabinet);
+  const Camera cam = load_camera("tum-fr3");
+  FeatureOdometryOptions plain;
+  plain.guided_radius_px = 0;
+  const FeatureOdometryOptions guided;  // the defaults search by projection
+  struct Tally {
+    int ok = 0, wrong = 0;
+    long inliers = 0;
+    std::vector<double> err;
+  } tp, tg;
+  auto score = [](Tally& t, const OdometryEstimate& e, const SE3& gt) {
+    if (!e.ok) return;
+    ++t.ok;
+    t.inliers += e.inliers;
+    const double et = (gt.inverse() * e.T_prev_cur).log().head<3>().norm();
+    t.err.push_back(et);
+    if (et > 0.1) ++t.wrong;  // the keyframes are ~0.14 m apart: such a pose is useless
+  };
+  int n = 0;
+  for (std::size_t k = 1; k + 1 < seq.frames.size(); ++k, ++n) {
+    const auto& a = seq.frames[k];
+    const auto& b = seq.frames[k + 1];
+    const FeatureFrame fa = extract_features(load_rgb(a.rgb_path), plain);
+    const FeatureFrame fb = extract_features(load_rgb(b.rgb_path), plain);
+    const std::vector<double> za = gt_depths(fa, load_depth(a.depth_path));
+    const auto matches = match_features(fa, fb, plain);
+    const SE3 gt = a.T_world_cam_gt->inverse() * *b.T_world_cam_gt;
+    score(tp, estimate_odometry(cam, fa, za, fb, matches, plain), gt);
+    const OdometryEstimate eg = estimate_odometry(cam, fa, za, fb, matches, guided);
+    if (eg.ok && eg.guided) EXPECT_GE(eg.guided_matches, eg.inliers);
+    score(tg, eg, gt);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  std::printf("cabinet pairs: plain %d / %d (%.1f inliers, median %.4f m, %d > 0.1 m), by projection %d (%.1f inliers, "
+              "median %.4f m, %d > 0.1 m)\n",
+              tp.ok, n, double(tp.inliers) / std::max(tp.ok, 1), median(tp.err), tp.wrong, tg.ok,
+              double(tg.inliers) / std::max(tg.ok, 1), median(tg.err), tg.wrong);
+  ASSERT_EQ(n, 56);
+  EXPECT_GE(tg.ok, tp.ok);
+  EXPECT_GE(double(tg.inliers) / tg.ok, 1.5 * double(tp.inliers) / tp.ok);
+  EXPECT_LE(median(tg.err), median(tp.err));
+  EXPECT_LE(tg.wrong, tp.wrong);
+}
+
 // The rotation arbitration of the SLAM (vanishing points vs prediction) on
 // real matches of consecutive cabinet keyframes: the ground-truth relative
 // rotation explains more matches than the same rotation turned by 20 deg about

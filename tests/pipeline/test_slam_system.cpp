@@ -180,6 +180,16 @@ TEST(SlamSystem, RejectsBadSetup) {
   SlamOptions v;
   v.vp_rotation_far_min_segments = -1;
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), v), Error);
+  // Search by projection: radius, ratios and counts.
+  for (int i = 0; i < 5; ++i) {
+    SlamOptions s;
+    if (i == 0) s.features.guided_radius_px = -1;
+    if (i == 1) s.features.guided_ratio = 0;
+    if (i == 2) s.features.guided_min_inlier_ratio = 1.5;
+    if (i == 3) s.features.guided_max_hamming = 0;
+    if (i == 4) s.features.guided_rounds = 0;
+    EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), s), Error) << i;
+  }
   // init = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.init = "gt";
@@ -290,6 +300,23 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   EXPECT_EQ(pe.frames, 6);
   EXPECT_GT(pe.matches, 0);
   EXPECT_TRUE(std::isfinite(pe.mean_angle_deg));
+  // eval-depth: per keyframe, in sequence order, adding up to the total.
+  const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string());
+  ASSERT_EQ(de.frames, 6);
+  ASSERT_EQ(de.per_frame.size(), 6u);
+  EXPECT_EQ(de.per_frame[0].stem, "0000_rgb_raw");
+  EXPECT_EQ(de.per_frame[5].stem, "0050_rgb_raw");
+  DepthErrorStats sum;
+  for (const DepthEvalFrame& f : de.per_frame) {
+    EXPECT_GT(f.stats.compared, 0u);
+    sum.add(f.stats);
+  }
+  EXPECT_EQ(sum.compared, de.stats.compared);
+  EXPECT_NEAR(sum.mean_abs_error(), de.stats.mean_abs_error(), 1e-12);
+  const auto j = nlohmann::json::parse(depth_eval_report(de, true));
+  ASSERT_EQ(j["per_frame"].size(), 6u);
+  EXPECT_EQ(j["per_frame"][5]["stem"], "0050_rgb_raw");
+  EXPECT_NEAR(j["per_frame"][5]["mean_abs_error_m"].get<double>(), de.per_frame[5].stats.mean_abs_error(), 1e-12);
 }
 
 // A wall x = 1 with its ground edge from y = 2.5 to 3.5 seen from the origin:
@@ -464,8 +491,9 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
   EXPECT_LT(pe.mean_angle_deg, 4.0);
   // stats.json accounts for every keyframe after the first: feature odometry
-  // used, or the reason it was not (measured 31 used; 21 too few RANSAC
-  // inliers, 2 too few matches with depth, 3 contradicted by the VPs).
+  // used, or the reason it was not (measured 41 used; 10 too few RANSAC
+  // inliers (9 also by projection), 2 too few matches with depth, 4
+  // contradicted by the VPs).
   std::ifstream is(out / "stats.json");
   const auto st = nlohmann::json::parse(is);
   int rejected = 0;
@@ -476,12 +504,13 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
   // Which matcher kernel ran, so timings from different CPUs can be compared.
   EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
-  // 31 measured; 24 before the floor reached the cabinet's base (the
-  // contact-strip climb, segment/classical_segmenter.h), whose faces give
-  // depth on keyframes 13-21; EPnP gave 20.
-  EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 28);
-  // Each odometry factor against the GT relative motion: measured 0.036 m
-  // RMS over the feature odometry's 31, 0.084 m over the motion model's 26.
+  // 41 measured; 31 without the search by projection (features.guided_*),
+  // 24 before the floor reached the cabinet's base (the contact-strip climb,
+  // segment/classical_segmenter.h), whose faces give depth on keyframes
+  // 13-21; EPnP gave 20.
+  EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 36);
+  // Each odometry factor against the GT relative motion: measured 0.038 m
+  // RMS over the feature odometry's 41, 0.081 m over the motion model's 16.
   // The odometry must beat the model it replaces.
   const auto& me = st["motion_error_vs_gt"];
   EXPECT_EQ(me["features"]["count"].get<int>(), st["keyframes_feature_odometry"].get<int>());
@@ -492,8 +521,9 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
 
 // odometry_depth: landmarks (the previous keyframe's features take their
 // depth from the landmark planes, not its own pop-up) on the same run:
-// measured 0.17 m (2.1 %), the feature odometry used on 31 keyframes; the
-// bounds are the default's above.
+// measured 0.12 m (1.5 %), the feature odometry used on 40 keyframes (0.17 m
+// and 31 without the search by projection); the bounds are the default's
+// above.
 TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto out = std::filesystem::temp_directory_path() / "popslam_test_cabinet_landmark_depth";

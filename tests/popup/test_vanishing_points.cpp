@@ -5,6 +5,10 @@
 #include <cmath>
 
 #include "popslam/core/error.h"
+#include "popslam/io/calibration.h"
+#include "popslam/io/image_io.h"
+#include "popslam/io/trajectory.h"
+#include "popslam/lines/line_detector.h"
 #include "popslam/popup/popup.h"
 #include "popslam/popup/synthetic_manhattan.h"
 #include "popslam/popup/vanishing_points.h"
@@ -82,6 +86,39 @@ TEST(VanishingPoints, FittedManhattanYawLeavesThePerFrameError) {
   for (double x : e) EXPECT_NEAR(x / kDeg, 0.5, 0.15);
   EXPECT_TRUE(manhattan_rotation_errors_fitted_yaw({}, {}).empty());
   EXPECT_THROW(manhattan_rotation_errors_fitted_yaw(R_mc, {}), Error);
+}
+
+// TUM cabinet keyframes 47 and 54 look down 46.8 / 45.7 deg (GT): the up
+// axis and the forward horizontal axis are then both about 45 deg from the
+// image's -y, and without a hint the forward one is taken as the vertical.
+// With the expected up as a hint (the GT up, or one 10 deg off it as a
+// tracker's prediction might be) the vertical is the right axis again.
+TEST(VanishingPoints, UpHintResolvesTheVerticalOfACameraLookingDown45Degrees) {
+  const std::string dir = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
+  const Camera cam = load_camera("tum-fr3");
+  const Trajectory gt = read_trajectory(dir + "/truth_cam_poses.txt");
+  ASSERT_EQ(gt.size(), 58u);
+  for (const int k : {47, 54}) {
+    SCOPED_TRACE(k);
+    char name[64];
+    std::snprintf(name, sizeof name, "/raw_imgs/%04d_rgb_raw.jpg", k);
+    const LineSegments lines = detect_lines(load_gray(dir + name));
+    const Eigen::Matrix3d R_gt = gt[k].T_world_cam.rotation();
+    const Eigen::Vector3d up_gt = R_gt.transpose() * Eigen::Vector3d::UnitZ();
+    const auto plain = estimate_manhattan_rotation(cam, lines);
+    ASSERT_TRUE(plain.ok) << plain.message;
+    EXPECT_GT(gravity_angle_error(plain.R_world_cam, R_gt) / kDeg, 45.0);  // up and forward swapped
+    // A tilted hint: up_gt turned 10 deg about the camera x axis.
+    const Eigen::Vector3d up_off = Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitX()) * up_gt;
+    for (const Eigen::Vector3d& hint : {up_gt, up_off}) {
+      const auto r = estimate_manhattan_rotation(cam, lines, {}, hint);
+      ASSERT_TRUE(r.ok) << r.message;
+      // The single-image VP error on cabinet (popup-eval median 0.83 deg)
+      // plus the 0.65 deg between the dataset's z axis and the floor.
+      EXPECT_LT(gravity_angle_error(r.R_world_cam, R_gt) / kDeg, 3.0);
+    }
+  }
+  EXPECT_THROW(estimate_manhattan_rotation(kCam, {}, {}, Eigen::Vector3d::Zero()), Error);
 }
 
 TEST(VanishingPoints, TooFewLinesFailCleanly) {

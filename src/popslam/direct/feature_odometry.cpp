@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
 #include <random>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -29,7 +32,105 @@ void FeatureOdometryOptions::check() const {
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
   if (!(max_depth > 0) || !(sigma_translation > 0) || !(sigma_rotation_deg > 0) || reference_inliers < 1)
     throw Error("features: max_depth, sigmas and reference_inliers must be > 0");
+  if (!(guided_radius_px >= 0 && guided_radius_px <= 100)) throw Error("features.guided_radius_px must be in [0, 100]");
+  if (!(guided_ratio > 0 && guided_ratio <= 1)) throw Error("features.guided_ratio must be in (0, 1]");
+  if (!(guided_min_inlier_ratio >= 0 && guided_min_inlier_ratio <= 1))
+    throw Error("features.guided_min_inlier_ratio must be in [0, 1]");
+  if (guided_max_hamming < 1 || guided_max_hamming > 256) throw Error("features.guided_max_hamming must be in [1, 256]");
+  if (guided_seed_inliers < 4 || guided_min_inliers < 6 || guided_rounds < 1)
+    throw Error("features: guided_seed_inliers >= 4, guided_min_inliers >= 6 and guided_rounds >= 1 needed");
 }
+
+namespace {
+
+/// OpenCV's Rodrigues vector and translation as an SE3.
+SE3 se3_of(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat Rm;
+  cv::Rodrigues(rvec, Rm);
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  cv::cv2eigen(Rm, R);
+  cv::cv2eigen(tvec, t);
+  return SE3(R, t);
+}
+
+int hamming(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
+  int d = 0, k = 0;
+  for (; k + 8 <= bytes; k += 8) {
+    std::uint64_t x, y;
+    std::memcpy(&x, a + k, 8);
+    std::memcpy(&y, b + k, 8);
+    d += __builtin_popcountll(x ^ y);
+  }
+  for (; k < bytes; ++k) d += __builtin_popcount(static_cast<unsigned>(a[k] ^ b[k]));
+  return d;
+}
+
+/// Search by projection: prev's features with depth, mapped by T_cur_prev
+/// into cur, matched to cur's features within radius (best Hamming distance
+/// under max_hamming that passes the ratio test against the second best
+/// there; one prev feature per cur feature, the closest in descriptor).
+/// The radius should exceed the inlier threshold: the fraction of matches
+/// within the threshold then tells a right pose from a wrong one.
+/// Returns (prev index, cur index) pairs.
+std::vector<std::pair<int, int>> match_by_projection(const Camera& cam, const FeatureFrame& prev,
+                                                     const std::vector<double>& depth, const FeatureFrame& cur,
+                                                     const SE3& T_cur_prev, const FeatureOdometryOptions& opt) {
+  if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U ||
+      prev.descriptors.cols != cur.descriptors.cols ||
+      prev.descriptors.rows != static_cast<int>(prev.keypoints.size()) ||
+      cur.descriptors.rows != static_cast<int>(cur.keypoints.size()))
+    return {};  // not one binary descriptor per keypoint: nothing to compare
+  const double r = opt.guided_radius_px;
+  const int gw = static_cast<int>(std::ceil(cam.width() / r)) + 1, gh = static_cast<int>(std::ceil(cam.height() / r)) + 1;
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(gw * gh));
+  for (std::size_t j = 0; j < cur.keypoints.size(); ++j) {
+    const cv::Point2f& q = cur.keypoints[j].pt;
+    const int cx = std::clamp(static_cast<int>(q.x / r), 0, gw - 1), cy = std::clamp(static_cast<int>(q.y / r), 0, gh - 1);
+    grid[static_cast<std::size_t>(cy * gw + cx)].push_back(static_cast<int>(j));
+  }
+  std::vector<int> best_prev(cur.keypoints.size(), -1), best_dist(cur.keypoints.size(), 1 << 30);
+  for (std::size_t i = 0; i < prev.keypoints.size() && i < depth.size(); ++i) {
+    const double z = depth[i];
+    if (!(z > 0.1 && z < opt.max_depth)) continue;
+    const cv::Point2f& p = prev.keypoints[i].pt;
+    const Eigen::Vector3d Y = T_cur_prev * Eigen::Vector3d(z * cam.ray(Eigen::Vector2d(p.x, p.y)));
+    if (!(Y.z() > 0.1)) continue;
+    const std::optional<Eigen::Vector2d> uo = cam.project(Y);
+    if (!uo) continue;
+    const Eigen::Vector2d u = *uo;
+    if (!u.allFinite() || u.x() < -r || u.y() < -r || u.x() > cam.width() + r || u.y() > cam.height() + r) continue;
+    const int cx = static_cast<int>(std::floor(u.x() / r)), cy = static_cast<int>(std::floor(u.y() / r));
+    int d1 = 1 << 30, d2 = 1 << 30, j1 = -1;
+    for (int gy = cy - 1; gy <= cy + 1; ++gy)
+      for (int gx = cx - 1; gx <= cx + 1; ++gx) {
+        if (gx < 0 || gy < 0 || gx >= gw || gy >= gh) continue;
+        for (const int j : grid[static_cast<std::size_t>(gy * gw + gx)]) {
+          const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+          if ((u - Eigen::Vector2d(q.x, q.y)).squaredNorm() > r * r) continue;
+          const int d = hamming(prev.descriptors.ptr<std::uint8_t>(static_cast<int>(i)),
+                                cur.descriptors.ptr<std::uint8_t>(j), prev.descriptors.cols);
+          if (d < d1) {
+            d2 = d1, d1 = d, j1 = j;
+          } else if (d < d2) {
+            d2 = d;
+          }
+        }
+      }
+    if (j1 < 0 || d1 > opt.guided_max_hamming || (d2 < (1 << 30) && d1 >= opt.guided_ratio * d2)) continue;
+    if (d1 < best_dist[static_cast<std::size_t>(j1)]) {
+      best_dist[static_cast<std::size_t>(j1)] = d1;
+      best_prev[static_cast<std::size_t>(j1)] = static_cast<int>(i);
+    }
+  }
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t j = 0; j < best_prev.size(); ++j)
+    if (best_prev[j] >= 0) out.emplace_back(best_prev[j], static_cast<int>(j));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
 
 FeatureFrame extract_features(const cv::Mat& image, const FeatureOdometryOptions& opt) {
   FeatureFrame f;
@@ -171,8 +272,12 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
                             static_cast<float>(opt.ransac_reprojection_px), 0.999, inl, cv::SOLVEPNP_EPNP);
   }
   est.ransac_inliers = ok ? static_cast<int>(inl.size()) : 0;
-  if (!ok || static_cast<int>(inl.size()) < opt.min_inliers ||
-      inl.size() < opt.min_inlier_ratio * static_cast<double>(X.size())) {
+  const bool consensus = ok && static_cast<int>(inl.size()) >= opt.min_inliers &&
+                         inl.size() >= opt.min_inlier_ratio * static_cast<double>(X.size());
+  // A consensus too small to be taken alone may still seed the search by
+  // projection, which then has to find many more matches at its pose.
+  const bool guided = opt.guided_radius_px > 0;
+  if (!consensus && !(guided && ok && static_cast<int>(inl.size()) >= opt.guided_seed_inliers)) {
     est.failure = "too few RANSAC inliers";
     return est;
   }
@@ -183,27 +288,79 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     Xi.push_back(X[static_cast<std::size_t>(i)]);
     xi.push_back(x[static_cast<std::size_t>(i)]);
   }
+  const cv::Mat rvec_ransac = rvec.clone(), tvec_ransac = tvec.clone();
   cv::solvePnPRefineLM(Xi, xi, K, cv::noArray(), rvec, tvec);
-  std::vector<cv::Point2d> proj;
-  cv::projectPoints(Xi, rvec, tvec, K, cv::noArray(), proj);
-  double ss = 0;
-  for (std::size_t i = 0; i < proj.size(); ++i) ss += std::pow(cv::norm(proj[i] - xi[i]), 2);
-  est.rms_px = std::sqrt(ss / static_cast<double>(proj.size()));
+  auto rms_of = [&](const std::vector<cv::Point3d>& P3, const std::vector<cv::Point2d>& p2) {
+    std::vector<cv::Point2d> proj;
+    cv::projectPoints(P3, rvec, tvec, K, cv::noArray(), proj);
+    double ss = 0;
+    for (std::size_t i = 0; i < proj.size(); ++i) ss += std::pow(cv::norm(proj[i] - p2[i]), 2);
+    return std::sqrt(ss / static_cast<double>(std::max<std::size_t>(proj.size(), 1)));
+  };
+  est.rms_px = rms_of(Xi, xi);
+  int n_inliers = static_cast<int>(inl.size());
   // The refinement can slide to a wrong minimum on near-degenerate (e.g.
   // coplanar, clustered) inliers: its inliers must still fit.
-  if (!(est.rms_px <= opt.ransac_reprojection_px)) {
-    est.failure = "refined inliers no longer fit";
-    return est;
+  const bool refined_fit = est.rms_px <= opt.ransac_reprojection_px;
+  if (!refined_fit) {
+    if (!guided) {
+      est.failure = "refined inliers no longer fit";
+      return est;
+    }
+    rvec_ransac.copyTo(rvec);  // the search starts from the consensus pose instead
+    tvec_ransac.copyTo(tvec);
+  }
+  if (guided) {
+    // Search by projection (as trackers do against their local map): the
+    // descriptor matching above keeps only ~10 % of the right pairs on
+    // low-texture floors (TUM cabinet: 1.8k of 15.5k GT-consistent pairs),
+    // since the ratio test fails among many similar corners. At a pose near
+    // the truth the right pairs are within a few pixels, while a wrong
+    // pose finds few, so the count also verifies the seed.
+    const cv::Mat rvec0 = rvec.clone(), tvec0 = tvec.clone();
+    std::vector<cv::Point3d> Xg_in;
+    std::vector<cv::Point2d> xg_in;
+    int n_matches = 0;
+    for (int round = 0; round < opt.guided_rounds; ++round) {
+      const auto G = match_by_projection(cam, prev, depth, cur, se3_of(rvec, tvec), opt);
+      n_matches = static_cast<int>(G.size());
+      std::vector<cv::Point3d> Xg;
+      std::vector<cv::Point2d> xg;
+      for (const auto& [i, j] : G) {
+        const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
+        const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+        const Eigen::Vector3d P = depth[static_cast<std::size_t>(i)] * cam.ray(Eigen::Vector2d(p.x, p.y));
+        Xg.emplace_back(P.x(), P.y(), P.z());
+        xg.emplace_back(q.x, q.y);
+      }
+      if (Xg.empty()) break;
+      std::vector<cv::Point2d> proj;
+      cv::projectPoints(Xg, rvec, tvec, K, cv::noArray(), proj);
+      Xg_in.clear();
+      xg_in.clear();
+      for (std::size_t k = 0; k < proj.size(); ++k)
+        if (cv::norm(proj[k] - xg[k]) < opt.ransac_reprojection_px) Xg_in.push_back(Xg[k]), xg_in.push_back(xg[k]);
+      if (static_cast<int>(Xg_in.size()) < opt.guided_min_inliers) break;
+      cv::solvePnPRefineLM(Xg_in, xg_in, K, cv::noArray(), rvec, tvec);
+    }
+    est.guided_matches = n_matches;
+    const double rms_g = Xg_in.empty() ? 1e9 : rms_of(Xg_in, xg_in);
+    const int n_g = static_cast<int>(Xg_in.size());
+    if (n_g >= opt.guided_min_inliers && n_g >= opt.guided_min_inlier_ratio * n_matches &&
+        rms_g <= opt.ransac_reprojection_px) {
+      est.guided = true;
+      est.rms_px = rms_g;
+      n_inliers = n_g;
+    } else if (consensus && refined_fit) {
+      rvec0.copyTo(rvec);  // the plain PnP, as without the search
+      tvec0.copyTo(tvec);
+    } else {
+      est.failure = "too few RANSAC inliers (and too few by projection)";
+      return est;
+    }
   }
 
-  cv::Mat Rm;
-  cv::Rodrigues(rvec, Rm);
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  cv::cv2eigen(Rm, R);
-  cv::cv2eigen(tvec, t);
-  const SE3 T_cur_prev(R, t);
-  est.T_prev_cur = T_cur_prev.inverse();
+  est.T_prev_cur = se3_of(rvec, tvec).inverse();
   for (int i = 0; i < 7; ++i)
     if (!std::isfinite(est.T_prev_cur.data()[i])) {
       est.failure = "non-finite pose";
@@ -214,7 +371,7 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     est.failure = "motion too large";
     return est;
   }
-  est.inliers = static_cast<int>(inl.size());
+  est.inliers = n_inliers;
   const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / est.inliers);
   const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;
   est.sqrt_info.diagonal() << 1 / st, 1 / st, 1 / st, 1 / sr, 1 / sr, 1 / sr;

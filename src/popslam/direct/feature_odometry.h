@@ -40,6 +40,13 @@ struct FeatureOdometryOptions {
   double sigma_translation = 0.03;
   double sigma_rotation_deg = 1.0;
   int reference_inliers = 100;
+  double guided_radius_px = 6.0;
+  double guided_ratio = 0.9;
+  int guided_seed_inliers = 8;
+  int guided_min_inliers = 25;
+  double guided_min_inlier_ratio = 0.4;
+  int guided_max_hamming = 64;
+  int guided_rounds = 1;
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +67,13 @@ struct FeatureOdometryOptions {
     v("sigma_translation", sigma_translation, "odometry factor std, translation, at reference_inliers inliers [m]");
     v("sigma_rotation_deg", sigma_rotation_deg, "odometry factor std, rotation, at reference_inliers inliers [deg]");
     v("reference_inliers", reference_inliers, "the sigmas scale with sqrt(reference_inliers / inliers)");
+    v("guided_radius_px", guided_radius_px, "search by projection: from the PnP's pose (also a rejected consensus), every previous feature with depth is projected and matched to the current features within this radius; the pose is refit on those (0 = off) [px]");
+    v("guided_ratio", guided_ratio, "... ratio test among the candidates within the radius");
+    v("guided_seed_inliers", guided_seed_inliers, "... a RANSAC consensus needs this many inliers to seed the search");
+    v("guided_min_inliers", guided_min_inliers, "... and the refit pose this many guided inliers to be taken");
+    v("guided_min_inlier_ratio", guided_min_inlier_ratio, "... and at least this fraction of the matches by projection as inliers (a wrong pose finds matches spread over the radius)");
+    v("guided_max_hamming", guided_max_hamming, "... largest Hamming distance of a match by projection [bits of 256]");
+    v("guided_rounds", guided_rounds, "... match-and-refit rounds");
   }
   void check() const;
 };
@@ -86,6 +100,8 @@ struct OdometryEstimate {
   int inliers = 0;
   double rms_px = 0;  // reprojection RMS of the inliers
   int ransac_inliers = 0;  // consensus size found, also when rejected
+  int guided_matches = 0;  // search by projection: matches found at the final round (0 = not run)
+  bool guided = false;     // the pose is the guided refit
   std::string failure;     // why ok is false (empty when ok), for logs
   Eigen::Matrix<double, 6, 6> sqrt_info = Eigen::Matrix<double, 6, 6>::Zero();  // for Log(Z^-1 T_a^-1 T_b)
 };

@@ -411,9 +411,11 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   auto t0 = std::chrono::steady_clock::now();
   const LineSegments lines = gray.empty() ? LineSegments{} : detect_lines(gray, m.opt.lines);
   // The Manhattan frame of this image, once: start (init = vp), attitude
-  // and rotation priors.
-  const VanishingPointResult vp =
-      lines.empty() ? VanishingPointResult{} : estimate_manhattan_rotation(m.cam, lines, m.opt.manhattan);
+  // and rotation priors. After the first keyframe it is found once the
+  // prediction is known, whose up picks the vertical axis.
+  VanishingPointResult vp;
+  const bool vp_after_prediction = m.opt.vp_up_from_prediction && k > 0;
+  if (!lines.empty() && !vp_after_prediction) vp = estimate_manhattan_rotation(m.cam, lines, m.opt.manhattan);
   r.ms_lines_edges = ms_since(t0);
 
   // Pose prediction: feature odometry, else constant velocity.
@@ -443,8 +445,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
                                              features, matches, m.opt.features);
       r.odometry_inliers = e.inliers;
-      spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers, rms {:.2f} px{}{}", k, e.matches, e.with_depth,
-                    e.ok ? e.inliers : e.ransac_inliers, e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
+      spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers{}, rms {:.2f} px{}{}", k, e.matches,
+                    e.with_depth, e.ok ? e.inliers : e.ransac_inliers,
+                    e.guided_matches > 0 ? fmt::format(" ({} of {} matches by projection, {})", e.guided ? e.inliers : 0,
+                                                       e.guided_matches, e.guided ? "taken" : "not taken")
+                                         : std::string(),
+                    e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
       if (e.ok) {
         odo = e;
         odo_source = "features";
@@ -471,6 +477,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                : odo  ? m.graph.pose(m.kfs.back().pose) * odo->T_prev_cur
                       : m.predict(k);
   if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
+  if (!lines.empty() && vp_after_prediction) {
+    const auto t_vp = std::chrono::steady_clock::now();
+    vp = estimate_manhattan_rotation(m.cam, lines, m.opt.manhattan,
+                                     Eigen::Vector3d(T_pred.rotation().transpose() * Eigen::Vector3d::UnitZ()));
+    r.ms_lines_edges += ms_since(t_vp);
+  }
   // Optional roll/pitch from vanishing points (not in the paper, which has no
   // attitude measurement): corrects the prediction and adds a prior.
   std::optional<std::pair<SE3, Matrix6d>> vp_prior;
@@ -695,6 +707,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
     e.translation_m.push_back((T_prev_cur_factor->translation() - G.translation()).norm());
     e.rotation_deg.push_back(Eigen::AngleAxisd(T_prev_cur_factor->rotation().transpose() * G.rotation()).angle() / kDeg);
+    spdlog::debug("kf {} odometry factor ({}) vs gt: {:.3f} m, {:.2f} deg", k, odo ? odo_source : "motion_model",
+                  e.translation_m.back(), e.rotation_deg.back());
   }
   if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
   if (m.opt.motion.height_prior_sigma > 0 && k > 0) {

@@ -112,6 +112,7 @@ struct SlamOptions {
   double vp_rotation_gate_deg = 30.0;
   double vp_rotation_agree_deg = 5.0;
   int vp_rotation_far_min_segments = 2;
+  bool vp_up_from_prediction = true;
   int vp_rotation_min_horizontal = 4;
   double min_wall_view_angle_deg = 10.0;
   std::string odometry = "features";
@@ -178,6 +179,7 @@ struct SlamOptions {
     v("manhattan", manhattan, "Manhattan vanishing points (popup/): world up for init = vp and the attitude prior");
     v("vp_rotation_sigma_deg", vp_rotation_sigma_deg, "full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene");
     v("vp_rotation_gate_deg", vp_rotation_gate_deg, "ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)");
+    v("vp_up_from_prediction", vp_up_from_prediction, "after the first keyframe the Manhattan vertical is the axis nearest the predicted up (within manhattan.max_tilt_deg of it) rather than nearest the image's -y: a camera looking down by ~45 deg otherwise swaps up and forward");
     v("vp_rotation_far_min_segments", vp_rotation_far_min_segments, "a vanishing-point rotation farther than vp_rotation_agree_deg from the prediction needs this many segments on each of its three axes (0 = off)");
     v("vp_rotation_agree_deg", vp_rotation_agree_deg, "a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]");
     v("vp_rotation_min_horizontal", vp_rotation_min_horizontal, "segments needed on the horizontal vanishing points for the yaw to count");

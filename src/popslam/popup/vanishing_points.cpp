@@ -58,8 +58,11 @@ double angle_of(const Eigen::Matrix3d& R) {
 }  // namespace
 
 VanishingPointResult estimate_manhattan_rotation(const Camera& cam, const LineSegments& segments,
-                                                 const VanishingPointOptions& opt) {
+                                                 const VanishingPointOptions& opt,
+                                                 const std::optional<Eigen::Vector3d>& up_hint_cam) {
   opt.check();
+  if (up_hint_cam && !(up_hint_cam->allFinite() && up_hint_cam->norm() > 0))
+    throw Error("estimate_manhattan_rotation: the up hint must be a finite non-zero vector");
   VanishingPointResult res;
   res.assignment.assign(segments.size(), -1);
   const Eigen::Matrix3d K = cam.K();
@@ -80,7 +83,7 @@ VanishingPointResult estimate_manhattan_rotation(const Camera& cam, const LineSe
   }
   const double sin_thr = std::sin(opt.inlier_deg * M_PI / 180.0);
   const double cos_tilt = std::cos(opt.max_tilt_deg * M_PI / 180.0);
-  const Eigen::Vector3d cam_up(0, -1, 0);
+  const Eigen::Vector3d cam_up = up_hint_cam ? Eigen::Vector3d(up_hint_cam->normalized()) : Eigen::Vector3d(0, -1, 0);
   auto score_of = [&](const Eigen::Matrix3d& M) {
     const auto vps = vps_of(K, M);
     double sc = 0;
@@ -116,7 +119,8 @@ VanishingPointResult estimate_manhattan_rotation(const Camera& cam, const LineSe
     if (sc > best_score) best_score = sc, best = M;
   }
   if (best_score <= 0) {
-    res.message = "no Manhattan frame with a vertical within max_tilt_deg of the image vertical";
+    res.message = up_hint_cam ? "no Manhattan frame with a vertical within max_tilt_deg of the expected up"
+                              : "no Manhattan frame with a vertical within max_tilt_deg of the image vertical";
     return res;
   }
 
@@ -144,7 +148,7 @@ VanishingPointResult estimate_manhattan_rotation(const Camera& cam, const LineSe
     if (w.norm() < 1e-10) break;
   }
 
-  // Axes: vertical = nearest camera -y, oriented up; x = the horizontal
+  // Axes: vertical = nearest camera -y (or the hint), oriented up; x = the horizontal
   // direction nearest camera x, oriented right; y = z x x.
   int av = 0;
   for (int k = 1; k < 3; ++k)

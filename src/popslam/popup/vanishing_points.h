@@ -10,10 +10,11 @@
 // number of segments whose image direction is within inlier_deg of the line
 // from their midpoint to one of the three vanishing points. The best frame is
 // refined by Gauss-Newton on sum w (l_s . R e_a)^2 over its inliers.
-// The vertical is the direction nearest the camera's -y axis (it must be
+// The vertical is the direction nearest the camera's -y axis, or an up hint (it must be
 // within max_tilt_deg of it), oriented up; the two horizontal axes are then
 // only known up to the Manhattan symmetry (yaw modulo 90 degrees).
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,15 @@ struct VanishingPointResult {
 /// Estimates the Manhattan frame from line segments (see the file comment).
 /// Fewer than 3 usable segments or no hypothesis with the vertical within
 /// max_tilt_deg gives ok = false with a message (never throws for content).
+/// up_hint_cam: where the world's up is expected in the camera frame (a
+/// tracker's prediction). The vertical is then the axis nearest it and must
+/// lie within max_tilt_deg of it, instead of camera -y: a camera looking
+/// down by about 45 deg has its up axis and its forward horizontal axis
+/// equally far from -y, and without a hint the forward one wins half the
+/// time (TUM cabinet keyframes 47 and 54: 90 deg errors).
 VanishingPointResult estimate_manhattan_rotation(const Camera& cam, const LineSegments& segments,
-                                                 const VanishingPointOptions& opt = {});
+                                                 const VanishingPointOptions& opt = {},
+                                                 const std::optional<Eigen::Vector3d>& up_hint_cam = std::nullopt);
 
 /// Pose for the pop-up from a VP rotation and a user camera height: roll and
 /// pitch from the vertical, yaw as estimated (up to 90 degrees), t = (0,0,h).
