@@ -3,9 +3,12 @@
 // keyframe pairs and on generated descriptors full of ties.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 
+#include "popslam/core/error.h"
 #include "popslam/direct/feature_matching.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
@@ -19,13 +22,18 @@ const std::string kCabinet = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_ca
 // each prev keypoint the best and second-best Hamming distance over the cur
 // keypoints within the radius (first best kept on ties), the ratio test, and
 // mutual best (the smaller prev index wins a cur keypoint on ties).
-std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFrame& b, const FeatureOdometryOptions& o) {
+// centres (optional): search around these instead of a's keypoints; a
+// non-finite centre is not searched.
+std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFrame& b, const FeatureOdometryOptions& o,
+                                        const std::vector<cv::Point2f>* centres = nullptr, bool mutual = true) {
   const int na = a.descriptors.rows, nb = b.descriptors.rows;
   constexpr int kNone = 1 << 30;
   std::vector<int> best(na, kNone), second(na, kNone), best_j(na, -1), back(nb, kNone), back_i(nb, -1);
   for (int i = 0; i < na; ++i)
     for (int j = 0; j < nb; ++j) {
-      const cv::Point2f d = a.keypoints[i].pt - b.keypoints[j].pt;
+      const cv::Point2f c = centres ? (*centres)[i] : a.keypoints[i].pt;
+      if (!std::isfinite(c.x) || !std::isfinite(c.y)) continue;
+      const cv::Point2f d = c - b.keypoints[j].pt;
       if (o.search_radius_px > 0 && d.x * d.x + d.y * d.y > o.search_radius_px * o.search_radius_px) continue;
       const int h = static_cast<int>(cv::norm(a.descriptors.row(i), b.descriptors.row(j), cv::NORM_HAMMING));
       if (h < best[i]) {
@@ -40,13 +48,17 @@ std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFram
         back_i[j] = i;
       }
     }
-  std::vector<cv::DMatch> out;
+  // Not mutual: a cur keypoint goes to the ratio-passing prev feature
+  // nearest it in descriptor (the smaller index on ties).
+  std::vector<int> owner(nb, -1);
   for (int i = 0; i < na; ++i) {
     const int j = best_j[i];
-    if (j < 0 || best[i] > o.max_hamming || (second[i] < kNone && best[i] > o.ratio * second[i]) || back_i[j] != i)
-      continue;
-    out.emplace_back(i, j, static_cast<float>(best[i]));
+    if (j < 0 || best[i] > o.max_hamming || (second[i] < kNone && best[i] > o.ratio * second[i])) continue;
+    if (mutual ? back_i[j] == i : (owner[j] < 0 || best[i] < best[owner[j]])) owner[j] = i;
   }
+  std::vector<cv::DMatch> out;
+  for (int i = 0; i < na; ++i)
+    if (best_j[i] >= 0 && owner[best_j[i]] == i) out.emplace_back(i, best_j[i], static_cast<float>(best[i]));
   return out;
 }
 
@@ -127,6 +139,44 @@ TEST_P(FeatureMatching, EqualsAllPairsWithTies) {
       }
     }
   EXPECT_GT(compared, 100);
+}
+
+// Search by projection: each prev feature searched around a given centre
+// (here its position moved by (25, -10) px, every third one not searched)
+// gives the all-pairs definition around those centres.
+TEST_P(FeatureMatching, SearchCentresEqualAllPairsAroundThem) {
+  const Sequence seq = read_sequence(kCabinet);
+  FeatureOdometryOptions opt;
+  const FeatureFrame fa = extract_features(load_rgb(seq.frames[10].rgb_path), opt);
+  const FeatureFrame fb = extract_features(load_rgb(seq.frames[11].rgb_path), opt);
+  std::vector<cv::Point2f> at;
+  for (std::size_t i = 0; i < fa.keypoints.size(); ++i)
+    at.push_back(i % 3 == 2 ? cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0.f)
+                            : fa.keypoints[i].pt + cv::Point2f(25.f, -10.f));
+  int compared = 0;
+  int extra = 0;  // matches that only the non-mutual rule keeps
+  for (const double radius : {6.0, 40.0}) {
+    FeatureOdometryOptions o = opt;
+    o.search_radius_px = radius;
+    o.ratio = 0.9;
+    for (const bool mutual : {true, false}) {
+      const std::vector<cv::DMatch> want = all_pairs_match(fa, fb, o, &at, mutual);
+      expect_same(match_features_at(fa, at, fb, radius, o.max_hamming, o.ratio, mutual, GetParam()), want,
+                  "radius " + std::to_string(radius) + (mutual ? " mutual" : " not mutual"));
+      for (const cv::DMatch& m : want) EXPECT_NE(m.queryIdx % 3, 2);
+      compared += static_cast<int>(want.size());
+      extra += mutual ? -static_cast<int>(want.size()) : static_cast<int>(want.size());
+    }
+  }
+  EXPECT_GT(compared, 20);
+  EXPECT_GE(extra, 0);
+  // With the keypoints' own positions it is match_features.
+  std::vector<cv::Point2f> own;
+  for (const cv::KeyPoint& k : fa.keypoints) own.push_back(k.pt);
+  expect_same(match_features_at(fa, own, fb, opt.search_radius_px, opt.max_hamming, opt.ratio, true, GetParam()),
+              match_features(fa, fb, opt, GetParam()), "own positions");
+  at.pop_back();
+  EXPECT_THROW(match_features_at(fa, at, fb, 6.0, 64, 0.9, true, GetParam()), Error);
 }
 
 // The kernels against each other on all 57 consecutive cabinet pairs.

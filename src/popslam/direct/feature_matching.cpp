@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #include <immintrin.h>
@@ -146,11 +147,13 @@ inline void consider_for_query(Best& b, std::size_t i, int s, int d) {
 
 // kW > 0: descriptors of exactly kW words (ORB: 4), unrolled; 0: any.
 template <int kW>
-POPSLAM_POPCNT_CLONES void search_scalar(const FeatureFrame& prev, const Words& pw, const Grid& g, double r2, Best& b) {
+POPSLAM_POPCNT_CLONES void search_scalar(const std::vector<cv::Point2f>& at, const Words& pw, const Grid& g, double r2,
+                                         Best& b) {
   const int W = kW > 0 ? kW : pw.words;
   Column cols[kMaxColumns];
   for (int i = 0; i < pw.n; ++i) {
-    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
+    const cv::Point2f& p = at[static_cast<std::size_t>(i)];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const std::uint64_t* a = pw.row(i);
     const auto ui = static_cast<std::size_t>(i);
     const int nc = window(g, p, cols);
@@ -178,7 +181,7 @@ POPSLAM_POPCNT_CLONES void search_scalar(const FeatureFrame& prev, const Words& 
 // current second best (few once the search has warmed up). Bit-identical to
 // search_scalar: the radius test is the same float arithmetic (this file is
 // built with -ffp-contract=off, so no fused multiply-add) compared in double.
-__attribute__((target("avx512f,avx512vl,avx512vpopcntdq"))) void search_avx512(const FeatureFrame& prev,
+__attribute__((target("avx512f,avx512vl,avx512vpopcntdq"))) void search_avx512(const std::vector<cv::Point2f>& at,
                                                                                const Words& pw, const Grid& g,
                                                                                double r2, Best& b) {
   const auto n = static_cast<std::size_t>(g.desc.n);
@@ -188,7 +191,8 @@ __attribute__((target("avx512f,avx512vl,avx512vpopcntdq"))) void search_avx512(c
   Column cols[kMaxColumns];
   alignas(32) int lane_d[8];
   for (int i = 0; i < pw.n; ++i) {
-    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
+    const cv::Point2f& p = at[static_cast<std::size_t>(i)];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const std::uint64_t* a = pw.row(i);
     const auto ui = static_cast<std::size_t>(i);
     const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
@@ -253,11 +257,14 @@ bool match_kernel_available(MatchKernel kernel) {
 
 const char* automatic_match_kernel() { return kernel_name(cpu_has_avx512_kernel() ? MatchKernel::avx512 : MatchKernel::scalar); }
 
-// Lowe-ratio matches prev -> cur, mutually best, among keypoints within
-// search_radius_px of each other (keyframes move a bounded amount; the
-// radius also turns the O(N^2) descriptor comparison into a local one).
-std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
-                                       const FeatureOdometryOptions& opt, MatchKernel kernel) {
+namespace {
+
+// Lowe-ratio matches prev -> cur, mutually best, among the cur keypoints
+// within radius_px (0 = any distance) of each prev feature's search centre
+// at[i] (non-finite: not searched).
+std::vector<cv::DMatch> match_around(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
+                                     const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
+                                     bool mutual, MatchKernel kernel) {
   if (!match_kernel_available(kernel))
     throw Error(std::string("match_features: this CPU cannot run the ") + kernel_name(kernel) + " kernel");
   std::vector<cv::DMatch> out;
@@ -265,13 +272,15 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
   if (np == 0 || nc < 2 || prev.descriptors.cols != cur.descriptors.cols) return out;
   if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U)
     throw Error("match_features: descriptors must be CV_8U rows (binary)");
-  const double r2 = opt.search_radius_px > 0 ? opt.search_radius_px * opt.search_radius_px : 1e300;
+  if (static_cast<int>(at.size()) != np || static_cast<int>(cur.keypoints.size()) != nc)
+    throw Error("match_features: one search centre per prev descriptor and one keypoint per cur descriptor needed");
+  const double r2 = radius_px > 0 ? radius_px * radius_px : 1e300;
   // Cells of half the radius, 5x5 of them searched: 6.25 r^2 of area
   // tested instead of 9 r^2 with cells of the radius (measured 3.5 -> 2.8
   // ms per cabinet pair; thirds gave no more). A tie for the best distance
   // fails the ratio test, so the visiting order does not change the result.
-  const int reach = opt.search_radius_px > 0 ? 2 : 1;
-  const double cell = opt.search_radius_px > 0 ? opt.search_radius_px / reach : 1e9;
+  const int reach = radius_px > 0 ? 2 : 1;
+  const double cell = radius_px > 0 ? radius_px / reach : 1e9;
   const Words pw = to_words(prev.descriptors);
   Grid g = make_grid(cur, to_words(cur.descriptors), cell);
   g.reach = reach;
@@ -285,22 +294,53 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
                                       (kernel == MatchKernel::automatic && cpu_has_avx512_kernel()));
   if (wide) {
 #if defined(POPSLAM_HAVE_AVX512_KERNEL)
-    search_avx512(prev, pw, g, r2, b);
+    search_avx512(at, pw, g, r2, b);
 #endif
   } else if (pw.words == 4) {
-    search_scalar<4>(prev, pw, g, r2, b);
+    search_scalar<4>(at, pw, g, r2, b);
   } else {
-    search_scalar<0>(prev, pw, g, r2, b);
+    search_scalar<0>(at, pw, g, r2, b);
   }
+  // Mutual: a cur keypoint goes to the prev feature nearest it in
+  // descriptor among all that searched it; otherwise among those that passed
+  // their ratio test (the smaller index on ties, in both).
+  std::vector<int> owner(static_cast<std::size_t>(nc), -1);
   for (int i = 0; i < np; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const int s = b.best_s[ui];
-    if (s < 0 || b.best[ui] > opt.max_hamming) continue;
-    if (b.second[ui] < kNone && b.best[ui] > opt.ratio * b.second[ui]) continue;
-    if (b.back_i[static_cast<std::size_t>(s)] != i) continue;
-    out.emplace_back(i, g.id[static_cast<std::size_t>(s)], static_cast<float>(b.best[ui]));
+    if (s < 0 || b.best[ui] > max_hamming) continue;
+    if (b.second[ui] < kNone && b.best[ui] > ratio * b.second[ui]) continue;
+    const auto us = static_cast<std::size_t>(s);
+    if (mutual) {
+      if (b.back_i[us] == i) owner[us] = i;
+    } else if (owner[us] < 0 || b.best[ui] < b.best[static_cast<std::size_t>(owner[us])]) {
+      owner[us] = i;
+    }
+  }
+  for (int i = 0; i < np; ++i) {
+    const int s = b.best_s[static_cast<std::size_t>(i)];
+    if (s >= 0 && owner[static_cast<std::size_t>(s)] == i)
+      out.emplace_back(i, g.id[static_cast<std::size_t>(s)], static_cast<float>(b.best[static_cast<std::size_t>(i)]));
   }
   return out;
+}
+
+}  // namespace
+
+// Keyframes move a bounded amount: the radius also turns the O(N^2)
+// descriptor comparison into a local one.
+std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
+                                       const FeatureOdometryOptions& opt, MatchKernel kernel) {
+  std::vector<cv::Point2f> at(static_cast<std::size_t>(prev.descriptors.rows),
+                              cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0.f));
+  for (std::size_t i = 0; i < at.size() && i < prev.keypoints.size(); ++i) at[i] = prev.keypoints[i].pt;
+  return match_around(prev, at, cur, opt.search_radius_px, opt.max_hamming, opt.ratio, true, kernel);
+}
+
+std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
+                                          const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
+                                          bool mutual, MatchKernel kernel) {
+  return match_around(prev, at, cur, radius_px, max_hamming, ratio, mutual, kernel);
 }
 
 }  // namespace popslam

@@ -29,4 +29,16 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
                                        const FeatureOdometryOptions& opt,
                                        MatchKernel kernel = MatchKernel::automatic);
 
+/// The same matching with prev feature i searched within radius_px of
+/// at[i] instead of its own position (search by projection: at[i] is where a
+/// pose puts it); a non-finite at[i] is not searched. at has one entry per
+/// prev descriptor (throws popslam::Error otherwise). mutual = false: a cur
+/// keypoint claimed by several prev features goes to the nearest in
+/// descriptor among those that passed their ratio test, rather than only to
+/// its mutual best (which may have failed it): around a pose the search
+/// discs are small, and a feature outside them should not veto a match.
+std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
+                                          const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
+                                          bool mutual = true, MatchKernel kernel = MatchKernel::automatic);
+
 }  // namespace popslam

@@ -2,8 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
+#include <limits>
 #include <optional>
 #include <random>
 #include <opencv2/calib3d.hpp>
@@ -54,80 +53,23 @@ SE3 se3_of(const cv::Mat& rvec, const cv::Mat& tvec) {
   return SE3(R, t);
 }
 
-int hamming(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
-  int d = 0, k = 0;
-  for (; k + 8 <= bytes; k += 8) {
-    std::uint64_t x, y;
-    std::memcpy(&x, a + k, 8);
-    std::memcpy(&y, b + k, 8);
-    d += __builtin_popcountll(x ^ y);
-  }
-  for (; k < bytes; ++k) d += __builtin_popcount(static_cast<unsigned>(a[k] ^ b[k]));
-  return d;
-}
-
-/// Search by projection: prev's features with depth, mapped by T_cur_prev
-/// into cur, matched to cur's features within radius (best Hamming distance
-/// under max_hamming that passes the ratio test against the second best
-/// there; one prev feature per cur feature, the closest in descriptor).
-/// The radius should exceed the inlier threshold: the fraction of matches
-/// within the threshold then tells a right pose from a wrong one.
-/// Returns (prev index, cur index) pairs.
-std::vector<std::pair<int, int>> match_by_projection(const Camera& cam, const FeatureFrame& prev,
-                                                     const std::vector<double>& depth, const FeatureFrame& cur,
-                                                     const SE3& T_cur_prev, const FeatureOdometryOptions& opt) {
-  if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U ||
-      prev.descriptors.cols != cur.descriptors.cols ||
-      prev.descriptors.rows != static_cast<int>(prev.keypoints.size()) ||
-      cur.descriptors.rows != static_cast<int>(cur.keypoints.size()))
-    return {};  // not one binary descriptor per keypoint: nothing to compare
-  const double r = opt.guided_radius_px;
-  const int gw = static_cast<int>(std::ceil(cam.width() / r)) + 1, gh = static_cast<int>(std::ceil(cam.height() / r)) + 1;
-  std::vector<std::vector<int>> grid(static_cast<std::size_t>(gw * gh));
-  for (std::size_t j = 0; j < cur.keypoints.size(); ++j) {
-    const cv::Point2f& q = cur.keypoints[j].pt;
-    const int cx = std::clamp(static_cast<int>(q.x / r), 0, gw - 1), cy = std::clamp(static_cast<int>(q.y / r), 0, gh - 1);
-    grid[static_cast<std::size_t>(cy * gw + cx)].push_back(static_cast<int>(j));
-  }
-  std::vector<int> best_prev(cur.keypoints.size(), -1), best_dist(cur.keypoints.size(), 1 << 30);
-  for (std::size_t i = 0; i < prev.keypoints.size() && i < depth.size(); ++i) {
+/// Where T_cur_prev puts each prev feature with depth in cur (NaN where it
+/// has no usable depth or falls behind the camera): the search centres of
+/// the search by projection.
+std::vector<cv::Point2f> projected_centres(const Camera& cam, const FeatureFrame& prev, const std::vector<double>& depth,
+                                           const SE3& T_cur_prev, double max_depth) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<cv::Point2f> at(static_cast<std::size_t>(prev.descriptors.rows), cv::Point2f(nan, nan));
+  for (std::size_t i = 0; i < at.size() && i < prev.keypoints.size() && i < depth.size(); ++i) {
     const double z = depth[i];
-    if (!(z > 0.1 && z < opt.max_depth)) continue;
+    if (!(z > 0.1 && z < max_depth)) continue;
     const cv::Point2f& p = prev.keypoints[i].pt;
     const Eigen::Vector3d Y = T_cur_prev * Eigen::Vector3d(z * cam.ray(Eigen::Vector2d(p.x, p.y)));
     if (!(Y.z() > 0.1)) continue;
-    const std::optional<Eigen::Vector2d> uo = cam.project(Y);
-    if (!uo) continue;
-    const Eigen::Vector2d u = *uo;
-    if (!u.allFinite() || u.x() < -r || u.y() < -r || u.x() > cam.width() + r || u.y() > cam.height() + r) continue;
-    const int cx = static_cast<int>(std::floor(u.x() / r)), cy = static_cast<int>(std::floor(u.y() / r));
-    int d1 = 1 << 30, d2 = 1 << 30, j1 = -1;
-    for (int gy = cy - 1; gy <= cy + 1; ++gy)
-      for (int gx = cx - 1; gx <= cx + 1; ++gx) {
-        if (gx < 0 || gy < 0 || gx >= gw || gy >= gh) continue;
-        for (const int j : grid[static_cast<std::size_t>(gy * gw + gx)]) {
-          const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-          if ((u - Eigen::Vector2d(q.x, q.y)).squaredNorm() > r * r) continue;
-          const int d = hamming(prev.descriptors.ptr<std::uint8_t>(static_cast<int>(i)),
-                                cur.descriptors.ptr<std::uint8_t>(j), prev.descriptors.cols);
-          if (d < d1) {
-            d2 = d1, d1 = d, j1 = j;
-          } else if (d < d2) {
-            d2 = d;
-          }
-        }
-      }
-    if (j1 < 0 || d1 > opt.guided_max_hamming || (d2 < (1 << 30) && d1 >= opt.guided_ratio * d2)) continue;
-    if (d1 < best_dist[static_cast<std::size_t>(j1)]) {
-      best_dist[static_cast<std::size_t>(j1)] = d1;
-      best_prev[static_cast<std::size_t>(j1)] = static_cast<int>(i);
-    }
+    const std::optional<Eigen::Vector2d> u = cam.project(Y);
+    if (u && u->allFinite()) at[i] = cv::Point2f(static_cast<float>(u->x()), static_cast<float>(u->y()));
   }
-  std::vector<std::pair<int, int>> out;
-  for (std::size_t j = 0; j < best_prev.size(); ++j)
-    if (best_prev[j] >= 0) out.emplace_back(best_prev[j], static_cast<int>(j));
-  std::sort(out.begin(), out.end());
-  return out;
+  return at;
 }
 
 }  // namespace
@@ -322,14 +264,16 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     std::vector<cv::Point2d> xg_in;
     int n_matches = 0;
     for (int round = 0; round < opt.guided_rounds; ++round) {
-      const auto G = match_by_projection(cam, prev, depth, cur, se3_of(rvec, tvec), opt);
+      const std::vector<cv::DMatch> G =
+          match_features_at(prev, projected_centres(cam, prev, depth, se3_of(rvec, tvec), opt.max_depth), cur,
+                            opt.guided_radius_px, opt.guided_max_hamming, opt.guided_ratio, /*mutual=*/false);
       n_matches = static_cast<int>(G.size());
       std::vector<cv::Point3d> Xg;
       std::vector<cv::Point2d> xg;
-      for (const auto& [i, j] : G) {
-        const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(i)].pt;
-        const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
-        const Eigen::Vector3d P = depth[static_cast<std::size_t>(i)] * cam.ray(Eigen::Vector2d(p.x, p.y));
+      for (const cv::DMatch& g : G) {
+        const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(g.queryIdx)].pt;
+        const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(g.trainIdx)].pt;
+        const Eigen::Vector3d P = depth[static_cast<std::size_t>(g.queryIdx)] * cam.ray(Eigen::Vector2d(p.x, p.y));
         Xg.emplace_back(P.x(), P.y(), P.z());
         xg.emplace_back(q.x, q.y);
       }
