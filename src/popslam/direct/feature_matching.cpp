@@ -257,14 +257,12 @@ bool match_kernel_available(MatchKernel kernel) {
 
 const char* automatic_match_kernel() { return kernel_name(cpu_has_avx512_kernel() ? MatchKernel::avx512 : MatchKernel::scalar); }
 
-namespace {
-
-// Lowe-ratio matches prev -> cur, mutually best, among the cur keypoints
-// within radius_px (0 = any distance) of each prev feature's search centre
-// at[i] (non-finite: not searched).
-std::vector<cv::DMatch> match_around(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
-                                     const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
-                                     bool mutual, MatchKernel kernel) {
+// Lowe-ratio matches prev -> cur (mutually best, or see mutual) among the
+// cur keypoints within radius_px (0 = any distance) of each prev feature's
+// search centre at[i] (non-finite: not searched).
+std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
+                                          const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
+                                          bool mutual, MatchKernel kernel) {
   if (!match_kernel_available(kernel))
     throw Error(std::string("match_features: this CPU cannot run the ") + kernel_name(kernel) + " kernel");
   std::vector<cv::DMatch> out;
@@ -325,8 +323,6 @@ std::vector<cv::DMatch> match_around(const FeatureFrame& prev, const std::vector
   return out;
 }
 
-}  // namespace
-
 // Keyframes move a bounded amount: the radius also turns the O(N^2)
 // descriptor comparison into a local one.
 std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFrame& cur,
@@ -334,13 +330,8 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
   std::vector<cv::Point2f> at(static_cast<std::size_t>(prev.descriptors.rows),
                               cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0.f));
   for (std::size_t i = 0; i < at.size() && i < prev.keypoints.size(); ++i) at[i] = prev.keypoints[i].pt;
-  return match_around(prev, at, cur, opt.search_radius_px, opt.max_hamming, opt.ratio, true, kernel);
+  return match_features_at(prev, at, cur, opt.search_radius_px, opt.max_hamming, opt.ratio, true, kernel);
 }
 
-std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::vector<cv::Point2f>& at,
-                                          const FeatureFrame& cur, double radius_px, int max_hamming, double ratio,
-                                          bool mutual, MatchKernel kernel) {
-  return match_around(prev, at, cur, radius_px, max_hamming, ratio, mutual, kernel);
-}
 
 }  // namespace popslam

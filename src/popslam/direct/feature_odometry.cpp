@@ -299,7 +299,8 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
       rvec0.copyTo(rvec);  // the plain PnP, as without the search
       tvec0.copyTo(tvec);
     } else {
-      est.failure = "too few RANSAC inliers (and too few by projection)";
+      est.failure = consensus ? "refined inliers no longer fit (and too few by projection)"
+                              : "too few RANSAC inliers (and too few by projection)";
       return est;
     }
   }
