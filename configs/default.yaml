@@ -34,6 +34,8 @@ vp_rotation_sigma_deg: 1
 vp_rotation_gate_deg: 30
 # after the first keyframe the Manhattan vertical is the axis nearest the predicted up (within manhattan.max_tilt_deg of it) rather than nearest the image's -y: a camera looking down by ~45 deg otherwise swaps up and forward
 vp_up_from_prediction: true
+# the Manhattan frame's vertical is the world's z (the floor normal): only its yaw is estimated, so one image's vanishing-point tilt does not tilt every later keyframe's rotation prior
+manhattan_vertical_is_world_up: true
 # a vanishing-point rotation farther than vp_rotation_agree_deg from the prediction needs this many segments on each of its three axes (0 = off)
 vp_rotation_far_min_segments: 2
 # a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]
@@ -92,6 +94,8 @@ edge_sigma_px: 20
 top_edge_factors: true
 # a top measured more than this fraction away from the landmark's estimate is another line (a drawer, the far top edge): no factor
 top_edge_agree: 0.25
+# a landmark's first top edge waits until another keyframe measures a top within top_edge_agree of it; both then enter the graph (one wrong first top, e.g. where the floor reappears behind the object, otherwise set the landmark's top and the right ones were refused)
+top_edge_confirm: true
 # std of the prior that a wall landmark measured by edges is vertical [deg]
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image

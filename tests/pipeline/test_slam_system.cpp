@@ -13,6 +13,8 @@
 #include "popslam/core/yaml_config.h"
 #include "popslam/direct/feature_matching.h"
 #include "popslam/eval/ate.h"
+#include "popslam/eval/gt_planes.h"
+#include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/pipeline/map_eval.h"
@@ -70,6 +72,48 @@ AteResult run_ate(const std::filesystem::path& out) {
   AteOptions ao;
   ao.align = "none";
   return compute_ate(gt, est, ao);
+}
+
+// A run of every cabinet keyframe from the GT start with the GT poses as the
+// external odometry (root/odom.txt), output in root/out.
+RunConfig gt_odometry_run(const std::string& data, const std::filesystem::path& root) {
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  Trajectory odom;
+  for (const SequenceFrame& f : read_sequence(data).frames) odom.push_back({f.timestamp, *f.T_world_cam_gt});
+  write_trajectory((root / "odom.txt").string(), odom);
+  RunConfig cfg = gt_start_run(data, "tum-fr3", root / "out", 1);
+  cfg.odometry = (root / "odom.txt").string();
+  return cfg;
+}
+
+// Mean angle [deg] between each keyframe's estimated camera up and the floor
+// normal fitted to that frame's GT depth (in the camera frame: independent of
+// the GT pose's rotation, whose hand-eye error is ~1 deg on TUM). A run with
+// one keyframe per frame.
+double mean_tilt_against_depth_floor_deg(const std::string& data, const std::string& camera,
+                                         const std::filesystem::path& out) {
+  const Sequence seq = read_sequence(data);
+  const Camera cam = load_camera(camera);
+  const FloorAlignment floor = estimate_floor(seq, cam);
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  EXPECT_EQ(est.size(), seq.frames.size());
+  double sum = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < est.size() && k < seq.frames.size(); ++k) {
+    const SequenceFrame& f = seq.frames[k];
+    EXPECT_NEAR(est[k].t, f.timestamp, 1e-6);
+    const SE3 T_floor_cam = floor.T_floor_world * *f.T_world_cam_gt;
+    Plane floor_cam(Eigen::Vector4d(0, 0, 1, 0));
+    gt_floor_mask_refined(load_depth(f.depth_path, seq.depth_scale), cam, T_floor_cam,
+                          Plane(Eigen::Vector4d(0, 0, 1, 0)), 0.03, 0.15, &floor_cam);
+    // Normal towards the camera: the camera's up seen from the floor.
+    const Eigen::Vector3d up_floor = floor_cam.offset() > 0 ? floor_cam.normal() : Eigen::Vector3d(-floor_cam.normal());
+    const Eigen::Vector3d up_est = est[k].T_world_cam.rotation().transpose() * Eigen::Vector3d::UnitZ();
+    sum += std::acos(std::clamp(up_est.dot(up_floor), -1.0, 1.0)) * 180.0 / M_PI;
+    ++n;
+  }
+  return n > 0 ? sum / n : 180.0;
 }
 
 }  // namespace
@@ -429,20 +473,14 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
 // The back end given the true motion (odometry = file with the ground truth
 // as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
 // factors, vanishing-point rotations and the height prior must not pull the
-// trajectory off it. Measured 0.072 m on the 8.27 m path (0.035 m without the
+// trajectory off it. Measured 0.063 m on the 8.27 m path (0.036 m without the
 // height prior, which the hand-held camera's 0.4 m height range works
 // against); the bound is the 2 % of the path. The feature odometry
 // gives 0.56 m here: the gap is the odometry, not the graph.
 TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_file_odometry";
-  std::filesystem::remove_all(root);
-  std::filesystem::create_directories(root);
-  Trajectory odom;
-  for (const SequenceFrame& f : read_sequence(data).frames) odom.push_back({f.timestamp, *f.T_world_cam_gt});
-  write_trajectory((root / "odom.txt").string(), odom);
-  RunConfig cfg = gt_start_run(data, "tum-fr3", root / "out", 1);
-  cfg.odometry = (root / "odom.txt").string();
+  RunConfig cfg = gt_odometry_run(data, root);
   run_sequence(cfg);
   const AteResult ate = run_ate(root / "out");
   EXPECT_LT(ate.stats.rmse, 0.02 * ate.gt_length) << "path " << ate.gt_length << " m";
@@ -470,10 +508,34 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   EXPECT_THROW(run_sequence(cfg), Error);
 }
 
+// With the GT as odometry and no camera-height prior, the object-top edges
+// are what hold the camera height against the cabinet. A landmark's first
+// top used to set its top outright: on cabinet keyframe 0 the front face's
+// top was taken where the floor reappears behind the cabinet (0.76 m against
+// the true 0.56 m), and the right tops of the next keyframes were then
+// refused as more than top_edge_agree away. With the first top confirmed by
+// a second keyframe the map depth is 5.7 cm mean, 92 % within 0.1 m
+// (top_edge_confirm off: 8.5 cm, 75 %; the target: 5 cm, 90 %).
+// 7 cm and 85 % lie between the two.
+TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_tops";
+  RunConfig cfg = gt_odometry_run(data, root);
+  cfg.config = (root / "slam.yaml").string();
+  std::ofstream(cfg.config) << "motion:\n  height_prior_sigma: 0\n";
+  run_sequence(cfg);
+  const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (root / "out" / "depth").string());
+  ASSERT_EQ(de.frames, 58);
+  EXPECT_LT(de.stats.mean_abs_error(), 0.07);
+  EXPECT_GT(de.stats.fraction_within(), 0.85);
+  RecordProperty("map_depth_m", std::to_string(de.stats.mean_abs_error()));
+  RecordProperty("map_within", std::to_string(de.stats.fraction_within()));
+}
+
 // The main job on real data with the default configuration: TUM fr3/cabinet,
 // every frame a keyframe, classical segmentation, from the first GT pose.
-// Measured 0.20 m ATE over the 8.27 m path (2.4 %; 0.35 m before the
-// session-10 noise values; the paper's system on a
+// Measured 0.12 m ATE over the 8.27 m path (1.5 %; 0.20 m in session 10,
+// 0.35 m before its noise values; the paper's system on a
 // different TUM sequence: 3.9 %); before the vanishing-point rotation and
 // height priors it was 15 %, and the failure modes seen while choosing them
 // (a PnP on wrong-depth points repeated by the motion model, height drift)
@@ -486,13 +548,14 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   const AteResult ate = run_ate(out);
   ASSERT_EQ(ate.pairs, 58u);
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
-  // The map planes against the GT depth's RANSAC planes: measured 1.8 deg
-  // mean; the target is 2 deg, 4 catches a broken map.
+  // The map planes against the GT depth's RANSAC planes: measured 1.0 deg
+  // mean (1.7 before the Manhattan frame's vertical was the world's); the
+  // issue's target is 2 deg, 4 catches a broken map.
   const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
   EXPECT_LT(pe.mean_angle_deg, 4.0);
   // stats.json accounts for every keyframe after the first: feature odometry
-  // used, or the reason it was not (measured 41 used; 10 too few RANSAC
-  // inliers (9 also by projection), 2 too few matches with depth, 4
+  // used, or the reason it was not (measured 45 used; 8 too few RANSAC
+  // inliers, also by projection, 2 too few matches with depth, 2
   // contradicted by the VPs).
   std::ifstream is(out / "stats.json");
   const auto st = nlohmann::json::parse(is);
@@ -504,19 +567,43 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
   // Which matcher kernel ran, so timings from different CPUs can be compared.
   EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
-  // 41 measured; 31 without the search by projection (features.guided_*),
+  // 45 measured (41 in session 12); 31 without the search by projection (features.guided_*),
   // 24 before the floor reached the cabinet's base (the contact-strip climb,
   // segment/classical_segmenter.h), whose faces give depth on keyframes
   // 13-21; EPnP gave 20.
   EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 36);
-  // Each odometry factor against the GT relative motion: measured 0.038 m
-  // RMS over the feature odometry's 41, 0.081 m over the motion model's 16.
+  // Each odometry factor against the GT relative motion: measured 0.048 m
+  // RMS over the feature odometry's 45, 0.086 m over the motion model's 12.
   // The odometry must beat the model it replaces.
   const auto& me = st["motion_error_vs_gt"];
   EXPECT_EQ(me["features"]["count"].get<int>(), st["keyframes_feature_odometry"].get<int>());
   EXPECT_EQ(me["features"]["count"].get<int>() + me["motion_model"]["count"].get<int>(), 57);
   EXPECT_LT(me["features"]["rms_translation_m"].get<double>(), me["motion_model"]["rms_translation_m"].get<double>());
   EXPECT_GT(me["motion_model"]["rms_translation_m"].get<double>(), 0.0);
+}
+
+// The Manhattan frame's vertical is the world's z (manhattan_vertical_is_world_up):
+// against the floor in each keyframe's own GT depth the cameras' up is off by
+// 0.97 deg on average (the GT poses themselves: ~1 deg). With the frame's
+// vertical taken from the first keyframe's vanishing points it was 1.68 deg:
+// every keyframe's rotation prior repeated that image's tilt error (the whole
+// trajectory 1.4 deg off the floor normal). 1.3 deg lies between the two.
+TEST(RunSequence, CabinetCamerasStayLevelWithTheFloorInTheirDepth) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_level";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root);
+  run_sequence(gt_start_run(data, "tum-fr3", root / "level", 1));
+  const double level = mean_tilt_against_depth_floor_deg(data, "tum-fr3", root / "level");
+  EXPECT_LT(level, 1.3);
+  RunConfig cfg = gt_start_run(data, "tum-fr3", root / "tilted", 1);
+  cfg.config = (root / "tilted.yaml").string();
+  std::ofstream(cfg.config) << "manhattan_vertical_is_world_up: false\n";
+  run_sequence(cfg);
+  const double tilted = mean_tilt_against_depth_floor_deg(data, "tum-fr3", root / "tilted");
+  EXPECT_GT(tilted, 1.3) << "level " << level;
+  RecordProperty("mean_tilt_level_deg", std::to_string(level));
+  RecordProperty("mean_tilt_tilted_deg", std::to_string(tilted));
 }
 
 // odometry_depth: landmarks (the previous keyframe's features take their

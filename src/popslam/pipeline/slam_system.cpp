@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <unordered_map>
 #include <opencv2/imgproc.hpp>
 
@@ -186,7 +187,7 @@ struct SlamSystem::Impl {
     if (horizontal < opt.vp_rotation_min_horizontal) return std::nullopt;
     const Eigen::Matrix3d R_mc = vp.R_world_cam;
     if (!R_world_manhattan) {
-      if (first) R_world_manhattan = manhattan_first = Eigen::Matrix3d(R_pred * R_mc.transpose());
+      if (first) R_world_manhattan = manhattan_first = level(R_pred * R_mc.transpose());
       return std::nullopt;
     }
     double best = 1e9;
@@ -213,6 +214,10 @@ struct SlamSystem::Impl {
     if (manhattan_samples.empty() || !manhattan_first) return;
     Eigen::Matrix3d S = *manhattan_first;  // the first keyframe's sample
     for (const auto& [pose, Rz] : manhattan_samples) S += graph.pose(pose).rotation() * Rz.transpose();
+    if (opt.manhattan_vertical_is_world_up) {
+      R_world_manhattan = level(S);
+      return;
+    }
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
     if (R.determinant() < 0) {
@@ -223,6 +228,25 @@ struct SlamSystem::Impl {
     if (R.allFinite()) R_world_manhattan = R;
   }
   std::optional<Eigen::Matrix3d> manhattan_first;
+  // Top edges of landmarks without a top yet, waiting for a second keyframe
+  // that agrees (top_edge_confirm).
+  struct PendingTop {
+    PoseId pose;
+    Eigen::Vector2d a, b;
+    double top;
+  };
+  std::map<PlaneId, std::vector<PendingTop>> pending_tops;
+  // The rotation about the world z nearest (chordal) to M, when
+  // manhattan_vertical_is_world_up: Rz(psi) maximising trace(Rz^T M).
+  // Without it the frame's vertical is the first keyframe's vanishing
+  // point, and the rotation prior holds every camera to that image's tilt
+  // error: the poses pulled to it keep the mean there (TUM cabinet: the
+  // whole trajectory 1.4 deg off the floor normal).
+  Eigen::Matrix3d level(const Eigen::Matrix3d& M) const {
+    if (!opt.manhattan_vertical_is_world_up) return M;
+    const double psi = std::atan2(M(1, 0) - M(0, 1), M(0, 0) + M(1, 1));
+    return Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  }
 
   std::vector<KeyframeData> kfs;
   SlamStats stats;
@@ -750,11 +774,39 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         const auto a = m.cam.project(T_pred.inverse() * p.polygon_world[3]);
         const auto b = m.cam.project(T_pred.inverse() * p.polygon_world[2]);
         const std::optional<double> top = m.graph.top_height(gid);
-        if (a && b && (!top || std::abs(p.top_height - *top) <= m.opt.top_edge_agree * *top)) {
-          m.graph.add_top_edge(kf.pose, gid, *a, *b, Eigen::Vector4d(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy()),
-                               m.opt.edge_sigma_px, p.top_height);
+        const Eigen::Vector4d K(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy());
+        const auto agree = [&](double x, double ref) { return std::abs(x - ref) <= m.opt.top_edge_agree * ref; };
+        const char* what = "refused";
+        if (a && b && top && agree(p.top_height, *top)) {
+          m.graph.add_top_edge(kf.pose, gid, *a, *b, K, m.opt.edge_sigma_px, p.top_height);
           ++m.stats.top_edge_factors;
+          what = "added";
+        } else if (a && b && !top && !m.opt.top_edge_confirm) {
+          m.graph.add_top_edge(kf.pose, gid, *a, *b, K, m.opt.edge_sigma_px, p.top_height);
+          ++m.stats.top_edge_factors;
+          what = "added, first";
+        } else if (a && b && !top) {
+          // The first top of this landmark: taken once another keyframe's
+          // top agrees with it, and then both are (the pending one first,
+          // the landmark's top starting at their mean).
+          auto& pend = m.pending_tops[gid];
+          const auto it = std::find_if(pend.begin(), pend.end(), [&](const Impl::PendingTop& q) {
+            return agree(p.top_height, q.top) && agree(q.top, p.top_height);
+          });
+          if (it != pend.end()) {
+            m.graph.add_top_edge(it->pose, gid, it->a, it->b, K, m.opt.edge_sigma_px, 0.5 * (it->top + p.top_height));
+            m.graph.add_top_edge(kf.pose, gid, *a, *b, K, m.opt.edge_sigma_px, p.top_height);
+            m.stats.top_edge_factors += 2;
+            pend.clear();
+            what = "added, confirmed";
+          } else {
+            pend.push_back({kf.pose, *a, *b, p.top_height});
+            what = "pending";
+          }
         }
+        if (spdlog::should_log(spdlog::level::debug))
+          spdlog::debug("kf {} landmark {} top edge at {:.3f} m (landmark's top {}): {}", k, id, p.top_height,
+                        top ? fmt::format("{:.3f} m", *top) : std::string("none"), what);
       }
     }
     const bool plane_factor = (!edge || m.opt.wall_factor == "both") &&

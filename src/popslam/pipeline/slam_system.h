@@ -113,6 +113,7 @@ struct SlamOptions {
   double vp_rotation_agree_deg = 5.0;
   int vp_rotation_far_min_segments = 2;
   bool vp_up_from_prediction = true;
+  bool manhattan_vertical_is_world_up = true;
   int vp_rotation_min_horizontal = 4;
   double min_wall_view_angle_deg = 10.0;
   std::string odometry = "features";
@@ -127,6 +128,7 @@ struct SlamOptions {
   double edge_sigma_px = 20.0;
   bool top_edge_factors = true;
   double top_edge_agree = 0.25;
+  bool top_edge_confirm = true;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
@@ -180,6 +182,7 @@ struct SlamOptions {
     v("vp_rotation_sigma_deg", vp_rotation_sigma_deg, "full camera rotation from the Manhattan vanishing points at every keyframe (yaw up to the 90 deg symmetry, resolved by the prediction): corrects the prediction and adds a rotation prior with this std [deg] (0 = off, as the paper); assumes a Manhattan scene");
     v("vp_rotation_gate_deg", vp_rotation_gate_deg, "ignore a vanishing-point rotation farther than this from the prediction [deg] (< 45: the 90 deg symmetry stays resolved)");
     v("vp_up_from_prediction", vp_up_from_prediction, "after the first keyframe the Manhattan vertical is the axis nearest the predicted up (within manhattan.max_tilt_deg of it) rather than nearest the image's -y: a camera looking down by ~45 deg otherwise swaps up and forward");
+    v("manhattan_vertical_is_world_up", manhattan_vertical_is_world_up, "the Manhattan frame's vertical is the world's z (the floor normal): only its yaw is estimated, so one image's vanishing-point tilt does not tilt every later keyframe's rotation prior");
     v("vp_rotation_far_min_segments", vp_rotation_far_min_segments, "a vanishing-point rotation farther than vp_rotation_agree_deg from the prediction needs this many segments on each of its three axes (0 = off)");
     v("vp_rotation_agree_deg", vp_rotation_agree_deg, "a vanishing-point rotation this close to the prediction is taken; a farther one (up to vp_rotation_gate_deg) only if it explains at least half as many feature matches as the prediction (epipolar support, direct/feature_odometry.h) [deg]");
     v("vp_rotation_min_horizontal", vp_rotation_min_horizontal, "segments needed on the horizontal vanishing points for the yaw to count");
@@ -198,6 +201,7 @@ struct SlamOptions {
     v("edge_sigma_px", edge_sigma_px, "std of a ground-edge endpoint's distance to the projected wall-floor line [px]");
     v("top_edge_factors", top_edge_factors, "a wall cut at an object's top also measures the top line (PlaneGraph::add_top_edge, sigma edge_sigma_px): the landmark's top height is estimated with the poses, and foot and top together hold the camera height relative to the object");
     v("top_edge_agree", top_edge_agree, "a top measured more than this fraction away from the landmark's estimate is another line (a drawer, the far top edge): no factor");
+    v("top_edge_confirm", top_edge_confirm, "a landmark's first top edge waits until another keyframe measures a top within top_edge_agree of it; both then enter the graph (one wrong first top, e.g. where the floor reappears behind the object, otherwise set the landmark's top and the right ones were refused)");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
