@@ -476,7 +476,8 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
 // trajectory off it. Measured 0.063 m on the 8.27 m path (0.036 m without the
 // height prior, which the hand-held camera's 0.4 m height range works
 // against); the bound is the 2 % of the path. The feature odometry
-// gives 0.56 m here: the gap is the odometry, not the graph.
+// gives 0.12 m here (0.56 m when this test was written): the gap is the
+// odometry, not the graph.
 TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_file_odometry";
