@@ -472,10 +472,11 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
 
 // The back end given the true motion (odometry = file with the ground truth
 // as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
-// factors, vanishing-point rotations and the height prior must not pull the
-// trajectory off it. Measured 0.063 m on the 8.27 m path (0.036 m without the
-// height prior, which the hand-held camera's 0.4 m height range works
-// against); the bound is the 2 % of the path. The feature odometry
+// factors and vanishing-point rotations must not pull the trajectory off it.
+// Measured 0.036 m on the 8.27 m path (0.063 m with the camera-height prior,
+// odometry_file_height_prior, which the hand-held camera's 0.4 m height range
+// works against): 0.44 % and 0.76 % of the path, 0.6 % between them (the
+// issue's bound is 2 %). The feature odometry
 // gives 0.12 m here (0.56 m when this test was written): the gap is the
 // odometry, not the graph.
 TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
@@ -484,7 +485,7 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   RunConfig cfg = gt_odometry_run(data, root);
   run_sequence(cfg);
   const AteResult ate = run_ate(root / "out");
-  EXPECT_LT(ate.stats.rmse, 0.02 * ate.gt_length) << "path " << ate.gt_length << " m";
+  EXPECT_LT(ate.stats.rmse, 0.006 * ate.gt_length) << "path " << ate.gt_length << " m";
   std::ifstream stats(root / "out" / "stats.json");
   const nlohmann::json js = nlohmann::json::parse(stats);
   EXPECT_EQ(js.at("keyframes_file_odometry").get<int>(), js.at("keyframes").get<int>() - 1);
@@ -509,7 +510,8 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   EXPECT_THROW(run_sequence(cfg), Error);
 }
 
-// With the GT as odometry and no camera-height prior, the object-top edges
+// With the GT as odometry and no camera-height prior (the default with an
+// external odometry, set here explicitly), the object-top edges
 // are what hold the camera height against the cabinet. A landmark's first
 // top used to set its top outright: on cabinet keyframe 0 the front face's
 // top was taken where the floor reappears behind the cabinet (0.76 m against

@@ -735,7 +735,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                   e.translation_m.back(), e.rotation_deg.back());
   }
   if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
-  if (m.opt.motion.height_prior_sigma > 0 && k > 0) {
+  if (m.opt.motion.height_prior_sigma > 0 && k > 0 && (m.opt.odometry != "file" || m.opt.odometry_file_height_prior)) {
     // Error Log(P^-1 T) has rho ~ R_P^T (t - t_P): its world-z part is row 2 of R_P.
     const double h0 = m.graph.pose(m.kfs.front().pose).translation().z();
     const SE3 P(Eigen::Matrix3d(T_pred.rotation()), Eigen::Vector3d(T_pred.translation().x(), T_pred.translation().y(), h0));
