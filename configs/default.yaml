@@ -98,6 +98,8 @@ top_edge_factors: true
 top_edge_agree: 0.25
 # a landmark's first top edge waits until another keyframe measures a top within top_edge_agree of it; both then enter the graph (one wrong first top, e.g. where the floor reappears behind the object, otherwise set the landmark's top and the right ones were refused)
 top_edge_confirm: true
+# faces of one object in an image (the pop-up's top group: a convex corner, tops within popup.top_line_group_tol) share one top height variable in the graph
+top_edge_shared: true
 # std of the prior that a wall landmark measured by edges is vertical [deg]
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image

@@ -193,6 +193,55 @@ TEST(GroundEdgeFactor, TopEdgesHoldTheCameraHeightAtAnObject) {
   EXPECT_LT(solve(true), 0.01);
 }
 
+// Two faces of one object (tops at 0.55 m), each seen from one pose: face A
+// from the known first pose, face B only from a second pose whose odometry
+// says it stayed at 1.2 m (it is at 1.1 m). B's own top variable (started at
+// 0.7 m) leaves B's foot and top lines one degree of freedom, which the
+// odometry fills; tied to A's (tie_tops), B's top is A's 0.55 m and the
+// second pose's height follows the object.
+TEST(GroundEdgeFactor, TiedTopsCarryTheHeightFromFaceToFace) {
+  const Plane wa = wall(0.0, 2.0), wb = wall(0.4, 2.5);
+  const SE3 t0 = camera(0.0, -0.35, 0.0, 1.2), t1 = camera(0.0, -0.3, 0.1, 1.1);
+  const Eigen::Vector3d up(0, 0, 0.55);
+  const auto solve = [&](bool tie) {
+    PlaneGraphOptions opt;
+    opt.robust_loss = "none";
+    PlaneGraph g(opt);
+    const PoseId p0 = g.add_pose(t0, 0.0), p1 = g.add_pose(t0, 1.0);
+    g.add_pose_prior(p0, t0, Matrix6d::Identity() * 1e3);
+    Matrix6d L = Matrix6d::Identity() * 1e3;  // rotation 1 mrad
+    L.block<3, 3>(0, 0) = Eigen::Matrix3d::Identity() / 0.05;
+    SE3 z = t0.inverse() * t1;
+    z = SE3(z.rotation(), Eigen::Vector3d(z.translation() + t0.rotation().transpose() *
+                                                                Eigen::Vector3d(0, 0, t0.translation().z() - t1.translation().z())));
+    g.add_odometry(p0, p1, z, L);
+    const PlaneId a = g.add_plane(wa, PlaneLabel::kWall), b = g.add_plane(wb, PlaneLabel::kWall);
+    g.add_vertical_prior(a, 0.01);
+    g.add_vertical_prior(b, 0.01);
+    const auto [A0, A1] = base_points(wa);
+    const auto [B0, B1] = base_points(wb);
+    g.add_ground_edge(p0, a, project(t0, A0), project(t0, A1), kK, 1.0);
+    g.add_top_edge(p0, a, project(t0, A0 + up), project(t0, A1 + up), kK, 1.0, 0.7);
+    g.add_ground_edge(p1, b, project(t1, B0), project(t1, B1), kK, 1.0);
+    g.add_top_edge(p1, b, project(t1, B0 + up), project(t1, B1 + up), kK, 1.0, 0.7);
+    if (tie) g.tie_tops(a, b);
+    EXPECT_TRUE(g.optimize_batch().ok);
+    if (tie) {
+      // 1.3 mm measured: the compromise with the odometry's 0.1 m wrong
+      // height change (5 cm sigma), as in the test above.
+      EXPECT_NEAR(*g.top_height(b), 0.55, 3e-3);
+      EXPECT_EQ(*g.top_height(a), *g.top_height(b));
+    }
+    return std::abs(g.pose(p1).translation().z() - t1.translation().z());
+  };
+  // Measured: 0.100 m (the odometry's height) untied, 5.7 mm tied.
+  const double untied = solve(false), tied = solve(true);
+  EXPECT_GT(untied, 0.05);
+  EXPECT_LT(tied, 0.01);
+  RecordProperty("height_error_untied_m", std::to_string(untied));
+  RecordProperty("height_error_tied_m", std::to_string(tied));
+}
+
 TEST(GroundEdgeFactor, LineAtInfinityIsNaNNotACrash) {
   // m = 0 when the wall's floor line passes through the camera centre: a
   // camera on the floor (height 0) inside the wall's plane.

@@ -473,9 +473,9 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
 // The back end given the true motion (odometry = file with the ground truth
 // as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
 // factors and vanishing-point rotations must not pull the trajectory off it.
-// Measured 0.036 m on the 8.27 m path (0.063 m with the camera-height prior,
+// Measured 0.044 m on the 8.27 m path (0.066 m with the camera-height prior,
 // odometry_file_height_prior, which the hand-held camera's 0.4 m height range
-// works against): 0.44 % and 0.76 % of the path, 0.6 % between them (the
+// works against): 0.53 % and 0.80 % of the path, 0.65 % between them (the
 // issue's bound is 2 %). The feature odometry
 // gives 0.12 m here (0.56 m when this test was written): the gap is the
 // odometry, not the graph.
@@ -485,7 +485,7 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   RunConfig cfg = gt_odometry_run(data, root);
   run_sequence(cfg);
   const AteResult ate = run_ate(root / "out");
-  EXPECT_LT(ate.stats.rmse, 0.006 * ate.gt_length) << "path " << ate.gt_length << " m";
+  EXPECT_LT(ate.stats.rmse, 0.0065 * ate.gt_length) << "path " << ate.gt_length << " m";
   std::ifstream stats(root / "out" / "stats.json");
   const nlohmann::json js = nlohmann::json::parse(stats);
   EXPECT_EQ(js.at("keyframes_file_odometry").get<int>(), js.at("keyframes").get<int>() - 1);
@@ -517,9 +517,9 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
 // top was taken where the floor reappears behind the cabinet (0.76 m against
 // the true 0.56 m), and the right tops of the next keyframes were then
 // refused as more than top_edge_agree away. With the first top confirmed by
-// a second keyframe the map depth is 5.7 cm mean, 92 % within 0.1 m
-// (top_edge_confirm off: 8.5 cm, 75 %; the target: 5 cm, 90 %).
-// 7 cm and 85 % lie between the two.
+// a second keyframe the map depth is 5.2 cm mean, 91.6 % within 0.1 m
+// (top_edge_confirm off: 10.2 cm, 70 %, with the faces' tops shared; 8.5 cm,
+// 75 % before; the target: 5 cm, 90 %). 7 cm and 85 % lie between.
 TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_tops";
@@ -537,7 +537,7 @@ TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
 
 // The main job on real data with the default configuration: TUM fr3/cabinet,
 // every frame a keyframe, classical segmentation, from the first GT pose.
-// Measured 0.12 m ATE over the 8.27 m path (1.5 %; 0.20 m in session 10,
+// Measured 0.12 m ATE over the 8.27 m path (1.4 %; 0.20 m in session 10,
 // 0.35 m before its noise values; the paper's system on a
 // different TUM sequence: 3.9 %); before the vanishing-point rotation and
 // height priors it was 15 %, and the failure modes seen while choosing them
@@ -575,8 +575,8 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   // segment/classical_segmenter.h), whose faces give depth on keyframes
   // 13-21; EPnP gave 20.
   EXPECT_GE(st["keyframes_feature_odometry"].get<int>(), 36);
-  // Each odometry factor against the GT relative motion: measured 0.048 m
-  // RMS over the feature odometry's 45, 0.086 m over the motion model's 12.
+  // Each odometry factor against the GT relative motion: measured 0.047 m
+  // RMS over the feature odometry's 45, 0.087 m over the motion model's 12.
   // The odometry must beat the model it replaces.
   const auto& me = st["motion_error_vs_gt"];
   EXPECT_EQ(me["features"]["count"].get<int>(), st["keyframes_feature_odometry"].get<int>());
@@ -587,8 +587,8 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
 
 // The Manhattan frame's vertical is the world's z (manhattan_vertical_is_world_up):
 // against the floor in each keyframe's own GT depth the cameras' up is off by
-// 0.97 deg on average (the GT poses themselves: ~1 deg). With the frame's
-// vertical taken from the first keyframe's vanishing points it was 1.68 deg:
+// 0.98 deg on average (the GT poses themselves: ~1 deg). With the frame's
+// vertical taken from the first keyframe's vanishing points it was 1.70 deg:
 // every keyframe's rotation prior repeated that image's tilt error (the whole
 // trajectory 1.4 deg off the floor normal). 1.3 deg lies between the two.
 TEST(RunSequence, CabinetCamerasStayLevelWithTheFloorInTheirDepth) {

@@ -382,6 +382,13 @@ TEST(PopupObjects, FacesAtAConvexCornerShareTheirTop) {
   ASSERT_TRUE(m.planes[1].good && m.planes[2].good);
   EXPECT_NEAR(m.planes[1].top_height, 0.5, 1e-9);
   EXPECT_NEAR(m.planes[2].top_height, 0.5, 1e-9);
+  // One object: one top group (the SLAM ties their top variables), kept by
+  // re-pop-up.
+  EXPECT_GE(m.planes[1].top_group, 0);
+  EXPECT_EQ(m.planes[1].top_group, m.planes[2].top_group);
+  EXPECT_EQ(m.planes[0].top_group, -1);  // the ground
+  const auto re = re_pop_up(m.planes, kCam, T, PopupOptions{});
+  EXPECT_EQ(re[2].top_group, m.planes[2].top_group);
   // A face's own higher top (a line above it) gives way to the lower one.
   const LineSegment side_high{px(0.6, 2.0, 0.8), px(0.6, 2.5, 0.8)};
   const PopupModel h = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, {front_top, side_high});
@@ -401,6 +408,8 @@ TEST(PopupObjects, FacesAtAConvexCornerShareTheirTop) {
   for (int i = 1; i < 3; ++i) (c.planes[i].top_height > 0 ? cut : full) += 1;
   EXPECT_EQ(cut, 1);
   EXPECT_EQ(full, 1);
+  // The cut wall is a group of its own; the full wall has no top.
+  for (int i = 1; i < 3; ++i) EXPECT_EQ(c.planes[i].top_group >= 0, c.planes[i].top_height > 0);
 }
 
 TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {

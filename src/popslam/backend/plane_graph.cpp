@@ -66,6 +66,7 @@ struct PlaneNode {
   int vertical_factors = 0;
   double top = 0;        // height of the object top measured by top edges (a parameter block)
   bool has_top = false;
+  int top_link = -1;     // tie_tops: this plane's top is the one of top_root (-1: its own)
 };
 
 struct Factor {
@@ -112,6 +113,22 @@ struct PlaneGraph::Impl {
     check_plane(id);
     while (planes[id].merged_into >= 0) id = planes[id].merged_into;
     return id;
+  }
+  // The plane whose top variable `id` uses (tie_tops, merges).
+  int top_root(int id) const {
+    while (planes[id].top_link >= 0) id = planes[id].top_link;
+    return id;
+  }
+  // One top variable for a and b from now on: b's root follows a's, which
+  // takes b's value if it had none.
+  void tie(int a, int b) {
+    const int ra = top_root(a), rb = top_root(b);
+    if (ra == rb) return;
+    if (planes[rb].has_top && !planes[ra].has_top) {
+      planes[ra].top = planes[rb].top;
+      planes[ra].has_top = true;
+    }
+    planes[rb].top_link = ra;
   }
   Factor& plane_factor(FactorId f) {
     if (f < 0 || f >= static_cast<int>(factors.size()) || factors[f].type != FactorType::kPlane)
@@ -177,7 +194,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
   }
   for (int i : sel.var_planes) {
     plane_backup.push_back(planes[i].p);
-    top_backup.push_back(planes[i].top);
+    top_backup.push_back(planes[top_root(i)].top);
     problem.AddParameterBlock(planes[i].p.data(), 4, &plane_manifold);
   }
   for (int i : sel.const_poses) {
@@ -195,7 +212,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
       case FactorType::kEdge:
         if (f.top_edge) {
           // The top is held wherever its wall is.
-          double* top = &planes[f.plane].top;
+          double* top = &planes[top_root(f.plane)].top;
           const bool first = !problem.HasParameterBlock(top);
           problem.AddResidualBlock(f.cost.get(), loss.get(), poses[f.pose_a].T.data(), planes[f.plane].p.data(), top);
           if (first && problem.IsParameterBlockConstant(planes[f.plane].p.data())) problem.SetParameterBlockConstant(top);
@@ -236,7 +253,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
 
   bool finite = true;
   for (int i : sel.var_poses) finite = finite && finite_se3(poses[i].T);
-  for (int i : sel.var_planes) finite = finite && finite_plane(planes[i].p) && std::isfinite(planes[i].top);
+  for (int i : sel.var_planes) finite = finite && finite_plane(planes[i].p) && std::isfinite(planes[top_root(i)].top);
   out.iterations = static_cast<int>(sum.iterations.size());
   out.initial_cost = sum.initial_cost;
   out.final_cost = sum.final_cost;
@@ -245,7 +262,7 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     for (size_t k = 0; k < sel.var_poses.size(); ++k) poses[sel.var_poses[k]].T = pose_backup[k];
     for (size_t k = 0; k < sel.var_planes.size(); ++k) {
       planes[sel.var_planes[k]].p = plane_backup[k];
-      planes[sel.var_planes[k]].top = top_backup[k];
+      planes[top_root(sel.var_planes[k])].top = top_backup[k];
     }
     out.ok = false;
     out.message = std::string(finite ? "solver failure: " : "non-finite result reverted: ") + sum.message;
@@ -359,7 +376,7 @@ FactorId PlaneGraph::add_top_edge(PoseId pose, PlaneId wall, const Eigen::Vector
   if (!p0.allFinite() || !p1.allFinite() || !K.allFinite() || !(K(0) > 0) || !(K(1) > 0))
     throw Error("PlaneGraph::add_top_edge: non-finite edge or bad intrinsics");
   if (!(sigma_px > 0)) throw Error("PlaneGraph::add_top_edge: sigma_px must be > 0");
-  PlaneNode& n = impl_->planes[wall];
+  PlaneNode& n = impl_->planes[impl_->top_root(wall)];
   if (!n.has_top) {
     if (!(std::isfinite(initial_top) && initial_top >= PlaneGraph::kMinTopHeight))
       throw Error("PlaneGraph::add_top_edge: the initial top height must be >= " + std::to_string(PlaneGraph::kMinTopHeight) + " m");
@@ -461,10 +478,7 @@ void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
     if (f.type == FactorType::kVertical) ++k.vertical_factors;
     k.factors.push_back(fid);
   }
-  if (d.has_top && !k.has_top) {
-    k.top = d.top;
-    k.has_top = true;
-  }
+  impl_->tie(keep, drop);
   d.factors.clear();
   d.prior_factors = 0;
   d.vertical_factors = 0;
@@ -598,8 +612,9 @@ void PlaneGraph::set_pose(PoseId id, const SE3& T) {
   impl_->poses[id].T = T;
 }
 const Plane& PlaneGraph::plane(PlaneId id) const { return impl_->planes[impl_->resolve(id)].p; }
+void PlaneGraph::tie_tops(PlaneId a, PlaneId b) { impl_->tie(impl_->resolve(a), impl_->resolve(b)); }
 std::optional<double> PlaneGraph::top_height(PlaneId id) const {
-  const PlaneNode& n = impl_->planes[impl_->resolve(id)];
+  const PlaneNode& n = impl_->planes[impl_->top_root(impl_->resolve(id))];
   return n.has_top ? std::optional<double>(n.top) : std::nullopt;
 }
 void PlaneGraph::set_plane(PlaneId id, const Plane& p) {

@@ -166,6 +166,9 @@ class PlaneGraph {
   static constexpr double kMinTopHeight = 0.05;
   /// The landmark's top height, if a top edge measured it.
   std::optional<double> top_height(PlaneId id) const;
+  /// Faces of one object: a and b share one top height variable from now on
+  /// (a's; b's value if a had none). Merging landmarks ties their tops too.
+  void tie_tops(PlaneId a, PlaneId b);
   /// Prior that a plane is vertical (normal z = 0), sigma on n_z (~ the tilt
   /// angle [rad]). One per landmark (merges keep one).
   FactorId add_vertical_prior(PlaneId plane, double sigma);

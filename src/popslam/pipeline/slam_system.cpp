@@ -773,6 +773,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         // it was popped at (the image line itself).
         const auto a = m.cam.project(T_pred.inverse() * p.polygon_world[3]);
         const auto b = m.cam.project(T_pred.inverse() * p.polygon_world[2]);
+        // Faces of one object in this image (the pop-up's top group) share
+        // one top variable: the top a face was seen with holds the camera
+        // height for the views of the others.
+        if (m.opt.top_edge_shared && p.top_group >= 0)
+          for (std::size_t j = 0; j < i; ++j)
+            if (kf.planes[j].top_group == p.top_group && kf.landmark[j] >= 0 && kf.landmark[j] != id)
+              m.graph.tie_tops(m.graph_plane[static_cast<std::size_t>(kf.landmark[j])], gid);
         const std::optional<double> top = m.graph.top_height(gid);
         const Eigen::Vector4d K(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy());
         const auto agree = [&](double x, double ref) { return std::abs(x - ref) <= m.opt.top_edge_agree * ref; };

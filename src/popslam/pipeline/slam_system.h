@@ -130,6 +130,7 @@ struct SlamOptions {
   bool top_edge_factors = true;
   double top_edge_agree = 0.25;
   bool top_edge_confirm = true;
+  bool top_edge_shared = true;
   double wall_vertical_sigma_deg = 1.0;
   VanishingPointOptions manhattan;
   std::string cloud_color = "label";
@@ -204,6 +205,7 @@ struct SlamOptions {
     v("top_edge_factors", top_edge_factors, "a wall cut at an object's top also measures the top line (PlaneGraph::add_top_edge, sigma edge_sigma_px): the landmark's top height is estimated with the poses, and foot and top together hold the camera height relative to the object");
     v("top_edge_agree", top_edge_agree, "a top measured more than this fraction away from the landmark's estimate is another line (a drawer, the far top edge): no factor");
     v("top_edge_confirm", top_edge_confirm, "a landmark's first top edge waits until another keyframe measures a top within top_edge_agree of it; both then enter the graph (one wrong first top, e.g. where the floor reappears behind the object, otherwise set the landmark's top and the right ones were refused)");
+    v("top_edge_shared", top_edge_shared, "faces of one object in an image (the pop-up's top group: a convex corner, tops within popup.top_line_group_tol) share one top height variable in the graph");
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");

@@ -877,6 +877,24 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       }
     }
   }
+  {
+    // Faces of one object: tops at a convex corner within top_line_group_tol
+    // of each other form a top group (the SLAM gives it one top variable).
+    std::vector<int> group(walls.size());
+    for (std::size_t i = 0; i < walls.size(); ++i) group[i] = static_cast<int>(i);
+    const auto find = [&](int i) {
+      while (group[static_cast<std::size_t>(i)] != i) i = group[static_cast<std::size_t>(i)];
+      return i;
+    };
+    const auto has_top = [](const PoppedPlane& w) { return w.good && w.top_height > 0; };
+    for (std::size_t i = 0; i < walls.size(); ++i)
+      for (std::size_t j = i + 1; j < walls.size(); ++j)
+        if (has_top(walls[i]) && has_top(walls[j]) &&
+            std::abs(walls[i].top_height - walls[j].top_height) <= opt.top_line_group_tol &&
+            convex_corner(walls[i], walls[j], T.translation(), opt))
+          group[static_cast<std::size_t>(find(static_cast<int>(j)))] = find(static_cast<int>(i));
+    for (std::size_t i = 0; i < walls.size(); ++i) walls[i].top_group = has_top(walls[i]) ? find(static_cast<int>(i)) : -1;
+  }
   if (opt.clear_floor_on_object_tops && mask_has_floor && !image_lines.empty()) {
     cv::Mat top_px;  // object-top pixels, drawn once any is found
     for (const auto& w : walls) {
@@ -927,6 +945,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       if (w.top_height > 0 && std::abs(w.top_height - opt.ceiling_height) > 0.05 * opt.ceiling_height) continue;
       set_polygon_top(cam, T, opt.ceiling_height, opt, w);
       w.top_height = 0;
+      w.top_group = -1;
     }
   }
   if (ceiling && opt.walls_from_ceiling && !ceiling->edges.empty())
@@ -1076,8 +1095,10 @@ std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const
           break;
         }
         const double top = p.top_height, bottom = p.bottom_height;
+        const int top_group = p.top_group;
         const Eigen::Vector3d dir = p.manhattan_dir_cam;
         p = std::move(*w);
+        p.top_group = top > 0 ? top_group : -1;
         if (top > 0) set_wall_top(cam, T, top, opt, p);
         if (bottom > 0) set_wall_bottom(cam, T, bottom, opt, p);
         if (!dir.isZero()) snap_wall_to_manhattan(cam, T, {dir}, opt.manhattan_snap_deg, opt, p);

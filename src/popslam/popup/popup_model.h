@@ -30,6 +30,9 @@ struct PoppedPlane {
   /// default (ceiling or wall_height). Set lower when the image shows the
   /// plane is an object face (floor visible above it), kept by re-pop-up.
   double top_height = 0;
+  /// Walls with a top: faces of one object in this image (a convex corner,
+  /// tops within top_line_group_tol) share this id; -1 = no top.
+  int top_group = -1;
   /// Walls: height of the edge the wall was popped from: 0 = a ground-wall
   /// edge (ground_edge), > 0 = a ceiling-wall edge on the ceiling at that
   /// height (ground_edge then holds the ceiling edge).
