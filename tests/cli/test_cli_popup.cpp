@@ -72,6 +72,8 @@ TEST(CliPopup, CeilingEvidenceAddsTheCeilingAndItsWalls) {
       const double top = p["polygon_world"][2][2].get<double>();
       EXPECT_LE(top, 2.6 + 1e-9);
       full += p["top_height"].get<double>() == 0.0 && std::abs(top - 2.6) < 1e-9;
+      // A good wall with an object top has a top group (faces of one object share it).
+      if (p["good"].get<bool>()) EXPECT_EQ(p["top_group"].get<int>() >= 0, p["top_height"].get<double>() > 0);
     }
   }
   EXPECT_EQ(ceilings, 1);

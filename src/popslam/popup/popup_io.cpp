@@ -93,6 +93,7 @@ std::string popup_planes_json(const PopupModel& m, const Camera& cam) {
       // The edge's height: 0 = its floor contact, > 0 = its ceiling contact.
       q["edge_height"] = p.edge_height;
       q["top_height"] = p.top_height;
+      q["top_group"] = p.top_group;  // faces of one object share it (-1: no top)
       q["bottom_height"] = p.bottom_height;
     }
     q["polygon_image"] = nlohmann::json::array();
