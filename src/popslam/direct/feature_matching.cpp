@@ -333,5 +333,4 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
   return match_features_at(prev, at, cur, opt.search_radius_px, opt.max_hamming, opt.ratio, true, kernel);
 }
 
-
 }  // namespace popslam

@@ -784,14 +784,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         const Eigen::Vector4d K(m.cam.fx(), m.cam.fy(), m.cam.cx(), m.cam.cy());
         const auto agree = [&](double x, double ref) { return std::abs(x - ref) <= m.opt.top_edge_agree * ref; };
         const char* what = "refused";
-        if (a && b && top && agree(p.top_height, *top)) {
+        if (a && b && (top ? agree(p.top_height, *top) : !m.opt.top_edge_confirm)) {
           m.graph.add_top_edge(kf.pose, gid, *a, *b, K, m.opt.edge_sigma_px, p.top_height);
           ++m.stats.top_edge_factors;
-          what = "added";
-        } else if (a && b && !top && !m.opt.top_edge_confirm) {
-          m.graph.add_top_edge(kf.pose, gid, *a, *b, K, m.opt.edge_sigma_px, p.top_height);
-          ++m.stats.top_edge_factors;
-          what = "added, first";
+          what = top ? "added" : "added, first";
         } else if (a && b && !top) {
           // The first top of this landmark: taken once another keyframe's
           // top agrees with it, and then both are (the pending one first,
