@@ -17,6 +17,7 @@
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
+#include "popslam/pipeline/map_depth.h"
 #include "popslam/pipeline/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 #include "popslam/pipeline/slam_system.h"
@@ -470,6 +471,53 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   EXPECT_LT(ate_features, 0.5 * ate_cv) << "features " << ate_features << " m, constant velocity " << ate_cv << " m";
 }
 
+// Real data where the floor leaves the view: ICL-NUIM office kt3, every
+// frame, with the true floor masks (from the GT depth and poses). From frame
+// ~60 the desk front fills the image bottom, the floor is a sliver, no wall is
+// popped and the previous keyframe's own planes give its matches no depth:
+// without the map's depth the odometry failed on 31 of 99 keyframes and the
+// motion model, with nothing in view to hold it, drifted 1.35 m from a camera
+// moving 3 mm per frame (ATE 0.52 m); with it 98 of 99 and 0.16 m. The
+// assertions keep room on both sides (the classical masks, which take the
+// desk front for floor, keep walls in view: 0.031 m either way).
+TEST(RunSequence, IclFloorOutOfViewOdometryTakesDepthFromTheMap) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/icl_office_kt3";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_icl_map_depth";
+  std::filesystem::remove_all(root);
+  std::filesystem::create_directories(root / "masks");
+  {
+    Camera cam = load_camera("icl");
+    Sequence seq = read_sequence(data);
+    to_standard_convention(cam, seq);
+    const FloorAlignment floor = estimate_floor(seq, cam);
+    for (const SequenceFrame& f : seq.frames)
+      cv::imwrite((root / "masks" / (std::filesystem::path(f.rgb_path).stem().string() + ".png")).string(),
+                  gt_floor_mask_refined(load_depth(f.depth_path, seq.depth_scale), cam, *f.T_world_cam_gt,
+                                        floor.floor_world));
+  }
+  auto run = [&](bool fallback) {
+    const std::string name = fallback ? "on" : "off";
+    const auto cfg_path = root / (name + ".yaml");
+    std::ofstream(cfg_path) << "odometry_map_depth_fallback: " << (fallback ? "true" : "false") << "\n";
+    RunConfig cfg = gt_start_run(data, "icl", root / name, 1);
+    cfg.config = cfg_path.string();
+    cfg.masks = (root / "masks").string();
+    run_sequence(cfg);
+    std::ifstream stats(root / name / "stats.json");
+    const nlohmann::json js = nlohmann::json::parse(stats);
+    EXPECT_EQ(js.at("keyframes").get<int>(), 100);
+    return std::make_tuple(run_ate(root / name).stats.rmse, js.at("keyframes_feature_odometry").get<int>(),
+                           js.at("keyframes_map_depth_odometry").get<int>());
+  };
+  const auto [ate_on, odo_on, map_on] = run(true);
+  const auto [ate_off, odo_off, map_off] = run(false);
+  EXPECT_GE(odo_on, 90);
+  EXPECT_LE(odo_off, 80);
+  EXPECT_GE(map_on, 20);
+  EXPECT_EQ(map_off, 0);
+  EXPECT_LT(ate_on, 0.5 * ate_off) << "with the map's depth " << ate_on << " m, without " << ate_off << " m";
+}
+
 // The back end given the true motion (odometry = file with the ground truth
 // as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
 // factors and vanishing-point rotations must not pull the trajectory off it.
@@ -680,4 +728,43 @@ TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
   EXPECT_EQ(r.depth.at<float>(100, 450), 0.0f);  // plane not sent
   EXPECT_EQ(r.depth.at<float>(10, 10), 0.0f);    // no plane
   EXPECT_EQ(r.plane_index.at<short>(400, 320), 0);
+}
+
+// Feature depth from the map (odometry_map_depth_fallback): a keypoint without
+// depth on a mapped polygon gets the exact ray-plane depth of the nearest
+// plane there; keypoints with a depth keep it, keypoints off every polygon
+// stay without.
+TEST(MapDepth, FillsFeaturesOffTheKeyframePlanesFromTheNearestLandmark) {
+  const Camera cam(500, 500, 319.5, 239.5, 640, 480);
+  // Level camera 1.5 m above the floor looking along world +y.
+  const SE3 T(Eigen::Matrix3d((Eigen::Matrix3d() << 1, 0, 0, 0, 0, 1, 0, -1, 0).finished()), Eigen::Vector3d(0, 0, 1.5));
+  auto wall = [](double y, double x0, double x1) {
+    PoppedPlane p;
+    p.label = PlaneLabel::kWall;
+    p.plane_world = Plane(Eigen::Vector3d(0, 1, 0), -y);
+    p.polygon_world = {{x0, y, 0}, {x1, y, 0}, {x1, y, 3}, {x0, y, 3}};
+    p.good = true;
+    return p;
+  };
+  // A wall 4 m ahead spanning x in [-2, 2] and a face 2 m ahead in x in [0, 1].
+  const std::vector<PoppedPlane> planes = {wall(4.0, -2, 2), wall(2.0, 0, 1)};
+  FeatureFrame f;
+  auto pixel_of = [&](const Eigen::Vector3d& Xw) { return *cam.project(T.inverse() * Xw); };
+  for (const Eigen::Vector3d& X : {Eigen::Vector3d(-1, 4, 1.5), Eigen::Vector3d(0.5, 2, 1.5),
+                                   Eigen::Vector3d(-1, 4, 1.0), Eigen::Vector3d(2.8, 5, 1.5)}) {
+    const Eigen::Vector2d uv = pixel_of(X);
+    f.keypoints.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 7.f);
+  }
+  std::vector<double> depth = {0.0, 0.0, 1.25, 0.0};
+  EXPECT_EQ(fill_depth_from_map(cam, T, planes, f, 15.0, 0.05, depth), 2);
+  // Camera z of a wall y = c seen from y = 0 looking along +y is c, to the
+  // pixel rounding of the render (the wall is fronto-parallel: exact).
+  EXPECT_NEAR(depth[0], 4.0, 1e-5);
+  EXPECT_NEAR(depth[1], 2.0, 1e-5);   // the nearer face, not the wall behind
+  EXPECT_EQ(depth[2], 1.25);          // had a depth: kept
+  EXPECT_EQ(depth[3], 0.0);           // its ray meets y = 4 at x = 2.24: off both polygons
+  // Nothing to fill: no render, nothing added.
+  std::vector<double> full = {1.0, 1.0, 1.0, 1.0};
+  EXPECT_EQ(fill_depth_from_map(cam, T, planes, f, 15.0, 0.05, full), 0);
+  EXPECT_EQ(fill_depth_from_map(cam, T, {}, f, 15.0, 0.05, depth), 0);
 }

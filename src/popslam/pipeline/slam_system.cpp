@@ -12,6 +12,7 @@
 
 #include "popslam/core/error.h"
 #include "popslam/direct/feature_matching.h"
+#include "popslam/pipeline/map_depth.h"
 #include "popslam/popup/plane_render.h"
 #include "popslam/popup/popup.h"
 
@@ -466,8 +467,25 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
           planes_cam.push_back(prev.planes[i].plane_cam);
       }
       matches = match_features(prev.features, features, m.opt.features);
-      OdometryEstimate e = estimate_odometry(m.cam, prev.features, plane_depths(m.cam, prev.features, planes_cam),
-                                             features, matches, m.opt.features);
+      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, planes_cam);
+      OdometryEstimate e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
+      if (!e.ok && e.with_depth < m.opt.features.min_inliers && m.opt.odometry_map_depth_fallback) {
+        // The previous keyframe's own pop-up covers too few of the matches
+        // (the floor left the view, no wall popped): its other features get
+        // depth from the map's landmarks at its pose, and the estimate is
+        // tried again. Not where its own depth was enough but the consensus
+        // was not: on TUM cabinet (every keyframe) those retries took four
+        // estimates 2-11 cm off and the ATE went 1.4 -> 1.9 %.
+        const int added = fill_depth_from_map(m.cam, T_world_prev, renderable_planes(m.map.landmarks()), prev.features,
+                                              m.opt.popup.max_depth, m.opt.popup.near_clip, prev_depth);
+        if (added > 0) {
+          const std::string own_failure = e.failure;
+          e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
+          spdlog::debug("kf {} odometry on the keyframe's own depth failed ({}): {} more features with depth from the map", k,
+                        own_failure, added);
+          if (e.ok) ++m.stats.keyframes_map_depth_odometry;
+        }
+      }
       r.odometry_inliers = e.inliers;
       spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers{}, rms {:.2f} px{}{}", k, e.matches,
                     e.with_depth, e.ok ? e.inliers : e.ransac_inliers,

@@ -122,6 +122,7 @@ struct SlamOptions {
   double odometry_file_sigma_rotation_deg = 0.5;
   bool odometry_file_height_prior = false;
   std::string odometry_depth = "keyframe";
+  bool odometry_map_depth_fallback = true;
   bool photometric_fallback = false;
   double photometric_max_rotation_change_deg = 1.5;
   double photometric_sigma_translation = 0.03;
@@ -194,6 +195,7 @@ struct SlamOptions {
     v("odometry_file_sigma_translation", odometry_file_sigma_translation, "odometry = file: std of a keyframe-to-keyframe translation [m]");
     v("odometry_file_sigma_rotation_deg", odometry_file_sigma_rotation_deg, "odometry = file: std of a keyframe-to-keyframe rotation [deg]");
     v("odometry_file_height_prior", odometry_file_height_prior, "odometry = file: keep motion.height_prior_sigma (off: a metric external odometry carries the camera height, and the prior to the first keyframe's height fights a hand-held camera's real height changes)");
+    v("odometry_map_depth_fallback", odometry_map_depth_fallback, "odometry = features: where too few matches have depth on the previous keyframe's own pop-up planes (fewer than features.min_inliers), its other features get depth from the map's landmarks at its pose and the odometry is tried again");
     v("odometry_depth", odometry_depth, "odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)");
     v("photometric_fallback", photometric_fallback, "odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction");
     v("photometric_max_rotation_change_deg", photometric_max_rotation_change_deg, "the direct alignment is used only if its rotation stays this close to the predicted one (the vanishing points' when they gave it) [deg]");

@@ -1,0 +1,33 @@
+#include "popslam/pipeline/map_depth.h"
+
+#include <cmath>
+
+#include "popslam/popup/plane_render.h"
+
+namespace popslam {
+
+int fill_depth_from_map(const Camera& cam, const SE3& T_world_cam, const std::vector<PoppedPlane>& planes,
+                        const FeatureFrame& frame, double max_depth, double near_clip, std::vector<double>& depth) {
+  depth.resize(frame.keypoints.size(), 0.0);
+  bool needed = false;
+  for (double z : depth) needed = needed || !(z > 0);
+  if (!needed || planes.empty()) return 0;
+  // One z-buffered render of the map (as the run's depth_output map does);
+  // only on keyframes whose odometry failed, so its few ms rarely count.
+  const cv::Mat map = depth_from_planes(cam, T_world_cam, planes, max_depth, near_clip).depth;
+  int added = 0;
+  for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
+    if (depth[i] > 0) continue;
+    const int u = static_cast<int>(std::lround(frame.keypoints[i].pt.x));
+    const int v = static_cast<int>(std::lround(frame.keypoints[i].pt.y));
+    if (u < 0 || v < 0 || u >= map.cols || v >= map.rows) continue;
+    const float z = map.at<float>(v, u);
+    if (z > 0) {
+      depth[i] = z;
+      ++added;
+    }
+  }
+  return added;
+}
+
+}  // namespace popslam

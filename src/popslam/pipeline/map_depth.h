@@ -1,0 +1,25 @@
+#pragma once
+// Feature depth from the map where a keyframe's own pop-up has none. The
+// feature odometry takes depth from the previous keyframe's own planes; once
+// the floor leaves the view (ICL office from frame ~60: the desk front fills
+// the image bottom) nothing is popped, its features have no depth and the
+// motion model, which keeps no scene in view, drifts (0.5 m on ICL kt3 with
+// the GT floor masks). The landmarks mapped earlier still cover the view.
+#include <vector>
+
+#include "popslam/direct/feature_odometry.h"
+#include "popslam/geometry/camera.h"
+#include "popslam/geometry/se3.h"
+#include "popslam/popup/popup_model.h"
+
+namespace popslam {
+
+/// For each keypoint of frame whose depth is <= 0: the camera-z depth of the
+/// nearest of planes (world planes with their polygons, as renderable_planes
+/// gives the map) at the keypoint's pixel seen from T_world_cam, within
+/// (near_clip, max_depth]. Keypoints with a depth keep it. Returns how many
+/// keypoints got a depth.
+int fill_depth_from_map(const Camera& cam, const SE3& T_world_cam, const std::vector<PoppedPlane>& planes,
+                        const FeatureFrame& frame, double max_depth, double near_clip, std::vector<double>& depth);
+
+}  // namespace popslam
