@@ -487,12 +487,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         }
       }
       r.odometry_inliers = e.inliers;
-      spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers{}, rms {:.2f} px{}{}", k, e.matches,
-                    e.with_depth, e.ok ? e.inliers : e.ransac_inliers,
-                    e.guided_matches > 0 ? fmt::format(" ({} of {} matches by projection, {})", e.guided ? e.inliers : 0,
-                                                       e.guided_matches, e.guided ? "taken" : "not taken")
-                                         : std::string(),
-                    e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
+      if (spdlog::should_log(spdlog::level::debug))  // its strings are built only when shown
+        spdlog::debug("kf {} odometry: {} matches, {} with depth, {} inliers{}, rms {:.2f} px{}{}", k, e.matches,
+                      e.with_depth, e.ok ? e.inliers : e.ransac_inliers,
+                      e.guided_matches > 0 ? fmt::format(" ({} of {} matches by projection, {})", e.guided ? e.inliers : 0,
+                                                         e.guided_matches, e.guided ? "taken" : "not taken")
+                                           : std::string(),
+                      e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
       if (e.ok) {
         odo = e;
         odo_source = "features";
