@@ -44,10 +44,13 @@ mkdir -p "$work"
 cfg=()
 [ -n "$config" ] && cfg=(--config "$config")
 
-# "rmse_m pct_of_path" of a run against its ground truth.
+# "rmse_m pct_of_path (se3-aligned rmse)" of a run against its ground truth.
 ate() {
   "$bin" eval ate --gt "$1" --est "$2" --align none |
     awk '$1 == "rmse" {r = $2} $1 == "gt_length" {l = $2} END {printf "%.3f m %.1f %%", r, (l > 0 ? 100 * r / l : 0)}'
+  # The same after a rigid alignment: what is left once the first GT pose's
+  # own error (TUM cabinet keyframe 0: 1.3 deg in yaw) no longer counts.
+  "$bin" eval ate --gt "$1" --est "$2" --align se3 | awk '$1 == "rmse" {printf " (se3-aligned %.3f m)", $2}'
 }
 
 # "depth ... | normals ..." of a run's map against the GT depth: dataset camera out.

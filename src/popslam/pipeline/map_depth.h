@@ -2,9 +2,10 @@
 // Feature depth from the map where a keyframe's own pop-up has none. The
 // feature odometry takes depth from the previous keyframe's own planes; once
 // the floor leaves the view (ICL office from frame ~60: the desk front fills
-// the image bottom) nothing is popped, its features have no depth and the
-// motion model, which keeps no scene in view, drifts (0.5 m on ICL kt3 with
-// the GT floor masks). The landmarks mapped earlier still cover the view.
+// the image bottom) nothing is popped, its features have no depth, and the
+// motion model takes over with nothing in view to correct it (0.5 m of drift
+// on ICL kt3 with the GT floor masks). The landmarks mapped earlier still
+// cover the view.
 #include <vector>
 
 #include "popslam/direct/feature_odometry.h"

@@ -450,6 +450,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   std::vector<cv::DMatch> matches;  // previous keyframe -> this one (odometry and rotation arbitration)
   std::string odo_rejection;        // why a feature odometry estimate was not used
   std::string odo_source;           // features | file | photometric, when odo is set
+  bool odo_map_depth = false;       // odo rests on depth from the map (odometry_map_depth_fallback)
   if (m.opt.odometry == "features" && !gray.empty()) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
@@ -483,7 +484,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
           e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
           spdlog::debug("kf {} odometry on the keyframe's own depth failed ({}): {} more features with depth from the map", k,
                         own_failure, added);
-          if (e.ok) ++m.stats.keyframes_map_depth_odometry;
+          odo_map_depth = e.ok;
         }
       }
       r.odometry_inliers = e.inliers;
@@ -908,6 +909,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
   if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
   if (r.odometry_ok) ++(m.opt.odometry == "file" ? m.stats.keyframes_file_odometry : m.stats.keyframes_feature_odometry);
+  if (r.odometry_ok && odo_source == "features" && odo_map_depth) ++m.stats.keyframes_map_depth_odometry;
   if (!r.odometry_ok && !odo_rejection.empty()) ++m.stats.odometry_rejections[odo_rejection];
   if (r.under_constrained) ++m.stats.keyframes_under_constrained;
   r.ms_total = ms_since(t_total);
