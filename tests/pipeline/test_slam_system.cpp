@@ -716,7 +716,7 @@ TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
   const KeyframeSupport s = encode_support(index, {0, 1, -1});
   EXPECT_EQ(s.runs.size(), 180u + 250u);  // one run per row and plane
   // Level camera 1.5 m above the floor looking along world +y; wall y = 4.
-  const SE3 T(Eigen::Matrix3d((Eigen::Matrix3d() << 1, 0, 0, 0, 0, 1, 0, -1, 0).finished()), Eigen::Vector3d(0, 0, 1.5));
+  const SE3 T = pose_from_up(Eigen::Vector3d(0, -1, 0), 1.5);
   std::vector<Landmark> lm(2);
   lm[0].id = 0, lm[0].label = PlaneLabel::kGround, lm[0].plane_world = Plane(Eigen::Vector3d(0, 0, 1), 0.0);
   lm[1].id = 1, lm[1].label = PlaneLabel::kWall, lm[1].plane_world = Plane(Eigen::Vector3d(0, 1, 0), -4.0);
@@ -737,7 +737,7 @@ TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
 TEST(MapDepth, FillsFeaturesOffTheKeyframePlanesFromTheNearestLandmark) {
   const Camera cam(500, 500, 319.5, 239.5, 640, 480);
   // Level camera 1.5 m above the floor looking along world +y.
-  const SE3 T(Eigen::Matrix3d((Eigen::Matrix3d() << 1, 0, 0, 0, 0, 1, 0, -1, 0).finished()), Eigen::Vector3d(0, 0, 1.5));
+  const SE3 T = pose_from_up(Eigen::Vector3d(0, -1, 0), 1.5);
   auto wall = [](double y, double x0, double x1) {
     PoppedPlane p;
     p.label = PlaneLabel::kWall;
