@@ -13,7 +13,7 @@
 
 using namespace popslam;
 
-static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& line_method) {
+static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& line_method, int skip_keyframes) {
   cv::setNumThreads(1);  // one core, as the target states
   const std::string dir = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   Camera cam = load_camera("tum-fr3");
@@ -23,6 +23,7 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
   SlamOptions opt;
   opt.init = "gt";
   opt.lines.method = line_method;
+  opt.odometry_skip_keyframes = skip_keyframes;
   std::size_t i = 0;
   std::unique_ptr<SlamSystem> slam;
   double total = 0;
@@ -42,9 +43,13 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
   state.counters["ms_per_keyframe"] = n ? total / n : 0;
 }
 // fld_ximgproc gives the same segments as fld (so the same keyframes): the
-// pair shows what the detector written here saves per keyframe.
-BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld, std::string("fld"))->Unit(benchmark::kMillisecond)->Iterations(58);
-BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_ximgproc, std::string("fld_ximgproc"))
+// pair shows what the detector written here saves per keyframe; no_skip
+// what the second odometry factor (odometry_skip_keyframes) costs.
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld, std::string("fld"), 1)->Unit(benchmark::kMillisecond)->Iterations(58);
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_ximgproc, std::string("fld_ximgproc"), 1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(58);
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_no_skip, std::string("fld"), 0)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(58);
 

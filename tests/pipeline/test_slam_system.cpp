@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -676,6 +677,35 @@ TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
   std::ifstream is(out / "stats.json");
   EXPECT_GE(nlohmann::json::parse(is)["keyframes_feature_odometry"].get<int>(), 15);
+}
+
+// The second odometry factor from the keyframe before the previous one
+// (odometry_skip_keyframes): TUM cabinet, every keyframe, from frames 0-3 the
+// ATE went 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 / 0.076 m
+// (ratios 0.73-0.82) with 22-24 such factors. 0.9 asks for most of that gain;
+// a factor that only repeated the first one's error would leave ~1.0.
+TEST(RunSequence, CabinetSkipOdometryFactorLowersTheError) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_skip";
+  std::filesystem::remove_all(root);
+  std::map<bool, double> ate;
+  std::map<bool, int> factors;
+  for (const bool on : {false, true}) {
+    const auto out = root / (on ? "on" : "off");
+    std::filesystem::create_directories(out);
+    RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
+    cfg.config = (out / "slam.yaml").string();
+    std::ofstream(cfg.config) << "odometry_skip_keyframes: " << (on ? 1 : 0) << "\n";
+    run_sequence(cfg);
+    const AteResult a = run_ate(out);
+    ASSERT_EQ(a.pairs, 58u);
+    ate[on] = a.stats.rmse;
+    std::ifstream is(out / "stats.json");
+    factors[on] = nlohmann::json::parse(is)["odometry_skip_factors"].get<int>();
+  }
+  EXPECT_EQ(factors[false], 0);
+  EXPECT_GE(factors[true], 15);
+  EXPECT_LT(ate[true], 0.9 * ate[false]) << "ATE with " << ate[true] << " m, without " << ate[false] << " m";
 }
 
 // Synthetic room, seed 2 (the sequence `popslam synth --preset room --frames

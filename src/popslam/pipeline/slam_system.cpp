@@ -140,6 +140,8 @@ void SlamOptions::check() const {
   if (!(top_edge_agree > 0 && std::isfinite(top_edge_agree))) throw Error("slam options: top_edge_agree must be > 0");
   features.check();
   photometric.check();
+  if (odometry_skip_keyframes < 0 || odometry_skip_keyframes > 5)
+    throw Error("slam options: odometry_skip_keyframes must be in [0, 5]");
   if (odometry_depth != "keyframe" && odometry_depth != "landmarks")
     throw Error("slam options: odometry_depth must be keyframe or landmarks, not '" + odometry_depth + "'");
   if (!(photometric_max_rotation_change_deg > 0) || !(photometric_sigma_translation > 0) || !(photometric_sigma_rotation_deg > 0))
@@ -451,24 +453,29 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   std::string odo_rejection;        // why a feature odometry estimate was not used
   std::string odo_source;           // features | file | photometric, when odo is set
   bool odo_map_depth = false;       // odo rests on depth from the map (odometry_map_depth_fallback)
+  std::vector<std::pair<PoseId, OdometryEstimate>> odo_skip;  // from keyframes before the previous one (odometry_skip_keyframes)
   if (m.opt.odometry == "features" && !gray.empty()) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
-      std::vector<Plane> planes_cam;
-      // The planes the previous keyframe's features lie on, in its camera
-      // at its current estimate: its own re-popped measurements, or the
-      // landmarks they were associated with (several keyframes' estimate).
+      // The planes a keyframe's features lie on, in its camera at its
+      // current estimate: its own re-popped measurements, or the landmarks
+      // they were associated with (several keyframes' estimate).
+      const auto planes_cam_of = [&](const KeyframeData& kd) {
+        std::vector<Plane> planes_cam;
+        const SE3& T_world_kd = m.graph.pose(kd.pose);
+        for (std::size_t i = 0; i < kd.planes.size(); ++i) {
+          const int lm = i < kd.landmark.size() ? kd.landmark[i] : -1;
+          if (m.opt.odometry_depth == "landmarks" && lm >= 0 && m.map.at(lm).plane_world.coeffs().allFinite())
+            planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_world_kd));
+          else
+            planes_cam.push_back(kd.planes[i].plane_cam);
+        }
+        return planes_cam;
+      };
       const SE3& T_world_prev = m.graph.pose(prev.pose);
-      for (std::size_t i = 0; i < prev.planes.size(); ++i) {
-        const int lm = i < prev.landmark.size() ? prev.landmark[i] : -1;
-        if (m.opt.odometry_depth == "landmarks" && lm >= 0 && m.map.at(lm).plane_world.coeffs().allFinite())
-          planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_world_prev));
-        else
-          planes_cam.push_back(prev.planes[i].plane_cam);
-      }
       matches = match_features(prev.features, features, m.opt.features);
-      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, planes_cam);
+      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, planes_cam_of(prev));
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
       if (!e.ok && e.with_depth < m.opt.features.min_inliers && m.opt.odometry_map_depth_fallback) {
         // The previous keyframe's own pop-up covers too few of the matches
@@ -495,6 +502,15 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                                          e.guided_matches, e.guided ? "taken" : "not taken")
                                            : std::string(),
                       e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
+      for (int j = 2; j <= m.opt.odometry_skip_keyframes + 1 && j <= static_cast<int>(m.kfs.size()); ++j) {
+        const KeyframeData& pp = m.kfs[m.kfs.size() - static_cast<std::size_t>(j)];
+        if (pp.features.keypoints.empty()) continue;
+        const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, plane_depths(m.cam, pp.features, planes_cam_of(pp)),
+                                                      features, m.opt.features);
+        if (e2.ok) odo_skip.emplace_back(pp.pose, e2);
+        spdlog::debug("kf {} odometry from {} keyframes back: {} matches, {} with depth, {}", k, j, e2.matches, e2.with_depth,
+                      e2.ok ? std::to_string(e2.inliers) + " inliers" : e2.failure);
+      }
       if (e.ok) {
         odo = e;
         odo_source = "features";
@@ -746,6 +762,21 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
+  // A second odometry factor, from the keyframe before the previous one:
+  // another keyframe's pop-up depth and matches, so where their errors are
+  // noise two paths average them (TUM cabinet, every keyframe: ATE from
+  // frames 0-3 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 /
+  // 0.076 m). A bias of the pop-up's depth both share (ICL with the desk
+  // front taken for floor) gains weight instead: docs/backend.md. Refused
+  // when its rotation disagrees with the prediction, as the vanishing points
+  // refuse an odometry.
+  for (const auto& [from, e2] : odo_skip) {
+    const SE3 T_skip = m.graph.pose(from) * e2.T_prev_cur;
+    if (Eigen::AngleAxisd(T_skip.rotation().transpose() * T_pred.rotation()).angle() <= m.opt.vp_rotation_agree_deg * kDeg) {
+      m.graph.add_odometry(from, kf.pose, e2.T_prev_cur, e2.sqrt_info);
+      ++m.stats.odometry_skip_factors;
+    }
+  }
   if (T_prev_cur_factor && f.T_world_cam_gt && m.kfs.back().T_world_cam_gt) {
     const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
     auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
@@ -862,7 +893,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     kf.support = encode_support(model.plane_index, landmark_of);
   }
   // Features remember the plane they lie on (kf.planes index) for the next
-  // keyframe's odometry; only the newest keyframe's are kept.
+  // keyframes' odometry; only the newest one's (and odometry_skip_keyframes
+  // more) are kept.
   if (!features.keypoints.empty()) {
     assign_planes(features, model.plane_index);
     for (int& pl : features.plane)
@@ -871,10 +903,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   }
   if (m.opt.photometric_fallback && !gray.empty())
     kf.gray = gray.clone();  // a grey input frame may be the caller's reused buffer
-  if (!m.kfs.empty()) {
-    m.kfs.back().features = FeatureFrame{};
-    m.kfs.back().gray = cv::Mat();
-  }
+  if (!m.kfs.empty()) m.kfs.back().gray = cv::Mat();
+  // The skip factors match odometry_skip_keyframes older keyframes too.
+  const auto kept = static_cast<std::size_t>(m.opt.odometry_skip_keyframes) + 1;
+  if (m.kfs.size() >= kept) m.kfs[m.kfs.size() - kept].features = FeatureFrame{};
   m.kfs.push_back(std::move(kf));
 
   // 6. Optimisation, 7. re-pop-up.
