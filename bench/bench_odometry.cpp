@@ -189,6 +189,7 @@ BENCHMARK_CAPTURE(BM_P3p, opencv_ap3p, true);
 BENCHMARK(BM_PhotometricAlign)->Args({0, 4000})->Args({1, 4000})->Args({1, 1000})->Args({2, 4000})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, scalar, MatchKernel::scalar)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Match, avx2, MatchKernel::avx2)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);

@@ -179,9 +179,8 @@ TEST_P(FeatureMatching, SearchCentresEqualAllPairsAroundThem) {
   EXPECT_THROW(match_features_at(fa, at, fb, 6.0, 64, 0.9, true, GetParam()), Error);
 }
 
-// The kernels against each other on all 57 consecutive cabinet pairs.
-TEST(FeatureMatchingKernels, Avx512EqualsScalarOnEveryCabinetPair) {
-  if (!match_kernel_available(MatchKernel::avx512)) GTEST_SKIP() << "this CPU has no AVX-512 VPOPCNTDQ";
+// The vector kernels against the scalar one on all 57 consecutive cabinet pairs.
+void expect_kernel_equals_scalar_on_cabinet(MatchKernel kernel) {
   const Sequence seq = read_sequence(kCabinet);
   FeatureOdometryOptions opt;
   FeatureFrame prev = extract_features(load_rgb(seq.frames[0].rgb_path), opt);
@@ -189,25 +188,40 @@ TEST(FeatureMatchingKernels, Avx512EqualsScalarOnEveryCabinetPair) {
   for (std::size_t k = 1; k < seq.frames.size(); ++k) {
     FeatureFrame cur = extract_features(load_rgb(seq.frames[k].rgb_path), opt);
     const std::vector<cv::DMatch> want = match_features(prev, cur, opt, MatchKernel::scalar);
-    expect_same(match_features(prev, cur, opt, MatchKernel::avx512), want, "pair " + std::to_string(k));
+    expect_same(match_features(prev, cur, opt, kernel), want, "pair " + std::to_string(k));
     matches += static_cast<int>(want.size());
     prev = std::move(cur);
   }
   EXPECT_GT(matches, 57 * 20);
 }
 
+TEST(FeatureMatchingKernels, Avx512EqualsScalarOnEveryCabinetPair) {
+  if (!match_kernel_available(MatchKernel::avx512)) GTEST_SKIP() << "this CPU has no AVX-512 VPOPCNTDQ";
+  expect_kernel_equals_scalar_on_cabinet(MatchKernel::avx512);
+}
+
+TEST(FeatureMatchingKernels, Avx2EqualsScalarOnEveryCabinetPair) {
+  if (!match_kernel_available(MatchKernel::avx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  expect_kernel_equals_scalar_on_cabinet(MatchKernel::avx2);
+}
+
 TEST(FeatureMatchingKernels, AutomaticNamesTheKernelItRuns) {
-  EXPECT_STREQ(automatic_match_kernel(), match_kernel_available(MatchKernel::avx512) ? "avx512" : "scalar");
+  const char* want = match_kernel_available(MatchKernel::avx512) ? "avx512"
+                     : match_kernel_available(MatchKernel::avx2) ? "avx2"
+                                                                 : "scalar";
+  EXPECT_STREQ(automatic_match_kernel(), want);
   EXPECT_TRUE(match_kernel_available(MatchKernel::scalar));
   EXPECT_TRUE(match_kernel_available(MatchKernel::automatic));
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, FeatureMatching,
-                         ::testing::Values(MatchKernel::automatic, MatchKernel::scalar, MatchKernel::avx512),
+                         ::testing::Values(MatchKernel::automatic, MatchKernel::scalar, MatchKernel::avx512,
+                                           MatchKernel::avx2),
                          [](const ::testing::TestParamInfo<MatchKernel>& i) {
                            return std::string(i.param == MatchKernel::automatic ? "automatic"
                                               : i.param == MatchKernel::scalar  ? "scalar"
-                                                                                : "avx512");
+                                              : i.param == MatchKernel::avx512  ? "avx512"
+                                                                                : "avx2");
                          });
 
 }  // namespace

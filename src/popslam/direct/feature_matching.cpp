@@ -8,7 +8,7 @@
 
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #include <immintrin.h>
-#define POPSLAM_HAVE_AVX512_KERNEL 1
+#define POPSLAM_HAVE_X86_KERNELS 1
 #endif
 
 #include "popslam/core/error.h"
@@ -44,6 +44,11 @@ Words to_words(const cv::Mat& d) {
 #define POPSLAM_POPCNT_CLONES
 #endif
 
+// Entries past the last of the grid's x, y, word_major (each word's run)
+// and Best's back arrays: the avx2 kernel's eight-lane loads and stores at a
+// tail stay in bounds without masked moves (microcoded on AMD).
+constexpr int kLanePad = 8;
+
 // Cur keypoints bucketed in square cells (counting sort, keypoint order kept
 // within a cell). Cells are stored column by column (x outer, y inner), the
 // order the search visits them in, so the cells of one column of the search
@@ -57,7 +62,7 @@ struct Grid {
   std::vector<int> id;     // keypoint index in cur
   Words desc;              // one row per entry
   // 4-word descriptors also word-major (word w of entry s at w * n + s):
-  // eight entries' word w are one vector load for the avx512 kernel.
+  // eight (four) entries' word w are one vector load for the avx512 (avx2) kernel.
   std::vector<std::uint64_t> word_major;
 };
 
@@ -85,13 +90,13 @@ Grid make_grid(const FeatureFrame& cur, const Words& words, double cell) {
   }
   for (std::size_t i = 1; i < g.start.size(); ++i) g.start[i] += g.start[i - 1];
   std::vector<int> fill(g.start.begin(), g.start.end() - 1);
-  g.x.resize(static_cast<std::size_t>(nc));
-  g.y.resize(static_cast<std::size_t>(nc));
+  g.x.resize(static_cast<std::size_t>(nc + kLanePad));
+  g.y.resize(static_cast<std::size_t>(nc + kLanePad));
   g.id.resize(static_cast<std::size_t>(nc));
   g.desc.n = nc;
   g.desc.words = words.words;
   g.desc.w.resize(words.w.size());
-  if (words.words == 4) g.word_major.resize(words.w.size());
+  if (words.words == 4) g.word_major.resize(words.w.size() + kLanePad);
   for (int j = 0; j < nc; ++j) {
     const auto s = static_cast<std::size_t>(fill[static_cast<std::size_t>(c[static_cast<std::size_t>(j)])]++);
     const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
@@ -174,7 +179,7 @@ POPSLAM_POPCNT_CLONES void search_scalar(const std::vector<cv::Point2f>& at, con
   }
 }
 
-#if defined(POPSLAM_HAVE_AVX512_KERNEL)
+#if defined(POPSLAM_HAVE_X86_KERNELS)
 // Eight grid entries per step: radius test, four-word Hamming distance and
 // the back update as vectors; the query's best / second-best update, which
 // depends on order, runs lane by lane, only for the lanes that beat the
@@ -240,11 +245,103 @@ bool cpu_has_avx512_kernel() {
 bool cpu_has_avx512_kernel() { return false; }
 #endif
 
+#if defined(POPSLAM_HAVE_X86_KERNELS)
+// The avx512 kernel's steps with AVX2, for CPUs without AVX-512 (AMD before
+// Zen 4, older Intel): eight entries' radius test as vectors, then per half
+// of four entries the four-word Hamming distance by the nibble-table
+// popcount (pshufb) summed per 64-bit lane (psadbw), the back update as
+// vectors and the query's, which depends on order, lane by lane in entry
+// order for the lanes that beat its second best: the same matches as
+// search_scalar. A column's tail reads the next entries (kLanePad past the
+// last) and leaves them out by the lane mask.
+// Bits set per byte of v (each <= 8), from a 16-entry table per nibble.
+__attribute__((target("avx2"))) inline __m256i popcount_bytes_avx2(__m256i v) {
+  const __m256i nibble_bits = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,  //
+                                               0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
+  const __m256i low4 = _mm256_set1_epi8(0x0f);
+  const __m256i lo = _mm256_shuffle_epi8(nibble_bits, _mm256_and_si256(v, low4));
+  const __m256i hi = _mm256_shuffle_epi8(nibble_bits, _mm256_and_si256(_mm256_srli_epi16(v, 4), low4));
+  return _mm256_add_epi8(lo, hi);
+}
+
+__attribute__((target("avx2"))) void search_avx2(const std::vector<cv::Point2f>& at, const Words& pw, const Grid& g,
+                                                 double r2, Best& b) {
+  const auto n = static_cast<std::size_t>(g.desc.n);
+  const std::uint64_t* w0 = g.word_major.data();
+  const std::uint64_t *w1 = w0 + n, *w2 = w0 + 2 * n, *w3 = w0 + 3 * n;
+  const __m256d r2v = _mm256_set1_pd(r2);
+  Column cols[kMaxColumns];
+  const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  alignas(32) int lane_d[8];
+  for (int i = 0; i < pw.n; ++i) {
+    const cv::Point2f& p = at[static_cast<std::size_t>(i)];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+    const std::uint64_t* a = pw.row(i);
+    const auto ui = static_cast<std::size_t>(i);
+    const __m256i iv = _mm256_set1_epi32(i);
+    const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y);
+    const __m256i a0 = _mm256_set1_epi64x(static_cast<long long>(a[0])), a1 = _mm256_set1_epi64x(static_cast<long long>(a[1]));
+    const __m256i a2 = _mm256_set1_epi64x(static_cast<long long>(a[2])), a3 = _mm256_set1_epi64x(static_cast<long long>(a[3]));
+    const int nc = window(g, p, cols);
+    for (int c = 0; c < nc; ++c)
+      for (int s = cols[c].begin; s < cols[c].end; s += 8) {
+        const int left = std::min(cols[c].end - s, 8);
+        const __m256 ex = _mm256_sub_ps(px, _mm256_loadu_ps(g.x.data() + s));
+        const __m256 ey = _mm256_sub_ps(py, _mm256_loadu_ps(g.y.data() + s));
+        const __m256 e2 = _mm256_add_ps(_mm256_mul_ps(ex, ex), _mm256_mul_ps(ey, ey));
+        // Not greater (NaN included) in double, as the scalar `if (e2 > r2) continue`.
+        const int in_lo = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(e2)), r2v, _CMP_NGT_UQ));
+        const int in_hi = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(e2, 1)), r2v, _CMP_NGT_UQ));
+        const unsigned in = static_cast<unsigned>(in_lo | (in_hi << 4)) & ((1u << left) - 1);
+        if (in == 0) continue;
+        // Four-word Hamming distances of both halves, 64-bit lane sums.
+        __m256i sums[2];
+        for (int h = 0; h < 2; ++h) {
+          const int sh = s + 4 * h;
+          // Byte counts of the four words add up to at most 32: no overflow.
+          __m256i cnt = popcount_bytes_avx2(_mm256_xor_si256(a0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w0 + sh))));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a1, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w1 + sh)))));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a2, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w2 + sh)))));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a3, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w3 + sh)))));
+          sums[h] = _mm256_sad_epu8(cnt, _mm256_setzero_si256());
+        }
+        // Eight 32-bit distances in entry order: (lo0 hi0 lo1 hi1 ...) -> (lo0..lo3 hi0..hi3).
+        const __m256i d32 = _mm256_permutevar8x32_epi32(_mm256_or_si256(sums[0], _mm256_slli_epi64(sums[1], 32)),
+                                                        _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+        const __m256i inv = _mm256_cmpgt_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(in)), lane_bit),
+                                               _mm256_setzero_si256());
+        // Blend and plain stores: a tail's lanes past the column rewrite
+        // their own values, in bounds (kLanePad).
+        auto* bp = reinterpret_cast<__m256i*>(b.back.data() + s);
+        auto* bip = reinterpret_cast<__m256i*>(b.back_i.data() + s);
+        const __m256i back = _mm256_loadu_si256(bp);
+        const __m256i closer = _mm256_and_si256(inv, _mm256_cmpgt_epi32(back, d32));
+        _mm256_storeu_si256(bp, _mm256_blendv_epi8(back, d32, closer));
+        _mm256_storeu_si256(bip, _mm256_blendv_epi8(_mm256_loadu_si256(bip), iv, closer));
+        unsigned beat = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(
+                            _mm256_cmpgt_epi32(_mm256_set1_epi32(b.second[ui]), d32)))) & in;
+        if (beat == 0) continue;
+        _mm256_store_si256(reinterpret_cast<__m256i*>(lane_d), d32);
+        // Lane order is entry order, as in the avx512 kernel.
+        for (; beat != 0; beat &= beat - 1) {
+          const int l = __builtin_ctz(beat);
+          consider_for_query(b, ui, s + l, lane_d[l]);
+        }
+      }
+  }
+}
+
+bool cpu_has_avx2_kernel() { return __builtin_cpu_supports("avx2"); }
+#else
+bool cpu_has_avx2_kernel() { return false; }
+#endif
+
 const char* kernel_name(MatchKernel k) {
   switch (k) {
     case MatchKernel::automatic: return "automatic";
     case MatchKernel::scalar: return "scalar";
     case MatchKernel::avx512: return "avx512";
+    case MatchKernel::avx2: return "avx2";
   }
   return "?";
 }
@@ -252,10 +349,20 @@ const char* kernel_name(MatchKernel k) {
 }  // namespace
 
 bool match_kernel_available(MatchKernel kernel) {
-  return kernel != MatchKernel::avx512 || cpu_has_avx512_kernel();
+  if (kernel == MatchKernel::avx512) return cpu_has_avx512_kernel();
+  if (kernel == MatchKernel::avx2) return cpu_has_avx2_kernel();
+  return true;
 }
 
-const char* automatic_match_kernel() { return kernel_name(cpu_has_avx512_kernel() ? MatchKernel::avx512 : MatchKernel::scalar); }
+namespace {
+MatchKernel automatic_kernel() {
+  if (cpu_has_avx512_kernel()) return MatchKernel::avx512;
+  if (cpu_has_avx2_kernel()) return MatchKernel::avx2;
+  return MatchKernel::scalar;
+}
+}  // namespace
+
+const char* automatic_match_kernel() { return kernel_name(automatic_kernel()); }
 
 // Lowe-ratio matches prev -> cur (mutually best, or see mutual) among the
 // cur keypoints within radius_px (0 = any distance) of each prev feature's
@@ -286,13 +393,16 @@ std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::v
   b.best.assign(static_cast<std::size_t>(np), kNone);
   b.second.assign(static_cast<std::size_t>(np), kNone);
   b.best_s.assign(static_cast<std::size_t>(np), -1);
-  b.back.assign(static_cast<std::size_t>(nc), kNone);
-  b.back_i.assign(static_cast<std::size_t>(nc), -1);
-  const bool wide = pw.words == 4 && (kernel == MatchKernel::avx512 ||
-                                      (kernel == MatchKernel::automatic && cpu_has_avx512_kernel()));
-  if (wide) {
-#if defined(POPSLAM_HAVE_AVX512_KERNEL)
+  b.back.assign(static_cast<std::size_t>(nc + kLanePad), kNone);
+  b.back_i.assign(static_cast<std::size_t>(nc + kLanePad), -1);
+  const MatchKernel run = kernel == MatchKernel::automatic ? automatic_kernel() : kernel;
+  if (pw.words == 4 && run == MatchKernel::avx512) {
+#if defined(POPSLAM_HAVE_X86_KERNELS)
     search_avx512(at, pw, g, r2, b);
+#endif
+  } else if (pw.words == 4 && run == MatchKernel::avx2) {
+#if defined(POPSLAM_HAVE_X86_KERNELS)
+    search_avx2(at, pw, g, r2, b);
 #endif
   } else if (pw.words == 4) {
     search_scalar<4>(at, pw, g, r2, b);

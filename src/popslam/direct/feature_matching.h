@@ -12,14 +12,15 @@ namespace popslam {
 /// The inner loop that compares descriptors. All kernels return the same
 /// matches (tests/direct/test_feature_matching.cpp); they differ in speed.
 enum class MatchKernel {
-  automatic,  // avx512 where the CPU has it, else scalar
+  automatic,  // avx512 where the CPU has it, else avx2, else scalar
   scalar,     // one candidate at a time, popcnt where the CPU has it
   avx512,     // eight candidates at a time (AVX-512 F, VL and VPOPCNTDQ)
+  avx2,       // eight candidates' radius test, four at a time Hamming (AVX2 nibble-table popcount)
 };
 
 /// Whether this CPU can run the kernel (automatic and scalar: always).
 bool match_kernel_available(MatchKernel kernel);
-/// The kernel automatic runs on this CPU: "avx512" or "scalar" (run stats).
+/// The kernel automatic runs on this CPU: "avx512", "avx2" or "scalar" (run stats).
 const char* automatic_match_kernel();
 
 /// Lowe-ratio, mutually best descriptor matches prev -> cur within
