@@ -512,6 +512,8 @@ features:
   sigma_rotation_deg: 1
   # the sigmas scale with sqrt(reference_inliers / inliers)
   reference_inliers: 100
+  # ... counting at most this many inliers: beyond it the error is the pop-up depth's and the previous pose's, not the matches' (0 = no limit)
+  max_information_inliers: 200
   # search by projection: from the PnP's pose (also a rejected consensus), every previous feature with depth is projected and matched to the current features within this radius; the pose is refit on those (0 = off) [px]
   guided_radius_px: 6
   # ... ratio test among the candidates within the radius

@@ -167,6 +167,33 @@ TEST(FeatureOdometry, EpipolarSupportNeedsTwoMatches) {
   EXPECT_EQ(epipolar_support(load_camera("tum-fr3"), f, f, {}, Eigen::Matrix3d::Identity(), FeatureOdometryOptions{}), 0);
 }
 
+// The factor's sigma shrinks with sqrt(reference_inliers / inliers) only up
+// to max_information_inliers; the pose itself does not depend on it.
+TEST(FeatureOdometry, InformationStopsGrowingAtMaxInformationInliers) {
+  const Sequence seq = read_sequence(kCabinet);
+  const Camera cam = load_camera("tum-fr3");
+  FeatureOdometryOptions opt;
+  const FeatureFrame fa = extract_features(load_rgb(seq.frames[3].rgb_path), opt);
+  const FeatureFrame fb = extract_features(load_rgb(seq.frames[4].rgb_path), opt);
+  const std::vector<double> z = gt_depths(fa, load_depth(seq.frames[3].depth_path));
+  opt.max_information_inliers = 0;
+  const OdometryEstimate free = estimate_odometry(cam, fa, z, fb, opt);
+  ASSERT_TRUE(free.ok) << free.failure;
+  const int cap = free.inliers / 2;  // a cap the pair's inliers exceed
+  ASSERT_GE(cap, opt.min_inliers);
+  opt.max_information_inliers = cap;
+  const OdometryEstimate capped = estimate_odometry(cam, fa, z, fb, opt);
+  ASSERT_TRUE(capped.ok) << capped.failure;
+  EXPECT_EQ(capped.inliers, free.inliers);
+  EXPECT_TRUE(capped.T_prev_cur.translation().isApprox(free.T_prev_cur.translation(), 1e-12));
+  const double st_free = opt.sigma_translation * std::sqrt(double(opt.reference_inliers) / free.inliers);
+  const double st_cap = opt.sigma_translation * std::sqrt(double(opt.reference_inliers) / cap);
+  EXPECT_NEAR(free.sqrt_info(0, 0), 1 / st_free, 1e-9);
+  EXPECT_NEAR(capped.sqrt_info(0, 0), 1 / st_cap, 1e-9);
+  const double sr_cap = opt.sigma_rotation_deg * M_PI / 180 * std::sqrt(double(opt.reference_inliers) / cap);
+  EXPECT_NEAR(capped.sqrt_info(5, 5), 1 / sr_cap, 1e-9);
+}
+
 TEST(FeatureOdometry, NoTextureNoEstimate) {
   const cv::Mat flat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   FeatureOdometryOptions opt;

@@ -29,6 +29,7 @@ void FeatureOdometryOptions::check() const {
   if (min_inliers < 6) throw Error("features.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("features.min_inlier_ratio must be in [0, 1]");
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
+  if (max_information_inliers < 0) throw Error("features.max_information_inliers must be >= 0");
   if (!(max_depth > 0) || !(sigma_translation > 0) || !(sigma_rotation_deg > 0) || reference_inliers < 1)
     throw Error("features: max_depth, sigmas and reference_inliers must be > 0");
   if (!(guided_radius_px >= 0 && guided_radius_px <= 100)) throw Error("features.guided_radius_px must be in [0, 100]");
@@ -317,7 +318,13 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     return est;
   }
   est.inliers = n_inliers;
-  const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / est.inliers);
+  // More inliers average the matches' noise, not the pop-up depth's bias or
+  // the previous pose's error, which they all share: on TUM cabinet the
+  // odometry errs by 4.7 cm RMS (2.7 cm per axis) on pop-up depth. The
+  // sigma stops shrinking at max_information_inliers (200: 2.1 cm at the
+  // defaults); ICL's 700 inliers gave 1.1 cm to steps 0.5-5 cm off.
+  const int counted = opt.max_information_inliers > 0 ? std::min(est.inliers, opt.max_information_inliers) : est.inliers;
+  const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / counted);
   const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;
   est.sqrt_info.diagonal() << 1 / st, 1 / st, 1 / st, 1 / sr, 1 / sr, 1 / sr;
   est.ok = true;

@@ -40,6 +40,7 @@ struct FeatureOdometryOptions {
   double sigma_translation = 0.03;
   double sigma_rotation_deg = 1.0;
   int reference_inliers = 100;
+  int max_information_inliers = 200;
   double guided_radius_px = 6.0;
   double guided_ratio = 0.9;
   int guided_seed_inliers = 8;
@@ -67,6 +68,7 @@ struct FeatureOdometryOptions {
     v("sigma_translation", sigma_translation, "odometry factor std, translation, at reference_inliers inliers [m]");
     v("sigma_rotation_deg", sigma_rotation_deg, "odometry factor std, rotation, at reference_inliers inliers [deg]");
     v("reference_inliers", reference_inliers, "the sigmas scale with sqrt(reference_inliers / inliers)");
+    v("max_information_inliers", max_information_inliers, "... counting at most this many inliers: beyond it the error is the pop-up depth's and the previous pose's, not the matches' (0 = no limit)");
     v("guided_radius_px", guided_radius_px, "search by projection: from the PnP's pose (also a rejected consensus), every previous feature with depth is projected and matched to the current features within this radius; the pose is refit on those (0 = off) [px]");
     v("guided_ratio", guided_ratio, "... ratio test among the candidates within the radius");
     v("guided_seed_inliers", guided_seed_inliers, "... a RANSAC consensus needs this many inliers to seed the search");
