@@ -246,14 +246,6 @@ bool cpu_has_avx512_kernel() { return false; }
 #endif
 
 #if defined(POPSLAM_HAVE_X86_KERNELS)
-// The avx512 kernel's steps with AVX2, for CPUs without AVX-512 (AMD before
-// Zen 4, older Intel): eight entries' radius test as vectors, then per half
-// of four entries the four-word Hamming distance by the nibble-table
-// popcount (pshufb) summed per 64-bit lane (psadbw), the back update as
-// vectors and the query's, which depends on order, lane by lane in entry
-// order for the lanes that beat its second best: the same matches as
-// search_scalar. A column's tail reads the next entries (kLanePad past the
-// last) and leaves them out by the lane mask.
 // Bits set per byte of v (each <= 8), from a 16-entry table per nibble.
 __attribute__((target("avx2"))) inline __m256i popcount_bytes_avx2(__m256i v) {
   const __m256i nibble_bits = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,  //
@@ -264,6 +256,19 @@ __attribute__((target("avx2"))) inline __m256i popcount_bytes_avx2(__m256i v) {
   return _mm256_add_epi8(lo, hi);
 }
 
+// Four consecutive 64-bit words.
+__attribute__((target("avx2"))) inline __m256i load4_avx2(const std::uint64_t* q) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(q));
+}
+
+// The avx512 kernel's steps with AVX2, for CPUs without AVX-512 (AMD before
+// Zen 4, older Intel): eight entries' radius test as vectors, then per half
+// of four entries the four-word Hamming distance by the nibble-table
+// popcount (pshufb) summed per 64-bit lane (psadbw), the back update as
+// vectors and the query's, which depends on order, lane by lane in entry
+// order for the lanes that beat its second best: the same matches as
+// search_scalar. A column's tail reads the next entries (kLanePad past the
+// last) and leaves them out by the lane mask.
 __attribute__((target("avx2"))) void search_avx2(const std::vector<cv::Point2f>& at, const Words& pw, const Grid& g,
                                                  double r2, Best& b) {
   const auto n = static_cast<std::size_t>(g.desc.n);
@@ -299,10 +304,10 @@ __attribute__((target("avx2"))) void search_avx2(const std::vector<cv::Point2f>&
         for (int h = 0; h < 2; ++h) {
           const int sh = s + 4 * h;
           // Byte counts of the four words add up to at most 32: no overflow.
-          __m256i cnt = popcount_bytes_avx2(_mm256_xor_si256(a0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w0 + sh))));
-          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a1, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w1 + sh)))));
-          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a2, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w2 + sh)))));
-          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a3, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(w3 + sh)))));
+          __m256i cnt = popcount_bytes_avx2(_mm256_xor_si256(a0, load4_avx2(w0 + sh)));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a1, load4_avx2(w1 + sh))));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a2, load4_avx2(w2 + sh))));
+          cnt = _mm256_add_epi8(cnt, popcount_bytes_avx2(_mm256_xor_si256(a3, load4_avx2(w3 + sh))));
           sums[h] = _mm256_sad_epu8(cnt, _mm256_setzero_si256());
         }
         // Eight 32-bit distances in entry order: (lo0 hi0 lo1 hi1 ...) -> (lo0..lo3 hi0..hi3).
