@@ -508,8 +508,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, plane_depths(m.cam, pp.features, planes_cam_of(pp)),
                                                       features, m.opt.features);
         if (e2.ok) odo_skip.emplace_back(pp.pose, e2);
-        spdlog::debug("kf {} odometry from {} keyframes back: {} matches, {} with depth, {}", k, j, e2.matches, e2.with_depth,
-                      e2.ok ? std::to_string(e2.inliers) + " inliers" : e2.failure);
+        if (spdlog::should_log(spdlog::level::debug))  // as above: its string is built only when shown
+          spdlog::debug("kf {} odometry from {} keyframes back: {} matches, {} with depth, {}", k, j, e2.matches,
+                        e2.with_depth, e2.ok ? std::to_string(e2.inliers) + " inliers" : e2.failure);
       }
       if (e.ok) {
         odo = e;
@@ -762,8 +763,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                                              Eigen::Vector3d::Constant(m.opt.motion.sigma_rotation_deg * kDeg));
     m.graph.add_odometry(m.kfs.back().pose, kf.pose, vel, L);
   }
-  // A second odometry factor, from the keyframe before the previous one:
-  // another keyframe's pop-up depth and matches, so where their errors are
+  // Further odometry factors, from the keyframe(s) before the previous one
+  // (odometry_skip_keyframes, default 1): another keyframe's pop-up depth
+  // and matches, so where their errors are
   // noise two paths average them (TUM cabinet, every keyframe: ATE from
   // frames 0-3 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 /
   // 0.076 m). A bias of the pop-up's depth both share (ICL with the desk
