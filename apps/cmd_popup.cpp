@@ -126,6 +126,7 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
     ceiling->edges = select_ceiling_edges(lines, ceiling->mask, o.edges, &vvp, o.ceiling_edges).edges;
   }
   const PopupModel m = pop_up(cam, T, sel.edges, mask, o.popup, lines, &vp, ceiling ? &*ceiling : nullptr);
+  for (const std::string& w : m.warnings) spdlog::warn("pop-up: {}", w);
   write_popup_outputs(a.out, m, cam, rgb, a.cloud_step);
   int walls = 0;
   for (const auto& p : m.planes) walls += p.label == PlaneLabel::kWall;

@@ -1,10 +1,12 @@
 // Speed of one SLAM keyframe (segmentation, lines + edges, pop-up,
-// association, optimisation) on real data, one core: TUM fr3/cabinet
+// association, optimisation; each stage's mean a counter) on real data, one core: TUM fr3/cabinet
 // keyframes with the classical segmenter, started from the GT first pose.
 // Issue 5 target: the whole keyframe <= 15 ms (paper: 49.4 ms with a GPU).
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
@@ -26,7 +28,8 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
   opt.odometry_skip_keyframes = skip_keyframes;
   std::size_t i = 0;
   std::unique_ptr<SlamSystem> slam;
-  double total = 0;
+  // Per-stage means: where the 15 ms budget goes.
+  std::map<std::string, double> stage_ms;
   int n = 0;
   for (auto _ : state) {
     if (!slam || i == frames.size()) {
@@ -36,11 +39,17 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
       state.ResumeTiming();
     }
     const KeyframeResult r = slam->process(frames[i++]);
-    total += r.ms_total;
+    stage_ms["ms_per_keyframe"] += r.ms_total;
+    stage_ms["odometry"] += r.ms_odometry;
+    stage_ms["segmentation"] += r.ms_segmentation;
+    stage_ms["lines_edges"] += r.ms_lines_edges;
+    stage_ms["popup"] += r.ms_popup;
+    stage_ms["association"] += r.ms_association;
+    stage_ms["optimisation"] += r.ms_optimisation;
     ++n;
     benchmark::DoNotOptimize(r.T_world_cam);
   }
-  state.counters["ms_per_keyframe"] = n ? total / n : 0;
+  for (const auto& [name, ms] : stage_ms) state.counters[name] = n ? ms / n : 0;
 }
 // fld_ximgproc gives the same segments as fld (so the same keyframes): the
 // pair shows what the detector written here saves per keyframe; no_skip

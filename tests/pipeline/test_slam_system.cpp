@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <filesystem>
@@ -677,6 +679,29 @@ TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
   std::ifstream is(out / "stats.json");
   EXPECT_GE(nlohmann::json::parse(is)["keyframes_feature_odometry"].get<int>(), 15);
+}
+
+// The pop-up's per-keyframe diagnostics (object top edges skipped, a
+// ground-only model) are routine in the SLAM: counted in stats.json and
+// logged at debug level, not printed as warnings between the progress
+// lines. TUM cabinet every 10th frame: 4 of its 6 keyframes warn.
+TEST(RunSequence, PopupWarningsAreCountedNotPrinted) {
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  const auto out = std::filesystem::temp_directory_path() / "popslam_test_popup_warnings";
+  std::filesystem::remove_all(out);
+  const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(10000);
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
+  spdlog::set_level(spdlog::level::info);
+  run_sequence(gt_start_run(data, "tum-fr3", out, 10));
+  spdlog::set_default_logger(previous);
+  int popup_lines = 0;
+  for (const std::string& line : sink->last_formatted()) popup_lines += line.find("pop-up:") != std::string::npos;
+  EXPECT_EQ(popup_lines, 0);
+  std::ifstream is(out / "stats.json");
+  const auto stats = nlohmann::json::parse(is);
+  EXPECT_GE(stats["keyframes_popup_warnings"].get<int>(), 1);
+  EXPECT_LE(stats["keyframes_popup_warnings"].get<int>(), stats["keyframes"].get<int>());
 }
 
 // The second odometry factor from the keyframe before the previous one

@@ -117,6 +117,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"factors", s.factors},
                          {"keyframes_without_ground", s.keyframes_without_ground},
                          {"keyframes_without_planes", s.keyframes_without_planes},
+                         {"keyframes_popup_warnings", s.keyframes_popup_warnings},
                          {"keyframes_feature_odometry", s.keyframes_feature_odometry},
                          {"keyframes_file_odometry", s.keyframes_file_odometry},
                          {"keyframes_photometric_odometry", s.keyframes_photometric_odometry},

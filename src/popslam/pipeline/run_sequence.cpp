@@ -132,8 +132,9 @@ RunSummary run_sequence(const RunConfig& cfg) {
   summary.frames = out.stats.frames;
   summary.keyframes = out.stats.keyframes;
   summary.planes = static_cast<int>(out.landmarks.size());
-  spdlog::info("{} frames, {} keyframes, {} planes, {} under-constrained keyframes -> {}", summary.frames,
-               summary.keyframes, summary.planes, out.stats.keyframes_under_constrained, cfg.out);
+  spdlog::info("{} frames, {} keyframes, {} planes, {} under-constrained keyframes, {} with pop-up warnings (-v lists them) -> {}",
+               summary.frames, summary.keyframes, summary.planes, out.stats.keyframes_under_constrained,
+               out.stats.keyframes_popup_warnings, cfg.out);
   return summary;
 }
 

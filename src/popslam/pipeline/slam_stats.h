@@ -22,6 +22,7 @@ struct SlamStats {
   int poses = 0, planes = 0, factors = 0;
   int keyframes_without_ground = 0;    // no ground visible: motion model only
   int keyframes_without_planes = 0;    // nothing popped up
+  int keyframes_popup_warnings = 0;    // the pop-up skipped edges or walls (PopupModel::warnings; -v logs them)
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_file_odometry = 0;     // motion from the external odometry file
   int keyframes_photometric_odometry = 0;  // of keyframes_feature_odometry: from the direct alignment fallback

@@ -697,6 +697,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // 6 -> 21 %, held-out synthetic 3.0 -> 2.1 % on loop60), so the SLAM keeps
   // the edge normals.
   if (!mask.empty()) model = pop_up(m.cam, T_pred, sel.edges, mask, m.popup_opt, lines);
+  for (const std::string& w : model.warnings) spdlog::debug("kf {} pop-up: {}", k, w);
+  if (!model.warnings.empty()) ++m.stats.keyframes_popup_warnings;
   r.ms_popup = ms_since(t0);
 
   // 4. Association of the good planes.

@@ -1,7 +1,5 @@
 #include "popslam/popup/popup.h"
 
-#include <spdlog/spdlog.h>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -125,10 +123,11 @@ double visible_image_area(const Camera& cam, const std::vector<Eigen::Vector2d>&
   return hull.size() < 3 ? 0 : std::max(0.0, static_cast<double>(cv::intersectConvexConvex(hull, frame, inside)));
 }
 
-void warn(PopupModel& m, const std::string& msg) {
-  spdlog::warn("pop-up: {}", msg);
-  m.warnings.push_back(msg);
-}
+// Recorded, not logged: a single image's pop-up (popslam popup) prints
+// them, the SLAM logs them at debug level and counts the keyframes (object
+// top edges skipped on a quarter of TUM cabinet's keyframes: routine there,
+// and interleaved with the progress they read as trouble).
+void warn(PopupModel& m, const std::string& msg) { m.warnings.push_back(msg); }
 
 bool any_corner_below_horizon(const Camera& cam, const SE3& T) {
   const double W = cam.width() - 1, H = cam.height() - 1;

@@ -151,6 +151,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
         pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr, ceiling ? &*ceiling : nullptr);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     ++rep.frames;
+    for (const std::string& w : model.warnings) spdlog::debug("{} pop-up: {}", f.stem(), w);
 
     rep.depth.add(depth_error_stats(model.depth, model.labels, gt, {1, 2}));
     rep.ceiling_depth.add(depth_error_stats(model.depth, model.labels, gt, {3}));
