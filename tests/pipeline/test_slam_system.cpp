@@ -78,6 +78,18 @@ AteResult run_ate(const std::filesystem::path& out) {
   return compute_ate(gt, est, ao);
 }
 
+// A run of every cabinet keyframe from the GT start with the options in
+// yaml, output in out; returns its stats.json.
+nlohmann::json cabinet_run_with(const std::filesystem::path& out, const std::string& yaml) {
+  std::filesystem::create_directories(out);
+  RunConfig cfg = gt_start_run(std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes", "tum-fr3", out, 1);
+  cfg.config = (out / "slam.yaml").string();
+  std::ofstream(cfg.config) << yaml << "\n";
+  run_sequence(cfg);
+  std::ifstream is(out / "stats.json");
+  return nlohmann::json::parse(is);
+}
+
 // A run of every cabinet keyframe from the GT start with the GT poses as the
 // external odometry (root/odom.txt), output in root/out.
 RunConfig gt_odometry_run(const std::string& data, const std::filesystem::path& root) {
@@ -704,29 +716,54 @@ TEST(RunSequence, PopupWarningsAreCountedNotPrinted) {
   EXPECT_LE(stats["keyframes_popup_warnings"].get<int>(), stats["keyframes"].get<int>());
 }
 
+// TUM cabinet keyframe 20 (the yellow screen behind the cabinet): 22
+// matches with keyframe 19, so its pose rests on the motion model and a
+// vanishing-point rotation 9.3 deg off, and it ended 9.0 deg off the GT
+// with 1.5 m mean map depth error there. Keyframe 21's features PnP-ed the
+// other way round, keyframe 20's features on keyframe 21's pop-up (226
+// inliers, 1.3 deg from the GT motion), put it 7.7 deg from its estimate:
+// the rotation-only factor brings it to 5.2 deg (its own vanishing-point
+// prior, 1 deg, against the factor's 0.71 deg, keeps it from the GT).
+// 7 deg sits between the two measured values.
+TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_backward";
+  std::filesystem::remove_all(root);
+  std::map<bool, double> err20;
+  std::map<bool, int> factors;
+  for (const bool on : {false, true}) {
+    const auto out = root / (on ? "on" : "off");
+    const auto stats = cabinet_run_with(out, "backward_rotation_min_inliers: " + std::string(on ? "100" : "0"));
+    factors[on] = stats["backward_rotation_factors"].get<int>();
+    const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+    const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+    ASSERT_EQ(est.size(), 58u);
+    ASSERT_EQ(gt.size(), 58u);
+    err20[on] = Eigen::AngleAxisd(gt[20].T_world_cam.rotation().transpose() * est[20].T_world_cam.rotation()).angle() *
+                180.0 / M_PI;
+  }
+  EXPECT_EQ(factors[false], 0);
+  EXPECT_GE(factors[true], 1);
+  EXPECT_GT(err20[false], 7.0);
+  EXPECT_LT(err20[true], 7.0);
+}
+
 // The second odometry factor from the keyframe before the previous one
 // (odometry_skip_keyframes): TUM cabinet, every keyframe, from frames 0-3 the
 // ATE went 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 / 0.076 m
 // (ratios 0.73-0.82) with 22-24 such factors. 0.9 asks for most of that gain;
 // a factor that only repeated the first one's error would leave ~1.0.
 TEST(RunSequence, CabinetSkipOdometryFactorLowersTheError) {
-  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_skip";
   std::filesystem::remove_all(root);
   std::map<bool, double> ate;
   std::map<bool, int> factors;
   for (const bool on : {false, true}) {
     const auto out = root / (on ? "on" : "off");
-    std::filesystem::create_directories(out);
-    RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
-    cfg.config = (out / "slam.yaml").string();
-    std::ofstream(cfg.config) << "odometry_skip_keyframes: " << (on ? 1 : 0) << "\n";
-    run_sequence(cfg);
+    const auto stats = cabinet_run_with(out, "odometry_skip_keyframes: " + std::string(on ? "1" : "0"));
+    factors[on] = stats["odometry_skip_factors"].get<int>();
     const AteResult a = run_ate(out);
     ASSERT_EQ(a.pairs, 58u);
     ate[on] = a.stats.rmse;
-    std::ifstream is(out / "stats.json");
-    factors[on] = nlohmann::json::parse(is)["odometry_skip_factors"].get<int>();
   }
   EXPECT_EQ(factors[false], 0);
   EXPECT_GE(factors[true], 15);

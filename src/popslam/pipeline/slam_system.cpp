@@ -140,6 +140,7 @@ void SlamOptions::check() const {
   if (!(top_edge_agree > 0 && std::isfinite(top_edge_agree))) throw Error("slam options: top_edge_agree must be > 0");
   features.check();
   photometric.check();
+  if (backward_rotation_min_inliers < 0) throw Error("slam options: backward_rotation_min_inliers must be >= 0");
   if (odometry_skip_keyframes < 0 || odometry_skip_keyframes > 5)
     throw Error("slam options: odometry_skip_keyframes must be in [0, 5]");
   if (odometry_depth != "keyframe" && odometry_depth != "landmarks")
@@ -360,6 +361,47 @@ struct SlamSystem::Impl {
         continue;
       }
       map.set_plane(static_cast<int>(id), p);
+    }
+  }
+
+  // The newest keyframe's odometry matches the other way round
+  // (backward_rotation_min_inliers): the previous keyframe's features PnP-ed
+  // on the newest keyframe's pop-up, re-popped at its optimised pose. Where
+  // that consensus is strong and puts the previous keyframe's rotation
+  // farther than vp_rotation_agree_deg from its estimate, the previous pose
+  // was popped up at a wrong attitude (its depth, and so the forward PnP,
+  // share the error; this pop-up does not): a rotation-only factor between
+  // the two. Its translation rests on the newest pose, which then usually
+  // has only the motion model (TUM cabinet every 2nd frame from frame 2:
+  // 481 inliers, 3.1 deg but 0.23 m off the GT motion).
+  void add_backward_rotation(const std::vector<cv::DMatch>& matches) {
+    const KeyframeData& cur = kfs.back();
+    const KeyframeData& prev = kfs[kfs.size() - 2];
+    if (cur.planes.empty() || cur.features.keypoints.empty() || prev.features.keypoints.empty()) return;
+    std::vector<Plane> planes_cam;
+    for (const PoppedPlane& p : cur.planes) planes_cam.push_back(p.plane_cam);
+    std::vector<cv::DMatch> reversed;
+    reversed.reserve(matches.size());
+    for (const cv::DMatch& d : matches) reversed.emplace_back(d.trainIdx, d.queryIdx, d.distance);
+    const OdometryEstimate e = estimate_odometry(cam, cur.features, plane_depths(cam, cur.features, planes_cam),
+                                                 prev.features, reversed, opt.features);  // its T_prev_cur is T_cur_prev
+    if (!e.ok || e.inliers < opt.backward_rotation_min_inliers) return;
+    const Eigen::Matrix3d R_prev = (graph.pose(cur.pose) * e.T_prev_cur).rotation();
+    const double off = Eigen::AngleAxisd(R_prev.transpose() * graph.pose(prev.pose).rotation()).angle();
+    if (off <= opt.vp_rotation_agree_deg * kDeg) return;
+    Matrix6d L = e.sqrt_info;
+    L.topRows<3>().setZero();
+    graph.add_odometry(cur.pose, prev.pose, e.T_prev_cur, L);
+    ++stats.backward_rotation_factors;
+    if (spdlog::should_log(spdlog::level::debug)) {
+      std::string gt;
+      if (cur.T_world_cam_gt && prev.T_world_cam_gt) {
+        const SE3 G = cur.T_world_cam_gt->inverse() * *prev.T_world_cam_gt;
+        gt = fmt::format(", {:.2f} deg from the gt motion",
+                         Eigen::AngleAxisd(e.T_prev_cur.rotation().transpose() * G.rotation()).angle() / kDeg);
+      }
+      spdlog::debug("kf {} backward PnP: {} inliers, the previous keyframe {:.1f} deg from its estimate{}: rotation factor",
+                    kfs.size() - 1, e.inliers, off / kDeg, gt);
     }
   }
 
@@ -908,9 +950,6 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   if (m.opt.photometric_fallback && !gray.empty())
     kf.gray = gray.clone();  // a grey input frame may be the caller's reused buffer
   if (!m.kfs.empty()) m.kfs.back().gray = cv::Mat();
-  // The skip factors match odometry_skip_keyframes older keyframes too.
-  const auto kept = static_cast<std::size_t>(m.opt.odometry_skip_keyframes) + 1;
-  if (m.kfs.size() >= kept) m.kfs[m.kfs.size() - kept].features = FeatureFrame{};
   m.kfs.push_back(std::move(kf));
 
   // 6. Optimisation, 7. re-pop-up.
@@ -918,11 +957,23 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   m.solve(batch, &r);
   m.re_pop_all();
   m.pull_planes();
+  double ms_backward = 0;  // counted as odometry
+  if (m.opt.backward_rotation_min_inliers > 0 && k > 0 && !matches.empty()) {
+    const auto t_b = std::chrono::steady_clock::now();
+    m.add_backward_rotation(matches);
+    ms_backward = ms_since(t_b);
+  }
+  // The skip factors match odometry_skip_keyframes older keyframes too
+  // (counted with the previous one, whose features the backward PnP has just
+  // used, and the new one).
+  const auto kept = static_cast<std::size_t>(m.opt.odometry_skip_keyframes) + 2;
+  if (m.kfs.size() >= kept) m.kfs[m.kfs.size() - kept].features = FeatureFrame{};
   if (vp_zmc) {
     m.manhattan_samples.emplace_back(m.kfs.back().pose, *vp_zmc);
     m.update_manhattan_frame();
   }
-  r.ms_optimisation = ms_since(t0);
+  r.ms_optimisation = ms_since(t0) - ms_backward;
+  r.ms_odometry += ms_backward;
 
   r.T_world_cam = m.graph.pose(m.kfs.back().pose);
   if (spdlog::should_log(spdlog::level::debug)) {
