@@ -56,7 +56,7 @@ odometry_file_sigma_rotation_deg: 0.5
 odometry_file_height_prior: false
 # odometry = features: where too few matches have depth on the previous keyframe's own pop-up planes (fewer than features.min_inliers), its other features get depth from the map's landmarks at its pose and the odometry is tried again
 odometry_map_depth_fallback: true
-# odometry = features: the previous keyframe's features PnP-ed on this keyframe's pop-up (the same matches, after the solve); with this many inliers and the previous keyframe's rotation farther than vp_rotation_agree_deg from its estimate, a rotation-only factor between the two (the previous pose was popped up at a wrong attitude) (0 = off)
+# odometry = features: where the previous keyframe's motion came from the motion model, its features PnP-ed on this keyframe's pop-up (the same matches, after the solve); with this many inliers and the previous keyframe's rotation farther than vp_rotation_agree_deg from its estimate, a rotation-only factor between the two (the previous pose was popped up at a wrong attitude) (0 = off)
 backward_rotation_min_inliers: 100
 # odometry = features: also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within vp_rotation_agree_deg (0 = off)
 odometry_skip_keyframes: 1

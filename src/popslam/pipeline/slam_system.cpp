@@ -100,6 +100,7 @@ struct KeyframeData {
   std::optional<SE3> T_odom_cam;    // odometry = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
   std::optional<SE3> T_world_cam_gt;  // for SlamStats::motion_error_vs_gt
+  bool odometry = false;            // its motion from the previous keyframe came from an odometry (not the motion model)
 };
 
 }  // namespace
@@ -377,7 +378,9 @@ struct SlamSystem::Impl {
   void add_backward_rotation(const std::vector<cv::DMatch>& matches) {
     const KeyframeData& cur = kfs.back();
     const KeyframeData& prev = kfs[kfs.size() - 2];
-    if (cur.planes.empty() || cur.features.keypoints.empty() || prev.features.keypoints.empty()) return;
+    // An odometry to the previous keyframe held its attitude to its
+    // predecessor's (and the vanishing points agreed, or it was refused).
+    if (prev.odometry || cur.planes.empty() || cur.features.keypoints.empty() || prev.features.keypoints.empty()) return;
     std::vector<Plane> planes_cam;
     for (const PoppedPlane& p : cur.planes) planes_cam.push_back(p.plane_cam);
     std::vector<cv::DMatch> reversed;
@@ -788,6 +791,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   t0 = std::chrono::steady_clock::now();
   kf.pose = m.graph.add_pose(T_pred, f.timestamp);
   kf.T_world_cam_gt = f.T_world_cam_gt;
+  kf.odometry = odo.has_value();
   std::optional<SE3> T_prev_cur_factor;  // what the odometry factor to the previous keyframe says
   if (k == 0) {
     const Matrix6d L = pose_sqrt_information(Eigen::Vector3d::Constant(m.opt.motion.first_pose_sigma_translation),
