@@ -703,10 +703,12 @@ TEST(RunSequence, PopupWarningsAreCountedNotPrinted) {
   std::filesystem::remove_all(out);
   const auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(10000);
   const auto previous = spdlog::default_logger();
+  const auto previous_level = previous->level();
   spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
   spdlog::set_level(spdlog::level::info);
   run_sequence(gt_start_run(data, "tum-fr3", out, 10));
   spdlog::set_default_logger(previous);
+  spdlog::set_level(previous_level);  // the other tests keep the level they started with
   int popup_lines = 0;
   for (const std::string& line : sink->last_formatted()) popup_lines += line.find("pop-up:") != std::string::npos;
   EXPECT_EQ(popup_lines, 0);
