@@ -354,6 +354,8 @@ popup:
   object_top_min_overlap: 0.5
   # collinear pieces of a top edge: max height difference on the wall [m]
   top_line_group_tol: 0.029999999999999999
+  # a covered top line at most this far above the lowest one is the top of the plate overhanging the face (the face is cut at the highest such line; 0 = at the lowest) [m]
+  top_line_lip_band: 0.080000000000000002
   # with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)
   refine_edges_to_mask: true
   # how far from the line the mask boundary is looked for [px]

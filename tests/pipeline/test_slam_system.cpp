@@ -749,6 +749,36 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
   EXPECT_LT(err20[true], 7.0);
 }
 
+// Frontal views of the TUM cabinet (keyframes 15-17) cut its front at the
+// top plate's lower edge, 0.485 m at the GT pose, where every other view cuts
+// at the plate's top, 0.557 m. Both are measurements of one top variable, so
+// the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
+// SLAM's top_line_lip_band the frontal views take the plate's top too:
+// 0.05 m each, and the every-frame map 8.25 -> 7.45 cm (77.7 -> 84.2 % within
+// 0.1 m). Bounds halfway between the measured figures.
+TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_lip";
+  std::filesystem::remove_all(root);
+  std::map<bool, double> dz;
+  std::map<bool, double> depth;
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  for (const bool on : {false, true}) {
+    const auto out = root / (on ? "on" : "off");
+    cabinet_run_with(out, on ? "popup: {}" : "popup:\n  top_line_lip_band: 0");
+    const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+    const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+    ASSERT_EQ(est.size(), 58u);
+    ASSERT_EQ(gt.size(), 58u);
+    for (const int k : {15, 16, 17})
+      dz[on] += std::abs(est[k].T_world_cam.translation().z() - gt[k].T_world_cam.translation().z()) / 3;
+    depth[on] = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
+  }
+  EXPECT_GT(dz[false], 0.08);
+  EXPECT_LT(dz[true], 0.08);
+  EXPECT_LT(depth[true], 0.079) << "without the band " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.079);
+}
+
 // The second odometry factor from the keyframe before the previous one
 // (odometry_skip_keyframes): TUM cabinet, every keyframe, from frames 0-3 the
 // ATE went 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 / 0.076 m

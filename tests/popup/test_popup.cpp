@@ -412,6 +412,31 @@ TEST(PopupObjects, FacesAtAConvexCornerShareTheirTop) {
   for (int i = 1; i < 3; ++i) EXPECT_EQ(c.planes[i].top_group >= 0, c.planes[i].top_height > 0);
 }
 
+TEST(PopupObjects, TopPlateOverhangingTheFaceGivesTheUpperTop) {
+  // A cabinet's front: drawers up to the top plate's lower edge (0.48 m), the
+  // plate's front up to its top (0.55 m; TUM cabinet keyframes 15-17: 0.485
+  // against the 0.557 m other views measure). Both are covered lines on the
+  // face; with top_line_lip_band the face is cut at the plate's top. A line further up (0.75 m: the
+  // far edge of the top, floor behind) is beyond the band (the SLAM's 0.08).
+  const SE3 T = pose_from_roll_pitch_height(0, 20 * kDeg, 1.1);
+  const SE3 Tcw = T.inverse();
+  const auto line_at = [&](double z) {
+    return LineSegment{*kCam.project(Tcw * Eigen::Vector3d(-0.6, 2.0, z)), *kCam.project(Tcw * Eigen::Vector3d(0.6, 2.0, z))};
+  };
+  const LineSegments edges{project_floor_segment(T, {-0.6, 2.0, 0}, {0.6, 2.0, 0})};
+  const LineSegments lines{line_at(0.48), line_at(0.55), line_at(0.75)};
+  PopupOptions band;
+  band.top_line_lip_band = 0.08;  // the SLAM's
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), band, lines);
+  ASSERT_EQ(m.planes.size(), 2u);
+  // Exact: the lines are the images of 3D horizontal lines on the face.
+  EXPECT_NEAR(m.planes[1].top_height, 0.55, 1e-9);
+  // The single-image default cuts at the lowest.
+  EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, lines).planes[1].top_height, 0.48, 1e-9);
+  // Without the plate's top line the lowest stays.
+  EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), band, {line_at(0.48), line_at(0.75)}).planes[1].top_height, 0.48, 1e-9);
+}
+
 TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {
   // Camera 0.5 m high, the height of the box top: every top edge at that
   // height images onto the horizon, so one image line runs over the face and

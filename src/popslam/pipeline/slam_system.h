@@ -155,6 +155,12 @@ struct SlamOptions {
     // (cabinet 12.0 -> 12.4 cm); synthetic map depth improved (office 8.0
     // -> 6.5 cm).
     p.top_line_min_overlap = 0.9;
+    // A face's top is one graph variable for all its views, so every view
+    // must cut at the same line: frontal views of the TUM cabinet cut at its
+    // top plate's lower edge (0.485 m at the GT pose, keyframes 15-17)
+    // where the others cut at its top (0.557 m), and those top factors
+    // lifted the camera 0.1 m (map depth every frame 8.3 -> 7.5 cm).
+    p.top_line_lip_band = 0.08;
     return p;
   }();
   AssociationOptions association;

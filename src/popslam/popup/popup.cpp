@@ -54,6 +54,7 @@ void PopupOptions::check() const {
   nonneg(top_line_min_height, "top_line_min_height");
   nonneg(top_line_min_piece_px, "top_line_min_piece_px");
   nonneg(top_line_group_tol, "top_line_group_tol");
+  nonneg(top_line_lip_band, "top_line_lip_band");
   nonneg(floor_below_px, "floor_below_px");
   nonneg(refine_edge_px, "refine_edge_px");
   nonneg(trim_gap_px, "trim_gap_px");
@@ -430,8 +431,9 @@ LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, co
 // Top edge of an object face from the image lines: the lowest segment that,
 // back-projected on the wall plane, is a horizontal 3D line (slope below
 // top_line_max_slope_deg) between top_line_min_height and the wall top,
-// overlapping top_line_min_overlap of the edge's columns; a line is judged
-// by its piece above the edge.
+// overlapping top_line_min_overlap of the edge's columns (or the highest
+// such within top_line_lip_band above it); a line is judged by its piece
+// above the edge.
 std::optional<double> top_line_height(const Camera& cam, const SE3& T, const PoppedPlane& w,
                                       const LineSegments& lines, const PopupOptions& opt) {
   const double H = w.top_height > 0 ? w.top_height : opt.full_wall_height();
@@ -475,7 +477,7 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
   // overlap.
   std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) { return a.h < b.h; });
   const double tol = opt.top_line_group_tol;
-  for (const Piece& p : pieces) {
+  const auto covered = [&](const Piece& p) {
     std::vector<std::pair<double, double>> iv;
     for (const Piece& q : pieces)
       if (std::abs(q.h - p.h) <= tol) iv.emplace_back(q.u0, q.u1);
@@ -486,9 +488,19 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
       cover += b - std::max(a, end);
       end = b;
     }
-    if (cover >= opt.top_line_min_overlap * span) return p.h;
-  }
-  return std::nullopt;
+    return cover >= opt.top_line_min_overlap * span;
+  };
+  const auto lowest = std::find_if(pieces.begin(), pieces.end(), covered);
+  if (lowest == pieces.end()) return std::nullopt;
+  // A top plate overhanging the face (cabinet, desk) shows two lines: the
+  // plate's lower edge and its top. The band between them is the plate's
+  // front, nearly in the face's plane, and the top is the upper line (TUM
+  // cabinet keyframes 15-17: 0.485 against 0.557 m, the height other views
+  // measure).
+  double h = lowest->h;
+  for (auto it = lowest + 1; it != pieces.end() && it->h <= lowest->h + opt.top_line_lip_band; ++it)
+    if (covered(*it)) h = it->h;
+  return h;
 }
 
 // True when walls a and b meet at a convex corner seen from camera centre c:

@@ -60,6 +60,12 @@ struct PopupOptions {
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
   double top_line_min_piece_px = 10.0;  // a line's piece above the edge narrower than this: slope is noise [px]
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
+  // A top plate overhanging the face shows two covered lines, its lower edge
+  // and its top; with a band > 0 the face is cut at the highest covered line
+  // within it above the lowest. Off for a single image (ICL with GT masks
+  // 9.27 -> 9.87 cm at 0.08, e.g. a tray on the filing cabinet cut in); the SLAM
+  // sets it, where a top is one variable seen from many views.
+  double top_line_lip_band = 0.0;  // [m]
   // An object face cut at a height below the camera shows the object's top
   // right above its top edge: when an image line lies on that height as the
   // top's far edge (parallel to the face's top edge, behind it), the mask's
@@ -149,6 +155,7 @@ struct PopupOptions {
     v("object_top_parallel_deg", object_top_parallel_deg, "max angle between the far edge and the face's top edge on the top's plane [deg]");
     v("object_top_min_overlap", object_top_min_overlap, "the far edge's overlap along the top edge, as a fraction of the top edge's length");
     v("top_line_group_tol", top_line_group_tol, "collinear pieces of a top edge: max height difference on the wall [m]");
+    v("top_line_lip_band", top_line_lip_band, "a covered top line at most this far above the lowest one is the top of the plate overhanging the face (the face is cut at the highest such line; 0 = at the lowest) [m]");
     v("refine_edges_to_mask", refine_edges_to_mask, "with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)");
     v("refine_edge_px", refine_edge_px, "how far from the line the mask boundary is looked for [px]");
     v("snap_walls_to_manhattan", snap_walls_to_manhattan, "given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal");
