@@ -58,6 +58,8 @@ odometry_file_height_prior: false
 odometry_map_depth_fallback: true
 # odometry = features: where the previous keyframe's motion came from the motion model, its features PnP-ed on this keyframe's pop-up (the same matches, after the solve); with this many inliers and the previous keyframe's rotation farther than vp_rotation_agree_deg from its estimate, a rotation-only factor between the two (the previous pose was popped up at a wrong attitude) (0 = off)
 backward_rotation_min_inliers: 100
+# where such a rotation factor is added and the previous keyframe's own vanishing-point rotation prior is farther than vp_rotation_agree_deg from the backward PnP's rotation, that prior is taken out of the graph (it held the wrong attitude)
+backward_rotation_drops_vp: true
 # odometry = features: also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within vp_rotation_agree_deg (0 = off)
 odometry_skip_keyframes: 1
 # odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)

@@ -240,6 +240,27 @@ TEST(PlaneGraph, SetPlaneMeasurementReplaces) {
   EXPECT_THROW(g.set_plane_measurement(0, m.z_cam), Error);  // factor 0 is the pose prior
 }
 
+TEST(PlaneGraph, RemovedPosePriorNoLongerPulls) {
+  // Pose b tied to a by an odometry of 1 m along x (sigma 0.1 m) and held by
+  // a prior at 2 m (sigma 0.1 m): the solve settles halfway, at 1.5 m (equal
+  // weights, linear in the translation). Without the prior it follows the
+  // odometry exactly.
+  PlaneGraph g;
+  const PoseId a = g.add_pose(SE3(), 0);
+  g.add_pose_prior(a, SE3(), Matrix6d::Identity() * 1e4);
+  const PoseId b = g.add_pose(SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0)), 1);
+  g.add_odometry(a, b, SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0)), Matrix6d::Identity() * 10.0);
+  const FactorId prior = g.add_pose_prior(b, SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(2, 0, 0)),
+                                          Matrix6d::Identity() * 10.0);
+  ASSERT_TRUE(g.optimize_batch().ok);
+  EXPECT_NEAR(g.pose(b).translation().x(), 1.5, 1e-3);
+  g.remove_pose_prior(prior);
+  ASSERT_TRUE(g.optimize_batch().ok);
+  EXPECT_NEAR(g.pose(b).translation().x(), 1.0, 1e-6);
+  EXPECT_THROW(g.remove_pose_prior(1), Error);  // factor 1 is the odometry
+  EXPECT_THROW(g.remove_pose_prior(99), Error);
+}
+
 TEST(PlaneGraph, UnconstrainedPoseStaysFinite) {
   // A keyframe with no plane and a zero-information odometry link: nothing
   // observes it at all. The solve must stay finite and keep the estimate.

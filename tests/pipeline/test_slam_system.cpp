@@ -724,29 +724,39 @@ TEST(RunSequence, PopupWarningsAreCountedNotPrinted) {
 // with 1.5 m mean map depth error there. Keyframe 21's features PnP-ed the
 // other way round, keyframe 20's features on keyframe 21's pop-up (226
 // inliers, 1.3 deg from the GT motion), put it 7.7 deg from its estimate:
-// the rotation-only factor brings it to 5.2 deg (its own vanishing-point
-// prior, 1 deg, against the factor's 0.71 deg, keeps it from the GT).
-// 7 deg sits between the two measured values.
+// the rotation-only factor alone brings it to 5.2 deg (its own
+// vanishing-point prior, 1 deg, against the factor's 0.71 deg, keeps it from
+// the GT); with that prior taken out (backward_rotation_drops_vp) 2.7 deg.
+// 7 and 4 deg sit between the measured values.
 TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_backward";
   std::filesystem::remove_all(root);
-  std::map<bool, double> err20;
-  std::map<bool, int> factors;
-  for (const bool on : {false, true}) {
-    const auto out = root / (on ? "on" : "off");
-    const auto stats = cabinet_run_with(out, "backward_rotation_min_inliers: " + std::string(on ? "100" : "0"));
-    factors[on] = stats["backward_rotation_factors"].get<int>();
+  const std::vector<std::pair<std::string, std::string>> runs{
+      {"off", "backward_rotation_min_inliers: 0"},
+      {"factor", "backward_rotation_drops_vp: false"},
+      {"default", "backward_rotation_drops_vp: true"}};
+  std::map<std::string, double> err20;
+  std::map<std::string, int> factors, dropped;
+  for (const auto& [name, yaml] : runs) {
+    const auto out = root / name;
+    const auto stats = cabinet_run_with(out, yaml);
+    factors[name] = stats["backward_rotation_factors"].get<int>();
+    dropped[name] = stats["backward_rotation_vp_dropped"].get<int>();
     const Trajectory est = read_trajectory((out / "trajectory.txt").string());
     const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
     ASSERT_EQ(est.size(), 58u);
     ASSERT_EQ(gt.size(), 58u);
-    err20[on] = Eigen::AngleAxisd(gt[20].T_world_cam.rotation().transpose() * est[20].T_world_cam.rotation()).angle() *
-                180.0 / M_PI;
+    err20[name] = Eigen::AngleAxisd(gt[20].T_world_cam.rotation().transpose() * est[20].T_world_cam.rotation()).angle() *
+                  180.0 / M_PI;
   }
-  EXPECT_EQ(factors[false], 0);
-  EXPECT_GE(factors[true], 1);
-  EXPECT_GT(err20[false], 7.0);
-  EXPECT_LT(err20[true], 7.0);
+  EXPECT_EQ(factors["off"], 0);
+  EXPECT_GE(factors["factor"], 1);
+  EXPECT_EQ(dropped["factor"], 0);
+  EXPECT_GE(dropped["default"], 1);
+  EXPECT_GT(err20["off"], 7.0);
+  EXPECT_LT(err20["factor"], 7.0);
+  EXPECT_GT(err20["factor"], 4.0);
+  EXPECT_LT(err20["default"], 4.0);
 }
 
 // Frontal views of the TUM cabinet (keyframes 15-17) cut its front at the
@@ -754,8 +764,9 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
 // at the plate's top, 0.557 m. Both are measurements of one top variable, so
 // the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
 // SLAM's top_line_lip_band the frontal views take the plate's top too:
-// 0.05 m each, and the every-frame map 8.25 -> 7.45 cm (77.7 -> 84.2 % within
-// 0.1 m). Bounds halfway between the measured figures.
+// 0.05 m each (mean 0.102 -> 0.047 m), and the every-frame map 7.89 -> 6.70
+// cm (76.6 -> 85.7 % within 0.1 m). Bounds near halfway between the measured
+// figures.
 TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_lip";
   std::filesystem::remove_all(root);
@@ -775,8 +786,8 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   }
   EXPECT_GT(dz[false], 0.08);
   EXPECT_LT(dz[true], 0.08);
-  EXPECT_LT(depth[true], 0.079) << "without the band " << depth[false] << " m";
-  EXPECT_GT(depth[false], 0.079);
+  EXPECT_LT(depth[true], 0.073) << "without the band " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.073);
 }
 
 // The second odometry factor from the keyframe before the previous one

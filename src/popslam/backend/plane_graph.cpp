@@ -438,6 +438,12 @@ FactorId PlaneGraph::add_pose_prior(PoseId pose, const SE3& prior, const Matrix6
   return id;
 }
 
+void PlaneGraph::remove_pose_prior(FactorId fid) {
+  if (fid < 0 || fid >= static_cast<int>(impl_->factors.size()) || impl_->factors[fid].type != FactorType::kPosePrior)
+    throw Error("PlaneGraph: " + std::to_string(fid) + " is not a pose prior");
+  impl_->factors[fid].alive = false;
+}
+
 FactorId PlaneGraph::add_plane_prior(PlaneId plane, const Plane& prior, const Eigen::Matrix3d& L) {
   plane = impl_->resolve(plane);
   if (!finite_plane(prior)) throw Error("PlaneGraph::add_plane_prior: non-finite prior");

@@ -179,6 +179,8 @@ class PlaneGraph {
   FactorId add_odometry(PoseId a, PoseId b, const SE3& T_a_b, const Matrix6d& sqrt_info);
   /// Absolute prior on a pose; error Log(prior^-1 T).
   FactorId add_pose_prior(PoseId pose, const SE3& prior_T_world_cam, const Matrix6d& sqrt_info);
+  /// Takes a pose prior out of the graph (a prior found wrong later).
+  void remove_pose_prior(FactorId f);
   /// Absolute prior on a plane; error Log(q(pi) q(prior)^-1).
   FactorId add_plane_prior(PlaneId plane, const Plane& prior_world, const Eigen::Matrix3d& sqrt_info);
   /// Prior tying a ground landmark to z = 0, sigma_angle [rad], sigma_offset [m].

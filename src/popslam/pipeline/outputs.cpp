@@ -123,6 +123,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"keyframes_photometric_odometry", s.keyframes_photometric_odometry},
                          {"keyframes_map_depth_odometry", s.keyframes_map_depth_odometry},
                          {"backward_rotation_factors", s.backward_rotation_factors},
+                         {"backward_rotation_vp_dropped", s.backward_rotation_vp_dropped},
                          {"odometry_skip_factors", s.odometry_skip_factors},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},

@@ -28,6 +28,7 @@ struct SlamStats {
   int keyframes_photometric_odometry = 0;  // of keyframes_feature_odometry: from the direct alignment fallback
   int keyframes_map_depth_odometry = 0;    // of keyframes_feature_odometry: after depth from the map (odometry_map_depth_fallback)
   int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (backward_rotation_min_inliers)
+  int backward_rotation_vp_dropped = 0;    // vanishing-point rotation priors those factors contradicted, taken out
   int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry_skip_keyframes)
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing

@@ -101,6 +101,8 @@ struct KeyframeData {
   KeyframeSupport support;          // landmark id per pixel of its pop-up
   std::optional<SE3> T_world_cam_gt;  // for SlamStats::motion_error_vs_gt
   bool odometry = false;            // its motion from the previous keyframe came from an odometry (not the motion model)
+  FactorId vp_prior = -1;           // its vanishing-point rotation prior (-1: none)
+  Eigen::Matrix3d vp_R = Eigen::Matrix3d::Identity();  // that prior's R_world_cam
 };
 
 }  // namespace
@@ -396,6 +398,14 @@ struct SlamSystem::Impl {
     L.topRows<3>().setZero();
     graph.add_odometry(cur.pose, prev.pose, e.T_prev_cur, L);
     ++stats.backward_rotation_factors;
+    // Its own vanishing-point rotation held the wrong attitude (TUM cabinet
+    // keyframe 20: 9.3 deg off, at 1 deg it kept the pose 4.7 deg off).
+    const bool drop_vp = opt.backward_rotation_drops_vp && prev.vp_prior >= 0 &&
+                         Eigen::AngleAxisd(R_prev.transpose() * prev.vp_R).angle() > opt.vp_rotation_agree_deg * kDeg;
+    if (drop_vp) {
+      graph.remove_pose_prior(prev.vp_prior);
+      ++stats.backward_rotation_vp_dropped;
+    }
     if (spdlog::should_log(spdlog::level::debug)) {
       std::string gt;
       if (cur.T_world_cam_gt && prev.T_world_cam_gt) {
@@ -403,8 +413,8 @@ struct SlamSystem::Impl {
         gt = fmt::format(", {:.2f} deg from the gt motion",
                          Eigen::AngleAxisd(e.T_prev_cur.rotation().transpose() * G.rotation()).angle() / kDeg);
       }
-      spdlog::debug("kf {} backward PnP: {} inliers, the previous keyframe {:.1f} deg from its estimate{}: rotation factor",
-                    kfs.size() - 1, e.inliers, off / kDeg, gt);
+      spdlog::debug("kf {} backward PnP: {} inliers, the previous keyframe {:.1f} deg from its estimate{}: rotation factor{}",
+                    kfs.size() - 1, e.inliers, off / kDeg, gt, drop_vp ? ", its vp rotation dropped" : "");
     }
   }
 
@@ -835,7 +845,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     spdlog::debug("kf {} odometry factor ({}) vs gt: {:.3f} m, {:.2f} deg", k, odo ? odo_source : "motion_model",
                   e.translation_m.back(), e.rotation_deg.back());
   }
-  if (vp_prior) m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
+  if (vp_prior) {
+    kf.vp_prior = m.graph.add_pose_prior(kf.pose, vp_prior->first, vp_prior->second);
+    kf.vp_R = vp_prior->first.rotation();
+  }
   if (m.opt.motion.height_prior_sigma > 0 && k > 0 && (m.opt.odometry != "file" || m.opt.odometry_file_height_prior)) {
     // Error Log(P^-1 T) has rho ~ R_P^T (t - t_P): its world-z part is row 2 of R_P.
     const double h0 = m.graph.pose(m.kfs.front().pose).translation().z();

@@ -125,6 +125,7 @@ struct SlamOptions {
   bool odometry_map_depth_fallback = true;
   int odometry_skip_keyframes = 1;
   int backward_rotation_min_inliers = 100;
+  bool backward_rotation_drops_vp = true;
   bool photometric_fallback = false;
   double photometric_max_rotation_change_deg = 1.5;
   double photometric_sigma_translation = 0.03;
@@ -205,6 +206,7 @@ struct SlamOptions {
     v("odometry_file_height_prior", odometry_file_height_prior, "odometry = file: keep motion.height_prior_sigma (off: a metric external odometry carries the camera height, and the prior to the first keyframe's height fights a hand-held camera's real height changes)");
     v("odometry_map_depth_fallback", odometry_map_depth_fallback, "odometry = features: where too few matches have depth on the previous keyframe's own pop-up planes (fewer than features.min_inliers), its other features get depth from the map's landmarks at its pose and the odometry is tried again");
     v("backward_rotation_min_inliers", backward_rotation_min_inliers, "odometry = features: where the previous keyframe's motion came from the motion model, its features PnP-ed on this keyframe's pop-up (the same matches, after the solve); with this many inliers and the previous keyframe's rotation farther than vp_rotation_agree_deg from its estimate, a rotation-only factor between the two (the previous pose was popped up at a wrong attitude) (0 = off)");
+    v("backward_rotation_drops_vp", backward_rotation_drops_vp, "where such a rotation factor is added and the previous keyframe's own vanishing-point rotation prior is farther than vp_rotation_agree_deg from the backward PnP's rotation, that prior is taken out of the graph (it held the wrong attitude)");
     v("odometry_skip_keyframes", odometry_skip_keyframes, "odometry = features: also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within vp_rotation_agree_deg (0 = off)");
     v("odometry_depth", odometry_depth, "odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)");
     v("photometric_fallback", photometric_fallback, "odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction");
