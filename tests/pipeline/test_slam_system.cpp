@@ -764,8 +764,8 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
 // at the plate's top, 0.557 m. Both are measurements of one top variable, so
 // the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
 // SLAM's top_line_lip_band the frontal views take the plate's top too:
-// 0.05 m each (mean 0.102 -> 0.047 m), and the every-frame map 7.89 -> 6.70
-// cm (76.6 -> 85.7 % within 0.1 m). Bounds near halfway between the measured
+// 0.05 m each (mean 0.102 -> 0.047 m), and the every-frame map 7.49 -> 6.31
+// cm (77.0 -> 86.1 % within 0.1 m). Bounds near halfway between the measured
 // figures.
 TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_lip";
@@ -786,8 +786,8 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   }
   EXPECT_GT(dz[false], 0.08);
   EXPECT_LT(dz[true], 0.08);
-  EXPECT_LT(depth[true], 0.073) << "without the band " << depth[false] << " m";
-  EXPECT_GT(depth[false], 0.073);
+  EXPECT_LT(depth[true], 0.069) << "without the band " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.069);
 }
 
 // The second odometry factor from the keyframe before the previous one
@@ -863,6 +863,16 @@ TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
   EXPECT_EQ(r.depth.at<float>(100, 450), 0.0f);  // plane not sent
   EXPECT_EQ(r.depth.at<float>(10, 10), 0.0f);    // no plane
   EXPECT_EQ(r.plane_index.at<short>(400, 320), 0);
+  // An object face with a top 2 m up ends at row cy - fy (2 - 1.5) / 4 =
+  // 177: above it nothing, below it the wall as before.
+  lm[1].top_height = 2.0;
+  const PlaneRender cut = render_support(cam, T, lm, s, 100.0, 0.05);
+  EXPECT_EQ(cut.depth.at<float>(100, 150), 0.0f);
+  EXPECT_EQ(cut.plane_index.at<short>(100, 150), -1);
+  EXPECT_EQ(cut.depth.at<float>(176, 150), 0.0f);
+  EXPECT_NEAR(cut.depth.at<float>(178, 150), 4.0, 1e-5);
+  EXPECT_NEAR(cut.depth.at<float>(250, 150), 4.0, 1e-5);
+  EXPECT_NEAR(cut.depth.at<float>(400, 320), r.depth.at<float>(400, 320), 0);  // the floor has no top
 }
 
 // Feature depth from the map (odometry_map_depth_fallback): a keypoint without

@@ -24,6 +24,9 @@ struct Landmark {
   int observations = 0;
   int first_seen = -1;  // keyframe index
   int last_seen = -1;   // keyframe index
+  /// An object face's top height [m] as the back end estimated it (its top
+  /// edges); 0 = none (a wall). Set on the final map only.
+  double top_height = 0;
 };
 
 /// An orthonormal in-plane basis (e1, e2) for a plane normal: for near-vertical

@@ -77,6 +77,7 @@ void write_planes_json(const std::string& path, const std::vector<Landmark>& lan
                    {"n", {n.x(), n.y(), n.z()}},
                    {"d", p.offset()},
                    {"polygon", poly},
+                   {"top_height", L.top_height},
                    {"observations", L.observations},
                    {"first_keyframe", L.first_seen},
                    {"last_keyframe", L.last_seen}});

@@ -2,6 +2,7 @@
 // Files written by `popslam run` (the contract other tools rely on):
 //  trajectory.txt  TUM, camera-to-world, one line per keyframe
 //  planes.json     every landmark: id, label, world plane (n, d), 3D polygon,
+//                  top_height (an object face's estimated top, 0 = none),
 //                  observations
 //  cloud.ply       dense coloured semantic model (binary little-endian PLY)
 //  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map

@@ -1047,6 +1047,13 @@ SlamOutput SlamSystem::finish() {
     out.support.push_back(kf.support);
   }
   out.landmarks = m.map.landmarks();
+  // An object face is rendered up to its estimated top: a keyframe that did
+  // not find the top line popped it to full height, over what stands behind
+  // the object (TUM cabinet keyframe 22: 1.2 m too near on 5 % of the image).
+  for (Landmark& L : out.landmarks)
+    if (L.label == PlaneLabel::kWall && static_cast<std::size_t>(L.id) < m.graph_plane.size())
+      if (const auto top = m.graph.top_height(m.graph_plane[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top))
+        L.top_height = *top;
   // Dense model: each keyframe's pop-up pixels on the optimised planes.
   for (const KeyframeData& kf : m.kfs) {
     const SE3 T = m.graph.pose(kf.pose);
@@ -1067,6 +1074,8 @@ SlamOutput SlamSystem::finish() {
       if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
+      const double top = out.landmarks[static_cast<std::size_t>(s.landmark)].top_height;
+      if (top > 0 && X.z() > top) continue;
       CloudPoint c;
       c.p = X.cast<float>();
       c.label = static_cast<std::uint8_t>(L.label);
