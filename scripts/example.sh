@@ -17,6 +17,7 @@ $BIN synth --preset room --frames 60 --out "$SEQ"
 echo "example: Pop-up Plane SLAM -> $RUN"
 $BIN run --dataset "$SEQ" --camera "$SEQ/calib.yaml" --masks "$SEQ/masks" \
          --init-from-gt --keyframe-every 5 --no-progress --out "$RUN"
+echo "example: the map and trajectory from above: $RUN/topdown.png"
 echo "example: ATE of the keyframe trajectory (no alignment)"
 $BIN eval ate --gt "$SEQ/groundtruth.txt" --est "$RUN/trajectory.txt" --align none
 echo "example: depth of the final map against the rendered depth"

@@ -24,6 +24,7 @@
 #include "popslam/pipeline/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 #include "popslam/pipeline/slam_system.h"
+#include "popslam/pipeline/topdown_plot.h"
 #include "popslam/synth/synth_sequence.h"
 
 using namespace popslam;
@@ -345,7 +346,8 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
   // First pose = GT first pose (prior sigma 1 mm).
   EXPECT_LT((est[0].T_world_cam.translation() - gt[0].T_world_cam.translation()).norm(), 0.01);
-  for (const char* f : {"planes.json", "cloud.ply", "stats.json"}) EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  for (const char* f : {"planes.json", "cloud.ply", "stats.json", "topdown.png"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   const cv::Mat d = load_depth((out / "depth" / "0000_rgb_raw.png").string());
   EXPECT_EQ(d.cols, 640);
   EXPECT_EQ(d.rows, 480);
@@ -873,6 +875,36 @@ TEST(KeyframeSupport, EncodesRunsAndRendersPlaneDepth) {
   EXPECT_NEAR(cut.depth.at<float>(178, 150), 4.0, 1e-5);
   EXPECT_NEAR(cut.depth.at<float>(250, 150), 4.0, 1e-5);
   EXPECT_NEAR(cut.depth.at<float>(400, 320), r.depth.at<float>(400, 320), 0);  // the floor has no top
+}
+
+// The top-down plot: world x right, y up, to scale; the estimate red over
+// the GT black, walls in their plane colour, white elsewhere.
+TEST(TopdownPlot, DrawsTrajectoriesAndWallFootprintsToScale) {
+  const auto at = [](double x, double y) { return StampedPose{0, SE3(Eigen::Quaterniond::Identity(), {x, y, 1.2})}; };
+  const Trajectory est{at(0, 0), at(2, 0)}, gt{at(0, 1), at(2, 1)};
+  Landmark wall;
+  wall.id = 3, wall.label = PlaneLabel::kWall, wall.plane_world = Plane(Eigen::Vector3d(0, 1, 0), -3.0);
+  wall.polygon_world = {{0, 3, 0}, {2, 3, 0}, {2, 3, 2.5}, {0, 3, 2.5}};
+  Landmark floor;  // not drawn
+  floor.id = 0, floor.label = PlaneLabel::kGround, floor.plane_world = Plane(Eigen::Vector3d(0, 0, 1), 0.0);
+  floor.polygon_world = {{-5, -5, 0}, {5, -5, 0}, {5, 5, 0}};
+  const TopdownPlot p = render_topdown(est, gt, {floor, wall});
+  ASSERT_EQ(p.image.type(), CV_8UC3);
+  // Extent 2 x 3 m, the longer side 800 - 2 * 30 px: 740 / 3 px per m.
+  EXPECT_NEAR(p.px_per_m, 740.0 / 3.0, 1e-9);
+  EXPECT_EQ(p.image.cols, static_cast<int>(std::ceil(2 * p.px_per_m)) + 60);
+  EXPECT_EQ(p.image.rows, 800 + 24);  // and the legend's band
+  const auto colour = [&](double x, double y) {
+    const cv::Point2d q = p.to_px(x, y);
+    return p.image.at<cv::Vec3b>(static_cast<int>(std::lround(q.y)), static_cast<int>(std::lround(q.x)));
+  };
+  EXPECT_EQ(colour(1, 0), cv::Vec3b(0, 0, 220));
+  EXPECT_EQ(colour(1, 1), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(colour(1, 3), plane_color(3));
+  EXPECT_EQ(colour(1.5, 2.5), cv::Vec3b(255, 255, 255));  // off the grid lines
+  EXPECT_EQ(colour(1.5, 0.5), cv::Vec3b(255, 255, 255));
+  // Same input, same image.
+  EXPECT_EQ(cv::norm(p.image, render_topdown(est, gt, {floor, wall}).image, cv::NORM_INF), 0.0);
 }
 
 // Feature depth from the map (odometry_map_depth_fallback): a keypoint without

@@ -6,6 +6,7 @@
 //                  observations
 //  cloud.ply       dense coloured semantic model (binary little-endian PLY)
 //  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map
+//  topdown.png     walls and trajectory from above (pipeline/topdown_plot.h)
 //  stats.json      SlamStats
 #include <Eigen/Core>
 #include <cstdint>

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "popslam/core/error.h"
@@ -14,6 +15,7 @@
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/io/trajectory.h"
+#include "popslam/pipeline/topdown_plot.h"
 #include "popslam/popup/plane_render.h"
 
 namespace popslam {
@@ -115,6 +117,10 @@ RunSummary run_sequence(const RunConfig& cfg) {
     if (seq.frames[fi].T_world_cam_gt) gt.push_back({seq.frames[fi].timestamp, T_floor_world * *seq.frames[fi].T_world_cam_gt});
   if (!gt.empty()) write_trajectory((od / "groundtruth_keyframes.txt").string(), gt);
   write_planes_json((od / "planes.json").string(), out.landmarks);
+  // The GT is drawn only where it shares the estimate's frame.
+  const std::string topdown = (od / "topdown.png").string();
+  if (!cv::imwrite(topdown, render_topdown(out.trajectory, opt.init == "gt" ? gt : Trajectory{}, out.landmarks).image))
+    throw InputError(topdown, 0, "cannot write PNG");
   write_cloud_ply((od / "cloud.ply").string(), out.cloud);
   const std::vector<PoppedPlane> planes = renderable_planes(out.landmarks);
   for (std::size_t k = 0; k < out.trajectory.size(); ++k) {
