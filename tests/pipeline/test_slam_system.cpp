@@ -905,6 +905,11 @@ TEST(TopdownPlot, DrawsTrajectoriesAndWallFootprintsToScale) {
   EXPECT_EQ(colour(1.5, 0.5), cv::Vec3b(255, 255, 255));
   // Same input, same image.
   EXPECT_EQ(cv::norm(p.image, render_topdown(est, gt, {floor, wall}).image, cv::NORM_INF), 0.0);
+  // A wall 100 m away does not set the scale.
+  Landmark far = wall;
+  far.id = 4, far.plane_world = Plane(Eigen::Vector3d(0, 1, 0), -100.0);
+  far.polygon_world = {{0, 100, 0}, {2, 100, 0}, {2, 100, 2.5}, {0, 100, 2.5}};
+  EXPECT_NEAR(render_topdown(est, gt, {wall, far}).px_per_m, p.px_per_m, 1e-9);
 }
 
 // Feature depth from the map (odometry_map_depth_fallback): a keypoint without

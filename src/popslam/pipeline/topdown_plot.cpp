@@ -39,16 +39,26 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   };
+  for (const Trajectory* t : {&est, &gt})
+    for (const StampedPose& p : *t)
+      if (p.T_world_cam.translation().allFinite()) grow(p.T_world_cam.translation().head<2>());
+  // Walls within the trajectory's box grown by its size (at least 5 m) set
+  // the extent; a far, wrongly popped wall would shrink everything else (it
+  // is still drawn, clipped at the border).
+  const bool any_pose = hi.x() >= lo.x();
+  const double reach = any_pose ? std::max(5.0, (hi - lo).maxCoeff()) : 0;
+  const Eigen::Vector2d box_lo = lo.array() - reach, box_hi = hi.array() + reach;
+  const auto inside = [&](const Eigen::Vector2d& p) {
+    return !any_pose || ((p.array() >= box_lo.array()).all() && (p.array() <= box_hi.array()).all());
+  };
   for (const Landmark& L : landmarks) {
     Eigen::Vector2d a, b;
     if (!wall_footprint(L, a, b)) continue;
     walls.emplace_back(a, b);
     wall_ids.push_back(L.id);
-    grow(a), grow(b);
+    if (inside(a)) grow(a);
+    if (inside(b)) grow(b);
   }
-  for (const Trajectory* t : {&est, &gt})
-    for (const StampedPose& p : *t)
-      if (p.T_world_cam.translation().allFinite()) grow(p.T_world_cam.translation().head<2>());
   if (!(hi.x() >= lo.x())) lo = hi = Eigen::Vector2d::Zero();  // nothing to draw
   // At least 1 m each way, centred.
   const Eigen::Vector2d c = 0.5 * (lo + hi);
@@ -67,7 +77,8 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
   cv::Mat& img = plot.image;
   const auto px = [&](const Eigen::Vector2d& p) {
     const cv::Point2d q = plot.to_px(p.x(), p.y());
-    return cv::Point(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+    const auto i = [](double x) { return static_cast<int>(std::lround(std::clamp(x, -1e6, 1e6))); };  // clipped later
+    return cv::Point(i(q.x), i(q.y));
   };
 
   // 1 m grid.
@@ -75,9 +86,12 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
   for (double x = std::ceil(lo.x()); x <= hi.x(); x += 1) cv::line(img, px({x, lo.y()}), px({x, hi.y()}), grid, 1);
   for (double y = std::ceil(lo.y()); y <= hi.y(); y += 1) cv::line(img, px({lo.x(), y}), px({hi.x(), y}), grid, 1);
 
+  // Walls past the extent are clipped below the legend's band.
+  const cv::Rect area(0, legend + 3, w, h - legend - 3);
   for (std::size_t i = 0; i < walls.size(); ++i) {
     const cv::Vec3b col = plane_color(wall_ids[i]);
-    cv::line(img, px(walls[i].first), px(walls[i].second), cv::Scalar(col[0], col[1], col[2]), 3, cv::LINE_AA);
+    cv::Point a = px(walls[i].first), b = px(walls[i].second);
+    if (cv::clipLine(area, a, b)) cv::line(img, a, b, cv::Scalar(col[0], col[1], col[2]), 3, cv::LINE_AA);
   }
   const auto path = [&](const Trajectory& t, const cv::Scalar& col) {
     for (std::size_t k = 1; k < t.size(); ++k) {
