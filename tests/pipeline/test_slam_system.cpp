@@ -766,8 +766,8 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
 // at the plate's top, 0.557 m. Both are measurements of one top variable, so
 // the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
 // SLAM's top_line_lip_band the frontal views take the plate's top too:
-// 0.05 m each (mean 0.102 -> 0.047 m), and the every-frame map 7.49 -> 6.31
-// cm (77.0 -> 86.1 % within 0.1 m). Bounds near halfway between the measured
+// 0.05 m each (mean 0.102 -> 0.048 m), and the every-frame map 7.49 -> 6.32
+// cm (77.0 -> 86.3 % within 0.1 m). Bounds near halfway between the measured
 // figures.
 TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_lip";

@@ -435,6 +435,11 @@ TEST(PopupObjects, TopPlateOverhangingTheFaceGivesTheUpperTop) {
   EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, lines).planes[1].top_height, 0.48, 1e-9);
   // Without the plate's top line the lowest stays.
   EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), band, {line_at(0.48), line_at(0.75)}).planes[1].top_height, 0.48, 1e-9);
+  // A short line just above the top (a tray's foot, 0.52 m, a third of the
+  // face) is no plate top: covered only with the top's own pieces.
+  const LineSegment tray{*kCam.project(Tcw * Eigen::Vector3d(-0.2, 2.0, 0.52)),
+                         *kCam.project(Tcw * Eigen::Vector3d(0.2, 2.0, 0.52))};
+  EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), band, {line_at(0.5), tray}).planes[1].top_height, 0.5, 1e-9);
 }
 
 TEST(PopupObjects, TopLineRunningPastTheFaceIsJudgedOnItsPieceAboveIt) {

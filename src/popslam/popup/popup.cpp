@@ -477,10 +477,11 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
   // overlap.
   std::sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) { return a.h < b.h; });
   const double tol = opt.top_line_group_tol;
-  const auto covered = [&](const Piece& p) {
+  // Coverage of the pieces within tol of p's height and above min_h.
+  const auto covered = [&](const Piece& p, double min_h = -1e300) {
     std::vector<std::pair<double, double>> iv;
     for (const Piece& q : pieces)
-      if (std::abs(q.h - p.h) <= tol) iv.emplace_back(q.u0, q.u1);
+      if (std::abs(q.h - p.h) <= tol && q.h > min_h) iv.emplace_back(q.u0, q.u1);
     std::sort(iv.begin(), iv.end());
     double cover = 0, end = -1e300;
     for (const auto& [a, b] : iv) {
@@ -490,16 +491,18 @@ std::optional<double> top_line_height(const Camera& cam, const SE3& T, const Pop
     }
     return cover >= opt.top_line_min_overlap * span;
   };
-  const auto lowest = std::find_if(pieces.begin(), pieces.end(), covered);
+  const auto lowest = std::find_if(pieces.begin(), pieces.end(), [&](const Piece& p) { return covered(p); });
   if (lowest == pieces.end()) return std::nullopt;
   // A top plate overhanging the face (cabinet, desk) shows two lines: the
   // plate's lower edge and its top. The band between them is the plate's
   // front, nearly in the face's plane, and the top is the upper line (TUM
   // cabinet keyframes 15-17: 0.485 against 0.557 m, the height other views
-  // measure).
+  // measure). The upper line must span the face by itself: pieces of the
+  // lowest line's group do not count, or a tray standing on the top, a few
+  // cm up with the top's own pieces, would pass (ICL kt3's filing cabinet).
   double h = lowest->h;
   for (auto it = lowest + 1; it != pieces.end() && it->h <= lowest->h + opt.top_line_lip_band; ++it)
-    if (covered(*it)) h = it->h;
+    if (it->h > lowest->h + tol && covered(*it, lowest->h + tol)) h = it->h;
   return h;
 }
 

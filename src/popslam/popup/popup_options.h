@@ -63,8 +63,8 @@ struct PopupOptions {
   // A top plate overhanging the face shows two covered lines, its lower edge
   // and its top; with a band > 0 the face is cut at the highest covered line
   // within it above the lowest. Off for a single image (ICL with GT masks
-  // 9.27 -> 9.87 cm at 0.08, e.g. a tray on the filing cabinet cut in); the SLAM
-  // sets it, where a top is one variable seen from many views.
+  // 9.27 -> 9.56 cm at 0.08); the SLAM sets it, where a top is one variable
+  // seen from many views.
   double top_line_lip_band = 0.0;  // [m]
   // An object face cut at a height below the camera shows the object's top
   // right above its top edge: when an image line lies on that height as the
