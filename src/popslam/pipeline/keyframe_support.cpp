@@ -36,16 +36,9 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
     pc[i] = landmarks[i].plane_world.transformed_to(T);
     ok[i] = pc[i].coeffs().allFinite();
   }
-  // Faces with a top (Landmark::top_height) end there: world z of the pixel's
-  // point = t_z + z * (R row 2) . ray.
-  std::vector<double> top(landmarks.size(), 0.0);
-  for (std::size_t i = 0; i < landmarks.size(); ++i) top[i] = landmarks[i].top_height;
-  const Eigen::RowVector3d up_row = T.rotation().row(2);
-  int run_v = 0;
-  const auto up_dot_ray = [&](int u) { return up_row.dot(cam.ray(Eigen::Vector2d(u, run_v))); };
+  const Eigen::RowVector3d up_row = T.rotation().row(2);  // world z of a camera-frame direction
   const bool standard = cam.is_standard();
   for (const KeyframeSupport::Run& run : s.runs) {
-    run_v = run.v;
     const auto id = static_cast<std::size_t>(run.landmark);
     if (id >= landmarks.size() || !ok[id]) continue;
     float* d = r.depth.ptr<float>(run.v);
@@ -66,7 +59,9 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
       if (std::abs(den) < 1e-12) continue;
       const double z = -pc[id].offset() / den;
       if (!(z > near_clip && z <= max_depth)) continue;
-      if (top[id] > 0 && up_dot_ray(u) * z + T.translation().z() > top[id]) continue;
+      // A face with a top (Landmark::top_height) ends there.
+      const double top = landmarks[id].top_height;
+      if (top > 0 && T.translation().z() + z * up_row.dot(cam.ray(Eigen::Vector2d(u, run.v))) > top) continue;
       d[u] = static_cast<float>(z);
       l[u] = static_cast<std::uint8_t>(landmarks[id].label);
       pi[u] = static_cast<short>(run.landmark);
