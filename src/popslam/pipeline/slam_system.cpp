@@ -1060,7 +1060,7 @@ SlamOutput SlamSystem::finish() {
     // Each landmark's plane in this camera, computed once per keyframe.
     std::unordered_map<int, std::pair<Eigen::Vector3d, double>> plane_cam;
     for (const PixelSample& s : kf.pixels) {
-      const Landmark& L = m.map.at(s.landmark);
+      const Landmark& L = out.landmarks.at(static_cast<std::size_t>(s.landmark));  // the map's, with the tops
       auto it = plane_cam.find(s.landmark);
       if (it == plane_cam.end()) {
         const Plane pc = L.plane_world.transformed_to(T);
@@ -1074,8 +1074,7 @@ SlamOutput SlamSystem::finish() {
       if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
-      const double top = out.landmarks[static_cast<std::size_t>(s.landmark)].top_height;
-      if (top > 0 && X.z() > top) continue;
+      if (L.top_height > 0 && X.z() > L.top_height) continue;
       CloudPoint c;
       c.p = X.cast<float>();
       c.label = static_cast<std::uint8_t>(L.label);
