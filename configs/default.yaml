@@ -362,6 +362,10 @@ popup:
   refine_edges_to_mask: true
   # how far from the line the mask boundary is looked for [px]
   refine_edge_px: 8
+  # given the image lines: a ground edge with a parallel line up to this far below it, inside its columns and with floor below it, moves onto that line (a skirting board's floor contact) instead of the mask boundary [px] (0 = off)
+  contact_drop_px: 0
+  # ... parallel: directions within this angle [deg]
+  contact_drop_angle_deg: 5
   # given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal
   snap_walls_to_manhattan: true
   # max angle between a wall's edge normal and a Manhattan axis for snapping [deg]

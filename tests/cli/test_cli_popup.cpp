@@ -81,15 +81,29 @@ TEST(CliPopup, CeilingEvidenceAddsTheCeilingAndItsWalls) {
   EXPECT_GT(from_ceiling, 0);
   const cv::Mat labels = cv::imread((out / "labels.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_GT(cv::countNonZero(labels == 3), 0);
-  // The height unknown and no wall showing both contacts here: no ceiling,
-  // and planes.json says why.
+  // The height unknown: the end wall's foot on its skirting's lower line
+  // (popup.contact_drop_px) shows both its contacts, and the ceiling's
+  // height comes from it (2.07 m above the floor at the given 1.0 m camera
+  // height). With the foot on the skirting's top line instead no wall shows
+  // both: no ceiling, and planes.json says why.
   const fs::path out2 = testing::cli_temp_dir() / "out2";
   ASSERT_EQ(testing::run_cli(popup_args(out2) + " --ceiling-classical").code, 0);
   const auto j2 = planes(out2);
+  int found = 0;
+  for (const auto& p : j2["planes"]) found += p["label"] == "ceiling";
+  EXPECT_EQ(found, 1);
+  const fs::path cfg = testing::cli_temp_dir() / "no_drop.yaml";
+  {
+    std::ofstream f(cfg);
+    f << "popup:\n  contact_drop_px: 0\n";
+  }
+  const fs::path out3 = testing::cli_temp_dir() / "out3";
+  ASSERT_EQ(testing::run_cli(popup_args(out3) + " --ceiling-classical --config " + testing::quote(cfg.string())).code, 0);
+  const auto j3 = planes(out3);
   bool said = false;
-  for (const auto& w : j2["warnings"]) said |= w.get<std::string>().find("ceiling height unknown") != std::string::npos;
+  for (const auto& w : j3["warnings"]) said |= w.get<std::string>().find("ceiling height unknown") != std::string::npos;
   EXPECT_TRUE(said);
-  for (const auto& p : j2["planes"]) EXPECT_NE(p["label"], "ceiling");
+  for (const auto& p : j3["planes"]) EXPECT_NE(p["label"], "ceiling");
 }
 
 TEST(CliPopup, BadCeilingInputFailsWithAClearMessage) {

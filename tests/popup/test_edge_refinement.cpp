@@ -1,7 +1,8 @@
 // Ground edges checked against the floor mask before popping up: moved onto
 // the mask's floor boundary (a line a few pixels up the wall, e.g. a
-// skirting board's top) and cut to the columns with floor below them (an
-// occluder standing in front of the wall's foot).
+// skirting board's top) or onto the skirting's lower line when the image
+// lines show it, and cut to the columns with floor below them (an occluder
+// standing in front of the wall's foot).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -134,6 +135,61 @@ TEST(EdgeTrimming, EdgeIsCutWhereAnOccluderHidesTheWallsFoot) {
   EXPECT_GT(wall_on_box(m0), box_px / 10);  // untrimmed: a big part of the box is "wall"
   // Trimmed: at most the few columns of the rounding above.
   EXPECT_LT(wall_on_box(m1), 0.02 * box_px);
+}
+
+TEST(EdgeRefinement, SkirtingsLowerLineIsTheFloorContact) {
+  // Wall y = 3 with a 5 cm skirting board: the selected edge is its top
+  // line (7 px above the contact here), the image lines also hold its lower
+  // line, the contact, over part of the columns. The mask is a GT-style one
+  // that counts the wall's first 3 cm as floor (a height tolerance), so its
+  // boundary lies above the contact.
+  const SE3 T = pose_from_roll_pitch_height(1 * kDeg, 8 * kDeg, 1.1);
+  const double yw = 3.0, h = 1.1, band = 0.03;
+  cv::Mat mask(kCam.height(), kCam.width(), CV_8U, cv::Scalar(0));
+  for (int v = 0; v < kCam.height(); ++v)
+    for (int u = 0; u < kCam.width(); ++u) {
+      const Eigen::Vector3d c = T.translation(), r = T.rotation() * kCam.ray({double(u), double(v)});
+      const double t_floor = r.z() < 0 ? -c.z() / r.z() : 1e30, t_wall = r.y() > 0 ? (yw - c.y()) / r.y() : 1e30;
+      if (t_floor < t_wall || (c + t_wall * r).z() < band) mask.at<std::uint8_t>(v, u) = 255;
+    }
+  const LineSegment top = project_segment(T, {-1.2, yw, 0.05}, {1.2, yw, 0.05});
+  const LineSegment contact = project_segment(T, {-0.5, yw, 0.0}, {0.6, yw, 0.0});
+  const Plane truth(Eigen::Vector3d(0, 1, 0), -yw);
+  const auto offset_error = [&](const PopupModel& m) {
+    EXPECT_EQ(m.planes.size(), 2u);
+    return m.planes.size() < 2 ? 1e9
+                               : std::abs(m.planes[1].plane_world.oriented_towards(truth.normal()).offset() - truth.offset());
+  };
+  PopupOptions opt;
+  opt.snap_walls_to_manhattan = false;  // only the foot is under test
+  PopupOptions off = opt;
+  off.contact_drop_px = 0;
+  // Without the drop the mask refinement puts the foot 3 cm up the wall:
+  // yw * h / (h - band) - yw, 8.4 cm behind, to a pixel (1.6 cm here).
+  const double refined = offset_error(pop_up(kCam, T, {top}, mask, off, {top, contact}));
+  EXPECT_NEAR(refined, yw * h / (h - band) - yw, yw * yw / (500.0 * h));
+  // With it the foot is the contact line, exact up to the line's position.
+  const PopupModel dropped = pop_up(kCam, T, {top}, mask, opt, {top, contact});
+  EXPECT_LT(offset_error(dropped), 0.005);
+  // It keeps the selected edge's columns.
+  EXPECT_NEAR(dropped.planes[1].ground_edge.p0.x(), top.left_to_right().p0.x(), 1e-9);
+  EXPECT_NEAR(dropped.planes[1].ground_edge.p1.x(), top.left_to_right().p1.x(), 1e-9);
+  // Not dropped: a lower line beyond contact_drop_px (a line 30 cm in front
+  // of the wall on the floor is ~20 px lower), one running past the edge's
+  // columns, one without floor below it.
+  const LineSegment far_below = project_segment(T, {-0.5, yw - 0.3, 0.0}, {0.6, yw - 0.3, 0.0});
+  const LineSegment wider = project_segment(T, {-1.5, yw, 0.0}, {1.5, yw, 0.0});
+  for (const LineSegment& other : {far_below, wider})
+    EXPECT_NEAR(offset_error(pop_up(kCam, T, {top}, mask, opt, {top, other})), refined, 1e-9);
+  cv::Mat no_floor = mask.clone();
+  no_floor.setTo(0);
+  no_floor(cv::Rect(0, 0, kCam.width(), 5)).setTo(255);  // floor only far from both lines
+  PopupOptions no_floor_opt = opt;
+  no_floor_opt.require_floor_below = false;
+  no_floor_opt.refine_edges_to_mask = false;
+  const PopupModel kept = pop_up(kCam, T, {top}, no_floor, no_floor_opt, {top, contact});
+  ASSERT_EQ(kept.planes.size(), 2u);
+  EXPECT_LT((kept.planes[1].ground_edge.p0 - top.left_to_right().p0).norm(), 1e-9);
 }
 
 }  // namespace

@@ -44,25 +44,34 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "classical"));
 }
 
-// ICL office kt3 with GT floor masks: measured 9.27 cm, 92.9 % within
-// 0.1 m, normals 0.51 deg, coverage 15.2 %. The floor is seen only in
+// ICL office kt3 with GT floor masks: measured 6.67 cm, 95.1 % within
+// 0.1 m, normals 0.51 deg, coverage 15.3 %. The floor is seen only in
 // strips, walls are popped up only from their floor contacts and filing
 // cabinets or desks stand in front of most of them: the 5 cm and 60 %
-// coverage targets are not met. 10 cm guards the mean (11.2 cm when object
-// faces were cut only by lines over 90 % of their edge).
+// coverage targets are not met. ICL's walls have skirting boards: without
+// moving a foot onto the skirting's lower line (popup.contact_drop_px) the
+// feet sit on the GT mask's boundary, which counts 3 cm of wall as floor,
+// and the mean is 9.27 cm (92.9 %); 8 cm guards the mean between the two.
 TEST(PopupEvalReal, IclWithGtFloorMasks) {
   const PopupEvalReport r = evaluate(kIcl, "icl", "gt");
   ASSERT_GE(r.frames, 100);
-  EXPECT_LE(r.depth.mean_abs_error(), 0.10);
+  EXPECT_LE(r.depth.mean_abs_error(), 0.08);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
+  PopupEvalOptions no_drop;
+  no_drop.ground = "gt";
+  no_drop.use_vp = false;
+  no_drop.popup.contact_drop_px = 0;
+  const PopupEvalReport r0 = evaluate_popup_sequence(kIcl, "icl", no_drop);
+  EXPECT_LT(r.depth.mean_abs_error(), 0.8 * r0.depth.mean_abs_error());  // measured 0.72
 }
 
 // ICL with GT floor and ceiling masks, the ceiling's height estimated in
 // each image (walls showing both contacts): walls are also popped from
 // their ceiling contacts, above the desks and cabinets that hide their
-// feet. Measured: 7.59 cm, 91.9 % within 0.1 m, coverage 33.9 % (15.2 %
-// without), normals 0.36 deg; height found in 90 of 100 frames, 0.99 cm off.
+// feet. Measured: 6.18 cm, 94.5 % within 0.1 m, coverage 33.9 % (15.3 %
+// without), normals 0.36 deg; height found in 90 of 100 frames, 0.99 cm off
+// (7.59 cm, 91.9 % before feet moved onto skirting lines).
 TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   PopupEvalOptions opt;
   opt.ground = "gt";

@@ -162,6 +162,12 @@ struct SlamOptions {
     // where the others cut at its top (0.557 m), and those top factors
     // lifted the camera 0.1 m (map depth every frame 8.3 -> 7.5 cm).
     p.top_line_lip_band = 0.08;
+    // Feet moved onto a skirting's lower line (the single-image default of
+    // 10 px): ICL every frame 13.0 -> 12.7 %, map 0.89 -> 0.83 m, held-out
+    // synthetic 5.37 -> 4.82 %, but TUM cabinet every frame from frames 0-3
+    // ATE 0.9 / 0.8 / 0.8 / 0.9 -> 1.1 / 1.0 / 1.0 / 1.0 % and maps 6.3 /
+    // 6.1 / 6.2 / 6.4 -> 6.6 / 6.6 / 7.2 / 7.6 cm (session 18).
+    p.contact_drop_px = 0;
     return p;
   }();
   AssociationOptions association;

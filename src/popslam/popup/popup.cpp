@@ -375,6 +375,35 @@ bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOpti
   return ground_below_edge(e, mask, opt.floor_below_px, opt.floor_run_px, opt.floor_below_fraction);
 }
 
+std::optional<LineSegment> contact_below_edge(const LineSegment& e_in, const LineSegments& lines, const cv::Mat& mask,
+                                              const PopupOptions& opt) {
+  const LineSegment e = e_in.left_to_right();
+  const double dx = e.p1.x() - e.p0.x();
+  if (!(std::abs(dx) > 1e-9)) return std::nullopt;
+  const auto row_at = [](const LineSegment& s, double u) {
+    const double d = s.p1.x() - s.p0.x();
+    return std::abs(d) > 1e-9 ? s.p0.y() + (u - s.p0.x()) * (s.p1.y() - s.p0.y()) / d : 0.5 * (s.p0.y() + s.p1.y());
+  };
+  const double ae = e.angle_deg();
+  double lowest = 1.0;  // at least a pixel below: the edge itself is among the lines
+  std::optional<LineSegment> best;
+  for (const LineSegment& raw : lines) {
+    const LineSegment b = raw.left_to_right();
+    if (!b.p0.allFinite() || !b.p1.allFinite() || !(b.length() >= opt.min_edge_length)) continue;
+    if (b.u_min() < e.u_min() - 1 || b.u_max() > e.u_max() + 1) continue;
+    double da = std::abs(b.angle_deg() - ae);
+    da = std::min(da, 180.0 - da);
+    if (!(da < opt.contact_drop_angle_deg)) continue;
+    const double um = 0.5 * (b.u_min() + b.u_max());
+    const double below = row_at(b, um) - row_at(e, um);
+    if (!(below > lowest && below <= opt.contact_drop_px)) continue;
+    if (!mask.empty() && !floor_below_edge(b, mask, opt)) continue;
+    lowest = below;
+    best = LineSegment{Eigen::Vector2d(e.p0.x(), row_at(b, e.p0.x())), Eigen::Vector2d(e.p1.x(), row_at(b, e.p1.x()))};
+  }
+  return best;
+}
+
 // The edge moved onto the mask's floor boundary (see refine_edges_to_mask):
 // per column, the non-floor to floor transition (floor_run_px floor rows
 // below it) nearest the line within refine_edge_px; the median offsets of the
@@ -827,7 +856,12 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   int no_floor_below = 0;
   for (const auto& e_in : ground_edges) {
     if (!(e_in.length() >= opt.min_edge_length)) continue;
-    LineSegment e = opt.refine_edges_to_mask && mask_has_floor ? refine_edge_to_mask(e_in, mask, opt) : e_in;
+    const std::optional<LineSegment> contact =
+        opt.contact_drop_px > 0 ? contact_below_edge(e_in, image_lines, mask_has_floor ? mask : cv::Mat(), opt)
+                                : std::nullopt;
+    LineSegment e = contact                                        ? *contact
+                    : opt.refine_edges_to_mask && mask_has_floor ? refine_edge_to_mask(e_in, mask, opt)
+                                                                   : e_in;
     if (opt.require_floor_below && mask_has_floor) {
       if (!floor_below_edge(e, mask, opt)) {
         ++no_floor_below;

@@ -91,6 +91,16 @@ struct PopupOptions {
   // (robust: median offsets of the edge's two halves).
   bool refine_edges_to_mask = true;
   double refine_edge_px = 8.0;  // search distance from the line [px]
+  // Given the image lines, a parallel line just below the edge, within its
+  // columns and with floor below it, is the contact itself (the lower edge
+  // of a skirting board or plinth, whose top edge is the longer line and
+  // the one the greedy selection keeps): the edge moves onto it, to the
+  // line's sub-pixel position, and the mask refinement is skipped for it
+  // (a mask's boundary is a pixel row, and a GT mask built with a height
+  // tolerance lies above the contact). ICL kt3: 7.5 px above the contact,
+  // that wall 8.5 -> 0.9 cm at 3.9 m.
+  double contact_drop_px = 10.0;
+  double contact_drop_angle_deg = 5.0;
   // Manhattan walls: a wall's normal from its ground edge's direction is
   // off by degrees for a few pixels of edge error; when the image's
   // vanishing points give a Manhattan frame whose vertical agrees with the
@@ -158,6 +168,8 @@ struct PopupOptions {
     v("top_line_lip_band", top_line_lip_band, "a covered top line at most this far above the lowest one is the top of the plate overhanging the face (the face is cut at the highest such line; 0 = at the lowest) [m]");
     v("refine_edges_to_mask", refine_edges_to_mask, "with a mask: move each ground edge onto the mask's floor boundary (the non-floor to floor transition nearest the line, median offset of each half of the edge)");
     v("refine_edge_px", refine_edge_px, "how far from the line the mask boundary is looked for [px]");
+    v("contact_drop_px", contact_drop_px, "given the image lines: a ground edge with a parallel line up to this far below it, inside its columns and with floor below it, moves onto that line (a skirting board's floor contact) instead of the mask boundary [px] (0 = off)");
+    v("contact_drop_angle_deg", contact_drop_angle_deg, "... parallel: directions within this angle [deg]");
     v("snap_walls_to_manhattan", snap_walls_to_manhattan, "given the image lines (or a vanishing-point result): a wall whose edge normal is within manhattan_snap_deg of a horizontal Manhattan axis takes that axis as its normal");
     v("manhattan_snap_deg", manhattan_snap_deg, "max angle between a wall's edge normal and a Manhattan axis for snapping [deg]");
     v("manhattan_max_gravity_deg", manhattan_max_gravity_deg, "the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]");
