@@ -679,7 +679,10 @@ TEST(PopupBadInput, DegenerateInputsGiveEmptyOrGroundOnlyModels) {
            [](PopupOptions& o) { o.object_top_min_overlap = 1.5; },
            [](PopupOptions& o) { o.object_top_max_depth = 0; },
            [](PopupOptions& o) { o.corner_min_angle_deg = 90; },
-           [](PopupOptions& o) { o.corner_max_gap = std::nan(""); }}) {
+           [](PopupOptions& o) { o.corner_max_gap = std::nan(""); },
+           [](PopupOptions& o) { o.contact_drop_px = -1; },
+           [](PopupOptions& o) { o.contact_drop_angle_deg = 0; },
+           [](PopupOptions& o) { o.contact_drop_angle_deg = 90; }}) {
     PopupOptions o;
     bad(o);
     EXPECT_THROW(o.check(), Error);

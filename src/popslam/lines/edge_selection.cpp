@@ -215,11 +215,6 @@ class CurveIndex {
   std::vector<std::vector<Eigen::Vector2d>> buckets_;
 };
 
-double angle_diff_deg(const LineSegment& a, const LineSegment& b) {
-  const double d = std::abs(a.angle_deg() - b.angle_deg());
-  return std::min(d, 180.0 - d);
-}
-
 double point_line_distance(const Eigen::Vector2d& p, const LineSegment& l) {
   const Eigen::Vector2d d = l.p1 - l.p0;
   const double n = d.norm();
@@ -241,7 +236,7 @@ Eigen::Vector2d at_x(const LineSegment& s, double x) {
 // (two atan2) dominated the O(n^2) join loop. Same conjunction, same result.
 bool joinable(const LineSegment& a, const LineSegment& b, double dist, double ang) {
   if ((b.p0 - a.p1).norm() >= dist) return false;
-  if (angle_diff_deg(a, b) >= ang) return false;
+  if (angle_between_deg(a, b) >= ang) return false;
   return point_line_distance(b.p0, a) < dist && point_line_distance(b.p1, a) < dist;
 }
 
@@ -272,7 +267,7 @@ std::vector<char> ground_below_columns(const LineSegment& e, const cv::Mat& mask
   if (u1 < u0 || std::abs(e.p1.x() - e.p0.x()) < 1e-9) return ok;
   ok.assign(static_cast<std::size_t>(u1 - u0 + 1), 0);
   for (int u = u0; u <= u1; ++u) {
-    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
+    const double ve = e.row_at(u);
     const int v0 = std::max(0, static_cast<int>(std::floor(ve)));
     const int v1 = static_cast<int>(std::ceil(ve + below_px));
     char& c = ok[static_cast<std::size_t>(u - u0)];
@@ -307,7 +302,7 @@ bool non_ground_above_edge(const LineSegment& e, const cv::Mat& mask, double gap
   if (u1 < u0 || !(e.p1.x() != e.p0.x())) return false;
   int n = 0, other = 0;
   for (int u = u0; u <= u1; ++u) {
-    const double v_line = e.p0.y() + (e.p1.y() - e.p0.y()) * (u - e.p0.x()) / (e.p1.x() - e.p0.x());
+    const double v_line = e.row_at(u);
     const int v_b = static_cast<int>(std::floor(v_line - gap_px)), v_a = v_b - run_px + 1;
     if (v_a < 0 || v_b >= mask.rows) continue;
     ++n;
@@ -427,7 +422,7 @@ EdgeSelection select_ground_edges(const LineSegments& lines, const cv::Mat& grou
   for (size_t i = 0; i + 1 < S.size();) {
     const LineSegment& a = S[i];
     const LineSegment& b = S[i + 1];
-    const bool col = angle_diff_deg(a, b) < opt.merge_angle_deg &&
+    const bool col = angle_between_deg(a, b) < opt.merge_angle_deg &&
                      ((point_line_distance(b.p0, a) < opt.merge_dist && point_line_distance(b.p1, a) < opt.merge_dist) ||
                       (point_line_distance(a.p0, b) < opt.merge_dist && point_line_distance(a.p1, b) < opt.merge_dist));
     if (col) {

@@ -1,5 +1,6 @@
 #include "popslam/lines/line_segment.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace popslam {
@@ -11,6 +12,11 @@ double LineSegment::angle_deg() const {
   if (a > 90.0) a -= 180.0;
   if (a < -90.0) a += 180.0;
   return a;
+}
+
+double angle_between_deg(const LineSegment& a, const LineSegment& b) {
+  const double d = std::abs(a.angle_deg() - b.angle_deg());
+  return std::min(d, 180.0 - d);
 }
 
 }  // namespace popslam

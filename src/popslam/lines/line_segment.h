@@ -16,7 +16,13 @@ struct LineSegment {
   double u_max() const { return std::max(p0.x(), p1.x()); }
   /// The same segment with p0.x() <= p1.x().
   LineSegment left_to_right() const { return p0.x() <= p1.x() ? *this : LineSegment{p1, p0}; }
+  /// Row of the segment's line at column u (not for vertical segments:
+  /// p0.x() == p1.x() divides by zero; callers check).
+  double row_at(double u) const { return p0.y() + (u - p0.x()) * (p1.y() - p0.y()) / (p1.x() - p0.x()); }
 };
+
+/// Angle between two segments' directions, in [0, 90] degrees.
+double angle_between_deg(const LineSegment& a, const LineSegment& b);
 
 using LineSegments = std::vector<LineSegment>;
 

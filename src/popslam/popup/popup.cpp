@@ -57,6 +57,9 @@ void PopupOptions::check() const {
   nonneg(top_line_lip_band, "top_line_lip_band");
   nonneg(floor_below_px, "floor_below_px");
   nonneg(refine_edge_px, "refine_edge_px");
+  nonneg(contact_drop_px, "contact_drop_px");
+  if (!(contact_drop_angle_deg > 0 && contact_drop_angle_deg < 90))
+    throw Error("popup option 'contact_drop_angle_deg' must be in (0, 90)");
   nonneg(trim_gap_px, "trim_gap_px");
   if (!(floor_below_fraction >= 0 && floor_below_fraction <= 1))
     throw Error("popup option 'floor_below_fraction' must be in [0, 1]");
@@ -307,7 +310,7 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
   std::vector<double> tops;
   int columns = 0;
   for (int u = u0; u <= u1; ++u) {
-    const double ve = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x());
+    const double ve = e.row_at(u);
     int v = std::min(cam.height() - 1, static_cast<int>(std::floor(ve - opt.floor_gap_px)));
     if (v < 0) continue;
     ++columns;
@@ -363,9 +366,7 @@ std::optional<LineSegment> trim_edge_to_floor(const LineSegment& e_in, const cv:
   }
   if (best_a < 0) return std::nullopt;
   if (best_a == 0 && best_b == n - 1) return e_in;
-  const auto at = [&](double u) {
-    return Eigen::Vector2d(u, e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / (e.p1.x() - e.p0.x()));
-  };
+  const auto at = [&](double u) { return Eigen::Vector2d(u, e.row_at(u)); };
   return LineSegment{best_a == 0 ? e.p0 : at(u0 + best_a), best_b == n - 1 ? e.p1 : at(u0 + best_b)};
 }
 
@@ -378,28 +379,21 @@ bool floor_below_edge(const LineSegment& e, const cv::Mat& mask, const PopupOpti
 std::optional<LineSegment> contact_below_edge(const LineSegment& e_in, const LineSegments& lines, const cv::Mat& mask,
                                               const PopupOptions& opt) {
   const LineSegment e = e_in.left_to_right();
-  const double dx = e.p1.x() - e.p0.x();
-  if (!(std::abs(dx) > 1e-9)) return std::nullopt;
-  const auto row_at = [](const LineSegment& s, double u) {
-    const double d = s.p1.x() - s.p0.x();
-    return std::abs(d) > 1e-9 ? s.p0.y() + (u - s.p0.x()) * (s.p1.y() - s.p0.y()) / d : 0.5 * (s.p0.y() + s.p1.y());
-  };
-  const double ae = e.angle_deg();
+  if (!(std::abs(e.p1.x() - e.p0.x()) > 1e-9)) return std::nullopt;
   double lowest = 1.0;  // at least a pixel below: the edge itself is among the lines
   std::optional<LineSegment> best;
   for (const LineSegment& raw : lines) {
     const LineSegment b = raw.left_to_right();
     if (!b.p0.allFinite() || !b.p1.allFinite() || !(b.length() >= opt.min_edge_length)) continue;
     if (b.u_min() < e.u_min() - 1 || b.u_max() > e.u_max() + 1) continue;
-    double da = std::abs(b.angle_deg() - ae);
-    da = std::min(da, 180.0 - da);
-    if (!(da < opt.contact_drop_angle_deg)) continue;
+    // Parallel to the edge (so not vertical: row_at is defined).
+    if (!(angle_between_deg(b, e) < opt.contact_drop_angle_deg)) continue;
     const double um = 0.5 * (b.u_min() + b.u_max());
-    const double below = row_at(b, um) - row_at(e, um);
+    const double below = b.row_at(um) - e.row_at(um);
     if (!(below > lowest && below <= opt.contact_drop_px)) continue;
     if (!mask.empty() && !floor_below_edge(b, mask, opt)) continue;
     lowest = below;
-    best = LineSegment{Eigen::Vector2d(e.p0.x(), row_at(b, e.p0.x())), Eigen::Vector2d(e.p1.x(), row_at(b, e.p1.x()))};
+    best = LineSegment{Eigen::Vector2d(e.p0.x(), b.row_at(e.p0.x())), Eigen::Vector2d(e.p1.x(), b.row_at(e.p1.x()))};
   }
   return best;
 }
@@ -423,7 +417,7 @@ LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, co
   int columns = 0;
   for (int u = u0; u <= u1; ++u) {
     ++columns;
-    const double vl = e.p0.y() + (u - e.p0.x()) * (e.p1.y() - e.p0.y()) / dx;
+    const double vl = e.row_at(u);
     const int va = std::max(1, static_cast<int>(std::floor(vl - R)));
     const int vb = std::min(Hh - opt.floor_run_px, static_cast<int>(std::ceil(vl + R)));
     double best = R + 1;
