@@ -111,6 +111,7 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
   if (!a.ceiling_mask.empty() || a.ceiling_classical) {
     ceiling.emplace();
     ceiling->height = a.ceiling_height;
+    ceiling->image = rgb;
     if (!a.ceiling_mask.empty()) {
       ceiling->mask = load_mask(a.ceiling_mask);
     } else {

@@ -143,7 +143,8 @@ void BM_CeilingEdgesAndPopUp(benchmark::State& st) {
   PopupModel m;
   int walls = 0;
   for (auto _ : st) {
-    CeilingEvidence ce{f.ceiling_mask, select_ceiling_edges(f.lines, f.ceiling_mask, {}, &vvp).edges, 0.0};
+    // With the image: walls from the ceiling grow down to the furniture.
+    CeilingEvidence ce{f.ceiling_mask, select_ceiling_edges(f.lines, f.ceiling_mask, {}, &vvp).edges, 0.0, f.rgb};
     pop_up_into(f.cam, f.T, f.floor_edges, f.floor_mask, po, m, f.lines, nullptr, &ce);
     benchmark::DoNotOptimize(m.depth.data);
   }

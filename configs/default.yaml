@@ -376,6 +376,18 @@ popup:
   walls_from_ceiling: true
   # a wall popped from the ceiling whose floor contact the ground mask does not show ends this far below the camera [m]
   ceiling_wall_bottom: 0
+  # given the image with the ceiling evidence: a wall popped from the ceiling whose foot is hidden grows down each column from its bottom while the colour stays the wall's and no image edge is crossed
+  grow_ceiling_walls: true
+  # ... max BGR channel difference to the wall's mean colour in the grow_ref_px rows above its bottom [0-255]
+  grow_colour_tol: 12
+  # ... grey gradient magnitude (Sobel / 4 on a 3x3 Gaussian blur) that ends the wall [grey levels per px]
+  grow_edge_tol: 8
+  # ... rows above the wall's bottom whose mean colour is the wall's [px]
+  grow_ref_px: 6
+  # ... the reference colour follows the column's shading at this rate per row (0 = fixed, 1 = the pixel above)
+  grow_follow: 0.10000000000000001
+  # ... max BGR channel difference to the wall's colour above its bottom, however slow the change [0-255]
+  grow_drift_tol: 48
   # with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling
   ceiling_from_mask: true
   # compute the per-pixel depth standard deviation

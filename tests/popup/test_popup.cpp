@@ -521,7 +521,7 @@ struct CeilingScene : ::testing::Test {
 
 TEST_F(CeilingScene, WallPoppedFromItsCeilingEdgeEndsAtTheCamerasHeight) {
   const cv::Mat floor = box_scene_floor_mask(T, -3, 3, 3.0, 3.5, 0.8, yw);
-  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc};
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc, {}};
   const PopupModel m = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &ce);
   const int w = wall_index(m);
   ASSERT_GE(w, 0);
@@ -560,10 +560,93 @@ TEST_F(CeilingScene, WallPoppedFromItsCeilingEdgeEndsAtTheCamerasHeight) {
   EXPECT_NEAR(r.polygon_world[2].z(), hc, 1e-12);
 }
 
+// The ceiling scene ray-cast to a colour image: floor grey 90, the desk
+// brown, the wall off-white and darker towards the floor (0.12 grey levels
+// per row, as ceiling lights shade it: 25 levels over the wall's lower
+// part, more than grow_colour_tol), the ceiling grey 210.
+const cv::Vec3b kDeskFront(40, 70, 120), kDeskTop(50, 80, 130);
+cv::Mat ceiling_scene_image(const SE3& T, double hc, double yw) {
+  cv::Mat img(kCam.height(), kCam.width(), CV_8UC3);
+  const Eigen::Vector3d c = T.translation();
+  for (int v = 0; v < kCam.height(); ++v)
+    for (int u = 0; u < kCam.width(); ++u) {
+      const Eigen::Vector3d r = T.rotation() * kCam.ray({double(u), double(v)});
+      double best = 1e30;
+      cv::Vec3b colour(0, 0, 0);
+      const auto hit = [&](double t, const cv::Vec3b& col, const std::function<bool(const Eigen::Vector3d&)>& inside) {
+        if (t > 0 && t < best && inside(c + t * r)) best = t, colour = col;
+      };
+      const cv::Vec3b wall(cv::saturate_cast<uchar>(200 - 0.12 * v), cv::saturate_cast<uchar>(205 - 0.12 * v),
+                           cv::saturate_cast<uchar>(210 - 0.12 * v));
+      const auto on_desk = [](const Eigen::Vector3d& p) { return std::abs(p.x()) <= 3; };
+      if (r.y() != 0) {
+        hit((yw - c.y()) / r.y(), wall, [&](const Eigen::Vector3d& p) { return p.z() >= 0 && p.z() <= hc; });
+        hit((3.0 - c.y()) / r.y(), kDeskFront, [&](const Eigen::Vector3d& p) { return on_desk(p) && p.z() >= 0 && p.z() <= 0.8; });
+      }
+      if (r.z() != 0) {
+        hit((0.8 - c.z()) / r.z(), kDeskTop, [&](const Eigen::Vector3d& p) { return on_desk(p) && p.y() >= 3 && p.y() <= 3.5; });
+        hit((hc - c.z()) / r.z(), {210, 210, 210}, [&](const Eigen::Vector3d& p) { return p.y() <= yw; });
+        hit(-c.z() / r.z(), {90, 90, 90}, [&](const Eigen::Vector3d& p) { return p.y() <= yw; });
+      }
+      img.at<cv::Vec3b>(v, u) = colour;
+    }
+  return img;
+}
+
+TEST_F(CeilingScene, HiddenFootWallGrowsDownToTheDeskInTheImage) {
+  const cv::Mat floor = box_scene_floor_mask(T, -3, 3, 3.0, 3.5, 0.8, yw);
+  const cv::Mat image = ceiling_scene_image(T, hc, yw);
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc, image};
+  const PopupModel m = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &ce);
+  const int w = wall_index(m);
+  ASSERT_GE(w, 0);
+  EXPECT_NEAR(m.planes[static_cast<std::size_t>(w)].bottom_height, 1.5, 1e-12);  // the polygon still ends there
+  // Below the camera's height the wall is seen above the desk down to where
+  // the desk top's far edge (y = 3.5, z = 0.8) hides it: z = 1.5 - 0.7 * 4 /
+  // 3.5 = 0.7 m. Those pixels are the wall, at its exact depth.
+  const Plane wall_w(Eigen::Vector3d(0, 1, 0), -yw);
+  for (const double z : {1.2, 0.9, 0.75}) {
+    const Eigen::Vector2i q = pixel({0.5, yw, z});
+    EXPECT_EQ(m.plane_index.at<std::int16_t>(q.y(), q.x()), w) << "z " << z;
+    EXPECT_NEAR(m.depth.at<float>(q.y(), q.x()), depth_on_world_plane(T, wall_w, q.x(), q.y()), 1e-5 * 5);
+  }
+  // It ends at the desk's outline: within the 2 rows the blurred edge
+  // reaches above it, and never on the desk.
+  const Eigen::Vector2i edge = pixel({0.5, 3.5, 0.8});
+  int lowest = -1;
+  for (int v = 0; v < kCam.height(); ++v)
+    if (m.plane_index.at<std::int16_t>(v, edge.x()) == w) lowest = v;
+  EXPECT_GE(lowest, edge.y() - 3);
+  EXPECT_LT(lowest, edge.y());
+  int on_desk = 0;
+  for (int v = 0; v < kCam.height(); ++v)
+    for (int u = 0; u < kCam.width(); ++u) {
+      const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+      on_desk += (c == kDeskFront || c == kDeskTop) && m.plane_index.at<std::int16_t>(v, u) == w;
+    }
+  EXPECT_EQ(on_desk, 0);
+  // Off, or without the image: the wall ends at the camera's height.
+  PopupOptions off;
+  off.grow_ceiling_walls = false;
+  const PopupModel m_off = pop_up(kCam, T, {}, floor, off, {}, nullptr, &ce);
+  const Eigen::Vector2i lo = pixel({0.5, yw, 1.2});
+  EXPECT_NE(m_off.plane_index.at<std::int16_t>(lo.y(), lo.x()), wall_index(m_off));
+  // Bad values are refused.
+  PopupOptions bad;
+  bad.grow_colour_tol = -1;
+  EXPECT_THROW(pop_up(kCam, T, {}, floor, bad, {}, nullptr, &ce), Error);
+  bad = PopupOptions{};
+  bad.grow_ref_px = 0;
+  EXPECT_THROW(pop_up(kCam, T, {}, floor, bad, {}, nullptr, &ce), Error);
+  bad = PopupOptions{};
+  bad.grow_follow = 1.5;
+  EXPECT_THROW(pop_up(kCam, T, {}, floor, bad, {}, nullptr, &ce), Error);
+}
+
 TEST_F(CeilingScene, FloorContactSeenOrPoppedDecidesTheWallsExtent) {
   // No desk (the box is out of view): the mask shows floor up to the wall.
   const cv::Mat floor = box_scene_floor_mask(T, 20, 21, 20, 21, 0.8, yw);
-  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc};
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {ceiling_edge()}, hc, {}};
   const PopupModel m = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &ce);
   const int w = wall_index(m);
   ASSERT_GE(w, 0);

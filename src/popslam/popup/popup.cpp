@@ -25,6 +25,11 @@ void PopupOptions::check() const {
   pos(near_clip, "near_clip");
   nonneg(min_edge_length, "min_edge_length");
   nonneg(ceiling_wall_bottom, "ceiling_wall_bottom");
+  pos(grow_colour_tol, "grow_colour_tol");
+  pos(grow_edge_tol, "grow_edge_tol");
+  if (grow_ref_px < 1) throw Error("popup option 'grow_ref_px' must be >= 1");
+  pos(grow_drift_tol, "grow_drift_tol");
+  if (!(grow_follow >= 0 && grow_follow <= 1)) throw Error("popup option 'grow_follow' must be in [0, 1]");
   nonneg(corner_max_gap, "corner_max_gap");
   if (!(corner_min_angle_deg > 0 && corner_min_angle_deg < 90))
     throw Error("popup option 'corner_min_angle_deg' must be in (0, 90)");
@@ -679,6 +684,93 @@ void add_ceiling_walls(const Camera& cam, const SE3& T, const LineSegments& edge
   for (auto& w : added) walls.push_back(std::move(w));
 }
 
+// A wall popped from the ceiling whose foot is hidden ends at its bottom
+// height (PopupOptions::ceiling_wall_bottom); below it the wall is usually
+// still in view down to the first occluder's outline. Per column, from the
+// wall's lowest pixel down: a pixel is the wall while it is unlabelled,
+// above the wall's floor line, on no image edge (grey gradient above
+// grow_edge_tol), and within grow_colour_tol of a reference colour that
+// starts as the wall's just above its bottom and follows the column's
+// shading (lights on the ceiling darken walls towards the floor), by at most
+// grow_drift_tol in all. The occluder's outline is such an edge or colour
+// step; a same-coloured occluder without one would be taken for wall. Only
+// the dense maps grow: the plane's polygon still ends at its bottom.
+void grow_walls_down(const Camera& cam, const SE3& T, const cv::Mat& image, const std::vector<PoppedPlane>& planes,
+                     const PopupOptions& opt, PlaneRender& r) {
+  if (image.empty() || image.type() != CV_8UC3 || image.cols != cam.width() || image.rows != cam.height()) return;
+  const auto grows = [](const PoppedPlane& p) {
+    return p.good && p.label == PlaneLabel::kWall && p.edge_height > 0 && p.bottom_height > 0;
+  };
+  if (std::none_of(planes.begin(), planes.end(), grows)) return;
+  // Each plane's lowest pixel per column, in one pass.
+  const int W = cam.width();
+  std::vector<int> lowest(planes.size() * static_cast<std::size_t>(W), -1);
+  for (int v = 0; v < cam.height(); ++v) {
+    const std::int16_t* idx = r.plane_index.ptr<std::int16_t>(v);
+    for (int u = 0; u < W; ++u)
+      if (idx[u] >= 0) lowest[static_cast<std::size_t>(idx[u]) * W + u] = v;
+  }
+  // The gradient is needed only below the highest bottom (the 3x3 filters
+  // read 2 rows above it).
+  int first = cam.height();
+  for (std::size_t i = 1; i < planes.size(); ++i)
+    if (grows(planes[i]))
+      for (int u = 0; u < W; ++u)
+        if (lowest[i * W + u] >= 0) first = std::min(first, lowest[i * W + u]);
+  first = std::max(0, first - 2);
+  if (first >= cam.height()) return;
+  cv::Mat grey, blurred, gx, gy, grad;
+  cv::cvtColor(image.rowRange(first, cam.height()), grey, cv::COLOR_BGR2GRAY);
+  cv::GaussianBlur(grey, blurred, cv::Size(3, 3), 0);
+  cv::Sobel(blurred, gx, CV_32F, 1, 0, 3, 0.25);
+  cv::Sobel(blurred, gy, CV_32F, 0, 1, 3, 0.25);
+  cv::magnitude(gx, gy, grad);
+  const Eigen::Matrix3d R = T.rotation();
+  const Eigen::Vector3d t = T.translation();
+  const int ref_rows = opt.grow_ref_px;
+  for (std::size_t i = 1; i < planes.size(); ++i) {
+    const PoppedPlane& p = planes[i];
+    if (!grows(p)) continue;
+    const Eigen::Vector3d n = p.plane_cam.normal();
+    const double d = p.plane_cam.offset();
+    const auto idx_at = [&](int v, int u) { return r.plane_index.at<std::int16_t>(v, u); };
+    for (int u = 0; u < W; ++u) {
+      const int vb = lowest[i * W + u];
+      if (vb < ref_rows) continue;
+      cv::Vec3d ref(0, 0, 0);
+      int nref = 0;
+      for (int v = vb - ref_rows + 1; v <= vb; ++v)
+        if (idx_at(v, u) == static_cast<int>(i)) {
+          const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+          ref += cv::Vec3d(c[0], c[1], c[2]);
+          ++nref;
+        }
+      if (nref < ref_rows) continue;
+      ref /= nref;
+      const cv::Vec3d start = ref;
+      const auto dist = [](const cv::Vec3d& a, const cv::Vec3b& c) {
+        return std::max({std::abs(c[0] - a[0]), std::abs(c[1] - a[1]), std::abs(c[2] - a[2])});
+      };
+      for (int v = vb + 1; v < cam.height(); ++v) {
+        if (idx_at(v, u) >= 0) break;
+        if (grad.at<float>(v - first, u) > opt.grow_edge_tol) break;
+        const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+        if (dist(ref, c) > opt.grow_colour_tol || dist(start, c) > opt.grow_drift_tol) break;
+        ref = (1 - opt.grow_follow) * ref + opt.grow_follow * cv::Vec3d(c[0], c[1], c[2]);
+        const Eigen::Vector3d ray((u - cam.cx()) / cam.fx(), (v - cam.cy()) / cam.fy(), 1.0);
+        const double s = n.dot(ray);
+        if (s == 0) break;
+        const double z = -d / s;
+        if (!(z > opt.near_clip && z <= opt.max_depth)) break;
+        if ((R * (z * ray) + t).z() < 0) break;  // below the wall's floor line
+        r.depth.at<float>(v, u) = static_cast<float>(z);
+        r.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(PlaneLabel::kWall);
+        r.plane_index.at<std::int16_t>(v, u) = static_cast<std::int16_t>(i);
+      }
+    }
+  }
+}
+
 // Unit camera-frame plane as a function of (pitch, roll, height) perturbations
 // and, for walls, edge endpoint perturbations.
 Eigen::Vector4d plane_coeffs_perturbed(const Camera& cam, const SE3& T, const PoppedPlane& p, const PopupOptions& opt,
@@ -1071,6 +1163,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     render_plane(cam, T, p.plane_cam, p.polygon_world, p.label, static_cast<int>(i), opt.near_clip, opt.max_depth, r,
                  keep);
   }
+  if (ceiling && opt.grow_ceiling_walls) grow_walls_down(cam, T, ceiling->image, m.planes, opt, r);
   if (good_walls.empty() && !walls.empty())
     warn(m, "no wall is within plane_cam_dist_thre of the camera: ground-only model");
   finish();

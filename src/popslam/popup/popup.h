@@ -84,6 +84,7 @@ struct CeilingEvidence {
   cv::Mat mask;          // CV_8U, non-zero = ceiling; may be empty
   LineSegments edges;    // ceiling-wall edges, p0.x <= p1.x
   double height = 0;     // [m] above the floor; must be above the camera
+  cv::Mat image;         // CV_8UC3 BGR, optional: walls from the ceiling grow down in it (PopupOptions::grow_ceiling_walls)
 };
 
 /// Ceiling height from one image: where a ceiling-wall edge runs above a

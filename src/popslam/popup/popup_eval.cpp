@@ -121,6 +121,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     cv::Mat gt_ceiling;
     if (opt.ceiling != "none") {
       ceiling.emplace();
+      ceiling->image = rgb;
       if (floor.ceiling_height)
         gt_ceiling =
             gt_floor_mask(gt, cam, T, Plane(Eigen::Vector4d(0, 0, 1, -*floor.ceiling_height)), opt.ceiling_mask_tol);
@@ -160,12 +161,16 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       rep.ceiling_walls += p.label == PlaneLabel::kWall && p.good && p.edge_height > 0;
       if (p.label == PlaneLabel::kCeiling) {
         ++rep.ceiling_frames;
-        if (floor.ceiling_height) ceiling_h_err.push_back(std::abs(-p.plane_world.offset() - *floor.ceiling_height));
+        if (floor.ceiling_height) {
+          ceiling_h_err.push_back(std::abs(-p.plane_world.offset() - *floor.ceiling_height));
+          spdlog::debug("popup-eval {} ceiling at {:.3f} m (GT {:.3f} m)", f.stem(), -p.plane_world.offset(),
+                        *floor.ceiling_height);
+        }
       }
     }
     if (spdlog::should_log(spdlog::level::debug)) {
       // Per-plane depth error: which planes carry the frame's error.
-      std::vector<double> sum(model.planes.size(), 0.0);
+      std::vector<double> sum(model.planes.size(), 0.0), signed_sum(model.planes.size(), 0.0);
       std::vector<int> cnt(model.planes.size(), 0);
       for (int v = 0; v < gt.rows; ++v)
         for (int u = 0; u < gt.cols; ++u) {
@@ -173,12 +178,14 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
           const float zg = gt.at<float>(v, u), zp = model.depth.at<float>(v, u);
           if (k < 0 || !(zg > 0) || !(zp > 0)) continue;
           sum[k] += std::abs(zp - zg);
+          signed_sum[k] += zp - zg;
           ++cnt[k];
         }
       for (std::size_t k = 0; k < model.planes.size(); ++k)
         if (cnt[k] > 0)
-          spdlog::debug("popup-eval {} plane {} depth: {} px, mean abs error {:.3f} m, sum {:.0f} m{}", f.stem(), k,
-                        cnt[k], sum[k] / cnt[k], sum[k], model.planes[k].edge_height > 0 ? " (from the ceiling)" : "");
+          spdlog::debug("popup-eval {} plane {} depth: {} px, mean abs error {:.3f} m, sum {:.0f} m, mean {:+.3f} m{}",
+                        f.stem(), k, cnt[k], sum[k] / cnt[k], sum[k], signed_sum[k] / cnt[k],
+                        model.planes[k].edge_height > 0 ? " (from the ceiling)" : "");
     }
     int walls = 0;
     for (const auto& p : model.planes) {

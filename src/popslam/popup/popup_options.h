@@ -119,6 +119,15 @@ struct PopupOptions {
   bool walls_from_ceiling = true;
   double ceiling_wall_bottom = 0.0;   // [m] below the camera height (clamped at the floor)
   bool ceiling_from_mask = true;      // ceiling-mask pixels above the horizon are ceiling
+  // Given the image (CeilingEvidence::image): such a wall is grown down
+  // each column from its bottom to the first image edge or colour change
+  // (pop_up's grow_walls_down).
+  bool grow_ceiling_walls = true;
+  double grow_colour_tol = 12.0;  // max BGR channel difference to the wall's colour above its bottom [0-255]
+  double grow_edge_tol = 8.0;     // grey gradient magnitude that ends the wall [grey levels per px]
+  int grow_ref_px = 6;            // rows above the bottom whose mean colour is the wall's
+  double grow_follow = 0.1;       // the reference colour follows the column's shading at this rate per row
+  double grow_drift_tol = 48.0;   // max BGR channel difference to the colour at the bottom [0-255]
   double sigma_px = 1.0;         // std of edge endpoints and pixels [px]
   double sigma_roll_deg = 0.5;   // std of roll [deg]
   double sigma_pitch_deg = 0.5;  // std of pitch [deg]
@@ -175,6 +184,12 @@ struct PopupOptions {
     v("manhattan_max_gravity_deg", manhattan_max_gravity_deg, "the vanishing-point frame is used only when its vertical is within this angle of the pose's vertical [deg]");
     v("walls_from_ceiling", walls_from_ceiling, "with ceiling evidence (a ceiling mask and its edges): also pop up walls from ceiling-wall edges");
     v("ceiling_wall_bottom", ceiling_wall_bottom, "a wall popped from the ceiling whose floor contact the ground mask does not show ends this far below the camera [m]");
+    v("grow_ceiling_walls", grow_ceiling_walls, "given the image with the ceiling evidence: a wall popped from the ceiling whose foot is hidden grows down each column from its bottom while the colour stays the wall's and no image edge is crossed");
+    v("grow_colour_tol", grow_colour_tol, "... max BGR channel difference to the wall's mean colour in the grow_ref_px rows above its bottom [0-255]");
+    v("grow_edge_tol", grow_edge_tol, "... grey gradient magnitude (Sobel / 4 on a 3x3 Gaussian blur) that ends the wall [grey levels per px]");
+    v("grow_ref_px", grow_ref_px, "... rows above the wall's bottom whose mean colour is the wall's [px]");
+    v("grow_follow", grow_follow, "... the reference colour follows the column's shading at this rate per row (0 = fixed, 1 = the pixel above)");
+    v("grow_drift_tol", grow_drift_tol, "... max BGR channel difference to the wall's colour above its bottom, however slow the change [0-255]");
     v("ceiling_from_mask", ceiling_from_mask, "with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
