@@ -388,6 +388,8 @@ popup:
   grow_follow: 0.10000000000000001
   # ... max BGR channel difference to the wall's colour above its bottom, however slow the change [0-255]
   grow_drift_tol: 48
+  # with a ceiling mask: move each ceiling-wall edge onto the mask's boundary (refine_edges_to_mask on the upside-down mask)
+  refine_ceiling_edges_to_mask: true
   # with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling
   ceiling_from_mask: true
   # compute the per-pixel depth standard deviation

@@ -643,6 +643,32 @@ TEST_F(CeilingScene, HiddenFootWallGrowsDownToTheDeskInTheImage) {
   EXPECT_THROW(pop_up(kCam, T, {}, floor, bad, {}, nullptr, &ce), Error);
 }
 
+TEST_F(CeilingScene, CeilingEdgeMovesOntoTheMasksBoundary) {
+  // A line 2 px below the ceiling-wall junction (a shadow band's lower
+  // edge): popped as it is, the wall stands too far; moved onto the
+  // ceiling mask's boundary it is within a pixel's worth of the truth.
+  const cv::Mat floor = box_scene_floor_mask(T, -3, 3, 3.0, 3.5, 0.8, yw);
+  LineSegment low = ceiling_edge();
+  low.p0.y() += 2;
+  low.p1.y() += 2;
+  CeilingEvidence ce{ceiling_scene_mask(T, hc, yw), {low}, hc, {}};
+  const auto wall_offset = [&](const PopupOptions& o) {
+    const PopupModel m = pop_up(kCam, T, {}, floor, o, {}, nullptr, &ce);
+    const int w = wall_index(m);
+    EXPECT_GE(w, 0);
+    return w < 0 ? 1e9 : m.planes[static_cast<std::size_t>(w)].plane_world.signed_distance(Eigen::Vector3d(0, yw, 1));
+  };
+  PopupOptions off;
+  off.refine_ceiling_edges_to_mask = false;
+  // A pixel at the junction (4 m away, 0.9 m above the camera) moves the
+  // wall by about 4^2 / 0.9 / 480 = 3.7 cm: 2 px are more than 1.5 px's
+  // 5.5 cm (measured 6.5), and the mask places its boundary between two
+  // rows, within half a pixel's 1.85 cm (measured 0.15).
+  const double raw = std::abs(wall_offset(off)), refined = std::abs(wall_offset(PopupOptions{}));
+  EXPECT_GT(raw, 0.055);
+  EXPECT_LT(refined, 0.0185);
+}
+
 TEST_F(CeilingScene, FloorContactSeenOrPoppedDecidesTheWallsExtent) {
   // No desk (the box is out of view): the mask shows floor up to the wall.
   const cv::Mat floor = box_scene_floor_mask(T, 20, 21, 20, 21, 0.8, yw);

@@ -92,13 +92,13 @@ TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   EXPECT_GE(r.ceiling_depth.fraction_within(), 0.90);
   // Walls from the ceiling grow down the image to the furniture's outlines
   // (PopupOptions::grow_ceiling_walls): the coverage target counting
-  // the ceiling's pixels (measured 65.7 %; 53.5 % without the growth, at
-  // 94.5 % within 0.1 m either way).
+  // the ceiling's pixels (measured 65.6 %; 53.5 % without the growth, at
+  // 94.9 % within 0.1 m either way).
   EXPECT_GE(r.all_depth.coverage(), 0.60);
   PopupEvalOptions no_grow = opt;
   no_grow.popup.grow_ceiling_walls = false;
   const PopupEvalReport ng = evaluate_popup_sequence(kIcl, "icl", no_grow);
-  EXPECT_GE(r.depth.coverage(), 1.2 * ng.depth.coverage());  // measured 46.1 / 33.9 %
+  EXPECT_GE(r.depth.coverage(), 1.2 * ng.depth.coverage());  // measured 46.0 / 33.9 %
   EXPECT_GE(r.depth.fraction_within(), ng.depth.fraction_within() - 0.01);
 }
 

@@ -970,6 +970,25 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     walls.push_back(std::move(*w));
   }
   const bool ceiling_walls = ceiling && opt.walls_from_ceiling && !ceiling->edges.empty();  // may come below
+  // The ceiling mask upside down is a floor mask: the walls' edges are moved
+  // onto its boundary as the floor's are (refine_edge_to_mask). The height
+  // estimate keeps the detected lines: on ICL the floor walls it is measured
+  // on stand ~5 cm too far (skirting tops, the GT mask's 3 cm band), and with
+  // the refined edges every frame's height came out too high (+1.4 cm mean,
+  // +0.8 cm with the lines; docs/popup.md).
+  LineSegments ceiling_edges;
+  if (ceiling) {
+    ceiling_edges = ceiling->edges;
+    if (opt.refine_ceiling_edges_to_mask && !ceiling_mask.empty() && cv::countNonZero(ceiling_mask) > 0) {
+      cv::Mat flipped;
+      cv::flip(ceiling_mask, flipped, 0);
+      const double last = cam.height() - 1.0;
+      const auto flip = [last](const LineSegment& l) {
+        return LineSegment{{l.p0.x(), last - l.p0.y()}, {l.p1.x(), last - l.p1.y()}};
+      };
+      for (auto& e : ceiling_edges) e = flip(refine_edge_to_mask(flip(e), flipped, opt));
+    }
+  }
   std::vector<Eigen::Vector3d> manhattan_dirs;
   if (opt.snap_walls_to_manhattan && (!walls.empty() || ceiling_walls)) {
     VanishingPointResult own;
@@ -1083,7 +1102,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     }
   }
   if (ceiling && opt.walls_from_ceiling && !ceiling->edges.empty())
-    add_ceiling_walls(cam, T, ceiling->edges, mask_has_floor ? mask : cv::Mat(), manhattan_dirs, opt, walls);
+    add_ceiling_walls(cam, T, ceiling_edges, mask_has_floor ? mask : cv::Mat(), manhattan_dirs, opt, walls);
   std::sort(walls.begin(), walls.end(),
             [](const PoppedPlane& a, const PoppedPlane& b) { return a.ground_edge.p0.x() < b.ground_edge.p0.x(); });
   if (rejected > 0)

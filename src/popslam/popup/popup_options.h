@@ -119,6 +119,7 @@ struct PopupOptions {
   bool walls_from_ceiling = true;
   double ceiling_wall_bottom = 0.0;   // [m] below the camera height (clamped at the floor)
   bool ceiling_from_mask = true;      // ceiling-mask pixels above the horizon are ceiling
+  bool refine_ceiling_edges_to_mask = true;  // as refine_edges_to_mask, for the ceiling mask's edges
   // Given the image (CeilingEvidence::image): such a wall is grown down
   // each column from its bottom to the first image edge or colour change
   // (pop_up's grow_walls_down).
@@ -190,6 +191,7 @@ struct PopupOptions {
     v("grow_ref_px", grow_ref_px, "... rows above the wall's bottom whose mean colour is the wall's [px]");
     v("grow_follow", grow_follow, "... the reference colour follows the column's shading at this rate per row (0 = fixed, 1 = the pixel above)");
     v("grow_drift_tol", grow_drift_tol, "... max BGR channel difference to the wall's colour above its bottom, however slow the change [0-255]");
+    v("refine_ceiling_edges_to_mask", refine_ceiling_edges_to_mask, "with a ceiling mask: move each ceiling-wall edge onto the mask's boundary (refine_edges_to_mask on the upside-down mask)");
     v("ceiling_from_mask", ceiling_from_mask, "with ceiling evidence: label ceiling-mask pixels above the horizon as ceiling");
     v("compute_sigma", compute_sigma, "compute the per-pixel depth standard deviation");
     v("sigma_px", sigma_px, "pixel noise of edge endpoints and pixels [px]");
