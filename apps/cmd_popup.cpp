@@ -199,6 +199,9 @@ void add_popup_command(CLI::App& app) {
                  "ceiling height: image (from walls showing both contacts) | gt (the dataset's)")
       ->check(CLI::IsMember({"image", "gt"}))
       ->capture_default_str();
+  ev->add_flag("!--gt-feet-band", e->trim_gt_feet,
+              "keep the band of wall (its first 3 cm) at each foot in the GT floor masks (off by default: "
+              "trim_floor_mask_at_feet)");
   ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
   ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");
   ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->capture_default_str();

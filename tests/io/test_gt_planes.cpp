@@ -120,6 +120,60 @@ TEST(GtPlanes, SyntheticFloorDepthMaskAndLabels) {
   EXPECT_LT(angle_deg(L.planes_cam[0].normal(), R.transpose() * Eigen::Vector3d::UnitZ()), 0.01);
 }
 
+TEST(GtPlanes, FootBandOfAWallIsTrimmedFromTheFloorMask) {
+  // A camera 1.2 m up, pitched 20 deg down, looking along +y at a wall
+  // y = 3; a 0.75 m table top at y in [1.2, 1.6], |x| < 0.4 with floor
+  // seen under it. Depth ray-cast without noise.
+  const Camera cam = load_camera("tum-fr3");
+  const double pitch = 20 * M_PI / 180;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(1, 0, 0);
+  R.col(2) = Eigen::Vector3d(0, std::cos(pitch), -std::sin(pitch));
+  R.col(1) = R.col(2).cross(R.col(0));
+  const SE3 T(R, Eigen::Vector3d(0, 0, 1.2));
+  cv::Mat depth(cam.height(), cam.width(), CV_32F, cv::Scalar(0));
+  cv::Mat floor_truth(cam.height(), cam.width(), CV_8U, cv::Scalar(0));
+  for (int v = 0; v < cam.height(); ++v)
+    for (int u = 0; u < cam.width(); ++u) {
+      const Eigen::Vector3d rc = cam.ray(Eigen::Vector2d(u, v)), r = R * rc, c = T.translation();
+      double best = 1e9;
+      bool floor_hit = false;
+      if (r.z() < 0) {
+        const double t = -c.z() / r.z();
+        if ((c + t * r).y() <= 3) best = t, floor_hit = true;
+      }
+      if (r.y() > 0 && (3 - c.y()) / r.y() < best) best = (3 - c.y()) / r.y(), floor_hit = false;
+      if (r.z() < 0) {
+        const double t = (0.75 - c.z()) / r.z();
+        const Eigen::Vector3d p = c + t * r;
+        if (t < best && p.y() >= 1.2 && p.y() <= 1.6 && std::abs(p.x()) < 0.4) best = t, floor_hit = false;
+      }
+      depth.at<float>(v, u) = static_cast<float>(best * rc.z());
+      floor_truth.at<std::uint8_t>(v, u) = floor_hit ? 255 : 0;
+    }
+  const Plane floor(Eigen::Vector3d::UnitZ(), 0.0);
+  cv::Mat mask = gt_floor_mask(depth, cam, T, floor, 0.03);
+  // The wall's first 3 cm are inside the tolerance: the band.
+  const int band = cv::countNonZero(mask & ~floor_truth);
+  EXPECT_GT(band, 4 * cam.width() / 2);  // a few rows across the wall's columns
+  EXPECT_EQ(cv::countNonZero(~mask & floor_truth), 0);
+  trim_floor_mask_at_feet(mask, depth, cam, floor.transformed_to(T));
+  // No wall pixel is left; the floor keeps all but the pixels whose centre
+  // ray meets the floor within float rounding of the wall's foot, and the
+  // floor under the table top (0.75 m: not a foot) is kept.
+  EXPECT_EQ(cv::countNonZero(mask & ~floor_truth), 0);
+  EXPECT_LE(cv::countNonZero(~mask & floor_truth), cam.width() / 20);
+  const Eigen::Vector2d under = *cam.project(T.inverse() * Eigen::Vector3d(0, 1.5, 0));
+  ASSERT_TRUE(floor_truth.at<std::uint8_t>(static_cast<int>(under.y()), static_cast<int>(under.x())));
+  EXPECT_TRUE(mask.at<std::uint8_t>(static_cast<int>(under.y()), static_cast<int>(under.x())));
+  // A floor plane given with its normal away from the camera is the same floor.
+  cv::Mat flipped = gt_floor_mask(depth, cam, T, floor, 0.03);
+  trim_floor_mask_at_feet(flipped, depth, cam, Plane(Eigen::Vector4d(-floor.transformed_to(T).coeffs())));
+  EXPECT_EQ(cv::countNonZero(flipped != mask), 0);
+  cv::Mat wrong(10, 10, CV_8U);
+  EXPECT_THROW(trim_floor_mask_at_feet(wrong, depth, cam, floor.transformed_to(T)), Error);
+}
+
 TEST(GtPlanes, IclFloorIsMinusYAfterConversion) {
   LogCapture quiet;
   Sequence seq = read_sequence(shared_data("icl_office_kt3"));

@@ -44,34 +44,31 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "classical"));
 }
 
-// ICL office kt3 with GT floor masks: measured 6.67 cm, 95.1 % within
-// 0.1 m, normals 0.51 deg, coverage 15.3 %. The floor is seen only in
-// strips, walls are popped up only from their floor contacts and filing
-// cabinets or desks stand in front of most of them: the 5 cm and 60 %
-// coverage targets are not met. ICL's walls have skirting boards: without
-// moving a foot onto the skirting's lower line (popup.contact_drop_px) the
-// feet sit on the GT mask's boundary, which counts 3 cm of wall as floor,
-// and the mean is 9.27 cm (92.9 %); 8 cm guards the mean between the two.
+// ICL office kt3 with GT floor masks: measured 3.82 cm, 98.6 % within
+// 0.1 m, normals 0.75 deg, coverage 15.1 %: the issue's single-image depth
+// targets hold; the 60 % coverage does not (the floor is seen only in
+// strips, filing cabinets and desks stand before most walls' feet). The GT
+// masks leave out the band of wall (its first 3 cm) at each foot
+// (trim_floor_mask_at_feet): with it the feet sat on the band's boundary
+// and the walls stood ~7 cm too far (6.67 cm, 95.1 %). ICL's skirting
+// boards are 8 px tall at 4 m: refine_edge_px 12 reaches the contact from
+// their top line (8 px: 7.28 cm, 74.0 %).
 TEST(PopupEvalReal, IclWithGtFloorMasks) {
   const PopupEvalReport r = evaluate(kIcl, "icl", "gt");
   ASSERT_GE(r.frames, 100);
-  EXPECT_LE(r.depth.mean_abs_error(), 0.08);
+  EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
-  PopupEvalOptions no_drop;
-  no_drop.ground = "gt";
-  no_drop.use_vp = false;
-  no_drop.popup.contact_drop_px = 0;
-  const PopupEvalReport r0 = evaluate_popup_sequence(kIcl, "icl", no_drop);
-  EXPECT_LT(r.depth.mean_abs_error(), 0.8 * r0.depth.mean_abs_error());  // measured 0.72
 }
 
 // ICL with GT floor and ceiling masks, the ceiling's height estimated in
 // each image (walls showing both contacts): walls are also popped from
 // their ceiling contacts, above the desks and cabinets that hide their
-// feet. Measured: 6.18 cm, 94.5 % within 0.1 m, coverage 33.9 % (15.3 %
-// without), normals 0.36 deg; height found in 90 of 100 frames, 0.99 cm off
-// (7.59 cm, 91.9 % before feet moved onto skirting lines).
+// feet, and grow down the image to the furniture's outlines. Measured:
+// 3.37 cm, 98.9 % within 0.1 m, normals 0.58 deg, coverage 48.1 % (15.1 %
+// without the ceiling), 68.8 % counting the ceiling's pixels (2.94 cm); the
+// height found in 95 of 100 frames, 0.57 cm off: every single-image target
+// of the issue holds.
 TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   PopupEvalOptions opt;
   opt.ground = "gt";
@@ -80,25 +77,24 @@ TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   const PopupEvalReport r = evaluate_popup_sequence(kIcl, "icl", opt);
   const PopupEvalReport floor_only = evaluate(kIcl, "icl", "gt");
   ASSERT_GE(r.frames, 100);
-  // Twice the coverage, and the added walls lower the mean error.
-  EXPECT_GE(r.depth.coverage(), 2 * floor_only.depth.coverage());
-  EXPECT_LT(r.depth.mean_abs_error(), floor_only.depth.mean_abs_error());
+  // Three times the coverage (measured 3.2x) at the issue's targets.
+  EXPECT_GE(r.depth.coverage(), 3 * floor_only.depth.coverage());
+  EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
   EXPECT_LE(r.normal_error_mean_deg, 2.0);
+  EXPECT_GE(r.all_depth.coverage(), 0.60);
   EXPECT_GE(r.ceiling_frames, 80);
   // The image's ceiling height against the GT's: a pixel of a ceiling edge
   // 4 m away is ~1 cm (0.9 m above the camera).
   EXPECT_LE(r.ceiling_height_error_mean, 0.02);
   EXPECT_GE(r.ceiling_depth.fraction_within(), 0.90);
-  // Walls from the ceiling grow down the image to the furniture's outlines
-  // (PopupOptions::grow_ceiling_walls): the issue's coverage target counting
-  // the ceiling's pixels (measured 65.6 %; 53.5 % without the growth, at
-  // 94.9 % within 0.1 m either way).
-  EXPECT_GE(r.all_depth.coverage(), 0.60);
+  // The growth (PopupOptions::grow_ceiling_walls) adds the coverage at the
+  // same accuracy: measured 48.1 / 35.0 % (68.8 / 55.6 % with the ceiling),
+  // 98.9 % within 0.1 m either way.
   PopupEvalOptions no_grow = opt;
   no_grow.popup.grow_ceiling_walls = false;
   const PopupEvalReport ng = evaluate_popup_sequence(kIcl, "icl", no_grow);
-  EXPECT_GE(r.depth.coverage(), 1.2 * ng.depth.coverage());  // measured 46.0 / 33.9 %
+  EXPECT_GE(r.depth.coverage(), 1.2 * ng.depth.coverage());
   EXPECT_GE(r.depth.fraction_within(), ng.depth.fraction_within() - 0.01);
 }
 

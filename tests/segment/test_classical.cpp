@@ -275,9 +275,11 @@ TEST(Classical, BadInput) {
 // minus two standard errors of the per-frame IoU (sd / sqrt(N)), i.e. how far
 // the mean may move for an equally good method on another N frames, so a real
 // regression fails while a harmless change of a few frames does not:
-//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.917, sd 0.05, SE 0.007 -> 0.90
-//   ICL kt3, 100 frames, GT pose prior:           0.186, sd 0.09, SE 0.009 -> 0.17 (set at 0.190)
-// (GT floor re-fitted per frame, DepthGtOptions::refine_per_frame.) The
+//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.914, sd 0.046, SE 0.006 -> 0.90
+//   ICL kt3, 100 frames, GT pose prior:           0.161, sd 0.085, SE 0.009 -> 0.14
+// (GT floor re-fitted per frame, DepthGtOptions::refine_per_frame, without
+// the band of wall at each foot, trim_feet: against the GT with the band
+// the means were 0.917 and 0.186, the bounds 0.90 and 0.17.) The
 // corridor set has 4 frames (SE 0.11), too few for that rule: its bounds sit
 // 0.05 below the measured 0.643 (0.662 with a level camera 1 m up, the set's
 // documented setup) as plain regression guards. Only TUM reaches the 0.90
@@ -312,5 +314,5 @@ TEST(Classical, RealDataIoURegression) {
   ASSERT_EQ(icl.size(), 100u);
   const SegmentationScore i = evaluate_segmentation(*seg, icl, "icl");
   EXPECT_EQ(i.n_failed, 0);
-  EXPECT_GT(i.mean_iou, 0.17);
+  EXPECT_GT(i.mean_iou, 0.14);
 }

@@ -254,6 +254,46 @@ cv::Mat gt_floor_mask(const cv::Mat& depth, const Camera& cam, const SE3& T_worl
   return mask;
 }
 
+void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& cam, const Plane& floor_cam_in,
+                             int above_px, double max_foot_height) {
+  require_depth(depth, cam, "trim_floor_mask_at_feet");
+  if (mask.size() != depth.size() || mask.type() != CV_8U) throw Error("trim_floor_mask_at_feet: mask must be CV_8U of the depth's size");
+  const Plane floor_cam = floor_cam_in.offset() < 0 ? Plane(Eigen::Vector4d(-floor_cam_in.coeffs())) : floor_cam_in;
+  const Eigen::Vector3d n = floor_cam.normal();
+  const double h = floor_cam.offset();  // camera height: signed distance of the origin
+  if (!(h > 0)) return;
+  const RayGrid rays(cam);
+  const auto horizontal = [&](const Eigen::Vector3d& p) { return (p - n.dot(p) * n).norm(); };
+  std::vector<double> dist, height;
+  for (int u = 0; u < mask.cols; ++u)
+    for (int v = 1; v < mask.rows; ++v) {
+      if (!mask.at<std::uint8_t>(v, u) || mask.at<std::uint8_t>(v - 1, u)) continue;
+      dist.clear();
+      height.clear();
+      for (int k = v - 1; k >= std::max(0, v - above_px); --k) {
+        const float z = depth.at<float>(k, u);
+        if (!(z > 0) || !std::isfinite(z)) continue;
+        const Eigen::Vector3d q = rays.at(u, k, z);
+        dist.push_back(horizontal(q));
+        height.push_back(floor_cam.signed_distance(q));
+      }
+      if (dist.empty()) continue;
+      const auto median = [](std::vector<double>& x) {
+        std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
+        return x[x.size() / 2];
+      };
+      if (!(median(height) < max_foot_height)) continue;
+      const double reach = median(dist);
+      for (int w = v; w < mask.rows && mask.at<std::uint8_t>(w, u); ++w) {
+        const Eigen::Vector3d r = rays.at(u, w, 1.0);
+        const double s = n.dot(r);
+        if (!(s < 0)) break;  // the ray does not descend to the floor
+        if (horizontal(r * (-h / s)) <= reach) break;
+        mask.at<std::uint8_t>(w, u) = 0;
+      }
+    }
+}
+
 cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3& T_world_cam,
                               const Plane& floor_world, double tol, double search_tol, Plane* floor_cam_out,
                               const RansacPlaneOptions& opt) {

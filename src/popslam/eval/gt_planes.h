@@ -144,6 +144,18 @@ cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3
                               const Plane& floor_world, double tol = 0.03, double search_tol = 0.15,
                               Plane* floor_cam = nullptr, const RansacPlaneOptions& opt = {});
 
+/// Takes off a floor mask (gt_floor_mask*) the band an occluder standing on
+/// the floor adds at its foot: its first tol of height (3 cm: 4 px of wall
+/// at 4 m) lies within tol of the floor. Per column, at the top of each
+/// floor run, the occluder seen in the `above_px` rows above it (GT depth,
+/// median height below max_foot_height: a wall's or object's foot, not a
+/// table edge with floor seen under it) sets how far the floor can reach;
+/// run pixels whose ray meets the floor beyond the occluder's horizontal
+/// distance see the occluder, not the floor, and are cleared. floor_cam:
+/// the floor in the camera frame, normal towards the camera.
+void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& cam, const Plane& floor_cam,
+                             int above_px = 5, double max_foot_height = 0.3);
+
 struct PlaneLabels {
   cv::Mat labels;                // CV_32S, -1 = no plane, k = planes_cam[k]
   std::vector<Plane> planes_cam;  // camera frame, normals towards the camera

@@ -168,6 +168,10 @@ struct SlamOptions {
     // ATE 0.9 / 0.8 / 0.8 / 0.9 -> 1.1 / 1.0 / 1.0 / 1.0 % and maps 6.3 /
     // 6.1 / 6.2 / 6.4 -> 6.6 / 6.6 / 7.2 / 7.6 cm (session 18).
     p.contact_drop_px = 0;
+    // The edge refinement's reach stays at 8 px in the SLAM (the
+    // single-image default became 12 in session 19; measured in the SLAM:
+    // docs/backend.md "Tried in session 19").
+    p.refine_edge_px = 8;
     return p;
   }();
   AssociationOptions association;

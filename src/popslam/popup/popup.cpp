@@ -970,12 +970,9 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     walls.push_back(std::move(*w));
   }
   const bool ceiling_walls = ceiling && opt.walls_from_ceiling && !ceiling->edges.empty();  // may come below
-  // The ceiling mask upside down is a floor mask: the walls' edges are moved
-  // onto its boundary as the floor's are (refine_edge_to_mask). The height
-  // estimate keeps the detected lines: on ICL the floor walls it is measured
-  // on stand ~5 cm too far (skirting tops, the GT mask's 3 cm band), and with
-  // the refined edges every frame's height came out too high (+1.4 cm mean,
-  // +0.8 cm with the lines; docs/popup.md).
+  // The ceiling mask upside down is a floor mask: its edges are moved onto
+  // its boundary as the floor's are (refine_edge_to_mask), for the height
+  // estimate and the walls alike.
   LineSegments ceiling_edges;
   if (ceiling) {
     ceiling_edges = ceiling->edges;
@@ -1081,7 +1078,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
     // Unknown height: from walls seen at both their floor and ceiling
     // contacts; else the configured one when the options say there is a
     // ceiling; else no ceiling.
-    const auto h = estimate_ceiling_height(cam, T, walls, ceiling->edges);
+    const auto h = estimate_ceiling_height(cam, T, walls, ceiling_edges);
     if (h && *h > T.translation().z() + 0.1) {
       opt.use_ceiling = true;
       opt.ceiling_height = *h;

@@ -92,6 +92,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     cv::Mat mask;
     if (!segmenter) {
       mask = gt_floor_mask(gt, cam, *f.T_world_cam_gt, floor.floor_world);
+      if (opt.trim_gt_feet)
+        trim_floor_mask_at_feet(mask, gt, cam, floor.floor_world.transformed_to(*f.T_world_cam_gt));
       // Sensors miss depth in the bottom rows: a column's missing-depth run
       // that ends (going up) at a floor pixel is floor too.
       for (int u = 0; u < mask.cols; ++u) {

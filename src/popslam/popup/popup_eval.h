@@ -42,6 +42,9 @@ struct PopupEvalOptions {
   // 12 cm too far (popup-eval: within 0.1 m 60 % at 3 cm, 96 % at 1 cm).
   // ICL's depth is rendered: its ceiling is flat to well under 1 cm.
   double ceiling_mask_tol = 0.01;
+  // GT floor masks without the band of wall (an occluder's first 3 cm) at
+  // each foot (eval trim_floor_mask_at_feet).
+  bool trim_gt_feet = true;
   CeilingEdgeOptions ceiling_edges;
   PopupOptions popup;
   LineDetectorOptions lines;

@@ -138,6 +138,7 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
           const Eigen::Vector3d X = cam.back_project(Eigen::Vector2d(u, v), z);
           if (std::abs(floor_cam.signed_distance(X)) < tol) s.gt.at<uchar>(v, u) = 255;
         }
+      if (opt.trim_feet) trim_floor_mask_at_feet(s.gt, depth, cam, floor_cam);
     }
     s.valid = depth > 0;
     s.hints.camera = cam;

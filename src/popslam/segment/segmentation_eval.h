@@ -68,6 +68,7 @@ struct DepthGtOptions {
   int max_frames = 0;       // 0 = all
   bool refine_per_frame = true;  // re-fit the floor to each frame's depth first (gt_floor_mask_refined):
                                  // absorbs per-frame GT pose / depth bias that loses the far floor
+  bool trim_feet = true;  // without the band of wall within floor_tol at each foot (trim_floor_mask_at_feet)
 };
 
 /// A TUM/ICL sequence with GT depth and poses: the floor plane is estimated
