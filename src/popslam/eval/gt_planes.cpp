@@ -257,7 +257,8 @@ cv::Mat gt_floor_mask(const cv::Mat& depth, const Camera& cam, const SE3& T_worl
 void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& cam, const Plane& floor_cam_in,
                              int above_px, double max_foot_height) {
   require_depth(depth, cam, "trim_floor_mask_at_feet");
-  if (mask.size() != depth.size() || mask.type() != CV_8U) throw Error("trim_floor_mask_at_feet: mask must be CV_8U of the depth's size");
+  if (mask.size() != depth.size() || mask.type() != CV_8U)
+    throw Error("trim_floor_mask_at_feet: mask must be CV_8U of the depth's size");
   const Plane floor_cam = floor_cam_in.offset() < 0 ? Plane(Eigen::Vector4d(-floor_cam_in.coeffs())) : floor_cam_in;
   const Eigen::Vector3d n = floor_cam.normal();
   const double h = floor_cam.offset();  // camera height: signed distance of the origin
