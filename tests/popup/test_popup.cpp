@@ -631,6 +631,14 @@ TEST_F(CeilingScene, HiddenFootWallGrowsDownToTheDeskInTheImage) {
   const PopupModel m_off = pop_up(kCam, T, {}, floor, off, {}, nullptr, &ce);
   const Eigen::Vector2i lo = pixel({0.5, yw, 1.2});
   EXPECT_NE(m_off.plane_index.at<std::int16_t>(lo.y(), lo.x()), wall_index(m_off));
+  // An image of another size or type is not used, with a warning.
+  CeilingEvidence grey = ce;
+  cv::cvtColor(image, grey.image, cv::COLOR_BGR2GRAY);
+  const PopupModel m_grey = pop_up(kCam, T, {}, floor, PopupOptions{}, {}, nullptr, &grey);
+  EXPECT_NE(m_grey.plane_index.at<std::int16_t>(lo.y(), lo.x()), wall_index(m_grey));
+  bool warned = false;
+  for (const auto& w : m_grey.warnings) warned |= w.find("do not grow") != std::string::npos;
+  EXPECT_TRUE(warned);
   // Bad values are refused.
   PopupOptions bad;
   bad.grow_colour_tol = -1;

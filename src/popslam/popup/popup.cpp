@@ -873,6 +873,9 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       warn(m, "ceiling mask does not match the 8-bit image size: ignored");
       ceiling_mask = cv::Mat();
     }
+    const cv::Mat& im = ceiling->image;
+    if (!im.empty() && (im.cols != cam.width() || im.rows != cam.height() || im.type() != CV_8UC3))
+      warn(m, "ceiling evidence image is not a BGR image of the camera's size: walls from the ceiling do not grow");
     if (!std::isfinite(ceiling->height)) {
       warn(m, "ceiling height is not finite: ceiling ignored");
       ceiling = nullptr;
