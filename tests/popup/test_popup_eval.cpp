@@ -44,15 +44,15 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
   expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "classical"));
 }
 
-// ICL office kt3 with GT floor masks: measured 3.82 cm, 98.6 % within
-// 0.1 m, normals 0.75 deg, coverage 15.1 %: the issue's single-image depth
+// ICL office kt3 with GT floor masks: measured 3.80 cm, 98.6 % within
+// 0.1 m, normals 0.79 deg, coverage 15.1 %: the issue's single-image depth
 // targets hold; the 60 % coverage does not (the floor is seen only in
 // strips, filing cabinets and desks stand before most walls' feet). The GT
 // masks leave out the band of wall (its first 3 cm) at each foot
 // (trim_floor_mask_at_feet): with it the feet sat on the band's boundary
 // and the walls stood ~7 cm too far (6.67 cm, 95.1 %). ICL's skirting
 // boards are 8 px tall at 4 m: refine_edge_px 12 reaches the contact from
-// their top line (8 px: 7.28 cm, 74.0 %).
+// their top line (8 px: 7.30 cm, 73.9 %).
 TEST(PopupEvalReal, IclWithGtFloorMasks) {
   const PopupEvalReport r = evaluate(kIcl, "icl", "gt");
   ASSERT_GE(r.frames, 100);
@@ -65,9 +65,9 @@ TEST(PopupEvalReal, IclWithGtFloorMasks) {
 // each image (walls showing both contacts): walls are also popped from
 // their ceiling contacts, above the desks and cabinets that hide their
 // feet, and grow down the image to the furniture's outlines. Measured:
-// 3.37 cm, 98.9 % within 0.1 m, normals 0.58 deg, coverage 48.1 % (15.1 %
-// without the ceiling), 68.8 % counting the ceiling's pixels (2.94 cm); the
-// height found in 95 of 100 frames, 0.57 cm off: every single-image target
+// 3.34 cm, 98.9 % within 0.1 m, normals 0.60 deg, coverage 47.6 % (15.1 %
+// without the ceiling), 68.0 % counting the ceiling's pixels (2.91 cm); the
+// height found in 94 of 100 frames, 0.55 cm off: every single-image target
 // of the issue holds.
 TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   PopupEvalOptions opt;
@@ -89,7 +89,7 @@ TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   EXPECT_LE(r.ceiling_height_error_mean, 0.02);
   EXPECT_GE(r.ceiling_depth.fraction_within(), 0.90);
   // The growth (PopupOptions::grow_ceiling_walls) adds the coverage at the
-  // same accuracy: measured 48.1 / 35.0 % (68.8 / 55.6 % with the ceiling),
+  // same accuracy: measured 47.6 / 34.7 % (68.0 / 55.2 % with the ceiling),
   // 98.9 % within 0.1 m either way.
   PopupEvalOptions no_grow = opt;
   no_grow.popup.grow_ceiling_walls = false;

@@ -275,8 +275,8 @@ TEST(Classical, BadInput) {
 // minus two standard errors of the per-frame IoU (sd / sqrt(N)), i.e. how far
 // the mean may move for an equally good method on another N frames, so a real
 // regression fails while a harmless change of a few frames does not:
-//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.914, sd 0.046, SE 0.006 -> 0.90
-//   ICL kt3, 100 frames, GT pose prior:           0.161, sd 0.085, SE 0.009 -> 0.14
+//   TUM fr3/cabinet, 58 keyframes, GT pose prior: 0.915, sd 0.046, SE 0.006 -> 0.90
+//   ICL kt3, 100 frames, GT pose prior:           0.163, sd 0.084, SE 0.008 -> 0.14
 // (GT floor re-fitted per frame, DepthGtOptions::refine_per_frame, without
 // the band of wall at each foot, trim_feet: against the GT with the band
 // the means were 0.917 and 0.186, the bounds 0.90 and 0.17.) The

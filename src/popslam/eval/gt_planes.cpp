@@ -285,11 +285,19 @@ void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& 
       };
       if (!(median(height) < max_foot_height)) continue;
       const double reach = median(dist);
+      // A run pixel is the occluder's when its ray meets the floor plane
+      // beyond the reach and its own GT point is not nearer than the reach
+      // (by twice the Kinect axial noise): with the plane alone, a floor plane
+      // a degree off the depth (TUM's poses) cleared long runs of real floor.
       for (int w = v; w < mask.rows && mask.at<std::uint8_t>(w, u); ++w) {
         const Eigen::Vector3d r = rays.at(u, w, 1.0);
         const double s = n.dot(r);
         if (!(s < 0)) break;  // the ray does not descend to the floor
         if (horizontal(r * (-h / s)) <= reach) break;
+        const float z = depth.at<float>(w, u);
+        if (!(z > 0) || !std::isfinite(z)) break;
+        const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+        if (horizontal(r * z) < reach - 2 * sigma) break;
         mask.at<std::uint8_t>(w, u) = 0;
       }
     }

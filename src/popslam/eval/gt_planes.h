@@ -151,7 +151,8 @@ cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3
 /// median height below max_foot_height: a wall's or object's foot, not a
 /// table edge with floor seen under it) sets how far the floor can reach;
 /// run pixels whose ray meets the floor beyond the occluder's horizontal
-/// distance see the occluder, not the floor, and are cleared. floor_cam:
+/// distance, and whose own GT point is not nearer than it (by twice the
+/// Kinect axial noise), see the occluder and are cleared. floor_cam:
 /// the floor in the camera frame, normal towards the camera.
 void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& cam, const Plane& floor_cam,
                              int above_px = 5, double max_foot_height = 0.3);

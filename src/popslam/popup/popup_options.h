@@ -91,8 +91,8 @@ struct PopupOptions {
   // (robust: median offsets of the edge's two halves). 12 px reaches the
   // contact from the top of ICL's skirting boards (8 px tall at 4 m, frame
   // 1 rows 412-420): with GT masks without the band at the feet
-  // (eval trim_floor_mask_at_feet) ICL 7.28 / 3.94 / 3.82 cm at 8 / 10 /
-  // 12 px, cabinet 2.02 / 2.00 cm at 8 / 12 px (session 19).
+  // (eval trim_floor_mask_at_feet) ICL 7.30 / 3.85 / 3.80 cm at 8 / 10 /
+  // 12 px, cabinet 2.07 / 2.05 cm at 8 / 12 px (session 19).
   bool refine_edges_to_mask = true;
   double refine_edge_px = 12.0;  // search distance from the line [px]
   // Given the image lines, a parallel line just below the edge, within its
