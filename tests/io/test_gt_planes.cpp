@@ -166,6 +166,23 @@ TEST(GtPlanes, FootBandOfAWallIsTrimmedFromTheFloorMask) {
   const Eigen::Vector2d under = *cam.project(T.inverse() * Eigen::Vector3d(0, 1.5, 0));
   ASSERT_TRUE(floor_truth.at<std::uint8_t>(static_cast<int>(under.y()), static_cast<int>(under.x())));
   EXPECT_TRUE(mask.at<std::uint8_t>(static_cast<int>(under.y()), static_cast<int>(under.x())));
+  // A floor plane a degree off the depth (as a TUM GT pose can put it)
+  // clears no run of real floor: each pixel's own GT point is checked too.
+  // The plane falls away from the camera (1 deg about x, through the
+  // camera's foot point): its rays meet it beyond the true floor, so by the
+  // plane alone the floor near the wall would lie beyond the wall's foot.
+  {
+    cv::Mat m2 = gt_floor_mask(depth, cam, T, floor, 0.03);
+    const Eigen::Vector3d up = Eigen::AngleAxisd(-1.0 * M_PI / 180, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ();
+    const Plane tilted(up, 0.0);
+    trim_floor_mask_at_feet(m2, depth, cam, tilted.transformed_to(T));
+    EXPECT_EQ(cv::countNonZero(m2 & ~floor_truth), 0);
+    // What the noise margin may take: floor within twice the axial noise
+    // (1.6 cm at 3.2 m) of the wall's foot, 1.6 cm of floor per row there
+    // (1.2 m high, 3 m away, f 540 px): two rows across the image, plus one
+    // for the rounding of the row that holds the foot.
+    EXPECT_LE(cv::countNonZero(~m2 & floor_truth), 3 * cam.width());
+  }
   // A floor plane given with its normal away from the camera is the same floor.
   cv::Mat flipped = gt_floor_mask(depth, cam, T, floor, 0.03);
   trim_floor_mask_at_feet(flipped, depth, cam, Plane(Eigen::Vector4d(-floor.transformed_to(T).coeffs())));
