@@ -296,8 +296,7 @@ void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& 
         if (horizontal(r * (-h / s)) <= reach) break;
         const float z = depth.at<float>(w, u);
         if (!(z > 0) || !std::isfinite(z)) break;
-        const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-        if (horizontal(r * z) < reach - 2 * sigma) break;
+        if (horizontal(r * z) < reach - 2 * kinect_axial_sigma(z)) break;
         mask.at<std::uint8_t>(w, u) = 0;
       }
     }

@@ -144,6 +144,10 @@ cv::Mat gt_floor_mask_refined(const cv::Mat& depth, const Camera& cam, const SE3
                               const Plane& floor_world, double tol = 0.03, double search_tol = 0.15,
                               Plane* floor_cam = nullptr, const RansacPlaneOptions& opt = {});
 
+/// Kinect axial depth noise at depth z [m] (Nguyen et al. 2012):
+/// 0.0012 + 0.0019 (z - 0.4)^2.
+inline double kinect_axial_sigma(double z) { return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4); }
+
 /// Takes off a floor mask (gt_floor_mask*) the band an occluder standing on
 /// the floor adds at its foot: its first tol of height (3 cm: 4 px of wall
 /// at 4 m) lies within tol of the floor. Per column, at the top of each

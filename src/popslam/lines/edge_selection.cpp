@@ -495,7 +495,7 @@ EdgeSelection select_ceiling_edges(const LineSegments& lines, const cv::Mat& cei
   const auto flip = [last](const Eigen::Vector2d& p) { return Eigen::Vector2d(p.x(), last - p.y()); };
   LineSegments flipped;
   flipped.reserve(lines.size());
-  for (const auto& l : lines) flipped.push_back({flip(l.p0), flip(l.p1)});
+  for (const auto& l : lines) flipped.push_back(l.flipped_rows(last));
   cv::Mat mask;
   if (!ceiling_mask.empty()) cv::flip(ceiling_mask, mask, 0);
   // Holes in the ceiling region are lamps and vents on the ceiling plane,
@@ -526,7 +526,7 @@ EdgeSelection select_ceiling_edges(const LineSegments& lines, const cv::Mat& cei
   EdgeSelection sel = select_ground_edges(flipped, mask, o, vvp ? &*vvp : nullptr);
   for (auto& p : sel.boundary) p = flip(p);
   for (auto* set : {&sel.candidates, &sel.edges})
-    for (auto& e : *set) e = LineSegment{flip(e.p0), flip(e.p1)}.left_to_right();
+    for (auto& e : *set) e = e.flipped_rows(last).left_to_right();
   return sel;
 }
 

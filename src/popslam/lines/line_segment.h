@@ -19,6 +19,11 @@ struct LineSegment {
   /// Row of the segment's line at column u (not for vertical segments:
   /// p0.x() == p1.x() divides by zero; callers check).
   double row_at(double u) const { return p0.y() + (u - p0.x()) * (p1.y() - p0.y()) / (p1.x() - p0.x()); }
+  /// The segment in the image turned upside down (row v -> last_row - v),
+  /// p0 and p1 kept: how the ceiling is treated as a floor.
+  LineSegment flipped_rows(double last_row) const {
+    return {Eigen::Vector2d(p0.x(), last_row - p0.y()), Eigen::Vector2d(p1.x(), last_row - p1.y())};
+  }
 };
 
 /// Angle between two segments' directions, in [0, 90] degrees.

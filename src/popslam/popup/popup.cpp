@@ -983,10 +983,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       cv::Mat flipped;
       cv::flip(ceiling_mask, flipped, 0);
       const double last = cam.height() - 1.0;
-      const auto flip = [last](const LineSegment& l) {
-        return LineSegment{{l.p0.x(), last - l.p0.y()}, {l.p1.x(), last - l.p1.y()}};
-      };
-      for (auto& e : ceiling_edges) e = flip(refine_edge_to_mask(flip(e), flipped, opt));
+      for (auto& e : ceiling_edges) e = refine_edge_to_mask(e.flipped_rows(last), flipped, opt).flipped_rows(last);
     }
   }
   std::vector<Eigen::Vector3d> manhattan_dirs;

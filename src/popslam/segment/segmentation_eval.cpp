@@ -133,8 +133,7 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
         for (int u = 0; u < depth.cols; ++u) {
           const double z = depth.at<float>(v, u);
           if (!(z > 0) || !std::isfinite(z)) continue;
-          const double sz = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-          const double tol = std::max(opt.floor_tol, opt.k_sigma * sz);
+          const double tol = std::max(opt.floor_tol, opt.k_sigma * kinect_axial_sigma(z));
           const Eigen::Vector3d X = cam.back_project(Eigen::Vector2d(u, v), z);
           if (std::abs(floor_cam.signed_distance(X)) < tol) s.gt.at<uchar>(v, u) = 255;
         }

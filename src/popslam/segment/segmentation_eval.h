@@ -63,7 +63,7 @@ struct DepthGtOptions {
   std::string format = "auto";  // auto | tum | icl | folder (io/sequence.h)
   bool pose_prior = true;   // give the GT roll/pitch/height (floor-aligned T_world_cam) as hints
   double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < max(tol, k_sigma * sigma_z(z)) [m]
-  double k_sigma = 3.0;     // with sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 m, the Kinect axial noise
+  double k_sigma = 3.0;     // with sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 m, the Kinect axial noise (kinect_axial_sigma)
                             // model of Nguyen et al. 2012 (far floor would otherwise be missed); 0 = off
   int max_frames = 0;       // 0 = all
   bool refine_per_frame = true;  // re-fit the floor to each frame's depth first (gt_floor_mask_refined):
