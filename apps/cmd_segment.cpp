@@ -12,6 +12,8 @@
 #include "commands.h"
 #include "popslam/core/error.h"
 #include "popslam/core/yaml_config.h"
+#include "popslam/segment/classical_segmenter.h"
+#include "popslam/segment/colour_oracle.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/segment/segmentation_eval.h"
 
@@ -32,6 +34,7 @@ void add_segment_command(CLI::App& app) {
     std::string dataset, config, seg = "classical", masks, masks_prefix, onnx, overlays;
     SegmentDatasetOptions data;
     bool no_prior = false, json = false;
+    int oracle_bins = 64;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -44,8 +47,13 @@ void add_segment_command(CLI::App& app) {
   cmd->add_option("--format", a->data.format, "sequences: auto | tum | icl | folder")
       ->check(CLI::IsMember({"auto", "tum", "icl", "folder"}))
       ->capture_default_str();
-  cmd->add_option("--seg", a->seg, "segmenter: classical | onnx | masks")
-      ->check(CLI::IsMember({"classical", "onnx", "masks"}))
+  cmd->add_option("--seg", a->seg,
+                  "segmenter: classical | onnx | masks, or an oracle fitted to each image's own GT: colour-oracle "
+                  "(best per-pixel colour classifier) | classical-oracle (the classical model with GT colour models)")
+      ->check(CLI::IsMember({"classical", "onnx", "masks", "colour-oracle", "classical-oracle"}))
+      ->capture_default_str();
+  cmd->add_option("--oracle-bins", a->oracle_bins, "colour-oracle: Lab bins per channel")
+      ->check(CLI::Range(2, 64))
       ->capture_default_str();
   cmd->add_option("--masks", a->masks, "folder of predicted masks to score (implies --seg masks)");
   cmd->add_option("--masks-prefix", a->masks_prefix, "only files starting with this in --masks are masks (e.g. label_)");
@@ -63,15 +71,17 @@ void add_segment_command(CLI::App& app) {
     load_options(a->config, file);
     SegmentOptions& opt = file.segment;
     opt.backend = a->masks.empty() ? a->seg : "masks";
+    const bool oracle = opt.backend == "colour-oracle" || opt.backend == "classical-oracle";
+    if (oracle) opt.backend = "classical";  // options are checked as the classical segmenter's
     if (!a->masks.empty()) opt.masks.dir = a->masks;
     if (!a->masks_prefix.empty()) opt.masks.prefix = a->masks_prefix;
     if (!a->onnx.empty()) opt.onnx.model = a->onnx;
     if (opt.backend == "masks" && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
     if (opt.backend == "onnx" && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
     opt.check();
+    if (oracle) opt.backend = a->seg;
     a->data.pose_prior = !a->no_prior;
     const auto samples = load_segmentation_dataset(a->dataset, a->data);
-    auto seg = make_ground_segmenter(opt);
     std::filesystem::path p = std::filesystem::path(a->dataset).lexically_normal();
     if (p.filename().empty()) p = p.parent_path();  // "dir/"
     SegmentationFrameCallback on_frame;
@@ -84,6 +94,20 @@ void add_segment_command(CLI::App& app) {
           throw InputError(out, 0, "cannot write");
       };
     }
+    if (opt.backend == "colour-oracle" || opt.backend == "classical-oracle") {
+      const ClassicalSegmenterOptions classical = opt.classical;
+      const int bins = a->oracle_bins;
+      const bool colour = opt.backend == "colour-oracle";
+      const auto oracle = [&](const SegmentationSample& smp) {
+        const cv::Mat labels = oracle_labels(smp.gt, smp.valid);
+        if (colour) return colour_oracle_mask(smp.bgr, labels, bins);
+        return segment_floor_classical(smp.bgr, classical, smp.hints.camera, smp.hints.T_world_cam, labels).mask;
+      };
+      const SegmentationScore s = evaluate_segmentation(oracle, samples, p.filename().string(), on_frame);
+      std::cout << segmentation_report(s, colour ? "colour-oracle-" + std::to_string(bins) : opt.backend, a->json);
+      return;
+    }
+    auto seg = make_ground_segmenter(opt);
     const SegmentationScore s = evaluate_segmentation(*seg, samples, p.filename().string(), on_frame);
     std::cout << segmentation_report(s, seg->name(), a->json);
   });

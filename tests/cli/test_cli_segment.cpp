@@ -16,6 +16,8 @@
 #include <sstream>
 #include <string>
 
+#include "popslam/segment/classical_segmenter.h"
+#include "popslam/segment/colour_oracle.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/segment/segmentation_eval.h"
 
@@ -107,6 +109,33 @@ TEST(CliSegment, ClassicalMatchesLibraryOnCorridorAndCabinet) {
     EXPECT_EQ(frames, 4);
     EXPECT_NEAR(miou, lib.mean_iou, 0.5e-4);
   }
+}
+
+// The oracles through the CLI: the library's colour oracle and the classical
+// model with GT colour models, on the corridor samples (deterministic).
+TEST(CliSegment, OraclesMatchTheLibrary) {
+  const std::string dir = kData + "popup_corridor_samples";
+  const auto samples = load_labelled_samples(dir);
+  const SegmentationScore colour = evaluate_segmentation(
+      [](const SegmentationSample& s) { return colour_oracle_mask(s.bgr, oracle_labels(s.gt, s.valid), 16); }, samples);
+  const CliRun c = run("eval-segment --dataset " + quote(dir) + " --seg colour-oracle --oracle-bins 16 --json");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto jc = nlohmann::json::parse(c.out);
+  EXPECT_EQ(jc["segmenter"], "colour-oracle-16");
+  EXPECT_NEAR(jc["mean_iou"].get<double>(), colour.mean_iou, 1e-12);
+  const SegmentationScore classical = evaluate_segmentation(
+      [](const SegmentationSample& s) {
+        return segment_floor_classical(s.bgr, {}, std::nullopt, std::nullopt, oracle_labels(s.gt, s.valid)).mask;
+      },
+      samples);
+  const CliRun k = run("eval-segment --dataset " + quote(dir) + " --seg classical-oracle --json");
+  ASSERT_EQ(k.code, 0) << k.err;
+  const auto jk = nlohmann::json::parse(k.out);
+  EXPECT_EQ(jk["segmenter"], "classical-oracle");
+  EXPECT_NEAR(jk["mean_iou"].get<double>(), classical.mean_iou, 1e-12);
+  // The GT colour models change the result (else the option did nothing).
+  auto seg = make_ground_segmenter(SegmentOptions{});
+  EXPECT_GT(std::abs(classical.mean_iou - evaluate_segmentation(*seg, samples).mean_iou), 0.01);
 }
 
 // ICL kt3 lists more images than the shared folder holds: the reader's

@@ -1,4 +1,4 @@
-popslam_add_test(test_segment SOURCES test_segmenters.cpp test_classical.cpp
+popslam_add_test(test_segment SOURCES test_segmenters.cpp test_classical.cpp test_colour_oracle.cpp
   DEPS popslam_segment opencv_imgcodecs)
 
 # Tiny ONNX models for the onnx backend, generated at build time by

@@ -139,8 +139,10 @@ std::vector<int> dp_columns(const std::vector<double>& cost, int W, int n, doubl
 
 ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const ClassicalSegmenterOptions& opt,
                                               const std::optional<Camera>& camera,
-                                              const std::optional<SE3>& T_world_cam) {
+                                              const std::optional<SE3>& T_world_cam, const cv::Mat& oracle_labels) {
   opt.check();
+  if (!oracle_labels.empty() && (oracle_labels.type() != CV_8UC1 || oracle_labels.size() != input.size()))
+    throw Error("segment_floor_classical: oracle labels must be CV_8U of the image's size");
   ClassicalSegmentation res;
   if (input.empty() || input.depth() != CV_8U || (input.channels() != 3 && input.channels() != 1)) return res;
   cv::Mat bgr;
@@ -331,10 +333,25 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     }
   }
 
+  // Oracle colour models: the labels at work resolution, mixed pixels
+  // (between the two after INTER_AREA) in neither model.
+  int iterations = opt.iterations;
+  if (!oracle_labels.empty()) {
+    cv::Mat f = oracle_labels == 255, o = oracle_labels == 0, fs, os;
+    cv::resize(f, fs, {Ws, Hs}, 0, 0, cv::INTER_AREA);
+    cv::resize(o, os, {Ws, Hs}, 0, 0, cv::INTER_AREA);
+    for (int v = 0; v < Hs; ++v)
+      for (int u = 0; u < Ws; ++u) {
+        is_floor[v * Ws + u] = fs.at<uchar>(v, u) > 200;
+        is_other[v * Ws + u] = os.at<uchar>(v, u) > 200;
+      }
+    iterations = 1;
+  }
+
   const int K = Hs + 1;
   std::vector<double> cost(static_cast<size_t>(Ws) * K), llr(static_cast<size_t>(Ws) * Hs);
   std::vector<int> b;
-  for (int it = 0; it < opt.iterations; ++it) {
+  for (int it = 0; it < iterations; ++it) {
     std::vector<double> cf(nb * nb * nb, 0.0), co(nb * nb * nb, 0.0);
     for (size_t i = 0; i < bin.size(); ++i) {
       if (is_floor[i]) cf[bin[i]] += 1;

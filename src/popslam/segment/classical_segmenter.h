@@ -47,6 +47,10 @@
 // corridor walls);
 // multi-coloured floors (corridor rgb_0700 tiles) keep only the seed colour
 // unless seed_second_mode_fraction is set; far, differently lit floor is missed.
+// With its colour models fitted to each image's GT labels instead of its
+// seeds (oracle_labels below) and 2-unit chroma bins it reaches 0.69 (ICL),
+// 0.79 (corridor) and 0.97 (TUM): on ICL the seed is most of the gap, and
+// the rest is the model's (docs/popup.md, "Floor IoU: what colour allows").
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -144,8 +148,15 @@ struct ClassicalSegmentation {
 };
 
 /// Runs the method. bgr: CV_8UC3 or CV_8UC1. camera/T_world_cam optional.
+/// oracle_labels (evaluation only, CV_8U of the image's size: 255 floor,
+/// 0 other, anything else unknown): the two colour models are fitted to
+/// these labels instead of the seeds, once (no re-estimation), so that the
+/// rest of the model (edges, texture, DP, snapping) is scored with the best
+/// colour model the image allows (`popslam eval-segment --seg
+/// classical-oracle`).
 ClassicalSegmentation segment_floor_classical(const cv::Mat& bgr, const ClassicalSegmenterOptions& opt,
                                               const std::optional<Camera>& camera = std::nullopt,
-                                              const std::optional<SE3>& T_world_cam = std::nullopt);
+                                              const std::optional<SE3>& T_world_cam = std::nullopt,
+                                              const cv::Mat& oracle_labels = cv::Mat());
 
 }  // namespace popslam

@@ -57,7 +57,7 @@ SegmentationScore summarize_segmentation(const std::vector<FrameSegmentationScor
   return s;
 }
 
-SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
+SegmentationScore evaluate_segmentation(const SampleSegmentation& seg, const std::vector<SegmentationSample>& samples,
                                         const std::string& set_name, const SegmentationFrameCallback& on_frame) {
   SegmentationScore s;
   s.set = set_name;
@@ -66,16 +66,26 @@ SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<
     FrameSegmentationScore f;
     f.name = smp.name;
     const auto t0 = std::chrono::steady_clock::now();
-    const SegmentationResult r = seg.segment(smp.bgr, smp.hints);
+    const cv::Mat mask = seg(smp);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    f.ok = r.ok && r.mask.size() == smp.gt.size() && r.mask.type() == CV_8UC1;
-    if (f.ok) f.iou = mask_iou(r.mask, smp.gt, smp.valid, &f.precision, &f.recall);
-    if (on_frame) on_frame(smp, f.ok ? r.mask : cv::Mat(), f);
+    f.ok = !mask.empty() && mask.size() == smp.gt.size() && mask.type() == CV_8UC1;
+    if (f.ok) f.iou = mask_iou(mask, smp.gt, smp.valid, &f.precision, &f.recall);
+    if (on_frame) on_frame(smp, f.ok ? mask : cv::Mat(), f);
     s.frames.push_back(f);
   }
   s = summarize_segmentation(s.frames, set_name);
   if (!s.frames.empty()) s.mean_ms = total_ms / static_cast<double>(s.frames.size());
   return s;
+}
+
+SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<SegmentationSample>& samples,
+                                        const std::string& set_name, const SegmentationFrameCallback& on_frame) {
+  return evaluate_segmentation(
+      [&seg](const SegmentationSample& smp) {
+        const SegmentationResult r = seg.segment(smp.bgr, smp.hints);
+        return r.ok ? r.mask : cv::Mat();
+      },
+      samples, set_name, on_frame);
 }
 
 std::vector<SegmentationSample> load_labelled_samples(const std::string& dir) {

@@ -54,6 +54,14 @@ SegmentationScore evaluate_segmentation(GroundSegmenter& seg, const std::vector<
                                         const std::string& set_name = "",
                                         const SegmentationFrameCallback& on_frame = {});
 
+/// The same for any per-sample function returning a mask (an empty or
+/// mis-sized mask counts as failed), e.g. the oracles of colour_oracle.h,
+/// which see the sample's GT.
+using SampleSegmentation = std::function<cv::Mat(const SegmentationSample&)>;
+SegmentationScore evaluate_segmentation(const SampleSegmentation& seg, const std::vector<SegmentationSample>& samples,
+                                        const std::string& set_name = "",
+                                        const SegmentationFrameCallback& on_frame = {});
+
 /// Images rgb_<id>.<ext> with masks label_<id>.png in one folder (the
 /// popup_corridor_samples layout). No hints besides the stem.
 std::vector<SegmentationSample> load_labelled_samples(const std::string& dir);
