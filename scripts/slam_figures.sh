@@ -3,7 +3,7 @@
 # (no alignment, from the first ground-truth pose) as metres and % of the GT
 # path, and the map's depth and plane-normal errors against the GT depth.
 #
-#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide | --wider]
+#   scripts/slam_figures.sh [--config FILE] [--work DIR] [--quick] [--wide | --wider] [--loop]
 #
 # Sets: synthetic room / office / corridor-turns (150 frames, keyframe every
 # 5; seed 1 and the held-out seed 11, plus loop60 600 frames at seed 11), TUM
@@ -17,6 +17,9 @@
 # and synthetic seeds 2-5 (18 real runs, 19 synthetic): session 11 found the
 # ten --wide runs flattering (cabinet every frame 2.4 % from frame 0 but 8.4
 # and 10.5 % from frames 1 and 2; synthetic rooms of seeds 2-5 17-55 %).
+# --loop adds the whole synthetic loop60 corridor (1900 frames, every 5th,
+# seed 11: 63 m, back past its start, where loop closure acts), printed
+# apart from the means (its generation takes ~1.5 min).
 # Needs build/apps/popslam and
 # ../shared/data (POPSLAM_SHARED_DIR overrides). Prints one line per run.
 set -euo pipefail
@@ -28,6 +31,7 @@ config=""
 quick=0
 wide=0
 wider=0
+loop=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --config) config="$2"; shift 2 ;;
@@ -35,7 +39,8 @@ while [ $# -gt 0 ]; do
     --quick) quick=1; shift ;;
     --wide) wide=1; shift ;;
     --wider) wide=1; wider=1; shift ;;
-    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick] [--wide | --wider]" >&2; exit 2 ;;
+    --loop) loop=1; shift ;;
+    *) echo "usage: $0 [--config FILE] [--work DIR] [--quick] [--wide | --wider] [--loop]" >&2; exit 2 ;;
   esac
 done
 [ -x "$bin" ] || { echo "error: $bin not built (cmake --build build)" >&2; exit 2; }
@@ -64,14 +69,14 @@ map_figures() {
 }
 
 run_synth() {  # preset frames seed
-  local p=$1 n=$2 s=$3 d="$work/synth_s$3/$1"
+  local p=$1 n=$2 s=$3 d="$work/synth_s$3/$1_$2" o="$work/out_s$3_$1_$2"
   [ -f "$d/groundtruth.txt" ] || "$bin" synth --preset "$p" --frames "$n" --seed "$s" --out "$d" > /dev/null 2>&1
   "$bin" run --dataset "$d" --camera "$d/calib.yaml" --masks "$d/masks" --init-from-gt --keyframe-every 5 \
-    "${cfg[@]}" --out "$work/out_s${s}_$p" --no-progress > "$work/out_s${s}_$p.log" 2>&1
+    "${cfg[@]}" --out "$o" --no-progress > "$o.log" 2>&1
   local a
-  a=$(ate "$d/groundtruth.txt" "$work/out_s${s}_$p/trajectory.txt")
+  a=$(ate "$d/groundtruth.txt" "$o/trajectory.txt")
   synth_pct+=("$(echo "$a" | awk '{print $3}')")
-  echo "synth seed $s $p: ATE $a | $(map_figures "$d" "$d/calib.yaml" "$work/out_s${s}_$p")"
+  echo "synth seed $s $p$([ "$n" = 150 ] || echo " ($n frames)"): ATE $a | $(map_figures "$d" "$d/calib.yaml" "$o")"
 }
 
 synth_pct=()
@@ -112,6 +117,11 @@ if [ "$wider" = 1 ]; then
   for f in 1 2 3; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 1 "$f"; done
   for f in 2 3; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 2 "$f"; done
   for f in 3 4 5; do run_real cabinet tum_fr3_cabinet_keyframes tum-fr3 3 "$f"; done
+fi
+if [ "$loop" = 1 ]; then
+  n_synth=${#synth_pct[@]}
+  run_synth loop60 1900 11
+  synth_pct=("${synth_pct[@]:0:$n_synth}")  # not in the mean
 fi
 if [ "${#synth_pct[@]}" -gt 0 ]; then
   printf '%s\n' "${synth_pct[@]}" | awk '{s += $1; n++} END {printf "synthetic runs: %d, mean ATE %.1f %% of path\n", n, s / n}'

@@ -251,6 +251,17 @@ TEST(SlamSystem, RejectsBadSetup) {
     if (i == 4) s.features.guided_rounds = 0;
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), s), Error) << i;
   }
+  // Loop closure: distances, angle, counts.
+  for (int i = 0; i < 6; ++i) {
+    SlamOptions l;
+    if (i == 0) l.loop_max_distance = 0;
+    if (i == 1) l.loop_max_angle_deg = 0;
+    if (i == 2) l.loop_min_path = -1;
+    if (i == 3) l.loop_candidates = 0;
+    if (i == 4) l.loop_min_inliers = 0;
+    if (i == 5) l.loop_max_correction = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), l), Error) << i;
+  }
   // init = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.init = "gt";
@@ -790,6 +801,44 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   EXPECT_LT(dz[true], 0.08);
   EXPECT_LT(depth[true], 0.069) << "without the band " << depth[false] << " m";
   EXPECT_GT(depth[false], 0.069);
+}
+
+// Loop closure by proximity (SlamOptions::loop_closure): TUM cabinet, every
+// frame from frame 1, circles the cabinet and ends 0.3-0.5 m from its start.
+// Keyframes 54-55 match keyframes 0-1 (measured: 2 loop factors of 33-34
+// PnP inliers, 0.05 / 0.13 m from the GT motion) and the batch solve moves
+// the last keyframes back: their mean position error 0.115 -> 0.100 m, map
+// depth 6.10 -> 5.58 cm. Bounds halfway.
+TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_loop";
+  std::filesystem::remove_all(root);
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  std::map<bool, double> depth, end_error;
+  std::map<bool, int> loops;
+  for (const bool on : {false, true}) {
+    const auto out = root / (on ? "on" : "off");
+    std::filesystem::create_directories(out);
+    RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
+    cfg.first_frame = 1;
+    cfg.config = (out / "slam.yaml").string();
+    std::ofstream(cfg.config) << "loop_closure: " << (on ? "true" : "false") << "\n";
+    run_sequence(cfg);
+    std::ifstream is(out / "stats.json");
+    loops[on] = nlohmann::json::parse(is)["loop_closures"].get<int>();
+    const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+    const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+    ASSERT_EQ(est.size(), 57u);
+    ASSERT_EQ(gt.size(), 57u);
+    for (std::size_t k = 52; k < 57; ++k)
+      end_error[on] += (est[k].T_world_cam.translation() - gt[k].T_world_cam.translation()).norm() / 5;
+    depth[on] = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
+  }
+  EXPECT_EQ(loops[false], 0);
+  EXPECT_GE(loops[true], 1);
+  EXPECT_LT(end_error[true], 0.107) << "without loop closure " << end_error[false] << " m";
+  EXPECT_GT(end_error[false], 0.107);
+  EXPECT_LT(depth[true], 0.0585) << "without loop closure " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.0585);
 }
 
 // The second odometry factor from the keyframe before the previous one

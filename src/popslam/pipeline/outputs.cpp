@@ -126,6 +126,8 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"backward_rotation_factors", s.backward_rotation_factors},
                          {"backward_rotation_vp_dropped", s.backward_rotation_vp_dropped},
                          {"odometry_skip_factors", s.odometry_skip_factors},
+                         {"loop_closures", s.loop_closures},
+                         {"loop_attempts", s.loop_attempts},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},
                          {"top_edge_factors", s.top_edge_factors},

@@ -30,6 +30,8 @@ struct SlamStats {
   int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (backward_rotation_min_inliers)
   int backward_rotation_vp_dropped = 0;    // vanishing-point rotation priors those factors contradicted, taken out
   int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry_skip_keyframes)
+  int loop_closures = 0;                   // loop odometry factors (SlamOptions::loop_closure)
+  int loop_attempts = 0;                   // loop candidates tried
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
   /// points"): they took the motion model.

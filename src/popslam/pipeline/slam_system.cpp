@@ -146,6 +146,14 @@ void SlamOptions::check() const {
   if (backward_rotation_min_inliers < 0) throw Error("slam options: backward_rotation_min_inliers must be >= 0");
   if (odometry_skip_keyframes < 0 || odometry_skip_keyframes > 5)
     throw Error("slam options: odometry_skip_keyframes must be in [0, 5]");
+  if (loop_candidates < 1 || loop_min_inliers < 1)
+    throw Error("slam options: loop_candidates and loop_min_inliers must be >= 1");
+  if (!(loop_max_distance > 0 && std::isfinite(loop_max_distance)) ||
+      !(loop_max_correction > 0 && std::isfinite(loop_max_correction)) ||
+      !(loop_min_path >= 0 && std::isfinite(loop_min_path)) || !(loop_max_angle_deg > 0 && loop_max_angle_deg <= 180))
+    throw Error(
+        "slam options: loop_max_distance and loop_max_correction must be > 0, loop_min_path >= 0, loop_max_angle_deg in "
+        "(0, 180]");
   if (odometry_depth != "keyframe" && odometry_depth != "landmarks")
     throw Error("slam options: odometry_depth must be keyframe or landmarks, not '" + odometry_depth + "'");
   if (!(photometric_max_rotation_change_deg > 0) || !(photometric_sigma_translation > 0) || !(photometric_sigma_rotation_deg > 0))
@@ -446,6 +454,84 @@ struct SlamSystem::Impl {
     map = std::move(fresh);
   }
 
+  // The planes a keyframe's features lie on, in its camera at its current
+  // estimate: its own re-popped measurements, or the landmarks they were
+  // associated with (several keyframes' estimate).
+  std::vector<Plane> planes_cam(const KeyframeData& kd) const {
+    std::vector<Plane> out;
+    const SE3& T_world_kd = graph.pose(kd.pose);
+    for (std::size_t i = 0; i < kd.planes.size(); ++i) {
+      const int lm = i < kd.landmark.size() ? kd.landmark[i] : -1;
+      if (opt.odometry_depth == "landmarks" && lm >= 0 && map.at(lm).plane_world.coeffs().allFinite())
+        out.push_back(map.at(lm).plane_world.transformed_to(T_world_kd));
+      else
+        out.push_back(kd.planes[i].plane_cam);
+    }
+    return out;
+  }
+
+  // Loop closure by proximity (loop_closure): the older keyframes nearest to
+  // the predicted pose (centre within loop_max_distance, optical axes within
+  // loop_max_angle_deg, at least loop_min_path back along the path) are matched
+  // like the previous keyframe; an estimate with loop_min_inliers that
+  // agrees with the prediction (within loop_max_correction of the path
+  // since the candidate: the drift grows with it, a far estimate is a wrong
+  // consensus) becomes an odometry factor from that keyframe. Returns the
+  // number of factors added.
+  int close_loops(int k, const FeatureFrame& cur, PoseId cur_pose, const SE3& T_pred, const std::optional<SE3>& T_gt) {
+    if (!opt.loop_closure || cur.keypoints.empty() || kfs.empty()) return 0;
+    std::vector<std::pair<double, std::size_t>> cand;  // (distance, keyframe index)
+    const Eigen::Vector3d axis = T_pred.rotation().col(2);
+    // Path length from keyframe i to the prediction, at the current estimates.
+    std::vector<double> path(kfs.size(), 0.0);
+    double along = (T_pred.translation() - graph.pose(kfs.back().pose).translation()).norm();
+    for (std::size_t i = kfs.size(); i-- > 0;) {
+      path[i] = along;
+      if (i > 0) along += (graph.pose(kfs[i].pose).translation() - graph.pose(kfs[i - 1].pose).translation()).norm();
+    }
+    for (std::size_t i = 0; i < kfs.size(); ++i) {
+      const KeyframeData& kd = kfs[i];
+      if (kd.features.keypoints.empty() || path[i] < opt.loop_min_path) continue;
+      const SE3& T = graph.pose(kd.pose);
+      const double dist = (T.translation() - T_pred.translation()).norm();
+      const double angle = std::acos(std::clamp(T.rotation().col(2).dot(axis), -1.0, 1.0));
+      if (dist <= opt.loop_max_distance && angle <= opt.loop_max_angle_deg * kDeg) cand.emplace_back(dist, i);
+    }
+    std::sort(cand.begin(), cand.end());
+    if (static_cast<int>(cand.size()) > opt.loop_candidates) cand.resize(static_cast<std::size_t>(opt.loop_candidates));
+    int added = 0;
+    for (const auto& [dist, i] : cand) {
+      const KeyframeData& kd = kfs[i];
+      ++stats.loop_attempts;
+      const OdometryEstimate e =
+          estimate_odometry(cam, kd.features, plane_depths(cam, kd.features, planes_cam(kd)), cur, opt.features);
+      std::string what = e.ok ? "" : fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure,
+                                                 e.matches, e.with_depth, e.ransac_inliers);
+      if (e.ok) {
+        const SE3 T_loop = graph.pose(kd.pose) * e.T_prev_cur;
+        const double dt = (T_loop.translation() - T_pred.translation()).norm();
+        const double dr = Eigen::AngleAxisd(T_loop.rotation().transpose() * T_pred.rotation()).angle();
+        if (e.inliers < opt.loop_min_inliers)
+          what = fmt::format("{} inliers", e.inliers);
+        else if (dt > opt.loop_max_correction * path[i] || dr > opt.vp_rotation_agree_deg * kDeg)
+          what = fmt::format("{:.3f} m / {:.1f} deg from the prediction", dt, dr / kDeg);
+        else {
+          graph.add_odometry(kd.pose, cur_pose, e.T_prev_cur, e.sqrt_info);
+          ++stats.loop_closures;
+          ++added;
+          what = fmt::format("added ({} inliers, {:.3f} m / {:.1f} deg from the prediction)", e.inliers, dt, dr / kDeg);
+        }
+      }
+      if (e.ok && T_gt && kd.T_world_cam_gt) {  // judges the loop odometry apart from the graph
+        const SE3 G = kd.T_world_cam_gt->inverse() * *T_gt;
+        what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", (e.T_prev_cur.translation() - G.translation()).norm(),
+                            Eigen::AngleAxisd(e.T_prev_cur.rotation().transpose() * G.rotation()).angle() / kDeg);
+      }
+      spdlog::debug("kf {} loop candidate kf {} ({:.2f} m): {}", k, i, dist, what);
+    }
+    return added;
+  }
+
   void solve(bool batch, KeyframeResult* r) {
     const SolveSummary s = batch ? graph.optimize_batch() : graph.optimize_incremental();
     if (!s.ok) {
@@ -513,21 +599,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
-      // The planes a keyframe's features lie on, in its camera at its
-      // current estimate: its own re-popped measurements, or the landmarks
-      // they were associated with (several keyframes' estimate).
-      const auto planes_cam_of = [&](const KeyframeData& kd) {
-        std::vector<Plane> planes_cam;
-        const SE3& T_world_kd = m.graph.pose(kd.pose);
-        for (std::size_t i = 0; i < kd.planes.size(); ++i) {
-          const int lm = i < kd.landmark.size() ? kd.landmark[i] : -1;
-          if (m.opt.odometry_depth == "landmarks" && lm >= 0 && m.map.at(lm).plane_world.coeffs().allFinite())
-            planes_cam.push_back(m.map.at(lm).plane_world.transformed_to(T_world_kd));
-          else
-            planes_cam.push_back(kd.planes[i].plane_cam);
-        }
-        return planes_cam;
-      };
+      const auto planes_cam_of = [&m](const KeyframeData& kd) { return m.planes_cam(kd); };
       const SE3& T_world_prev = m.graph.pose(prev.pose);
       matches = match_features(prev.features, features, m.opt.features);
       std::vector<double> prev_depth = plane_depths(m.cam, prev.features, planes_cam_of(prev));
@@ -837,6 +909,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       ++m.stats.odometry_skip_factors;
     }
   }
+  const auto t_loop = std::chrono::steady_clock::now();
+  const bool loop_closed =
+      m.opt.odometry == "features" && m.close_loops(k, features, kf.pose, T_pred, f.T_world_cam_gt) > 0;
+  const double ms_loop = ms_since(t_loop);  // counted as odometry
   if (T_prev_cur_factor && f.T_world_cam_gt && m.kfs.back().T_world_cam_gt) {
     const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
     auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
@@ -970,7 +1046,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   m.kfs.push_back(std::move(kf));
 
   // 6. Optimisation, 7. re-pop-up.
-  const bool batch = (k + 1) % m.opt.batch_every == 0;
+  // A loop factor spans the graph: the incremental window cannot spread it.
+  const bool batch = (k + 1) % m.opt.batch_every == 0 || loop_closed;
   m.solve(batch, &r);
   m.re_pop_all();
   m.pull_planes();
@@ -983,14 +1060,15 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // The skip factors match odometry_skip_keyframes older keyframes too
   // (counted with the previous one, whose features the backward PnP has just
   // used, and the new one).
+  // (Loop closure keeps them all.)
   const auto kept = static_cast<std::size_t>(m.opt.odometry_skip_keyframes) + 2;
-  if (m.kfs.size() >= kept) m.kfs[m.kfs.size() - kept].features = FeatureFrame{};
+  if (!m.opt.loop_closure && m.kfs.size() >= kept) m.kfs[m.kfs.size() - kept].features = FeatureFrame{};
   if (vp_zmc) {
     m.manhattan_samples.emplace_back(m.kfs.back().pose, *vp_zmc);
     m.update_manhattan_frame();
   }
-  r.ms_optimisation = ms_since(t0) - ms_backward;
-  r.ms_odometry += ms_backward;
+  r.ms_optimisation = ms_since(t0) - ms_backward - ms_loop;
+  r.ms_odometry += ms_backward + ms_loop;
 
   r.T_world_cam = m.graph.pose(m.kfs.back().pose);
   if (spdlog::should_log(spdlog::level::debug)) {

@@ -124,6 +124,13 @@ struct SlamOptions {
   std::string odometry_depth = "keyframe";
   bool odometry_map_depth_fallback = true;
   int odometry_skip_keyframes = 1;
+  bool loop_closure = true;
+  double loop_min_path = 2.0;
+  double loop_max_distance = 1.0;
+  double loop_max_angle_deg = 30.0;
+  int loop_candidates = 2;
+  int loop_min_inliers = 25;
+  double loop_max_correction = 0.15;
   int backward_rotation_min_inliers = 100;
   bool backward_rotation_drops_vp = true;
   bool photometric_fallback = false;
@@ -218,6 +225,13 @@ struct SlamOptions {
     v("backward_rotation_min_inliers", backward_rotation_min_inliers, "odometry = features: where the previous keyframe's motion came from the motion model, its features PnP-ed on this keyframe's pop-up (the same matches, after the solve); with this many inliers and the previous keyframe's rotation farther than vp_rotation_agree_deg from its estimate, a rotation-only factor between the two (the previous pose was popped up at a wrong attitude) (0 = off)");
     v("backward_rotation_drops_vp", backward_rotation_drops_vp, "where such a rotation factor is added and the previous keyframe's own vanishing-point rotation prior is farther than vp_rotation_agree_deg from the backward PnP's rotation, that prior is taken out of the graph (it held the wrong attitude)");
     v("odometry_skip_keyframes", odometry_skip_keyframes, "odometry = features: also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within vp_rotation_agree_deg (0 = off)");
+    v("loop_closure", loop_closure, "odometry = features: loop closure by proximity: a keyframe whose predicted pose is near an older keyframe's estimate (loop_*) runs the feature odometry against that keyframe's features and pop-up depth; where it agrees with the prediction it is one more odometry factor, and the graph is solved in batch (keeps every keyframe's features)");
+    v("loop_min_path", loop_min_path, "loop candidates lie at least this far back along the estimated path (a camera hovering over one spot, as ICL kt3's 0.3 m, revisits without closing a loop) [m]");
+    v("loop_max_distance", loop_max_distance, "... their camera centre within this distance of the predicted one [m]");
+    v("loop_max_angle_deg", loop_max_angle_deg, "... and their optical axis within this angle of the predicted one [deg]");
+    v("loop_candidates", loop_candidates, "the nearest this many candidates are tried per keyframe");
+    v("loop_min_inliers", loop_min_inliers, "a loop odometry needs this many PnP inliers (and features.min_inliers)");
+    v("loop_max_correction", loop_max_correction, "... and must put the camera within this fraction of the path since the candidate from the prediction (the drift grows with the path; rotation within vp_rotation_agree_deg)");
     v("odometry_depth", odometry_depth, "odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)");
     v("photometric_fallback", photometric_fallback, "odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction");
     v("photometric_max_rotation_change_deg", photometric_max_rotation_change_deg, "the direct alignment is used only if its rotation stays this close to the predicted one (the vanishing points' when they gave it) [deg]");
