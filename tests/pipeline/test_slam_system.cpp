@@ -252,8 +252,9 @@ TEST(SlamSystem, RejectsBadSetup) {
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), s), Error) << i;
   }
   // Loop closure: distances, angle, counts.
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < 7; ++i) {
     SlamOptions l;
+    if (i == 6) l.loop_ratio = 1.5;
     if (i == 0) l.loop_max_distance = 0;
     if (i == 1) l.loop_max_angle_deg = 0;
     if (i == 2) l.loop_min_path = -1;
@@ -805,10 +806,10 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
 
 // Loop closure by proximity (SlamOptions::loop_closure): TUM cabinet, every
 // frame from frame 1, circles the cabinet and ends 0.3-0.5 m from its start.
-// Keyframes 54-55 match keyframes 0-1 (measured: 2 loop factors of 33-34
-// PnP inliers, 0.05 / 0.13 m from the GT motion) and the batch solve moves
-// the last keyframes back: their mean position error 0.115 -> 0.100 m, map
-// depth 6.10 -> 5.58 cm. Bounds halfway.
+// Its last keyframes match the first ones (measured: 2 loop factors) and the
+// batch solve moves them back: the last five keyframes' mean position error
+// 0.115 -> 0.071 m, map depth 6.10 -> 5.26 cm (87.2 -> 90.6 % within 0.1 m).
+// Bounds halfway.
 TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_loop";
   std::filesystem::remove_all(root);
@@ -835,10 +836,10 @@ TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
   }
   EXPECT_EQ(loops[false], 0);
   EXPECT_GE(loops[true], 1);
-  EXPECT_LT(end_error[true], 0.107) << "without loop closure " << end_error[false] << " m";
-  EXPECT_GT(end_error[false], 0.107);
-  EXPECT_LT(depth[true], 0.0585) << "without loop closure " << depth[false] << " m";
-  EXPECT_GT(depth[false], 0.0585);
+  EXPECT_LT(end_error[true], 0.093) << "without loop closure " << end_error[false] << " m";
+  EXPECT_GT(end_error[false], 0.093);
+  EXPECT_LT(depth[true], 0.0568) << "without loop closure " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.0568);
 }
 
 // The second odometry factor from the keyframe before the previous one

@@ -148,6 +148,7 @@ void SlamOptions::check() const {
     throw Error("slam options: odometry_skip_keyframes must be in [0, 5]");
   if (loop_candidates < 1 || loop_min_inliers < 1)
     throw Error("slam options: loop_candidates and loop_min_inliers must be >= 1");
+  if (!(loop_ratio > 0 && loop_ratio <= 1)) throw Error("slam options: loop_ratio must be in (0, 1]");
   if (!(loop_max_distance > 0 && std::isfinite(loop_max_distance)) ||
       !(loop_max_correction > 0 && std::isfinite(loop_max_correction)) ||
       !(loop_min_path >= 0 && std::isfinite(loop_min_path)) || !(loop_max_angle_deg > 0 && loop_max_angle_deg <= 180))
@@ -473,7 +474,7 @@ struct SlamSystem::Impl {
   // Loop closure by proximity (loop_closure): the older keyframes nearest to
   // the predicted pose (centre within loop_max_distance, optical axes within
   // loop_max_angle_deg, at least loop_min_path back along the path) are matched
-  // like the previous keyframe; an estimate with loop_min_inliers that
+  // like the previous keyframe (ratio test loop_ratio); an estimate with loop_min_inliers that
   // agrees with the prediction (within loop_max_correction of the path
   // since the candidate: the drift grows with it, a far estimate is a wrong
   // consensus) becomes an odometry factor from that keyframe. Returns the
@@ -503,8 +504,10 @@ struct SlamSystem::Impl {
     for (const auto& [dist, i] : cand) {
       const KeyframeData& kd = kfs[i];
       ++stats.loop_attempts;
+      FeatureOdometryOptions fo = opt.features;
+      fo.ratio = opt.loop_ratio;
       const OdometryEstimate e =
-          estimate_odometry(cam, kd.features, plane_depths(cam, kd.features, planes_cam(kd)), cur, opt.features);
+          estimate_odometry(cam, kd.features, plane_depths(cam, kd.features, planes_cam(kd)), cur, fo);
       std::string what = e.ok ? "" : fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure,
                                                  e.matches, e.with_depth, e.ransac_inliers);
       if (e.ok) {

@@ -130,6 +130,7 @@ struct SlamOptions {
   double loop_max_angle_deg = 30.0;
   int loop_candidates = 2;
   int loop_min_inliers = 25;
+  double loop_ratio = 0.9;
   double loop_max_correction = 0.15;
   int backward_rotation_min_inliers = 100;
   bool backward_rotation_drops_vp = true;
@@ -230,6 +231,7 @@ struct SlamOptions {
     v("loop_max_distance", loop_max_distance, "... their camera centre within this distance of the predicted one [m]");
     v("loop_max_angle_deg", loop_max_angle_deg, "... and their optical axis within this angle of the predicted one [deg]");
     v("loop_candidates", loop_candidates, "the nearest this many candidates are tried per keyframe");
+    v("loop_ratio", loop_ratio, "the ratio test of a loop's descriptor matches (features.ratio between consecutive keyframes): across a loop's change of viewpoint the second-best match is close more often");
     v("loop_min_inliers", loop_min_inliers, "a loop odometry needs this many PnP inliers (and features.min_inliers)");
     v("loop_max_correction", loop_max_correction, "... and must put the camera within this fraction of the path since the candidate from the prediction (the drift grows with the path; rotation within vp_rotation_agree_deg)");
     v("odometry_depth", odometry_depth, "odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)");
