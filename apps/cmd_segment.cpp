@@ -94,7 +94,7 @@ void add_segment_command(CLI::App& app) {
           throw InputError(out, 0, "cannot write");
       };
     }
-    if (opt.backend == "colour-oracle" || opt.backend == "classical-oracle") {
+    if (oracle) {
       const ClassicalSegmenterOptions classical = opt.classical;
       const int bins = a->oracle_bins;
       const bool colour = opt.backend == "colour-oracle";

@@ -500,31 +500,40 @@ struct SlamSystem::Impl {
     }
     std::sort(cand.begin(), cand.end());
     if (static_cast<int>(cand.size()) > opt.loop_candidates) cand.resize(static_cast<std::size_t>(opt.loop_candidates));
+    FeatureOdometryOptions fo = opt.features;
+    fo.ratio = opt.loop_ratio;
+    const bool log = spdlog::should_log(spdlog::level::debug);  // its strings are built only when shown
     int added = 0;
     for (const auto& [dist, i] : cand) {
       const KeyframeData& kd = kfs[i];
       ++stats.loop_attempts;
-      FeatureOdometryOptions fo = opt.features;
-      fo.ratio = opt.loop_ratio;
       const OdometryEstimate e =
           estimate_odometry(cam, kd.features, plane_depths(cam, kd.features, planes_cam(kd)), cur, fo);
-      std::string what = e.ok ? "" : fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure,
-                                                 e.matches, e.with_depth, e.ransac_inliers);
+      double dt = 0, dr = 0;
+      bool taken = false;
       if (e.ok) {
         const SE3 T_loop = graph.pose(kd.pose) * e.T_prev_cur;
-        const double dt = (T_loop.translation() - T_pred.translation()).norm();
-        const double dr = Eigen::AngleAxisd(T_loop.rotation().transpose() * T_pred.rotation()).angle();
-        if (e.inliers < opt.loop_min_inliers)
-          what = fmt::format("{} inliers", e.inliers);
-        else if (dt > opt.loop_max_correction * path[i] || dr > opt.vp_rotation_agree_deg * kDeg)
-          what = fmt::format("{:.3f} m / {:.1f} deg from the prediction", dt, dr / kDeg);
-        else {
+        dt = (T_loop.translation() - T_pred.translation()).norm();
+        dr = Eigen::AngleAxisd(T_loop.rotation().transpose() * T_pred.rotation()).angle();
+        taken = e.inliers >= opt.loop_min_inliers && dt <= opt.loop_max_correction * path[i] &&
+                dr <= opt.vp_rotation_agree_deg * kDeg;
+        if (taken) {
           graph.add_odometry(kd.pose, cur_pose, e.T_prev_cur, e.sqrt_info);
           ++stats.loop_closures;
           ++added;
-          what = fmt::format("added ({} inliers, {:.3f} m / {:.1f} deg from the prediction)", e.inliers, dt, dr / kDeg);
         }
       }
+      if (!log) continue;
+      std::string what;
+      if (!e.ok)
+        what = fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure, e.matches, e.with_depth,
+                           e.ransac_inliers);
+      else if (e.inliers < opt.loop_min_inliers)
+        what = fmt::format("{} inliers", e.inliers);
+      else if (taken)
+        what = fmt::format("added ({} inliers, {:.3f} m / {:.1f} deg from the prediction)", e.inliers, dt, dr / kDeg);
+      else
+        what = fmt::format("{:.3f} m / {:.1f} deg from the prediction", dt, dr / kDeg);
       if (e.ok && T_gt && kd.T_world_cam_gt) {  // judges the loop odometry apart from the graph
         const SE3 G = kd.T_world_cam_gt->inverse() * *T_gt;
         what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", (e.T_prev_cur.translation() - G.translation()).norm(),
@@ -602,10 +611,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     features = extract_features(gray, m.opt.features);
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
-      const auto planes_cam_of = [&m](const KeyframeData& kd) { return m.planes_cam(kd); };
       const SE3& T_world_prev = m.graph.pose(prev.pose);
       matches = match_features(prev.features, features, m.opt.features);
-      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, planes_cam_of(prev));
+      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, m.planes_cam(prev));
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
       if (!e.ok && e.with_depth < m.opt.features.min_inliers && m.opt.odometry_map_depth_fallback) {
         // The previous keyframe's own pop-up covers too few of the matches
@@ -635,7 +643,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       for (int j = 2; j <= m.opt.odometry_skip_keyframes + 1 && j <= static_cast<int>(m.kfs.size()); ++j) {
         const KeyframeData& pp = m.kfs[m.kfs.size() - static_cast<std::size_t>(j)];
         if (pp.features.keypoints.empty()) continue;
-        const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, plane_depths(m.cam, pp.features, planes_cam_of(pp)),
+        const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, plane_depths(m.cam, pp.features, m.planes_cam(pp)),
                                                       features, m.opt.features);
         if (e2.ok) odo_skip.emplace_back(pp.pose, e2);
         if (spdlog::should_log(spdlog::level::debug))  // as above: its string is built only when shown
