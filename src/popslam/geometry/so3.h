@@ -11,6 +11,11 @@
 
 namespace popslam {
 
+/// The angle of the rotation between A and B (of A^T B) [rad], in [0, pi].
+inline double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(Eigen::Matrix3d(A.transpose() * B)).angle();
+}
+
 template <class S>
 Eigen::Matrix<S, 3, 3> hat(const Eigen::Matrix<S, 3, 1>& w) {
   Eigen::Matrix<S, 3, 3> m;

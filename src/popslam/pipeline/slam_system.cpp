@@ -211,7 +211,7 @@ struct SlamSystem::Impl {
     for (int i = 0; i < 4; ++i) {
       const Eigen::Matrix3d Rz = Eigen::AngleAxisd(i * M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix() * R_mc;
       const Eigen::Matrix3d R = *R_world_manhattan * Rz;
-      const double ang = Eigen::AngleAxisd(R_pred.transpose() * R).angle();
+      const double ang = rotation_angle_between(R_pred, R);
       if (ang < best) {
         best = ang;
         R_best = R;
@@ -401,7 +401,7 @@ struct SlamSystem::Impl {
                                                  prev.features, reversed, opt.features);  // its T_prev_cur is T_cur_prev
     if (!e.ok || e.inliers < opt.backward_rotation_min_inliers) return;
     const Eigen::Matrix3d R_prev = (graph.pose(cur.pose) * e.T_prev_cur).rotation();
-    const double off = Eigen::AngleAxisd(R_prev.transpose() * graph.pose(prev.pose).rotation()).angle();
+    const double off = rotation_angle_between(R_prev, graph.pose(prev.pose).rotation());
     if (off <= opt.vp_rotation_agree_deg * kDeg) return;
     Matrix6d L = e.sqrt_info;
     L.topRows<3>().setZero();
@@ -410,7 +410,7 @@ struct SlamSystem::Impl {
     // Its own vanishing-point rotation held the wrong attitude (TUM cabinet
     // keyframe 20: 9.3 deg off, at 1 deg it kept the pose 4.7 deg off).
     const bool drop_vp = opt.backward_rotation_drops_vp && prev.vp_prior >= 0 &&
-                         Eigen::AngleAxisd(R_prev.transpose() * prev.vp_R).angle() > opt.vp_rotation_agree_deg * kDeg;
+                         rotation_angle_between(R_prev, prev.vp_R) > opt.vp_rotation_agree_deg * kDeg;
     if (drop_vp) {
       graph.remove_pose_prior(prev.vp_prior);
       ++stats.backward_rotation_vp_dropped;
@@ -420,7 +420,7 @@ struct SlamSystem::Impl {
       if (cur.T_world_cam_gt && prev.T_world_cam_gt) {
         const SE3 G = cur.T_world_cam_gt->inverse() * *prev.T_world_cam_gt;
         gt = fmt::format(", {:.2f} deg from the gt motion",
-                         Eigen::AngleAxisd(e.T_prev_cur.rotation().transpose() * G.rotation()).angle() / kDeg);
+                         rotation_angle_between(e.T_prev_cur.rotation(), G.rotation()) / kDeg);
       }
       spdlog::debug("kf {} backward PnP: {} inliers, the previous keyframe {:.1f} deg from its estimate{}: rotation factor{}",
                     kfs.size() - 1, e.inliers, off / kDeg, gt, drop_vp ? ", its vp rotation dropped" : "");
@@ -514,7 +514,7 @@ struct SlamSystem::Impl {
       if (e.ok) {
         const SE3 T_loop = graph.pose(kd.pose) * e.T_prev_cur;
         dt = (T_loop.translation() - T_pred.translation()).norm();
-        dr = Eigen::AngleAxisd(T_loop.rotation().transpose() * T_pred.rotation()).angle();
+        dr = rotation_angle_between(T_loop.rotation(), T_pred.rotation());
         taken = e.inliers >= opt.loop_min_inliers && dt <= opt.loop_max_correction * path[i] &&
                 dr <= opt.vp_rotation_agree_deg * kDeg;
         if (taken) {
@@ -537,7 +537,7 @@ struct SlamSystem::Impl {
       if (e.ok && T_gt && kd.T_world_cam_gt) {  // judges the loop odometry apart from the graph
         const SE3 G = kd.T_world_cam_gt->inverse() * *T_gt;
         what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", (e.T_prev_cur.translation() - G.translation()).norm(),
-                            Eigen::AngleAxisd(e.T_prev_cur.rotation().transpose() * G.rotation()).angle() / kDeg);
+                            rotation_angle_between(e.T_prev_cur.rotation(), G.rotation()) / kDeg);
       }
       spdlog::debug("kf {} loop candidate kf {} ({:.2f} m): {}", k, i, dist, what);
     }
@@ -721,7 +721,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     // non-Manhattan object): the feature matches decide, through how many of
     // them each rotation explains. Without enough matches, a prediction
     // that came from an odometry is kept.
-    if (R && k > 0 && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
+    if (R && k > 0 && rotation_angle_between(T_pred.rotation(), *R) > m.opt.vp_rotation_agree_deg * kDeg) {
       const KeyframeData& prev = m.kfs.back();
       const std::array<int, 3> per_axis = segments_per_axis(vp);
       if (*std::min_element(per_axis.begin(), per_axis.end()) < m.opt.vp_rotation_far_min_segments) {
@@ -734,7 +734,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         const int s_pred = epipolar_support(m.cam, prev.features, features, matches,
                                             T_pred.rotation().transpose() * R_prev, m.opt.features);
         spdlog::debug("kf {} vp rotation {:.1f} deg from the prediction: epipolar support {} vs {} of {} matches", k,
-                      Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() / kDeg, s_vp, s_pred, matches.size());
+                      rotation_angle_between(T_pred.rotation(), *R) / kDeg, s_vp, s_pred, matches.size());
         // Support counts of a few dozen poor matches are noisy: only a clear
         // loss (under half the prediction's) rejects the vanishing points.
         if (2 * s_vp < s_pred) R.reset();
@@ -745,13 +745,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     if (R && k > 0) {
       if (f.T_world_cam_gt)
         spdlog::debug("kf {} vp rotation: {:.2f} deg from gt (prediction {:.2f} deg)", k,
-                      Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * *R).angle() / kDeg,
-                      Eigen::AngleAxisd(f.T_world_cam_gt->rotation().transpose() * T_pred.rotation()).angle() / kDeg);
+                      rotation_angle_between(f.T_world_cam_gt->rotation(), *R) / kDeg,
+                      rotation_angle_between(f.T_world_cam_gt->rotation(), T_pred.rotation()) / kDeg);
       // A feature odometry whose rotation the vanishing points contradict
       // (and the matches did not overrule them) has fit wrong-depth points:
       // its translation is not trusted either (TUM cabinet: a PnP off by
       // 8.7 deg / 0.2 m, repeated by the motion model for ten keyframes).
-      if (odo && Eigen::AngleAxisd(T_pred.rotation().transpose() * *R).angle() > m.opt.vp_rotation_agree_deg * kDeg) {
+      if (odo && rotation_angle_between(T_pred.rotation(), *R) > m.opt.vp_rotation_agree_deg * kDeg) {
         spdlog::debug("kf {} feature odometry contradicted by the vanishing points: motion model", k);
         odo.reset();
         odo_rejection = "contradicted by the vanishing points";
@@ -778,7 +778,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
         render_support(m.cam, T_prev, m.map.landmarks(), prev.support, m.opt.popup.max_depth, m.opt.popup.near_clip).depth;
     const SE3 T_init = T_pred.inverse() * T_prev;  // T_cur_prev
     const PhotometricAlignmentResult pa = m.aligner.align(m.cam, prev.gray, depth, gray, T_init, m.opt.photometric);
-    const double dR = Eigen::AngleAxisd(T_init.rotation().transpose() * pa.T_cur_ref.rotation()).angle();
+    const double dR = rotation_angle_between(T_init.rotation(), pa.T_cur_ref.rotation());
     const bool use = pa.ok && dR <= m.opt.photometric_max_rotation_change_deg * kDeg;
     spdlog::debug("kf {} direct alignment: {} points, inliers {:.2f}, rms {:.1f}, rotation change {:.2f} deg{}", k, pa.points,
                   pa.inlier_fraction, pa.rms, dR / kDeg, use ? "" : " (not used)");
@@ -915,7 +915,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   // refuse an odometry.
   for (const auto& [from, e2] : odo_skip) {
     const SE3 T_skip = m.graph.pose(from) * e2.T_prev_cur;
-    if (Eigen::AngleAxisd(T_skip.rotation().transpose() * T_pred.rotation()).angle() <= m.opt.vp_rotation_agree_deg * kDeg) {
+    if (rotation_angle_between(T_skip.rotation(), T_pred.rotation()) <= m.opt.vp_rotation_agree_deg * kDeg) {
       m.graph.add_odometry(from, kf.pose, e2.T_prev_cur, e2.sqrt_info);
       ++m.stats.odometry_skip_factors;
     }
@@ -928,7 +928,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
     const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
     auto& e = m.stats.motion_error_vs_gt[odo ? odo_source : "motion_model"];
     e.translation_m.push_back((T_prev_cur_factor->translation() - G.translation()).norm());
-    e.rotation_deg.push_back(Eigen::AngleAxisd(T_prev_cur_factor->rotation().transpose() * G.rotation()).angle() / kDeg);
+    e.rotation_deg.push_back(rotation_angle_between(T_prev_cur_factor->rotation(), G.rotation()) / kDeg);
     spdlog::debug("kf {} odometry factor ({}) vs gt: {:.3f} m, {:.2f} deg", k, odo ? odo_source : "motion_model",
                   e.translation_m.back(), e.rotation_deg.back());
   }
