@@ -1,1 +1,1 @@
-popslam_add_test(test_mapping SOURCES test_plane_association.cpp DEPS popslam_mapping)
+popslam_add_test(test_mapping SOURCES test_plane_association.cpp test_object_top.cpp DEPS popslam_mapping)

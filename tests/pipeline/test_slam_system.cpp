@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -779,8 +780,9 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
 // the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
 // SLAM's top_line_lip_band the frontal views take the plate's top too:
 // 0.05 m each (mean 0.102 -> 0.048 m), and the every-frame map 7.49 -> 6.32
-// cm (77.0 -> 86.3 % within 0.1 m). Bounds near halfway between the measured
-// figures.
+// cm (77.0 -> 86.3 % within 0.1 m; at session 21, with the object tops in
+// the outputs, 6.59 -> 5.37 cm, 6.94 -> 5.58 cm without them). Bounds near
+// halfway between the measured figures.
 TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_lip";
   std::filesystem::remove_all(root);
@@ -800,16 +802,59 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   }
   EXPECT_GT(dz[false], 0.08);
   EXPECT_LT(dz[true], 0.08);
-  EXPECT_LT(depth[true], 0.069) << "without the band " << depth[false] << " m";
-  EXPECT_GT(depth[false], 0.069);
+  EXPECT_LT(depth[true], 0.060) << "without the band " << depth[false] << " m";
+  EXPECT_GT(depth[false], 0.060);
+}
+
+// Object tops in the outputs (SlamOptions::object_tops): TUM cabinet, every
+// frame from frame 0. At keyframe 13 the classical segmentation takes the
+// cabinet's lit top for floor; popped on the floor it lies 0.57 m too low,
+// 1-2 m too far. The mapped faces (four, one shared top height) bound the
+// top, and those pixels go onto it. Measured: keyframe 13 0.122 -> 0.060 m
+// mean abs error (89.0 -> 93.8 % within 0.1 m), the whole map 5.58 -> 5.37
+// cm, 89.5 -> 89.7 %; the trajectory is the same to the bit (outputs only).
+// Bounds halfway; planes.json lists the one top, its height the faces'.
+TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_object_tops";
+  std::filesystem::remove_all(root);
+  const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+  std::map<bool, double> map_error, kf13_error;
+  std::map<bool, std::string> trajectory;
+  for (const bool on : {false, true}) {
+    const auto out = root / (on ? "on" : "off");
+    cabinet_run_with(out, std::string("object_tops: ") + (on ? "true" : "false"));
+    const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string());
+    ASSERT_EQ(de.frames, 58);
+    map_error[on] = de.stats.mean_abs_error();
+    ASSERT_EQ(de.per_frame[13].stem, "0013_rgb_raw");
+    kf13_error[on] = de.per_frame[13].stats.mean_abs_error();
+    std::ifstream is(out / "trajectory.txt");
+    trajectory[on] = std::string(std::istreambuf_iterator<char>(is), {});
+    std::ifstream pj(out / "planes.json");
+    const nlohmann::json planes = nlohmann::json::parse(pj);
+    ASSERT_EQ(planes["object_tops"].size(), on ? 1u : 0u);
+    if (on) {
+      const double h = planes["object_tops"][0]["height"].get<double>();
+      EXPECT_NEAR(h, 0.56, 0.05);  // the GT depth's cabinet: 0.561 m (docs/backend.md)
+      int faces = 0;
+      for (const auto& p : planes["planes"])
+        if (p["top_height"].get<double>() == h) ++faces;
+      EXPECT_GE(faces, 2);
+    }
+  }
+  EXPECT_EQ(trajectory[true], trajectory[false]);
+  EXPECT_LT(kf13_error[true], 0.091) << "without " << kf13_error[false] << " m";
+  EXPECT_GT(kf13_error[false], 0.091);
+  EXPECT_LT(map_error[true], 0.0548) << "without " << map_error[false] << " m";
+  EXPECT_GT(map_error[false], 0.0548);
 }
 
 // Loop closure by proximity (SlamOptions::loop_closure): TUM cabinet, every
 // frame from frame 1, circles the cabinet and ends 0.3-0.5 m from its start.
 // Its last keyframes match the first ones (measured: 2 loop factors) and the
 // batch solve moves them back: the last five keyframes' mean position error
-// 0.115 -> 0.071 m, map depth 6.10 -> 5.26 cm (87.2 -> 90.6 % within 0.1 m).
-// Bounds halfway.
+// 0.115 -> 0.071 m, map depth 6.10 -> 5.26 cm (87.2 -> 90.6 % within 0.1 m;
+// 6.14 -> 5.12 cm with the object tops in the outputs). Bounds halfway.
 TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_loop";
   std::filesystem::remove_all(root);

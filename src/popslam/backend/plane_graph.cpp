@@ -623,6 +623,7 @@ std::optional<double> PlaneGraph::top_height(PlaneId id) const {
   const PlaneNode& n = impl_->planes[impl_->top_root(impl_->resolve(id))];
   return n.has_top ? std::optional<double>(n.top) : std::nullopt;
 }
+PlaneId PlaneGraph::top_group(PlaneId id) const { return impl_->top_root(impl_->resolve(id)); }
 void PlaneGraph::set_plane(PlaneId id, const Plane& p) {
   if (!finite_plane(p)) throw Error("PlaneGraph::set_plane: non-finite plane");
   impl_->planes[impl_->resolve(id)].p = p;

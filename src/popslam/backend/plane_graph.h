@@ -166,6 +166,8 @@ class PlaneGraph {
   static constexpr double kMinTopHeight = 0.05;
   /// The landmark's top height, if a top edge measured it.
   std::optional<double> top_height(PlaneId id) const;
+  /// The plane whose top variable id shares (tie_tops), itself if untied.
+  PlaneId top_group(PlaneId id) const;
   /// Faces of one object: a and b share one top height variable from now on
   /// (a's; b's value if a had none). Merging landmarks ties their tops too.
   void tie_tops(PlaneId a, PlaneId b);

@@ -4,5 +4,5 @@ if(TARGET popslam_popup)
   list(APPEND POPSLAM_MAPPING_DEPS popslam_popup)
 endif()
 popslam_add_stage(mapping
-  SOURCES landmark_map.cpp plane_association.cpp
+  SOURCES landmark_map.cpp object_top.cpp plane_association.cpp
   DEPS ${POPSLAM_MAPPING_DEPS})

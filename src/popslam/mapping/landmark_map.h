@@ -27,6 +27,9 @@ struct Landmark {
   /// An object face's top height [m] as the back end estimated it (its top
   /// edges); 0 = none (a wall). Set on the final map only.
   double top_height = 0;
+  /// Faces of one object share one top variable: its group id (-1 = none).
+  /// Set on the final map only.
+  int top_group = -1;
 };
 
 /// An orthonormal in-plane basis (e1, e2) for a plane normal: for near-vertical

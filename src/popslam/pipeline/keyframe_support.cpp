@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "popslam/mapping/object_top.h"
+
 namespace popslam {
 
 KeyframeSupport encode_support(const cv::Mat& index, const std::vector<int>& landmark_of) {
@@ -37,6 +39,7 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
     ok[i] = pc[i].coeffs().allFinite();
   }
   const Eigen::RowVector3d up_row = T.rotation().row(2);  // world z of a camera-frame direction
+  const std::vector<ObjectTop> tops = object_tops(landmarks);
   const bool standard = cam.is_standard();
   for (const KeyframeSupport::Run& run : s.runs) {
     const auto id = static_cast<std::size_t>(run.landmark);
@@ -62,7 +65,14 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
       // A face with a top (Landmark::top_height) ends there.
       const double top = landmarks[id].top_height;
       if (top > 0 && T.translation().z() + z * up_row.dot(cam.ray(Eigen::Vector2d(u, run.v))) > top) continue;
-      d[u] = static_cast<float>(z);
+      // A floor pixel whose ray meets an object's top first sees that top
+      // (mapping/object_top.h): camera z on the top, still labelled ground.
+      double zz = z;
+      if (!tops.empty() && landmarks[id].label == PlaneLabel::kGround) {
+        const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(u, run.v));
+        if (const auto s_top = hit_object_top(tops, T.translation(), T.rotation() * ray); s_top && *s_top < z) zz = *s_top;
+      }
+      d[u] = static_cast<float>(zz);
       l[u] = static_cast<std::uint8_t>(landmarks[id].label);
       pi[u] = static_cast<short>(run.landmark);
     }

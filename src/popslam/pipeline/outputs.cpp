@@ -7,6 +7,7 @@
 
 #include "popslam/core/error.h"
 #include "popslam/eval/error_stats.h"
+#include "popslam/mapping/object_top.h"
 
 namespace popslam {
 
@@ -78,11 +79,20 @@ void write_planes_json(const std::string& path, const std::vector<Landmark>& lan
                    {"d", p.offset()},
                    {"polygon", poly},
                    {"top_height", L.top_height},
+                   {"top_group", L.top_group},
                    {"observations", L.observations},
                    {"first_keyframe", L.first_seen},
                    {"last_keyframe", L.last_seen}});
   }
-  nlohmann::json root = {{"frame", "world (z up, floor z = 0); plane n.X + d = 0"}, {"planes", arr}};
+  // Object tops: each rectangle's corners at its height (mapping/object_top.h).
+  nlohmann::json tops = nlohmann::json::array();
+  for (const ObjectTop& t : object_tops(landmarks)) {
+    nlohmann::json corners = nlohmann::json::array();
+    for (const Eigen::Vector3d& X : t.corners()) corners.push_back({X.x(), X.y(), X.z()});
+    tops.push_back({{"height", t.height}, {"polygon", corners}});
+  }
+  nlohmann::json root = {
+      {"frame", "world (z up, floor z = 0); plane n.X + d = 0"}, {"planes", arr}, {"object_tops", tops}};
   auto os = open_out(path);
   os << root.dump(1) << "\n";
 }

@@ -3,7 +3,9 @@
 //  trajectory.txt  TUM, camera-to-world, one line per keyframe
 //  planes.json     every landmark: id, label, world plane (n, d), 3D polygon,
 //                  top_height (an object face's estimated top, 0 = none),
-//                  observations
+//                  top_group (faces sharing that top: one object; -1 = none),
+//                  observations; object_tops: each object's top rectangle
+//                  (mapping/object_top.h)
 //  cloud.ply       dense coloured semantic model (binary little-endian PLY)
 //  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map
 //  topdown.png     walls and trajectory from above (pipeline/topdown_plot.h)

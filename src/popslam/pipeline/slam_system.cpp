@@ -12,6 +12,7 @@
 
 #include "popslam/core/error.h"
 #include "popslam/direct/feature_matching.h"
+#include "popslam/mapping/object_top.h"
 #include "popslam/pipeline/map_depth.h"
 #include "popslam/popup/plane_render.h"
 #include "popslam/popup/popup.h"
@@ -1141,9 +1142,13 @@ SlamOutput SlamSystem::finish() {
   // the object (TUM cabinet keyframe 22: 1.2 m too near on 5 % of the image).
   for (Landmark& L : out.landmarks)
     if (L.label == PlaneLabel::kWall && static_cast<std::size_t>(L.id) < m.graph_plane.size())
-      if (const auto top = m.graph.top_height(m.graph_plane[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top))
+      if (const auto top = m.graph.top_height(m.graph_plane[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top)) {
         L.top_height = *top;
-  // Dense model: each keyframe's pop-up pixels on the optimised planes.
+        if (m.opt.object_tops) L.top_group = m.graph.top_group(m.graph_plane[static_cast<std::size_t>(L.id)]);
+      }
+  // Dense model: each keyframe's pop-up pixels on the optimised planes, a
+  // floor pixel on the object top that hides the floor (as in the depth).
+  const std::vector<ObjectTop> tops = object_tops(out.landmarks);
   for (const KeyframeData& kf : m.kfs) {
     const SE3 T = m.graph.pose(kf.pose);
     // Each landmark's plane in this camera, computed once per keyframe.
@@ -1159,8 +1164,10 @@ SlamOutput SlamSystem::finish() {
       const Eigen::Vector3d ray = m.cam.ray(Eigen::Vector2d(s.u, s.v));
       const double den = n.dot(ray);
       if (std::abs(den) < 1e-9) continue;
-      const double z = -d / den;
+      double z = -d / den;
       if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
+      if (L.label == PlaneLabel::kGround && !tops.empty())
+        if (const auto s_top = hit_object_top(tops, T.translation(), T.rotation() * ray); s_top && *s_top < z) z = *s_top;
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
       if (L.top_height > 0 && X.z() > L.top_height) continue;
@@ -1198,6 +1205,16 @@ std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmark
     p.label = L.label;
     p.plane_world = L.plane_world;
     p.polygon_world = L.polygon_world;
+    p.good = true;
+    out.push_back(std::move(p));
+  }
+  // Object tops (mapping/object_top.h), labelled ground: the label set has
+  // no horizontal surface above the floor.
+  for (const ObjectTop& t : object_tops(landmarks)) {
+    PoppedPlane p;
+    p.label = PlaneLabel::kGround;
+    p.plane_world = Plane(Eigen::Vector4d(0, 0, 1, -t.height));
+    for (const Eigen::Vector3d& X : t.corners()) p.polygon_world.push_back(X);
     p.good = true;
     out.push_back(std::move(p));
   }
