@@ -97,13 +97,13 @@ std::vector<ObjectTop> object_tops(const std::vector<Landmark>& landmarks, doubl
     // far longer than the object it bounds was mapped over drifting poses.
     for (const Landmark* L : faces) {
       const Eigen::Vector3d n = L->plane_world.normal();
-      const Eigen::Vector2d along(-n.y(), n.x());
+      const Eigen::Vector2d along = Eigen::Vector2d(-n.y(), n.x()).normalized();
       double a0 = std::numeric_limits<double>::infinity(), a1 = -a0;
       for (const Eigen::Vector3d& X : L->polygon_world) {
-        const double a = Eigen::Vector2d(X.x(), X.y()).dot(along.normalized());
+        const double a = Eigen::Vector2d(X.x(), X.y()).dot(along);
         a0 = std::min(a0, a), a1 = std::max(a1, a);
       }
-      const bool along_u = std::abs(along.normalized().dot(t.axis_u)) >= std::abs(along.normalized().dot(t.axis_v));
+      const bool along_u = std::abs(along.dot(t.axis_u)) >= std::abs(along.dot(t.axis_v));
       const double side_len = along_u ? t.u1 - t.u0 : t.v1 - t.v0;
       if (a1 - a0 > kMaxFaceGrowth * side_len) consistent = false;
     }

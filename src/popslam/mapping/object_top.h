@@ -5,8 +5,9 @@
 // a colour floor test and is popped on the floor, 0.57 m too low (1.3-2 m too
 // far at TUM cabinet keyframes 13, 14, 53). A floor pixel whose ray meets the
 // object's top rectangle before the floor cannot see the floor: the top hides
-// it. The rectangle spans the faces' extents in the frame of their normals,
-// so it needs faces of two directions (one face bounds no depth).
+// it. The rectangle lies in the frame of the faces' normals, between each
+// axis's two opposite sides (or one side and the faces' extent), so it needs
+// faces of two directions: one face bounds no depth.
 #include <Eigen/Core>
 #include <array>
 #include <optional>
