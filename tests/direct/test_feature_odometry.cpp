@@ -104,7 +104,9 @@ TEST(FeatureOdometry, SearchByProjectionGivesMorePosesAndMoreInliers) {
     const SE3 gt = a.T_world_cam_gt->inverse() * *b.T_world_cam_gt;
     score(tp, estimate_odometry(cam, fa, za, fb, matches, plain), gt);
     const OdometryEstimate eg = estimate_odometry(cam, fa, za, fb, matches, guided);
-    if (eg.ok && eg.guided) EXPECT_GE(eg.guided_matches, eg.inliers);
+    if (eg.ok && eg.guided) {
+      EXPECT_GE(eg.guided_matches, eg.inliers);
+    }
     score(tg, eg, gt);
   }
   auto median = [](std::vector<double> v) {
