@@ -6,6 +6,7 @@
 #include <numeric>
 #include <random>
 
+#include "popslam/core/order_statistics.h"
 #include "popslam/io/image_io.h"
 
 namespace popslam {
@@ -279,12 +280,8 @@ void trim_floor_mask_at_feet(cv::Mat& mask, const cv::Mat& depth, const Camera& 
         height.push_back(floor_cam.signed_distance(q));
       }
       if (dist.empty()) continue;
-      const auto median = [](std::vector<double>& x) {
-        std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
-        return x[x.size() / 2];
-      };
-      if (!(median(height) < max_foot_height)) continue;
-      const double reach = median(dist);
+      if (!(upper_median(height) < max_foot_height)) continue;
+      const double reach = upper_median(dist);
       // A run pixel is the occluder's when its ray meets the floor plane
       // beyond the reach and its own GT point is not nearer than the reach
       // (by twice the Kinect axial noise): with the plane alone, a floor plane

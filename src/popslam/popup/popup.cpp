@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/core/order_statistics.h"
 #include "popslam/lines/edge_selection.h"
 #include "popslam/popup/plane_render.h"
 
@@ -339,8 +340,7 @@ std::optional<double> object_top_height(const Camera& cam, const SE3& T, const P
   }
   if (columns == 0 || tops.size() < opt.object_min_fraction * columns) return std::nullopt;
   const std::size_t k = static_cast<std::size_t>(std::floor(opt.object_height_quantile * (tops.size() - 1)));
-  std::nth_element(tops.begin(), tops.begin() + static_cast<long>(k), tops.end());
-  const double top = tops[k];
+  const double top = kth_smallest(tops, k);
   if (top < opt.min_object_height || top >= H) return std::nullopt;
   return top;
 }
@@ -438,11 +438,7 @@ LineSegment refine_edge_to_mask(const LineSegment& e_in, const cv::Mat& mask, co
   }
   if (2 * (off_l.size() + off_r.size()) < static_cast<std::size_t>(columns) || off_l.empty() || off_r.empty())
     return e_in;
-  const auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  const double ol = median(off_l), orr = median(off_r);
+  const double ol = upper_median(off_l), orr = upper_median(off_r);
   // The mask locates its boundary between two rows: offsets below a pixel
   // are within its resolution, the line is the better estimate there.
   if (std::max(std::abs(ol), std::abs(orr)) < 1.0) return e_in;
@@ -1222,8 +1218,7 @@ std::optional<double> estimate_ceiling_height(const Camera& cam, const SE3& T, c
     }
   }
   if (h.empty()) return std::nullopt;
-  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-  return h[h.size() / 2];
+  return upper_median(h);
 }
 
 std::vector<PoppedPlane> re_pop_up(const std::vector<PoppedPlane>& planes, const Camera& cam, const SE3& T,
