@@ -813,7 +813,8 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
 // top, and those pixels go onto it. Measured: keyframe 13 0.122 -> 0.060 m
 // mean abs error (89.0 -> 93.8 % within 0.1 m), the whole map 5.58 -> 5.37
 // cm, 89.5 -> 89.7 %; the trajectory is the same to the bit (outputs only).
-// Bounds halfway; planes.json lists the one top, its height the faces'.
+// Bounds halfway (the map's gain as a difference); planes.json lists the one
+// top, its height the faces'.
 TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_object_tops";
   std::filesystem::remove_all(root);
@@ -845,8 +846,9 @@ TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
   EXPECT_EQ(trajectory[true], trajectory[false]);
   EXPECT_LT(kf13_error[true], 0.091) << "without " << kf13_error[false] << " m";
   EXPECT_GT(kf13_error[false], 0.091);
-  EXPECT_LT(map_error[true], 0.0548) << "without " << map_error[false] << " m";
-  EXPECT_GT(map_error[false], 0.0548);
+  // The whole map gains 2.1 mm: at least half of it, whatever else moves the map.
+  EXPECT_GT(map_error[false] - map_error[true], 0.00105) << "with " << map_error[true] << " m, without "
+                                                         << map_error[false] << " m";
 }
 
 // Loop closure by proximity (SlamOptions::loop_closure): TUM cabinet, every
