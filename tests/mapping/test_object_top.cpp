@@ -59,14 +59,34 @@ TEST(ObjectTop, BoxTopLiesBetweenOppositeFaces) {
   EXPECT_DOUBLE_EQ(tops[0].height, 0.56);
 }
 
-// Two faces of two directions (a corner: the front y = 2 and the side
-// x = 1.8): along each axis from the known side to the other face's extent;
-// the hull grown past the corner (0.2 m) is outside the object and cut.
-TEST(ObjectTop, CornerRunsFromEachSideToTheOtherFacesExtent) {
-  const std::vector<Landmark> b = box(0.2);
-  const std::vector<ObjectTop> tops = object_tops({b[0], b[1]});
+// A corner alone (the front y = 2 and the side x = 1.8) gives no top: a
+// folded panel seen from its ridge looks the same and has nothing behind.
+// With the other side (x = 1) too, along x the object runs between the two
+// sides and along y from the front to the sides' extent; the hulls grown
+// past the corners (0.1 m) are cut along x.
+TEST(ObjectTop, ThreeFacesBoundTheDepthByTheSidesExtent) {
+  const std::vector<Landmark> b = box(0.1);
+  EXPECT_TRUE(object_tops({b[0], b[1]}).empty());
+  const std::vector<ObjectTop> tops = object_tops({b[0], b[1], b[3]});
   ASSERT_EQ(tops.size(), 1u);
-  expect_extent(tops[0], 0.8, 1.8, 2.0, 2.6);
+  expect_extent(tops[0], 1.0, 1.8, 2.0, 2.5);
+}
+
+// Faces that enclose nothing. A zigzag panel (the synthetic room preset's,
+// normals away from the camera at y < 3): its ridge alone is a corner, and
+// with the next fold its two parallel faces stand 0.96 m apart on one side.
+// Two low walls seen from between them face away from each other.
+TEST(ObjectTop, FoldedPanelAndPassageAreNoObjects) {
+  const Eigen::Vector3d na = Eigen::Vector3d(-0.6, 0.8, 0), nb(0.6, 0.8, 0);
+  const std::vector<Landmark> zig = {face(0, {1.8, 3.3}, {2.6, 3.9}, na, 1.0, 4),
+                                     face(1, {2.6, 3.9}, {3.4, 3.3}, nb, 1.0, 4),
+                                     face(2, {3.4, 3.3}, {4.2, 3.9}, na, 1.0, 4)};
+  EXPECT_TRUE(object_tops({zig[1], zig[2]}).empty());
+  EXPECT_TRUE(object_tops(zig).empty());
+  const std::vector<Landmark> passage = {face(0, {0, 0}, {0, 2}, {-1, 0, 0}, 0.7, 4),
+                                         face(1, {1, 0}, {1, 2}, {1, 0, 0}, 0.7, 4),
+                                         face(2, {0, 2.5}, {1, 2.5}, {0, 1, 0}, 0.7, 4)};
+  EXPECT_TRUE(object_tops(passage).empty());
 }
 
 // One face mapped twice, 0.3 m apart (drift): the object's extent is not

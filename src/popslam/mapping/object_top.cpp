@@ -93,6 +93,11 @@ std::vector<ObjectTop> object_tops(const std::vector<Landmark>& landmarks, doubl
     };
     bounds(side[0], side[1], hu0, hu1, t.u0, t.u1);
     bounds(side[2], side[3], hv0, hv1, t.v0, t.v1);
+    // Two sides facing each other bound the object along one axis at least:
+    // a corner alone (two faces) is as much a folded panel seen from its
+    // ridge, whose "depth" behind the faces is empty.
+    const bool opposite = (!side[0].empty() && !side[1].empty()) || (!side[2].empty() && !side[3].empty());
+    if (!opposite) consistent = false;
     // Each face's extent against the rectangle's side along it: a face
     // far longer than the object it bounds was mapped over drifting poses.
     for (const Landmark* L : faces) {

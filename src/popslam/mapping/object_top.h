@@ -27,10 +27,12 @@ struct ObjectTop {
 
 /// One rectangle per top group (Landmark::top_group) of wall landmarks with a
 /// top height, whose faces' horizontal normals span two directions at least
-/// min_angle_deg apart; faces without a polygon do not count. A group gives
-/// none where its map drifted: faces of one side 0.1 m apart (one face
-/// mapped twice), opposite sides within 5 cm, or a face 1.5 x longer than
-/// the object's side along it.
+/// min_angle_deg apart and that has two faces facing each other (a corner
+/// alone could be a folded panel); faces without a polygon do not count. A
+/// group gives none where its map drifted: faces of one side 0.1 m apart
+/// (one face mapped twice), opposite sides within 5 cm (or facing away from
+/// each other: nothing between them), or a face 1.5 x longer than the
+/// object's side along it.
 std::vector<ObjectTop> object_tops(const std::vector<Landmark>& landmarks, double min_angle_deg = 45.0);
 
 /// The ray parameter s > 0 at which C + s r (world, r need not be unit)
