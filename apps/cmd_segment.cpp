@@ -98,12 +98,12 @@ void add_segment_command(CLI::App& app) {
       const ClassicalSegmenterOptions classical = opt.classical;
       const int bins = a->oracle_bins;
       const bool colour = opt.backend == "colour-oracle";
-      const auto oracle = [&](const SegmentationSample& smp) {
+      const auto oracle_mask = [&](const SegmentationSample& smp) {
         const cv::Mat labels = oracle_labels(smp.gt, smp.valid);
         if (colour) return colour_oracle_mask(smp.bgr, labels, bins);
         return segment_floor_classical(smp.bgr, classical, smp.hints.camera, smp.hints.T_world_cam, labels).mask;
       };
-      const SegmentationScore s = evaluate_segmentation(oracle, samples, p.filename().string(), on_frame);
+      const SegmentationScore s = evaluate_segmentation(oracle_mask, samples, p.filename().string(), on_frame);
       std::cout << segmentation_report(s, colour ? "colour-oracle-" + std::to_string(bins) : opt.backend, a->json);
       return;
     }

@@ -33,17 +33,20 @@ cv::Mat colour_oracle_mask(const cv::Mat& bgr, const cv::Mat& labels, int bins) 
   const auto bin_of = [bins](const cv::Vec3b& p) {
     return ((p[0] * bins / 256) * bins + p[1] * bins / 256) * bins + p[2] * bins / 256;
   };
+  // Each pixel's bin, once: the histograms and the labelling both read it.
+  std::vector<int> bin(lab.total());
   std::vector<long> ground(static_cast<size_t>(bins) * bins * bins, 0), other(ground.size(), 0);
   for (int v = 0; v < lab.rows; ++v)
     for (int u = 0; u < lab.cols; ++u) {
+      const int k = bin[static_cast<size_t>(v) * lab.cols + u] = bin_of(lab.at<cv::Vec3b>(v, u));
       const uchar l = labels.at<uchar>(v, u);
-      if (l == 255) ++ground[bin_of(lab.at<cv::Vec3b>(v, u))];
-      if (l == 0) ++other[bin_of(lab.at<cv::Vec3b>(v, u))];
+      if (l == 255) ++ground[k];
+      if (l == 0) ++other[k];
     }
   cv::Mat out(bgr.size(), CV_8UC1, cv::Scalar(0));
   for (int v = 0; v < lab.rows; ++v)
     for (int u = 0; u < lab.cols; ++u) {
-      const int k = bin_of(lab.at<cv::Vec3b>(v, u));
+      const int k = bin[static_cast<size_t>(v) * lab.cols + u];
       if (ground[k] > other[k]) out.at<uchar>(v, u) = 255;
     }
   return out;
