@@ -62,6 +62,22 @@ backward_rotation_min_inliers: 100
 backward_rotation_drops_vp: true
 # odometry = features: also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within vp_rotation_agree_deg (0 = off)
 odometry_skip_keyframes: 1
+# odometry = features: loop closure by proximity: a keyframe whose predicted pose is near an older keyframe's estimate (loop_*) runs the feature odometry against that keyframe's features and pop-up depth; where it agrees with the prediction it is one more odometry factor, and the graph is solved in batch (keeps every keyframe's features)
+loop_closure: true
+# loop candidates lie at least this far back along the estimated path (a camera hovering over one spot, as ICL kt3's 0.3 m, revisits without closing a loop) [m]
+loop_min_path: 2
+# ... their camera centre within this distance of the predicted one [m]
+loop_max_distance: 1
+# ... and their optical axis within this angle of the predicted one [deg]
+loop_max_angle_deg: 30
+# the nearest this many candidates are tried per keyframe
+loop_candidates: 2
+# the ratio test of a loop's descriptor matches (features.ratio between consecutive keyframes): across a loop's change of viewpoint the second-best match is close more often
+loop_ratio: 0.90000000000000002
+# a loop odometry needs this many PnP inliers (and features.min_inliers)
+loop_min_inliers: 25
+# ... and must put the camera within this fraction of the path since the candidate from the prediction (the drift grows with the path; rotation within vp_rotation_agree_deg)
+loop_max_correction: 0.14999999999999999
 # odometry = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)
 odometry_depth: keyframe
 # odometry = features: where the feature odometry fails, align the previous keyframe's image and pop-up depth to this image directly (direct/photometric_alignment.h), from the prediction
@@ -112,6 +128,10 @@ top_edge_shared: true
 wall_vertical_sigma_deg: 1
 # cloud.ply colour: label | plane | image
 cloud_color: label
+# outputs: a floor pixel whose ray meets the top of a mapped object (faces of two directions sharing one top height) before the floor is put on that top, still labelled ground (depth, labels, cloud; with depth_output map the tops are rendered): a cabinet's top seen from above passes the floor's colour test
+object_tops: true
+# odometry = features: a floor feature whose ray meets the top of a mapped object (mapping/object_top.h, at the current estimate) before the floor takes the top's depth (off: the floor's, twice too far on a cabinet top seen from above)
+odometry_object_tops: true
 # OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)
 depth_output: keyframe
 # a frame that comes with a ground mask uses it instead of the segmenter

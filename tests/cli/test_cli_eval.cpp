@@ -184,5 +184,15 @@ TEST(CliEval, RpeHelpDocumentsPairSelection) {
   EXPECT_NE(r.out.find("(P_j^-1 P_i)^-1 (Q_j^-1 Q_i)"), std::string::npos) << r.out;
 }
 
+// The shipped configs/default.yaml (the README's list of every option) is
+// what `popslam config --defaults` prints: options added without it drift
+// out of the documented file (loop_closure and object_tops had).
+TEST(CliConfig, ShippedDefaultsFileMatchesTheBinary) {
+  const CliRun r = run("config --defaults");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, slurp(fs::path(POPSLAM_SOURCE_DIR) / "configs" / "default.yaml"))
+      << "regenerate it: popslam config --defaults > configs/default.yaml";
+}
+
 }  // namespace
 }  // namespace popslam

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
@@ -26,6 +27,7 @@
 #include "popslam/pipeline/run_sequence.h"
 #include "popslam/pipeline/slam_system.h"
 #include "popslam/pipeline/topdown_plot.h"
+#include "popslam/segment/ground_segmenter.h"
 #include "popslam/synth/synth_sequence.h"
 
 using namespace popslam;
@@ -1007,6 +1009,125 @@ TEST(TopdownPlot, DrawsTrajectoriesAndWallFootprintsToScale) {
   far.id = 4, far.plane_world = Plane(Eigen::Vector3d(0, 1, 0), -100.0);
   far.polygon_world = {{0, 100, 0}, {2, 100, 0}, {2, 100, 2.5}, {0, 100, 2.5}};
   EXPECT_NEAR(render_topdown(est, gt, {wall, far}).px_per_m, p.px_per_m, 1e-9);
+}
+
+// Floor features on an object's top (odometry_object_tops): a box x in
+// [1, 1.8], y in [2, 2.4], 0.56 m high, seen from 1.5 m. A floor keypoint
+// whose ray meets the top takes the top's camera-z depth (exact: ray-plane);
+// one beside the box, one not on the floor and one without depth keep theirs.
+TEST(MapDepth, FloorFeaturesOnAnObjectTopTakeTheTopsDepth) {
+  const Camera cam(500, 500, 319.5, 239.5, 640, 480);
+  // Looking along +y, pitched down 30 deg, 1.5 m above the floor at the origin.
+  const double a = 30 * M_PI / 180;
+  const SE3 T = pose_from_up(Eigen::Vector3d(0, -std::cos(a), -std::sin(a)), 1.5);
+  ObjectTop top;
+  top.axis_u = Eigen::Vector2d(1, 0), top.axis_v = Eigen::Vector2d(0, 1);
+  top.u0 = 1, top.u1 = 1.8, top.v0 = 2, top.v1 = 2.4, top.height = 0.56;
+  FeatureFrame f;
+  std::vector<double> depth;
+  auto add = [&](const Eigen::Vector3d& Xw, const Eigen::Vector3d& floor_hit) {
+    const Eigen::Vector3d Xc = T.inverse() * Xw;
+    const Eigen::Vector2d uv = *cam.project(Xc);
+    f.keypoints.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 7.f);
+    depth.push_back((T.inverse() * floor_hit).z());  // the floor's depth along the same ray, as popped
+    return Xc.z();
+  };
+  // The ray through a top point meets the floor further on: C + s (X - C), z = 0.
+  const Eigen::Vector3d C = T.translation();
+  auto floor_behind = [&](const Eigen::Vector3d& X) { return Eigen::Vector3d(C + (C.z() / (C.z() - X.z())) * (X - C)); };
+  const Eigen::Vector3d on_top(1.4, 2.2, 0.56), also_on_top(1.2, 2.3, 0.56);
+  const double z_top = add(on_top, floor_behind(on_top));
+  add(Eigen::Vector3d(0.5, 2.2, 0), Eigen::Vector3d(0.5, 2.2, 0));  // floor beside the box
+  add(also_on_top, floor_behind(also_on_top));                      // not labelled floor
+  add(on_top, floor_behind(on_top));                                // no depth
+  depth[3] = 0;
+  const std::vector<double> before = depth;
+  const std::vector<char> on_floor = {1, 1, 0, 1};
+  EXPECT_EQ(floor_depth_onto_tops(cam, T, {top}, f, on_floor, depth), 1);
+  EXPECT_NEAR(depth[0], z_top, 1e-4);  // float keypoints: the ray misses the point by ~1e-5 px
+  EXPECT_GT(before[0] - z_top, 0.5);  // the floor put it over half a metre too far
+  EXPECT_EQ(depth[1], before[1]);
+  EXPECT_EQ(depth[2], before[2]);
+  EXPECT_EQ(depth[3], 0.0);
+  EXPECT_EQ(floor_depth_onto_tops(cam, T, {}, f, on_floor, depth), 0);
+}
+
+// Real data: TUM cabinet keyframe 13 looks down on the cabinet's lit top,
+// which the classical segmentation takes for floor. Its top, fitted to the
+// GT depth at the GT pose (points 0.50-0.62 m high; the top is at 0.561 m),
+// puts those floor features at their GT depth: measured 192 features, the
+// floor's depth 2.11x theirs (median), the top's 0.4 % off (median). Bounds:
+// half the count; 1.5x (a floor point 0.56 m below a camera 1.1 m up is ~2x
+// as far as the top point on its ray); 2 % (the Kinect depth's noise at
+// 1-1.5 m is ~1 %, and the rectangle is fitted to that depth).
+TEST(MapDepth, CabinetTopFeaturesTakeTheTopsDepth) {
+  const Sequence seq = read_sequence(std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes");
+  ASSERT_GT(seq.frames.size(), 13u);
+  const auto& fr = seq.frames[13];
+  const Camera cam = load_camera("tum-fr3");
+  const SE3 T = *fr.T_world_cam_gt;
+  const cv::Mat bgr = load_rgb(fr.rgb_path);
+  const cv::Mat gt = load_depth(fr.depth_path);
+  // The top from the GT depth: its points' principal axes and 1-99 % extents.
+  std::vector<Eigen::Vector3d> pts;
+  for (int v = 0; v < gt.rows; v += 2)
+    for (int u = 0; u < gt.cols; u += 2)
+      if (const float z = gt.at<float>(v, u); z > 0) {
+        const Eigen::Vector3d X = T * cam.back_project(Eigen::Vector2d(u, v), z);
+        if (X.z() > 0.50 && X.z() < 0.62) pts.push_back(X);
+      }
+  ASSERT_GT(pts.size(), 1000u);
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& X : pts) mean += X.head<2>() / static_cast<double>(pts.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& X : pts) cov += (X.head<2>() - mean) * (X.head<2>() - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  ObjectTop top;
+  top.axis_u = es.eigenvectors().col(1), top.axis_v = es.eigenvectors().col(0);
+  std::vector<double> us, vs, zs;
+  for (const auto& X : pts) us.push_back(X.head<2>().dot(top.axis_u)), vs.push_back(X.head<2>().dot(top.axis_v)), zs.push_back(X.z());
+  auto quantile = [](std::vector<double> x, double q) {
+    std::nth_element(x.begin(), x.begin() + static_cast<long>(q * (x.size() - 1)), x.end());
+    return x[static_cast<std::size_t>(q * (x.size() - 1))];
+  };
+  top.u0 = quantile(us, 0.01), top.u1 = quantile(us, 0.99), top.v0 = quantile(vs, 0.01), top.v1 = quantile(vs, 0.99);
+  top.height = quantile(zs, 0.5);
+  EXPECT_NEAR(top.height, 0.561, 0.02);
+  // Floor features as the SLAM sees them: classical floor mask, floor depth.
+  const FeatureFrame f = extract_features(bgr, FeatureOdometryOptions{});
+  SegmentationHints hints;
+  hints.camera = cam, hints.T_world_cam = T;
+  const SegmentationResult seg = make_ground_segmenter(SegmentOptions{})->segment(bgr, hints);
+  ASSERT_TRUE(seg.ok);
+  std::vector<char> on_floor(f.keypoints.size(), 0);
+  std::vector<double> depth(f.keypoints.size(), 0.0);
+  const Plane floor_cam = Plane(Eigen::Vector3d::UnitZ(), 0.0).transformed_to(T);
+  for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
+    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+    if (u < 0 || v < 0 || u >= seg.mask.cols || v >= seg.mask.rows || !seg.mask.at<std::uint8_t>(v, u)) continue;
+    const Eigen::Vector3d r = cam.ray(Eigen::Vector2d(f.keypoints[i].pt.x, f.keypoints[i].pt.y));
+    const double z = -floor_cam.offset() / floor_cam.normal().dot(r);
+    if (!(z > 0)) continue;  // the floor is not ahead along this ray
+    on_floor[i] = 1;
+    depth[i] = z;
+  }
+  const std::vector<double> before = depth;
+  const int moved = floor_depth_onto_tops(cam, T, {top}, f, on_floor, depth);
+  std::vector<double> ratio_floor, err_top;
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    if (depth[i] == before[i]) continue;
+    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+    const float z = gt.at<float>(v, u);
+    if (!(z > 0)) continue;
+    ratio_floor.push_back(before[i] / z);
+    err_top.push_back(std::abs(depth[i] - z) / z);
+  }
+  std::printf("cabinet keyframe 13: %d floor features onto the top, floor depth %.2fx the GT (median), top %.1f %% off\n", moved,
+              quantile(ratio_floor, 0.5), 100 * quantile(err_top, 0.5));
+  EXPECT_GE(moved, 96);
+  ASSERT_GE(err_top.size(), 80u);
+  EXPECT_GT(quantile(ratio_floor, 0.5), 1.5);
+  EXPECT_LT(quantile(err_top, 0.5), 0.02);
 }
 
 // Feature depth from the map (odometry_map_depth_fallback): a keypoint without

@@ -30,4 +30,20 @@ int fill_depth_from_map(const Camera& cam, const SE3& T_world_cam, const std::ve
   return added;
 }
 
+int floor_depth_onto_tops(const Camera& cam, const SE3& T_world_cam, const std::vector<ObjectTop>& tops,
+                          const FeatureFrame& frame, const std::vector<char>& on_floor, std::vector<double>& depth) {
+  if (tops.empty()) return 0;
+  int moved = 0;
+  for (std::size_t i = 0; i < frame.keypoints.size() && i < depth.size() && i < on_floor.size(); ++i) {
+    if (!on_floor[i] || !(depth[i] > 0)) continue;
+    const cv::Point2f& uv = frame.keypoints[i].pt;
+    const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(uv.x, uv.y));  // camera z = 1: s is the camera-z depth
+    if (const auto s = hit_object_top(tops, T_world_cam.translation(), T_world_cam.rotation() * ray); s && *s < depth[i]) {
+      depth[i] = *s;
+      ++moved;
+    }
+  }
+  return moved;
+}
+
 }  // namespace popslam

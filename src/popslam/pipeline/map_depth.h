@@ -11,6 +11,7 @@
 #include "popslam/direct/feature_odometry.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/se3.h"
+#include "popslam/mapping/object_top.h"
 #include "popslam/popup/popup_model.h"
 
 namespace popslam {
@@ -22,5 +23,14 @@ namespace popslam {
 /// keypoints got a depth.
 int fill_depth_from_map(const Camera& cam, const SE3& T_world_cam, const std::vector<PoppedPlane>& planes,
                         const FeatureFrame& frame, double max_depth, double near_clip, std::vector<double>& depth);
+
+/// A floor keypoint (on_floor[i], depth[i] > 0: on the floor plane) whose ray
+/// from T_world_cam meets one of tops (mapping/object_top.h) nearer than its
+/// depth lies on that top, and takes the top's camera-z depth: the pop-up has
+/// no label for a horizontal surface above the floor, so a cabinet's top seen
+/// from above is popped on the floor (TUM cabinet keyframes 13-14: 150-190 of
+/// ~500 floor features, twice too far). Returns how many keypoints moved.
+int floor_depth_onto_tops(const Camera& cam, const SE3& T_world_cam, const std::vector<ObjectTop>& tops,
+                          const FeatureFrame& frame, const std::vector<char>& on_floor, std::vector<double>& depth);
 
 }  // namespace popslam

@@ -253,6 +253,9 @@ struct SlamSystem::Impl {
     double top;
   };
   std::map<PlaneId, std::vector<PendingTop>> pending_tops;
+  // The objects' tops at the estimate before this keyframe's odometry
+  // (odometry_object_tops): every odometry of the keyframe uses them.
+  std::vector<ObjectTop> odometry_tops;
   // The rotation about the world z nearest (chordal) to M, when
   // manhattan_vertical_is_world_up: Rz(psi) maximising trace(Rz^T M).
   // Without it the frame's vertical is the first keyframe's vanishing
@@ -472,6 +475,61 @@ struct SlamSystem::Impl {
     return out;
   }
 
+  // The map's landmarks with each face's estimated top height and, with
+  // groups, the top variable it shares: what object_tops() needs.
+  std::vector<Landmark> landmarks_with_tops(bool groups) const {
+    std::vector<Landmark> out = map.landmarks();
+    for (Landmark& L : out)
+      if (L.label == PlaneLabel::kWall && static_cast<std::size_t>(L.id) < graph_plane.size())
+        if (const auto top = graph.top_height(graph_plane[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top)) {
+          L.top_height = *top;
+          if (groups) L.top_group = graph.top_group(graph_plane[static_cast<std::size_t>(L.id)]);
+        }
+    return out;
+  }
+
+  // The objects' tops at the current estimate. The map's face extents are
+  // hulls of every observation at the poses of its time and over-grow as the
+  // poses drift (object_tops then refuses the object); those of the faces
+  // with a top are rebuilt from the keyframes' re-popped polygons, as
+  // rebuild_extents does for the outputs.
+  std::vector<ObjectTop> current_object_tops() const {
+    std::vector<Landmark> L = landmarks_with_tops(true);
+    std::vector<int> fresh_id(L.size(), -1);
+    LandmarkMap fresh;
+    for (std::size_t k = 0; k < kfs.size(); ++k)
+      for (std::size_t i = 0; i < kfs[k].planes.size() && i < kfs[k].landmark.size(); ++i) {
+        const int id = kfs[k].landmark[i];
+        if (id < 0 || static_cast<std::size_t>(id) >= L.size() || L[static_cast<std::size_t>(id)].top_group < 0) continue;
+        std::vector<Eigen::Vector3d> poly;
+        for (const auto& X : kfs[k].planes[i].polygon_world) poly.push_back(project_onto(L[static_cast<std::size_t>(id)].plane_world, X));
+        int& f = fresh_id[static_cast<std::size_t>(id)];
+        if (f < 0)
+          f = fresh.add(L[static_cast<std::size_t>(id)].label, L[static_cast<std::size_t>(id)].plane_world, poly, static_cast<int>(k));
+        else
+          fresh.observe(f, poly, static_cast<int>(k));
+      }
+    for (std::size_t id = 0; id < L.size(); ++id)
+      if (fresh_id[id] >= 0) L[id].polygon_world = fresh.at(fresh_id[id]).polygon_world;
+    return object_tops(L);
+  }
+
+  // Depth per feature of a keyframe for the odometry: from the planes it
+  // lies on (planes_cam); with odometry_object_tops a floor feature on a
+  // mapped object's top takes the top's depth (floor_depth_onto_tops).
+  std::vector<double> feature_depths(const KeyframeData& kd) const {
+    std::vector<double> d = plane_depths(cam, kd.features, planes_cam(kd));
+    if (odometry_tops.empty()) return d;
+    std::vector<char> on_floor(d.size(), 0);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const int p = kd.features.plane[i];
+      on_floor[i] = p >= 0 && static_cast<std::size_t>(p) < kd.planes.size() &&
+                    kd.planes[static_cast<std::size_t>(p)].label == PlaneLabel::kGround;
+    }
+    floor_depth_onto_tops(cam, graph.pose(kd.pose), odometry_tops, kd.features, on_floor, d);
+    return d;
+  }
+
   // Loop closure by proximity (loop_closure): the older keyframes nearest to
   // the predicted pose (centre within loop_max_distance, optical axes within
   // loop_max_angle_deg, at least loop_min_path back along the path) are matched
@@ -509,7 +567,7 @@ struct SlamSystem::Impl {
       const KeyframeData& kd = kfs[i];
       ++stats.loop_attempts;
       const OdometryEstimate e =
-          estimate_odometry(cam, kd.features, plane_depths(cam, kd.features, planes_cam(kd)), cur, fo);
+          estimate_odometry(cam, kd.features, feature_depths(kd), cur, fo);
       double dt = 0, dr = 0;
       bool taken = false;
       if (e.ok) {
@@ -610,11 +668,12 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   std::vector<std::pair<PoseId, OdometryEstimate>> odo_skip;  // from keyframes before the previous one (odometry_skip_keyframes)
   if (m.opt.odometry == "features" && !gray.empty()) {
     features = extract_features(gray, m.opt.features);
+    if (m.opt.odometry_object_tops && k > 0) m.odometry_tops = m.current_object_tops();
     if (k > 0) {
       const KeyframeData& prev = m.kfs.back();
       const SE3& T_world_prev = m.graph.pose(prev.pose);
       matches = match_features(prev.features, features, m.opt.features);
-      std::vector<double> prev_depth = plane_depths(m.cam, prev.features, m.planes_cam(prev));
+      std::vector<double> prev_depth = m.feature_depths(prev);
       OdometryEstimate e = estimate_odometry(m.cam, prev.features, prev_depth, features, matches, m.opt.features);
       if (!e.ok && e.with_depth < m.opt.features.min_inliers && m.opt.odometry_map_depth_fallback) {
         // The previous keyframe's own pop-up covers too few of the matches
@@ -644,7 +703,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
       for (int j = 2; j <= m.opt.odometry_skip_keyframes + 1 && j <= static_cast<int>(m.kfs.size()); ++j) {
         const KeyframeData& pp = m.kfs[m.kfs.size() - static_cast<std::size_t>(j)];
         if (pp.features.keypoints.empty()) continue;
-        const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, plane_depths(m.cam, pp.features, m.planes_cam(pp)),
+        const OdometryEstimate e2 = estimate_odometry(m.cam, pp.features, m.feature_depths(pp),
                                                       features, m.opt.features);
         if (e2.ok) odo_skip.emplace_back(pp.pose, e2);
         if (spdlog::should_log(spdlog::level::debug))  // as above: its string is built only when shown
@@ -1136,16 +1195,10 @@ SlamOutput SlamSystem::finish() {
     out.stems.push_back(kf.stem);
     out.support.push_back(kf.support);
   }
-  out.landmarks = m.map.landmarks();
   // An object face is rendered up to its estimated top: a keyframe that did
   // not find the top line popped it to full height, over what stands behind
   // the object (TUM cabinet keyframe 22: 1.2 m too near on 5 % of the image).
-  for (Landmark& L : out.landmarks)
-    if (L.label == PlaneLabel::kWall && static_cast<std::size_t>(L.id) < m.graph_plane.size())
-      if (const auto top = m.graph.top_height(m.graph_plane[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top)) {
-        L.top_height = *top;
-        if (m.opt.object_tops) L.top_group = m.graph.top_group(m.graph_plane[static_cast<std::size_t>(L.id)]);
-      }
+  out.landmarks = m.landmarks_with_tops(m.opt.object_tops);
   // Dense model: each keyframe's pop-up pixels on the optimised planes, a
   // floor pixel on the object top that hides the floor (as in the depth).
   const std::vector<ObjectTop> tops = object_tops(out.landmarks);

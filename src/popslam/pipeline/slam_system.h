@@ -148,6 +148,7 @@ struct SlamOptions {
   std::string cloud_color = "label";
   std::string depth_output = "keyframe";
   bool object_tops = true;
+  bool odometry_object_tops = true;
   bool use_masks_when_given = true;
   SegmentOptions segment;
   LineDetectorOptions lines;
@@ -250,6 +251,7 @@ struct SlamOptions {
     v("wall_vertical_sigma_deg", wall_vertical_sigma_deg, "std of the prior that a wall landmark measured by edges is vertical [deg]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("object_tops", object_tops, "outputs: a floor pixel whose ray meets the top of a mapped object (faces of two directions sharing one top height) before the floor is put on that top, still labelled ground (depth, labels, cloud; with depth_output map the tops are rendered): a cabinet's top seen from above passes the floor's colour test");
+    v("odometry_object_tops", odometry_object_tops, "odometry = features: a floor feature whose ray meets the top of a mapped object (mapping/object_top.h, at the current estimate) before the floor takes the top's depth (off: the floor's, twice too far on a cabinet top seen from above)");
     v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
     v("segment", segment, "ground segmentation (segment/)");
