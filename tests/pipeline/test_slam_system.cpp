@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "popslam/core/order_statistics.h"
 #include "popslam/core/yaml_config.h"
 #include "popslam/direct/feature_matching.h"
 #include "popslam/eval/ate.h"
@@ -1087,8 +1088,7 @@ TEST(MapDepth, CabinetTopFeaturesTakeTheTopsDepth) {
   std::vector<double> us, vs, zs;
   for (const auto& X : pts) us.push_back(X.head<2>().dot(top.axis_u)), vs.push_back(X.head<2>().dot(top.axis_v)), zs.push_back(X.z());
   auto quantile = [](std::vector<double> x, double q) {
-    std::nth_element(x.begin(), x.begin() + static_cast<long>(q * (x.size() - 1)), x.end());
-    return x[static_cast<std::size_t>(q * (x.size() - 1))];
+    return kth_smallest(x, static_cast<std::size_t>(q * static_cast<double>(x.size() - 1)));
   };
   top.u0 = quantile(us, 0.01), top.u1 = quantile(us, 0.99), top.v0 = quantile(vs, 0.01), top.v1 = quantile(vs, 0.99);
   top.height = quantile(zs, 0.5);
