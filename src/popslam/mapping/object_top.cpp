@@ -134,4 +134,11 @@ std::optional<double> hit_object_top(const std::vector<ObjectTop>& tops, const E
   return best;
 }
 
+double floor_depth_before_tops(const std::vector<ObjectTop>& tops, const SE3& T_world_cam, const Eigen::Vector3d& ray_cam,
+                               double z) {
+  // ray_cam has camera z = 1, so the world ray's parameter is the camera-z depth.
+  const auto s = hit_object_top(tops, T_world_cam.translation(), T_world_cam.rotation() * ray_cam);
+  return s && *s < z ? *s : z;
+}
+
 }  // namespace popslam

@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "popslam/geometry/se3.h"
 #include "popslam/mapping/landmark_map.h"
 
 namespace popslam {
@@ -39,5 +40,10 @@ std::vector<ObjectTop> object_tops(const std::vector<Landmark>& landmarks, doubl
 /// meets the nearest top, from above, inside its rectangle; nullopt if none.
 std::optional<double> hit_object_top(const std::vector<ObjectTop>& tops, const Eigen::Vector3d& C,
                                      const Eigen::Vector3d& r);
+
+/// The camera-z depth z of a floor point on the camera ray ray_cam (z = 1)
+/// from T_world_cam, or that of the nearest top the ray meets before it.
+double floor_depth_before_tops(const std::vector<ObjectTop>& tops, const SE3& T_world_cam, const Eigen::Vector3d& ray_cam,
+                               double z);
 
 }  // namespace popslam

@@ -67,11 +67,9 @@ PlaneRender render_support(const Camera& cam, const SE3& T, const std::vector<La
       if (top > 0 && T.translation().z() + z * up_row.dot(cam.ray(Eigen::Vector2d(u, run.v))) > top) continue;
       // A floor pixel whose ray meets an object's top first sees that top
       // (mapping/object_top.h): camera z on the top, still labelled ground.
-      double zz = z;
-      if (!tops.empty() && landmarks[id].label == PlaneLabel::kGround) {
-        const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(u, run.v));
-        if (const auto s_top = hit_object_top(tops, T.translation(), T.rotation() * ray); s_top && *s_top < z) zz = *s_top;
-      }
+      const double zz = !tops.empty() && landmarks[id].label == PlaneLabel::kGround
+                            ? floor_depth_before_tops(tops, T, cam.ray(Eigen::Vector2d(u, run.v)), z)
+                            : z;
       d[u] = static_cast<float>(zz);
       l[u] = static_cast<std::uint8_t>(landmarks[id].label);
       pi[u] = static_cast<short>(run.landmark);

@@ -37,9 +37,9 @@ int floor_depth_onto_tops(const Camera& cam, const SE3& T_world_cam, const std::
   for (std::size_t i = 0; i < frame.keypoints.size() && i < depth.size() && i < on_floor.size(); ++i) {
     if (!on_floor[i] || !(depth[i] > 0)) continue;
     const cv::Point2f& uv = frame.keypoints[i].pt;
-    const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(uv.x, uv.y));  // camera z = 1: s is the camera-z depth
-    if (const auto s = hit_object_top(tops, T_world_cam.translation(), T_world_cam.rotation() * ray); s && *s < depth[i]) {
-      depth[i] = *s;
+    const double z = floor_depth_before_tops(tops, T_world_cam, cam.ray(Eigen::Vector2d(uv.x, uv.y)), depth[i]);
+    if (z < depth[i]) {
+      depth[i] = z;
       ++moved;
     }
   }

@@ -431,15 +431,18 @@ struct SlamSystem::Impl {
     }
   }
 
-  // Rebuilds the landmark extents from the re-popped polygons at the current
-  // poses (the first observations used predicted poses).
-  void rebuild_extents() {
+  // The landmark map with its extents rebuilt from the keyframes' re-popped
+  // polygons at the current poses (the first observations used predicted
+  // poses), for the landmarks want[id] (all when want is null; the others
+  // keep no polygon). Same ids as map.
+  LandmarkMap rebuilt_extents(const std::vector<char>* want) const {
     LandmarkMap fresh;
     std::vector<std::vector<std::vector<Eigen::Vector3d>>> polys(map.size());
     std::vector<std::vector<int>> seen(map.size());
     for (std::size_t k = 0; k < kfs.size(); ++k) {
       for (std::size_t i = 0; i < kfs[k].planes.size(); ++i) {
         const auto id = static_cast<std::size_t>(kfs[k].landmark[i]);
+        if (want && !(*want)[id]) continue;
         std::vector<Eigen::Vector3d> poly;
         for (const auto& X : kfs[k].planes[i].polygon_world) poly.push_back(project_onto(map.at(static_cast<int>(id)).plane_world, X));
         polys[id].push_back(std::move(poly));
@@ -456,8 +459,9 @@ struct SlamSystem::Impl {
     }
     // Keep the first-observation normal sign of the original map.
     for (std::size_t id = 0; id < map.size(); ++id) fresh.set_plane(static_cast<int>(id), map.at(static_cast<int>(id)).plane_world);
-    map = std::move(fresh);
+    return fresh;
   }
+  void rebuild_extents() { map = rebuilt_extents(nullptr); }
 
   // The planes a keyframe's features lie on, in its camera at its current
   // estimate: its own re-popped measurements, or the landmarks they were
@@ -491,26 +495,16 @@ struct SlamSystem::Impl {
   // The objects' tops at the current estimate. The map's face extents are
   // hulls of every observation at the poses of its time and over-grow as the
   // poses drift (object_tops then refuses the object); those of the faces
-  // with a top are rebuilt from the keyframes' re-popped polygons, as
-  // rebuild_extents does for the outputs.
+  // with a top are rebuilt from the keyframes' re-popped polygons, as the
+  // outputs' are (rebuild_extents).
   std::vector<ObjectTop> current_object_tops() const {
     std::vector<Landmark> L = landmarks_with_tops(true);
-    std::vector<int> fresh_id(L.size(), -1);
-    LandmarkMap fresh;
-    for (std::size_t k = 0; k < kfs.size(); ++k)
-      for (std::size_t i = 0; i < kfs[k].planes.size() && i < kfs[k].landmark.size(); ++i) {
-        const int id = kfs[k].landmark[i];
-        if (id < 0 || static_cast<std::size_t>(id) >= L.size() || L[static_cast<std::size_t>(id)].top_group < 0) continue;
-        std::vector<Eigen::Vector3d> poly;
-        for (const auto& X : kfs[k].planes[i].polygon_world) poly.push_back(project_onto(L[static_cast<std::size_t>(id)].plane_world, X));
-        int& f = fresh_id[static_cast<std::size_t>(id)];
-        if (f < 0)
-          f = fresh.add(L[static_cast<std::size_t>(id)].label, L[static_cast<std::size_t>(id)].plane_world, poly, static_cast<int>(k));
-        else
-          fresh.observe(f, poly, static_cast<int>(k));
-      }
+    std::vector<char> faces(L.size(), 0);
+    for (std::size_t id = 0; id < L.size(); ++id) faces[id] = L[id].top_group >= 0;
+    if (std::find(faces.begin(), faces.end(), 1) == faces.end()) return {};
+    const LandmarkMap fresh = rebuilt_extents(&faces);
     for (std::size_t id = 0; id < L.size(); ++id)
-      if (fresh_id[id] >= 0) L[id].polygon_world = fresh.at(fresh_id[id]).polygon_world;
+      if (faces[id]) L[id].polygon_world = fresh.at(static_cast<int>(id)).polygon_world;
     return object_tops(L);
   }
 
@@ -1219,8 +1213,7 @@ SlamOutput SlamSystem::finish() {
       if (std::abs(den) < 1e-9) continue;
       double z = -d / den;
       if (!(z > m.opt.popup.near_clip && z <= m.opt.popup.max_depth)) continue;
-      if (L.label == PlaneLabel::kGround && !tops.empty())
-        if (const auto s_top = hit_object_top(tops, T.translation(), T.rotation() * ray); s_top && *s_top < z) z = *s_top;
+      if (L.label == PlaneLabel::kGround && !tops.empty()) z = floor_depth_before_tops(tops, T, ray, z);
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
       if (L.top_height > 0 && X.z() > L.top_height) continue;
