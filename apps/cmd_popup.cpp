@@ -1,5 +1,5 @@
 // popslam popup | popup-eval: thin wrappers over popup/popup.h and
-// popup/popup_eval.h.
+// eval/popup_eval.h.
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -11,12 +11,12 @@
 #include "commands.h"
 #include "popslam/core/error.h"
 #include "popslam/core/yaml_config.h"
+#include "popslam/eval/popup_eval.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/lines/edge_selection.h"
 #include "popslam/lines/line_detector.h"
 #include "popslam/popup/popup.h"
-#include "popslam/popup/popup_eval.h"
 #include "popslam/popup/popup_io.h"
 #include "popslam/popup/vanishing_points.h"
 #include "popslam/segment/ceiling_segmentation.h"

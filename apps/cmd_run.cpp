@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "popslam/pipeline/map_eval.h"
+#include "popslam/eval/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 
 namespace popslam::cli {
@@ -13,11 +13,11 @@ void add_run_command(CLI::App& app) {
   run->add_option("--dataset", cfg->dataset, "sequence folder (TUM, ICL-NUIM or image folder)")->required();
   run->add_option("--format", cfg->format, "auto | tum | icl | folder")->default_str("auto");
   run->add_option("--camera", cfg->camera, "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML")->required();
-  run->add_option("--config", cfg->config, "SlamOptions YAML (see `popslam config --defaults`)");
+  run->add_option("--config", cfg->config, "run configuration YAML (see `popslam config --defaults`)");
   run->add_option("--masks", cfg->masks, "folder of <rgb stem>.png ground masks (255 = ground)");
   run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the first ground-truth pose (metric; as the paper on TUM)");
-  run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry = file)");
-  run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config, 10)");
+  run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry.source = file)");
+  run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config keyframes.every, 10)");
   run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0)");
   run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)");
   run->add_flag("!--no-progress", cfg->progress, "no progress bar");

@@ -1,4 +1,4 @@
-// popslam eval-segment: thin wrapper over segment/segmentation_eval.h
+// popslam eval-segment: thin wrapper over eval/segmentation_eval.h
 // (floor IoU, precision, recall of a ground segmenter over a dataset).
 #include <spdlog/spdlog.h>
 
@@ -12,10 +12,10 @@
 #include "commands.h"
 #include "popslam/core/error.h"
 #include "popslam/core/yaml_config.h"
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/colour_oracle.h"
 #include "popslam/segment/ground_segmenter.h"
-#include "popslam/segment/segmentation_eval.h"
 
 namespace popslam::cli {
 namespace {

@@ -1,4 +1,4 @@
-// Feature odometry (direct/feature_odometry.h) on TUM fr3/cabinet keyframe
+// Feature odometry (odometry/feature_odometry.h) on TUM fr3/cabinet keyframe
 // pairs, one core: ORB extraction and matching + PnP, per keyframe.
 #include <benchmark/benchmark.h>
 
@@ -11,13 +11,13 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "popslam/direct/feature_matching.h"
-#include "popslam/direct/feature_odometry.h"
-#include "popslam/direct/p3p.h"
-#include "popslam/direct/photometric_alignment.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
+#include "popslam/odometry/feature_matching.h"
+#include "popslam/odometry/feature_odometry.h"
+#include "popslam/odometry/p3p.h"
+#include "popslam/odometry/photometric_alignment.h"
 
 using namespace popslam;
 
@@ -130,7 +130,7 @@ void BM_PhotometricAlign(benchmark::State& st) {
 }
 
 // The minimal solver of the PnP RANSAC on random three-point problems:
-// Lambda Twist (direct/p3p.h) against cv::solveP3P (AP3P) with the
+// Lambda Twist (odometry/p3p.h) against cv::solveP3P (AP3P) with the
 // conversions pnp_ransac needs (Rodrigues to a rotation matrix).
 std::vector<std::pair<std::array<Eigen::Vector3d, 3>, std::array<Eigen::Vector3d, 3>>> p3p_problems() {
   std::mt19937 rng(3);

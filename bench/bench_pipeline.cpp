@@ -23,9 +23,9 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
   std::vector<FrameInput> frames;
   for (const auto& f : seq.frames) frames.push_back({f.timestamp, f.stem(), load_rgb(f.rgb_path), {}, f.T_world_cam_gt, {}});
   SlamOptions opt;
-  opt.init = "gt";
+  opt.start.from = StartMode::kGroundTruth;
   opt.lines.method = line_method;
-  opt.odometry_skip_keyframes = skip_keyframes;
+  opt.odometry.skip_keyframes = skip_keyframes;
   std::size_t i = 0;
   std::unique_ptr<SlamSystem> slam;
   // Per-stage means: where the 15 ms budget goes.

@@ -8,6 +8,7 @@
 
 #include "popslam/eval/gt_planes.h"
 #include "popslam/io/calibration.h"
+#include "popslam/io/floor_alignment.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/lines/edge_selection.h"

@@ -19,8 +19,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/yaml_config.h"
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/ground_segmenter.h"
-#include "popslam/segment/segmentation_eval.h"
 
 using namespace popslam;
 

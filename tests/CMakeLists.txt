@@ -1,6 +1,5 @@
-# One folder per stage, mirroring src/popslam/<stage>/.
-foreach(stage core geometry io eval synth segment lines popup backend place mapping direct pipeline cli install)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+# One folder per stage, mirroring src/popslam/<stage>/, then the CLI and
+# install tests.
+foreach(stage core geometry io synth segment lines popup backend mapping odometry pipeline eval cli install)
+  add_subdirectory(${stage})
 endforeach()

@@ -16,10 +16,10 @@
 #include <sstream>
 #include <string>
 
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/colour_oracle.h"
 #include "popslam/segment/ground_segmenter.h"
-#include "popslam/segment/segmentation_eval.h"
 
 namespace popslam {
 namespace {

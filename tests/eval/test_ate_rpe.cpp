@@ -19,8 +19,8 @@
 #include <tuple>
 
 #include "popslam/core/error.h"
+#include "popslam/core/error_stats.h"
 #include "popslam/eval/ate.h"
-#include "popslam/eval/error_stats.h"
 #include "popslam/eval/rpe.h"
 #include "popslam/io/trajectory.h"
 
@@ -323,18 +323,6 @@ TEST(Ate, ErrorsAreThrownNotNan) {
   EXPECT_THROW(compute_ate(gt, still, opt), Error);  // no spread: scale undetermined
   opt.align = "affine";
   EXPECT_THROW(compute_ate(gt, gt, opt), Error);
-}
-
-TEST(ErrorStats, NumpyConventions) {
-  const ErrorStats s = compute_error_stats({4, 1, 3, 2});
-  EXPECT_DOUBLE_EQ(s.rmse, std::sqrt(7.5));
-  EXPECT_DOUBLE_EQ(s.mean, 2.5);
-  EXPECT_DOUBLE_EQ(s.median, 2.5);             // mean of the two middle values
-  EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));    // population std (numpy ddof = 0)
-  EXPECT_EQ(s.min, 1);
-  EXPECT_EQ(s.max, 4);
-  EXPECT_EQ(compute_error_stats({3, 1, 2}).median, 2);
-  EXPECT_THROW(compute_error_stats({}), Error);
 }
 
 // ------------------------------------------------------------------ RPE

@@ -17,14 +17,15 @@
 
 #include "popslam/core/order_statistics.h"
 #include "popslam/core/yaml_config.h"
-#include "popslam/direct/feature_matching.h"
 #include "popslam/eval/ate.h"
 #include "popslam/eval/gt_planes.h"
+#include "popslam/eval/map_eval.h"
 #include "popslam/io/calibration.h"
+#include "popslam/io/floor_alignment.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
+#include "popslam/odometry/feature_matching.h"
 #include "popslam/pipeline/map_depth.h"
-#include "popslam/pipeline/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
 #include "popslam/pipeline/slam_system.h"
 #include "popslam/pipeline/topdown_plot.h"
@@ -142,7 +143,7 @@ double mean_tilt_against_depth_floor_deg(const std::string& data, const std::str
 TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   const synth::SynthSequence seq = small_room(30);
   SlamOptions opt;
-  opt.init = "gt";
+  opt.start.from = StartMode::kGroundTruth;
   SlamSystem slam(seq.camera, opt);
   Trajectory gt;
   for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
@@ -206,7 +207,7 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
 TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
   const synth::SynthSequence seq = small_room(30);
   SlamOptions opt;
-  opt.init = "gt";
+  opt.start.from = StartMode::kGroundTruth;
   SlamSystem slam(seq.camera, opt);
   const cv::Mat no_ground(seq.frames[0].ground_mask.size(), CV_8U, cv::Scalar(0));
   const cv::Mat black(seq.frames[0].rgb.size(), CV_8UC3, cv::Scalar(0, 0, 0));
@@ -231,45 +232,45 @@ TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {
 
 TEST(SlamSystem, RejectsBadSetup) {
   SlamOptions opt;
-  opt.keyframe_every = 0;
+  opt.optimisation.batch_every = 0;
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), opt), Error);
+  OutputOptions step0;
+  step0.cloud_step = 0;
+  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), SlamOptions{}, step0), Error);
   EXPECT_THROW(SlamSystem(Camera(500, -500, 160, 120, 320, 240), SlamOptions{}), Error);
-  SlamOptions d;
-  d.odometry_depth = "map";  // keyframe | landmarks
-  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), d), Error);
   for (const double bad : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
     SlamOptions m;
     m.motion.first_motion_sigma_translation = bad;
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), m), Error) << bad;
   }
   SlamOptions v;
-  v.vp_rotation_far_min_segments = -1;
+  v.manhattan.rotation_far_min_segments = -1;
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), v), Error);
   // Search by projection: radius, ratios and counts.
   for (int i = 0; i < 5; ++i) {
     SlamOptions s;
-    if (i == 0) s.features.guided_radius_px = -1;
-    if (i == 1) s.features.guided_ratio = 0;
-    if (i == 2) s.features.guided_min_inlier_ratio = 1.5;
-    if (i == 3) s.features.guided_max_hamming = 0;
-    if (i == 4) s.features.guided_rounds = 0;
+    if (i == 0) s.odometry.features.guided_radius_px = -1;
+    if (i == 1) s.odometry.features.guided_ratio = 0;
+    if (i == 2) s.odometry.features.guided_min_inlier_ratio = 1.5;
+    if (i == 3) s.odometry.features.guided_max_hamming = 0;
+    if (i == 4) s.odometry.features.guided_rounds = 0;
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), s), Error) << i;
   }
   // Loop closure: distances, angle, counts.
   for (int i = 0; i < 7; ++i) {
     SlamOptions l;
-    if (i == 6) l.loop_ratio = 1.5;
-    if (i == 0) l.loop_max_distance = 0;
-    if (i == 1) l.loop_max_angle_deg = 0;
-    if (i == 2) l.loop_min_path = -1;
-    if (i == 3) l.loop_candidates = 0;
-    if (i == 4) l.loop_min_inliers = 0;
-    if (i == 5) l.loop_max_correction = std::numeric_limits<double>::quiet_NaN();
+    if (i == 6) l.loop_closure.ratio = 1.5;
+    if (i == 0) l.loop_closure.max_distance = 0;
+    if (i == 1) l.loop_closure.max_angle_deg = 0;
+    if (i == 2) l.loop_closure.min_path = -1;
+    if (i == 3) l.loop_closure.candidates = 0;
+    if (i == 4) l.loop_closure.min_inliers = 0;
+    if (i == 5) l.loop_closure.max_correction = std::numeric_limits<double>::quiet_NaN();
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), l), Error) << i;
   }
-  // init = gt without a GT pose on the first keyframe.
+  // start.from = gt without a GT pose on the first keyframe.
   SlamOptions g;
-  g.init = "gt";
+  g.start.from = StartMode::kGroundTruth;
   SlamSystem slam(Camera(500, 500, 160, 120, 320, 240), g);
   EXPECT_THROW(slam.process(FrameInput{}), Error);
 }
@@ -279,7 +280,7 @@ TEST(SlamSystem, RejectsBadSetup) {
 TEST(SlamSystem, GreyFramesAsBgrOtherTypesRefused) {
   const synth::SynthSequence seq = small_room(15);
   SlamOptions opt;
-  opt.init = "gt";
+  opt.start.from = StartMode::kGroundTruth;
   SlamSystem a(seq.camera, opt), b(seq.camera, opt);
   for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
     const auto& f = seq.frames[i];
@@ -308,15 +309,57 @@ TEST(SlamOptions, DefaultConfigParsesBack) {
     std::ofstream os(path);
     os << yaml;
   }
-  SlamOptions o;
-  o.camera_height = 7;
+  RunOptions o;
+  o.slam.start.camera_height = 7;
+  o.keyframes.every = 3;
   EXPECT_NO_THROW(load_options(path, o));
-  EXPECT_EQ(o.camera_height, 1.0);  // the file states the default
+  EXPECT_EQ(o.slam.start.camera_height, 1.0);  // the file states the default
+  EXPECT_EQ(o.keyframes.every, 10);
   {
     std::ofstream os(path);
     os << "association:\n  max_angel_deg: 3\n";  // typo
   }
   EXPECT_THROW(load_options(path, o), InputError);
+}
+
+// Modes are names from a fixed list; a wrong one is refused with the list and
+// the line. Keys that moved when the options were nested name their new place.
+TEST(SlamOptions, ModesAndMovedKeysAreExplained) {
+  const std::string path = (std::filesystem::temp_directory_path() / "popslam_test_moved.yaml").string();
+  int line = 0;
+  const auto error_of = [&](const std::string& yaml) -> std::string {
+    std::ofstream(path) << yaml;
+    RunOptions o;
+    try {
+      load_options(path, o);
+    } catch (const InputError& e) {
+      line = e.line();
+      return e.what();
+    }
+    return "";
+  };
+  const std::string bad_mode = error_of("start:\n  from: vp\nodometry:\n  depth: map\n");
+  EXPECT_NE(bad_mode.find("one of keyframe, landmarks"), std::string::npos) << bad_mode;
+  EXPECT_EQ(line, 4);  // the line of the value
+  for (const auto& [yaml, where] : std::vector<std::pair<std::string, std::string>>{
+           {"odometry_depth: landmarks", "odometry.depth"},
+           {"vp_rotation_sigma_deg: 2", "manhattan.rotation_sigma_deg"},
+           {"keyframe_every: 3", "keyframes.every"},
+           {"cloud_color: image", "outputs.cloud_color"},
+           {"plane_noise:\n  offset0: 0.1", "backend.noise"},
+           {"odometry: file", "odometry.source"},
+           {"loop_closure: false", "loop_closure.enabled"},
+           {"manhattan:\n  iterations: 10", "manhattan.vanishing_points.iterations"}}) {
+    const std::string e = error_of(yaml + "\n");
+    EXPECT_NE(e.find("is now '" + where + "'"), std::string::npos) << yaml << ": " << e;
+  }
+  // The new keys read.
+  std::ofstream(path) << "odometry:\n  depth: landmarks\nkeyframes:\n  every: 3\noutputs:\n  cloud_color: image\n";
+  RunOptions o;
+  load_options(path, o);
+  EXPECT_EQ(o.slam.odometry.depth, OdometryDepth::kLandmarks);
+  EXPECT_EQ(o.keyframes.every, 3);
+  EXPECT_EQ(o.outputs.cloud_color, CloudColor::kImage);
 }
 
 // --first-frame: keyframes first, first + every, ...; the trajectory and its
@@ -488,7 +531,7 @@ TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   std::filesystem::create_directories(root);
   auto run = [&](const std::string& odometry) {
     const auto cfg_path = root / (odometry + ".yaml");
-    std::ofstream(cfg_path) << "odometry: " << odometry << "\n";
+    std::ofstream(cfg_path) << "odometry:\n  source: " << odometry << "\n";
     RunConfig cfg = gt_start_run(data, "icl", root / odometry, 3);
     cfg.config = cfg_path.string();
     run_sequence(cfg);
@@ -531,7 +574,7 @@ TEST(RunSequence, IclFloorOutOfViewOdometryTakesDepthFromTheMap) {
   auto run = [&](bool fallback) {
     const std::string name = fallback ? "on" : "off";
     const auto cfg_path = root / (name + ".yaml");
-    std::ofstream(cfg_path) << "odometry_map_depth_fallback: " << (fallback ? "true" : "false") << "\n";
+    std::ofstream(cfg_path) << "odometry:\n  map_depth_fallback: " << (fallback ? "true" : "false") << "\n";
     RunConfig cfg = gt_start_run(data, "icl", root / name, 1);
     cfg.config = cfg_path.string();
     cfg.masks = (root / "masks").string();
@@ -585,7 +628,7 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
     EXPECT_EQ(e.line(), 2) << e.what();
   }
   // odometry = file in the config without a file.
-  std::ofstream(root / "file.yaml") << "odometry: file\n";
+  std::ofstream(root / "file.yaml") << "odometry:\n  source: file\n";
   cfg.odometry.clear();
   cfg.config = (root / "file.yaml").string();
   EXPECT_THROW(run_sequence(cfg), Error);
@@ -682,7 +725,7 @@ TEST(RunSequence, CabinetCamerasStayLevelWithTheFloorInTheirDepth) {
   EXPECT_LT(level, 1.3);
   RunConfig cfg = gt_start_run(data, "tum-fr3", root / "tilted", 1);
   cfg.config = (root / "tilted.yaml").string();
-  std::ofstream(cfg.config) << "manhattan_vertical_is_world_up: false\n";
+  std::ofstream(cfg.config) << "manhattan:\n  vertical_is_world_up: false\n";
   run_sequence(cfg);
   const double tilted = mean_tilt_against_depth_floor_deg(data, "tum-fr3", root / "tilted");
   EXPECT_GT(tilted, 1.3) << "level " << level;
@@ -702,7 +745,7 @@ TEST(RunSequence, CabinetWithLandmarkDepthForTheOdometry) {
   std::filesystem::create_directories(out);
   RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
   cfg.config = (out / "slam.yaml").string();
-  std::ofstream(cfg.config) << "odometry_depth: landmarks\n";
+  std::ofstream(cfg.config) << "odometry:\n  depth: landmarks\n";
   run_sequence(cfg);
   const AteResult ate = run_ate(out);
   ASSERT_EQ(ate.pairs, 58u);
@@ -750,9 +793,9 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_backward";
   std::filesystem::remove_all(root);
   const std::vector<std::pair<std::string, std::string>> runs{
-      {"off", "backward_rotation_min_inliers: 0"},
-      {"factor", "backward_rotation_drops_vp: false"},
-      {"default", "backward_rotation_drops_vp: true"}};
+      {"off", "odometry:\n  backward_rotation_min_inliers: 0"},
+      {"factor", "odometry:\n  backward_rotation_drops_vp: false"},
+      {"default", "odometry:\n  backward_rotation_drops_vp: true"}};
   std::map<std::string, double> err20;
   std::map<std::string, int> factors, dropped;
   for (const auto& [name, yaml] : runs) {
@@ -809,7 +852,7 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
   EXPECT_GT(depth[false], 0.060);
 }
 
-// Object tops in the outputs (SlamOptions::object_tops): TUM cabinet, every
+// Object tops in the outputs (OutputOptions::object_tops): TUM cabinet, every
 // frame from frame 0. At keyframe 13 the classical segmentation takes the
 // cabinet's lit top for floor; popped on the floor it lies 0.57 m too low,
 // 1-2 m too far. The mapped faces (four, one shared top height) bound the
@@ -826,7 +869,7 @@ TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
   std::map<bool, std::string> trajectory;
   for (const bool on : {false, true}) {
     const auto out = root / (on ? "on" : "off");
-    cabinet_run_with(out, std::string("object_tops: ") + (on ? "true" : "false"));
+    cabinet_run_with(out, std::string("outputs:\n  object_tops: ") + (on ? "true" : "false"));
     const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string());
     ASSERT_EQ(de.frames, 58);
     map_error[on] = de.stats.mean_abs_error();
@@ -854,7 +897,7 @@ TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
                                                          << map_error[false] << " m";
 }
 
-// Loop closure by proximity (SlamOptions::loop_closure): TUM cabinet, every
+// Loop closure by proximity (LoopClosureOptions): TUM cabinet, every
 // frame from frame 1, circles the cabinet and ends 0.3-0.5 m from its start.
 // Its last keyframes match the first ones (measured: 2 loop factors) and the
 // batch solve moves them back: the last five keyframes' mean position error
@@ -872,7 +915,7 @@ TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
     RunConfig cfg = gt_start_run(data, "tum-fr3", out, 1);
     cfg.first_frame = 1;
     cfg.config = (out / "slam.yaml").string();
-    std::ofstream(cfg.config) << "loop_closure: " << (on ? "true" : "false") << "\n";
+    std::ofstream(cfg.config) << "loop_closure:\n  enabled: " << (on ? "true" : "false") << "\n";
     run_sequence(cfg);
     std::ifstream is(out / "stats.json");
     loops[on] = nlohmann::json::parse(is)["loop_closures"].get<int>();
@@ -904,7 +947,7 @@ TEST(RunSequence, CabinetSkipOdometryFactorLowersTheError) {
   std::map<bool, int> factors;
   for (const bool on : {false, true}) {
     const auto out = root / (on ? "on" : "off");
-    const auto stats = cabinet_run_with(out, "odometry_skip_keyframes: " + std::string(on ? "1" : "0"));
+    const auto stats = cabinet_run_with(out, "odometry:\n  skip_keyframes: " + std::string(on ? "1" : "0"));
     factors[on] = stats["odometry_skip_factors"].get<int>();
     const AteResult a = run_ate(out);
     ASSERT_EQ(a.pairs, 58u);
@@ -934,11 +977,11 @@ TEST(RunSequence, SyntheticRoomSparseVanishingPointsDoNotTurnTheCamera) {
     RunConfig cfg = gt_start_run((dir / "seq").string(), (dir / "seq" / "calib.yaml").string(), dir / name, 5);
     cfg.masks = (dir / "seq" / "masks").string();
     cfg.config = (dir / (name + ".yaml")).string();
-    std::ofstream(cfg.config) << "vp_rotation_far_min_segments: " << min_segments << "\n";
+    std::ofstream(cfg.config) << "manhattan:\n  rotation_far_min_segments: " << min_segments << "\n";
     run_sequence(cfg);
     return run_ate(dir / name).stats.rmse;
   };
-  EXPECT_LT(run("default", SlamOptions{}.vp_rotation_far_min_segments), 0.3);
+  EXPECT_LT(run("default", SlamOptions{}.manhattan.rotation_far_min_segments), 0.3);
   EXPECT_GT(run("off", 0), 1.0);
 }
 

@@ -1,1 +1,1 @@
-popslam_add_test(test_popup SOURCES test_popup.cpp test_vanishing_points.cpp test_manhattan_snap.cpp test_edge_refinement.cpp test_depth_metrics.cpp test_popup_eval.cpp DEPS popslam_popup)
+popslam_add_test(test_popup SOURCES test_popup.cpp test_vanishing_points.cpp test_manhattan_snap.cpp test_edge_refinement.cpp DEPS popslam_popup)

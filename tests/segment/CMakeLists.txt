@@ -1,5 +1,6 @@
+# The real-data quality tests score the segmenters with eval/segmentation_eval.h.
 popslam_add_test(test_segment SOURCES test_segmenters.cpp test_classical.cpp test_colour_oracle.cpp
-  DEPS popslam_segment opencv_imgcodecs)
+  DEPS popslam_segment popslam_eval opencv_imgcodecs)
 
 # Tiny ONNX models for the onnx backend, generated at build time by
 # scripts/make_tiny_onnx.py with Debian's python3-onnx (scripts/setup.sh).

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/ceiling_segmentation.h"
 #include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/ground_segmenter.h"
-#include "popslam/segment/segmentation_eval.h"
 
 using namespace popslam;
 
@@ -210,45 +210,6 @@ TEST(Classical, CabinetBaseIsTheBoundaryOnRealData) {
   opt.climb_max_rows = 0;
   EXPECT_GT(median_boundary(opt, &iou_without), 355.0);
   EXPECT_GT(iou_with, iou_without + 0.01);
-}
-
-TEST(SegmentationDataset, LabelledFolderGetsCameraWhereSizesMatch) {
-  SegmentDatasetOptions o;
-  o.camera = "tum-fr3";  // 640x480: fits rgb_0115/0185/0700, not rgb_0050 (640x512)
-  o.level_height = 1.0;
-  const auto s = load_segmentation_dataset(POPSLAM_SHARED_DIR "/data/popup_corridor_samples", o);
-  ASSERT_EQ(s.size(), 4u);
-  EXPECT_FALSE(s[0].hints.camera);
-  EXPECT_FALSE(s[0].hints.T_world_cam);
-  for (size_t i = 1; i < 4; ++i) {
-    ASSERT_TRUE(s[i].hints.camera);
-    ASSERT_TRUE(s[i].hints.T_world_cam);
-    EXPECT_DOUBLE_EQ(s[i].hints.T_world_cam->translation().z(), 1.0);
-    // Level camera: the horizon is the row through cy.
-    const auto h = floor_horizon_rows(*s[i].hints.camera, *s[i].hints.T_world_cam, 640, 480);
-    ASSERT_TRUE(h);
-    EXPECT_NEAR((*h)[320], s[i].hints.camera->cy(), 1e-9);
-  }
-  o.level_height = 0;
-  o.camera.clear();
-  EXPECT_FALSE(load_segmentation_dataset(POPSLAM_SHARED_DIR "/data/popup_corridor_samples", o)[1].hints.camera);
-  EXPECT_THROW(load_segmentation_dataset("/nonexistent/popslam", o), InputError);
-}
-
-TEST(SegmentationScore, SummarizeSubsets) {
-  std::vector<FrameSegmentationScore> f(4);
-  const double iou[] = {0.2, 0.9, 0.5, 0.7};
-  for (int i = 0; i < 4; ++i) f[i].iou = iou[i], f[i].precision = 1, f[i].recall = iou[i], f[i].ok = i != 3;
-  const SegmentationScore all = summarize_segmentation(f);
-  EXPECT_NEAR(all.mean_iou, 0.575, 1e-12);
-  EXPECT_NEAR(all.median_iou, 0.7, 1e-12);  // upper median of 4
-  EXPECT_NEAR(all.min_iou, 0.2, 1e-12);
-  EXPECT_EQ(all.n_failed, 1);
-  const SegmentationScore even = summarize_segmentation(f, "even", [](size_t i) { return i % 2 == 0; });
-  ASSERT_EQ(even.frames.size(), 2u);
-  EXPECT_NEAR(even.mean_iou, 0.35, 1e-12);
-  EXPECT_EQ(even.n_failed, 0);
-  EXPECT_EQ(summarize_segmentation({}).frames.size(), 0u);
 }
 
 TEST(Classical, BadInput) {

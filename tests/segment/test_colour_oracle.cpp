@@ -3,9 +3,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/colour_oracle.h"
-#include "popslam/segment/segmentation_eval.h"
 
 using namespace popslam;
 

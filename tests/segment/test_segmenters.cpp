@@ -7,8 +7,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/yaml_config.h"
+#include "popslam/eval/segmentation_eval.h"
 #include "popslam/segment/ground_segmenter.h"
-#include "popslam/segment/segmentation_eval.h"
 
 using namespace popslam;
 namespace fs = std::filesystem;
@@ -87,20 +87,6 @@ TEST(SegmentOptions, RejectsUnknownBackend) {
   o.backend = "onnx";
   o.onnx.model = "/nonexistent/model.onnx";
   EXPECT_THROW(make_ground_segmenter(o), InputError);
-}
-
-TEST(MaskIou, HandMadeMasks) {
-  cv::Mat a(10, 10, CV_8UC1, cv::Scalar(0)), b = a.clone();
-  a(cv::Rect(0, 0, 5, 10)) = 255;  // 50 px
-  b(cv::Rect(0, 0, 10, 5)) = 255;  // 50 px, 25 shared
-  double p = 0, r = 0;
-  EXPECT_DOUBLE_EQ(mask_iou(a, b, {}, &p, &r), 25.0 / 75.0);
-  EXPECT_DOUBLE_EQ(p, 0.5);
-  EXPECT_DOUBLE_EQ(r, 0.5);
-  cv::Mat valid(10, 10, CV_8UC1, cv::Scalar(0));
-  valid(cv::Rect(0, 0, 5, 5)) = 255;  // only the shared quarter is scored
-  EXPECT_DOUBLE_EQ(mask_iou(a, b, valid), 1.0);
-  EXPECT_DOUBLE_EQ(mask_iou(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), 1.0);
 }
 
 // ----------------------------------------------------------------- ONNX ----

@@ -12,8 +12,8 @@
 
 #include "popslam/backend/plane_graph.h"
 #include "popslam/geometry/plane.h"
+#include "popslam/geometry/plane_label.h"
 #include "popslam/geometry/se3.h"
-#include "popslam/popup/popup_model.h"
 
 namespace popslam {
 

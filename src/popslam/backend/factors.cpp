@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "popslam/backend/lie_jacobians.h"
+#include "popslam/geometry/plane_jacobians.h"
 #include "popslam/geometry/so3.h"
 
 namespace popslam::backend {
@@ -22,37 +23,12 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Eigen::Vector3d& n) {
   return B;
 }
 
-Eigen::Vector4d plane_to_camera(const SE3& T, const Plane& pw, Eigen::Matrix<double, 4, 6>* du_dxi,
-                                Eigen::Matrix<double, 4, 3>* du_dd) {
-  const Eigen::Vector4d& pi = pw.coeffs();
-  const Eigen::Vector3d n = pi.head<3>();
-  const Eigen::Matrix3d R = T.rotation();
-  const Eigen::Vector3d t = T.translation();
-  // u = T^T pi (Pop-up SLAM eq. (1)), not yet normalised.
-  const Eigen::Vector3d nc = R.transpose() * n;
-  Eigen::Vector4d u;
-  u << nc, n.dot(t) + pi(3);
-  // du/dxi (right perturbation): n_c' = Exp(-w) R^T n ~ n_c + [n_c]x w, d_c' = d_c + n_c . rho.
-  if (du_dxi) {
-    du_dxi->setZero();
-    du_dxi->block<3, 3>(0, 3) = hat<double>(nc);
-    du_dxi->block<1, 3>(3, 0) = nc.transpose();
-  }
-  // du/ddelta = M PlusJacobian(pi), M = [R^T 0; t^T 1].
-  if (du_dd) {
-    const Eigen::Matrix<double, 4, 3> P = plane_plus_jacobian(pi.data());
-    du_dd->topRows<3>() = R.transpose() * P.topRows<3>();
-    du_dd->row(3) = t.transpose() * P.topRows<3>() + P.row(3);
-  }
-  return u;
-}
-
 Eigen::Vector3d plane_measurement_error(const SE3& T, const Plane& pw, const Plane& z, PlaneErrorModel model,
                                         Mat36* J_pose, Eigen::Matrix3d* J_plane) {
   Eigen::Matrix<double, 4, 6> du_dxi;
   Eigen::Matrix<double, 4, 3> du_dd;
   const bool want = J_pose || J_plane;
-  const Eigen::Vector4d u = plane_to_camera(T, pw, want ? &du_dxi : nullptr, want ? &du_dd : nullptr);
+  const Eigen::Vector4d u = plane_transform_unnormalised(pw, T, want ? &du_dxi : nullptr, want ? &du_dd : nullptr);
 
   Eigen::Vector3d e;
   Eigen::Matrix<double, 3, 4> de_du;

@@ -42,12 +42,6 @@ Vec6 pose_prior_error(const SE3& T, const SE3& P, Mat6* J = nullptr);
 /// Plane prior e = Log(q(pi) q(prior)^-1), de/ddelta = J_l^-1(e) (SO(3)).
 Eigen::Vector3d plane_prior_error(const Plane& pi, const Plane& prior, Eigen::Matrix3d* J = nullptr);
 
-/// u = T_world_cam^T pi_world (eq. (1), unnormalised) and its Jacobians
-/// w.r.t. the right pose perturbation (4x6) and the plane's left tangent (4x3).
-Eigen::Vector4d plane_to_camera(const SE3& T_world_cam, const Plane& plane_world,
-                                Eigen::Matrix<double, 4, 6>* du_dxi = nullptr,
-                                Eigen::Matrix<double, 4, 3>* du_dd = nullptr);
-
 /// Verticality of a wall: e = n_z of its unit normal (0 for a vertical wall),
 /// de/ddelta (1x3).
 double vertical_error(const Plane& pi, Eigen::Matrix<double, 1, 3>* J = nullptr);

@@ -5,6 +5,7 @@
 
 #include "popslam/backend/factors.h"
 #include "popslam/backend/lie_jacobians.h"
+#include "popslam/geometry/plane_jacobians.h"
 #include "popslam/geometry/so3.h"
 
 namespace popslam::backend {
@@ -15,9 +16,9 @@ Eigen::Vector2d ground_edge_error(const SE3& T, const Plane& wall, const Eigen::
   const bool want = J_pose || J_plane || J_height;
   Eigen::Matrix<double, 4, 6> Aw_xi;
   Eigen::Matrix<double, 4, 3> Aw_dd;
-  const Eigen::Vector4d uw = plane_to_camera(T, wall, want ? &Aw_xi : nullptr, want ? &Aw_dd : nullptr);
+  const Eigen::Vector4d uw = plane_transform_unnormalised(wall, T, want ? &Aw_xi : nullptr, want ? &Aw_dd : nullptr);
   // The horizontal plane (0, 0, 1, -height) in the camera frame (as
-  // plane_to_camera, unnormalised: m is homogeneous in it): (R^T e_z, t_z - h).
+  // plane_transform_unnormalised: m is homogeneous in it): (R^T e_z, t_z - h).
   const Eigen::Vector3d nw = uw.head<3>(), ng = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
   const double dw = uw(3), dg = T.translation().z() - height;
   Eigen::Matrix<double, 4, 6> Ag_xi = Eigen::Matrix<double, 4, 6>::Zero();

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "popslam/geometry/plane_jacobians.h"
+
 namespace popslam::backend {
 
 Eigen::Matrix3d se3_q_block(const Eigen::Vector3d& rho, const Eigen::Vector3d& omega) {
@@ -67,13 +69,7 @@ Eigen::Matrix<double, 6, 7> pose_minus_jacobian(const double* x) {
 }
 
 Eigen::Matrix<double, 4, 3> plane_plus_jacobian(const double* x) {
-  // (delta/2, 1) * q: d vec/d delta = (qw I - [qv]x)/2, d w/d delta = -qv^T/2.
-  const Eigen::Vector3d qv(x[0], x[1], x[2]);
-  const double qw = x[3];
-  Eigen::Matrix<double, 4, 3> J;
-  J.topRows<3>() = 0.5 * (qw * Eigen::Matrix3d::Identity() - hat<double>(qv));
-  J.row(3) = -0.5 * qv.transpose();
-  return J;
+  return plane_retraction_jacobian(Eigen::Vector4d(x[0], x[1], x[2], x[3]));
 }
 
 Eigen::Matrix<double, 3, 4> plane_minus_jacobian(const double* x) {

@@ -23,8 +23,8 @@
 
 #include "popslam/backend/plane_noise.h"
 #include "popslam/geometry/plane.h"
+#include "popslam/geometry/plane_label.h"
 #include "popslam/geometry/se3.h"
-#include "popslam/popup/popup_model.h"  // PlaneLabel
 
 namespace popslam {
 

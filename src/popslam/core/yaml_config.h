@@ -8,10 +8,13 @@
 //
 // and the same visit() drives reading YAML, writing the documented defaults
 // and any CLI binding, so parse, print and defaults cannot drift apart.
-// Fields may be bool, int, double, std::string, std::vector<double|int>, or a
-// nested options struct with its own visit() (read from a YAML sub-map).
+// Fields may be bool, int, double, std::string, std::vector<double|int>, an
+// enum with names (enum_names below), or a nested options struct with its own
+// visit() (read from a YAML sub-map). A key that moved is declared with
+// v.renamed("old", "new.path"): reading the old key is an error naming the new.
 #include <yaml-cpp/yaml.h>
 
+#include <array>
 #include <ostream>
 #include <set>
 #include <string>
@@ -21,6 +24,38 @@
 #include "popslam/core/error.h"
 
 namespace popslam {
+
+/// One name of an enum option. An enum E read from YAML provides, found by
+/// argument-dependent lookup, `constexpr std::array<EnumName<E>, N> enum_names(E)`.
+template <class E>
+struct EnumName {
+  const char* name;
+  E value;
+};
+
+/// The name of e (nullptr when it has none).
+template <class E>
+const char* enum_name(E e) {
+  for (const auto& n : enum_names(E{}))
+    if (n.value == e) return n.name;
+  return nullptr;
+}
+
+/// The valid names of E, comma separated (for error messages).
+template <class E>
+std::string enum_name_list() {
+  std::string out;
+  for (const auto& n : enum_names(E{})) out += (out.empty() ? "" : ", ") + std::string(n.name);
+  return out;
+}
+
+/// The value named name; throws popslam::Error listing the valid names.
+template <class E>
+E parse_enum(const std::string& name, const char* what) {
+  for (const auto& n : enum_names(E{}))
+    if (name == n.name) return n.value;
+  throw Error(std::string(what) + ": '" + name + "' is not one of " + enum_name_list<E>());
+}
 
 template <class T, class = void>
 struct HasVisit : std::false_type {};
@@ -44,6 +79,22 @@ class YamlReader {
       YamlReader sub(child, file_);
       field.visit(sub);
       sub.finish();
+    } else if constexpr (std::is_enum_v<T>) {
+      std::string name;
+      try {
+        name = child.as<std::string>();
+      } catch (const YAML::Exception&) {
+        throw InputError(file_, line_of(child), std::string("bad value for '") + key + "'");
+      }
+      bool found = false;
+      for (const auto& n : enum_names(T{}))
+        if (name == n.name) {
+          field = n.value;
+          found = true;
+        }
+      if (!found)
+        throw InputError(file_, line_of(child),
+                         std::string("bad value '") + name + "' for '" + key + "': one of " + enum_name_list<T>());
     } else {
       try {
         field = child.as<T>();
@@ -51,6 +102,17 @@ class YamlReader {
         throw InputError(file_, line_of(child), std::string("bad value for '") + key + "'");
       }
     }
+  }
+
+  /// A key that was renamed or moved: its presence is an error naming where it went.
+  void renamed(const std::string& old_key, const std::string& new_key) const {
+    if (const YAML::Node child = node_[old_key])
+      throw InputError(file_, line_of(child), "'" + old_key + "' is now '" + new_key + "'");
+  }
+  /// A key that was a value and is now a map: a value there is an error naming the new key.
+  void renamed_if_scalar(const std::string& key, const std::string& new_key) const {
+    if (const YAML::Node child = node_[key]; child && child.IsScalar())
+      throw InputError(file_, line_of(child), "'" + key + ": " + child.as<std::string>() + "' is now '" + new_key + "'");
   }
 
   /// Throws on keys that no field claimed (typos must not pass silently).
@@ -77,12 +139,16 @@ class YamlWriter {
       os_ << pad << key << ":\n";
       YamlWriter sub(os_, indent_ + 2);
       field.visit(sub);
+    } else if constexpr (std::is_enum_v<T>) {
+      os_ << pad << key << ": " << enum_name(field) << "\n";
     } else {
       YAML::Emitter e;
       e << YAML::Flow << field;
       os_ << pad << key << ": " << e.c_str() << "\n";
     }
   }
+  void renamed(const std::string&, const std::string&) const {}
+  void renamed_if_scalar(const std::string&, const std::string&) const {}
 
  private:
   std::ostream& os_;

@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "popslam/core/error_stats.h"
 #include "popslam/eval/alignment.h"
-#include "popslam/eval/error_stats.h"
 #include "popslam/io/trajectory.h"
 
 namespace popslam {

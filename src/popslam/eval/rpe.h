@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "popslam/eval/error_stats.h"
+#include "popslam/core/error_stats.h"
 #include "popslam/io/trajectory.h"
 
 namespace popslam {

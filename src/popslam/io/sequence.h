@@ -48,7 +48,7 @@
 // unchanged (same 0.47-0.50 % after conversion). The stated ICL world is
 // y-up (floor at y = -1.494 m, normal within 0.04 deg of +y); in the
 // converted world the floor normal is -y' and the floor is at y' = +1.494 m
-// (eval/gt_planes.h estimate_floor() gives the map to a z-up world).
+// (io/floor_alignment.h estimate_floor() gives the map to a z-up world).
 #include <optional>
 #include <string>
 #include <vector>

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "popslam/geometry/plane.h"
-#include "popslam/popup/popup_model.h"
+#include "popslam/geometry/plane_label.h"
 
 namespace popslam {
 

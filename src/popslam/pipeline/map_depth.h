@@ -8,10 +8,10 @@
 // cover the view.
 #include <vector>
 
-#include "popslam/direct/feature_odometry.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/se3.h"
 #include "popslam/mapping/object_top.h"
+#include "popslam/odometry/feature_odometry.h"
 #include "popslam/popup/popup_model.h"
 
 namespace popslam {

@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "popslam/core/error.h"
-#include "popslam/eval/error_stats.h"
+#include "popslam/core/error_stats.h"
 #include "popslam/mapping/object_top.h"
 
 namespace popslam {
@@ -23,24 +23,6 @@ TimingSummary summarize(std::vector<double> v) {
   const std::size_t n = v.size();
   s.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
   return s;
-}
-
-const char* label_name(PlaneLabel l) {
-  switch (l) {
-    case PlaneLabel::kGround: return "ground";
-    case PlaneLabel::kWall: return "wall";
-    case PlaneLabel::kCeiling: return "ceiling";
-    default: return "none";
-  }
-}
-
-cv::Vec3b label_color(PlaneLabel l) {
-  switch (l) {
-    case PlaneLabel::kGround: return {60, 180, 60};
-    case PlaneLabel::kWall: return {200, 120, 40};
-    case PlaneLabel::kCeiling: return {40, 200, 220};
-    default: return {128, 128, 128};
-  }
 }
 
 cv::Vec3b plane_color(int id) {
@@ -170,6 +152,34 @@ void write_plane_ids_png(const std::string& path, const cv::Mat& plane_index) {
   cv::Mat ids;
   plane_index.convertTo(ids, CV_16U, 1.0, 1.0);  // -1 (none) -> 0, id -> id + 1
   if (!cv::imwrite(path, ids)) throw InputError(path, 0, "cannot write PNG");
+}
+
+void OutputOptions::check() const {
+  if (cloud_step < 1) throw Error("outputs options: cloud_step must be >= 1");
+}
+
+std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmarks) {
+  std::vector<PoppedPlane> out;
+  for (const Landmark& L : landmarks) {
+    if (!L.plane_world.coeffs().allFinite() || L.polygon_world.size() < 3) continue;
+    PoppedPlane p;
+    p.label = L.label;
+    p.plane_world = L.plane_world;
+    p.polygon_world = L.polygon_world;
+    p.good = true;
+    out.push_back(std::move(p));
+  }
+  // Object tops (mapping/object_top.h), labelled ground: the label set has
+  // no horizontal surface above the floor.
+  for (const ObjectTop& t : object_tops(landmarks)) {
+    PoppedPlane p;
+    p.label = PlaneLabel::kGround;
+    p.plane_world = Plane(Eigen::Vector4d(0, 0, 1, -t.height));
+    for (const Eigen::Vector3d& X : t.corners()) p.polygon_world.push_back(X);
+    p.good = true;
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 }  // namespace popslam

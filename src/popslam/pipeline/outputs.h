@@ -11,15 +11,48 @@
 //  topdown.png     walls and trajectory from above (pipeline/topdown_plot.h)
 //  stats.json      SlamStats
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "popslam/core/yaml_config.h"
+#include "popslam/geometry/plane_label.h"  // label_name, label_color
 #include "popslam/mapping/landmark_map.h"
 #include "popslam/pipeline/slam_stats.h"
+#include "popslam/popup/popup_model.h"
 
 namespace popslam {
+
+/// cloud.ply's colours.
+enum class CloudColor { kLabel, kPlane, kImage };
+constexpr std::array<EnumName<CloudColor>, 3> enum_names(CloudColor) {
+  return {{{"label", CloudColor::kLabel}, {"plane", CloudColor::kPlane}, {"image", CloudColor::kImage}}};
+}
+/// What OUT/depth and OUT/labels show.
+enum class DepthOutput { kKeyframe, kMap };
+constexpr std::array<EnumName<DepthOutput>, 2> enum_names(DepthOutput) {
+  return {{{"keyframe", DepthOutput::kKeyframe}, {"map", DepthOutput::kMap}}};
+}
+
+/// What a run writes besides the trajectory and the map (the run
+/// configuration's `outputs`; the SLAM keeps its dense samples for them).
+struct OutputOptions {
+  int cloud_step = 4;
+  CloudColor cloud_color = CloudColor::kLabel;
+  DepthOutput depth_output = DepthOutput::kKeyframe;
+  bool object_tops = true;
+
+  template <class V>
+  void visit(V& v) {
+    v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
+    v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
+    v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
+    v("object_tops", object_tops, "a floor pixel whose ray meets the top of a mapped object (faces of two directions sharing one top height) before the floor is put on that top, still labelled ground (depth, labels, cloud; with depth_output map the tops are rendered): a cabinet's top seen from above passes the floor's colour test");
+  }
+  void check() const;
+};
 
 struct CloudPoint {
   Eigen::Vector3f p;
@@ -33,10 +66,6 @@ struct CloudPoint {
 /// a finite plane or a polygon are left out.
 std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmarks);
 
-/// Label name as written to planes.json: none | ground | wall | ceiling.
-const char* label_name(PlaneLabel l);
-/// Colour (BGR) of a label (ground green, wall blue-ish, ceiling yellow).
-cv::Vec3b label_color(PlaneLabel l);
 /// A distinct deterministic colour (BGR) for a plane id.
 cv::Vec3b plane_color(int id);
 

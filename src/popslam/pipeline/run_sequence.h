@@ -3,34 +3,65 @@
 // files). Frames are read lazily, one keyframe at a time.
 #include <string>
 
+#include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_system.h"
 
 namespace popslam {
+
+/// How keyframes are chosen from the input frames.
+struct KeyframeOptions {
+  int every = 10;
+
+  template <class V>
+  void visit(V& v) {
+    v("every", every, "process every N-th input frame as a keyframe (paper: 10 at 30 Hz)");
+  }
+  void check() const;
+};
+
+/// The run configuration: one YAML file (`popslam run --config FILE`) with the
+/// driver's options (keyframe choice, outputs) and the SLAM's at its root.
+struct RunOptions {
+  KeyframeOptions keyframes;
+  OutputOptions outputs;
+  SlamOptions slam;
+
+  template <class V>
+  void visit(V& v) {
+    v.renamed("keyframe_every", "keyframes.every");
+    for (const char* key : {"cloud_step", "cloud_color", "depth_output", "object_tops"})
+      v.renamed(key, std::string("outputs.") + key);
+    v("keyframes", keyframes, "keyframe choice");
+    v("outputs", outputs, "what the run writes besides the trajectory and planes.json");
+    slam.visit(v);
+  }
+  void check() const;
+};
 
 struct RunConfig {
   std::string dataset;            // sequence folder
   std::string format = "auto";    // auto | tum | icl | folder
   std::string camera;             // preset or calibration YAML
-  std::string config;             // SlamOptions YAML (empty = defaults)
+  std::string config;             // RunOptions YAML (empty = defaults)
   std::string masks;              // folder of <rgb stem>.png ground masks (empty = segmenter)
   std::string out;                // output folder (created)
-  std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry = file)
-  bool init_from_gt = false;      // overrides options.init
-  int keyframe_every = 0;         // > 0 overrides options.keyframe_every
+  std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry.source = file)
+  bool init_from_gt = false;      // overrides start.from
+  int keyframe_every = 0;         // > 0 overrides keyframes.every
   int first_frame = 0;            // the first keyframe is this frame index (0-based)
-  double camera_height = 0;       // > 0 overrides options.camera_height
+  double camera_height = 0;       // > 0 overrides start.camera_height
   bool progress = true;
 };
 
 struct RunSummary {
   int frames = 0, keyframes = 0, planes = 0;
-  bool floor_aligned = false;  // init = gt on a non-floor-aligned GT (ICL): world = floor frame
+  bool floor_aligned = false;  // start.from = gt on a non-floor-aligned GT (ICL): world = floor frame
 };
 
 /// Runs the SLAM and writes OUT/{trajectory.txt, planes.json, cloud.ply,
 /// depth/, labels/, stats.json} and, when the sequence has ground truth,
 /// OUT/groundtruth_keyframes.txt: the keyframes' GT poses in the SLAM's world
-/// frame when init = gt (floor-aligned for ICL), else as stated.
+/// frame when start.from = gt (floor-aligned for ICL), else as stated.
 RunSummary run_sequence(const RunConfig& cfg);
 
 /// The documented default configuration (every stage's options).

@@ -1,4 +1,4 @@
 popslam_add_stage(popup
-  SOURCES popup.cpp plane_render.cpp vanishing_points.cpp synthetic_manhattan.cpp popup_io.cpp popup_eval.cpp
-  DEPS popslam_core popslam_geometry popslam_io popslam_eval popslam_segment popslam_lines
-       opencv_core opencv_imgproc opencv_imgcodecs spdlog::spdlog nlohmann_json::nlohmann_json)
+  SOURCES popup.cpp plane_render.cpp vanishing_points.cpp synthetic_manhattan.cpp popup_io.cpp
+  DEPS popslam_core popslam_geometry popslam_io popslam_lines
+       opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)

@@ -31,15 +31,6 @@ nlohmann::json vec(const Eigen::VectorXd& v) {
   return j;
 }
 
-const char* label_name(PlaneLabel l) {
-  switch (l) {
-    case PlaneLabel::kGround: return "ground";
-    case PlaneLabel::kWall: return "wall";
-    case PlaneLabel::kCeiling: return "ceiling";
-    default: return "none";
-  }
-}
-
 }  // namespace
 
 cv::Mat draw_popup_overlay(const cv::Mat& image_bgr, const PopupModel& m, double alpha) {

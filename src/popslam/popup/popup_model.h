@@ -2,19 +2,16 @@
 // The single-image pop-up 3D plane model (Pop-up SLAM Sec. III): the
 // measurement every later stage consumes.
 #include <Eigen/Core>
-#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "popslam/geometry/plane.h"
+#include "popslam/geometry/plane_label.h"
 #include "popslam/geometry/se3.h"
 #include "popslam/lines/line_segment.h"
 
 namespace popslam {
-
-/// Semantic label, also the value written to labels.png.
-enum class PlaneLabel : std::uint8_t { kNone = 0, kGround = 1, kWall = 2, kCeiling = 3 };
 
 struct PoppedPlane {
   PlaneLabel label = PlaneLabel::kNone;

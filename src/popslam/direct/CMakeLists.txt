@@ -1,8 +1,0 @@
-# Visual odometry between keyframes (feature PnP on pop-up depth; the
-# LSD-style semi-dense direct odometry of the paper's Sec. V goes here too).
-popslam_add_stage(direct
-  SOURCES feature_odometry.cpp feature_matching.cpp p3p.cpp pnp_ransac.cpp photometric_alignment.cpp
-  DEPS popslam_core popslam_geometry opencv_core opencv_imgproc opencv_features2d opencv_calib3d)
-# The matcher's kernels must agree to the bit: no fused multiply-add in the
-# radius test of the AVX-512 kernel (GCC contracts by default in gnu++ mode).
-set_source_files_properties(feature_matching.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,0 +1,282 @@
+#include "popslam/odometry/photometric_alignment.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+void PhotometricAlignmentOptions::check() const {
+  if (levels < 1 || levels > 8) throw Error("photometric.levels must be in [1, 8]");
+  if (finest_level < 0 || finest_level >= levels) throw Error("photometric.finest_level must be in [0, levels)");
+  if (iterations < 1) throw Error("photometric.iterations must be >= 1");
+  if (!(min_cost_decrease >= 0 && min_cost_decrease < 1)) throw Error("photometric.min_cost_decrease must be in [0, 1)");
+  if (!(min_gradient >= 0) || max_points < 10 || !(huber > 0) || !(max_depth > 0))
+    throw Error("photometric: min_gradient >= 0, max_points >= 10, huber > 0 and max_depth > 0 needed");
+  if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1) || !(max_rms > 0))
+    throw Error("photometric: min_inlier_fraction in [0, 1] and max_rms > 0 needed");
+}
+
+namespace {
+
+using Level = PhotometricAligner::Level;
+
+// Intensity and gradients at a sub-pixel position of a CV_32FC4 (I, gx, gy,
+// 0) image: one set of bilinear weights for the three.
+struct Sample {
+  double i, gx, gy;
+};
+Sample bilinear3(const cv::Mat& m, double x, double y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double ax = x - x0, ay = y - y0;
+  const float* a = m.ptr<float>(y0) + 4 * x0;
+  const float* c = m.ptr<float>(y0 + 1) + 4 * x0;
+  const double w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
+  const auto at = [&](int k) { return w00 * a[k] + w01 * a[4 + k] + w10 * c[k] + w11 * c[4 + k]; };
+  return {at(0), at(1), at(2)};
+}
+
+// Depth of the coarser level: per 2x2 block the nearest valid depth (a plane
+// boundary keeps the front surface).
+void down_depth(const cv::Mat& d, cv::Mat& out) {
+  out.create(d.rows / 2, d.cols / 2, CV_32F);
+  for (int v = 0; v < out.rows; ++v) {
+    const float* r0 = d.ptr<float>(2 * v);
+    const float* r1 = d.ptr<float>(2 * v + 1);
+    float* o = out.ptr<float>(v);
+    for (int u = 0; u < out.cols; ++u) {
+      float best = 0;
+      for (const float z : {r0[2 * u], r0[2 * u + 1], r1[2 * u], r1[2 * u + 1]})
+        if (std::isfinite(z) && z > 0 && (best == 0 || z < best)) best = z;
+      o[u] = best;
+    }
+  }
+}
+
+using Point = PhotometricAligner::RefPoint;
+
+struct Eval {
+  double cost = 0;
+  int projected = 0, inliers = 0;
+  double inlier_ss = 0;
+  Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> g = Eigen::Matrix<double, 8, 1>::Zero();
+};
+
+double huber_cost(double r, double k) {
+  const double a = std::abs(r);
+  return a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
+}
+
+// Residuals r = I_cur(pi(T P)) - (exp(a) I_ref + b) over the points; with
+// jac, the Gauss-Newton system in (xi [rho, omega] left perturbation, a, b).
+// The weighted Jacobian rows (sqrt(w) J) and residuals go to Jw, rw (kept
+// by the caller), and H = Jw^T Jw, g = Jw^T rw are one matrix product
+// instead of per-point rank-one updates (bench_odometry: the one bilinear
+// lookup took an alignment 15.1 -> 13.3 ms, the product 13.3 -> 11.5 ms).
+Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, double a, double b, double k, double prior_grey,
+              bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
+  Eval e;
+  if (jac && Jw.rows() < static_cast<Eigen::Index>(pts.size())) {
+    Jw.resize(static_cast<Eigen::Index>(pts.size()), 8);
+    rw.resize(static_cast<Eigen::Index>(pts.size()));
+  }
+  Eigen::Index n_rows = 0;
+  const Eigen::Matrix3d R = T.rotation();
+  const Eigen::Vector3d t = T.translation();
+  const double ga = std::exp(a);
+  const double w_max = L.cur.cols - 2, h_max = L.cur.rows - 2;
+  // A point leaving the image costs as much as a residual of 3 k: the cost
+  // cannot drop by pushing points out.
+  const double out_cost = huber_cost(3 * k, k);
+  for (const Point& p : pts) {
+    const Eigen::Vector3d q = R * p.P + t;
+    if (q.z() < 1e-3) {
+      e.cost += out_cost;
+      continue;
+    }
+    const double iz = 1 / q.z();
+    const double x = L.fx * q.x() * iz + L.cx, y = L.fy * q.y() * iz + L.cy;
+    if (!(x >= 1 && y >= 1 && x < w_max && y < h_max)) {
+      e.cost += out_cost;
+      continue;
+    }
+    ++e.projected;
+    const Sample smp = bilinear3(L.cur_ig, x, y);
+    const double r = smp.i - (ga * p.intensity + b);
+    e.cost += huber_cost(r, k);
+    if (std::abs(r) <= k) {
+      ++e.inliers;
+      e.inlier_ss += r * r;
+    }
+    if (!jac) continue;
+    const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
+    const double dx = smp.gx, dy = smp.gy;
+    // d(pixel)/dq, then dq/dxi = [I, -[q]x].
+    const double j0 = dx * L.fx * iz, j1 = dy * L.fy * iz;
+    const double j2 = -(dx * L.fx * q.x() + dy * L.fy * q.y()) * iz * iz;
+    // (j0 j1 j2) * -[q]x, the columns of -[q]x being (0, -qz, qy),
+    // (qz, 0, -qx) and (-qy, qx, 0).
+    const double sw = std::sqrt(w);
+    const double J[8] = {j0, j1, j2, -j1 * q.z() + j2 * q.y(), j0 * q.z() - j2 * q.x(), -j0 * q.y() + j1 * q.x(),
+                         -ga * p.intensity, -1.0};
+    for (int c = 0; c < 8; ++c) Jw(n_rows, c) = sw * J[c];
+    rw(n_rows++) = sw * r;
+  }
+  if (jac && n_rows > 0) {
+    e.H.noalias() = Jw.topRows(n_rows).transpose() * Jw.topRows(n_rows);
+    e.g.noalias() = Jw.topRows(n_rows).transpose() * rw.head(n_rows);
+  }
+  // Brightness prior: per point, a log-gain change of 1 % costs like a
+  // residual of prior_grey grey levels (without it the gain can collapse
+  // towards 0 and explain the image by the offset alone).
+  const double n = static_cast<double>(pts.size());
+  const double s = 100 * prior_grey;
+  e.cost += 0.5 * n * s * s * a * a;
+  if (jac) {
+    e.H(6, 6) += n * s * s;
+    e.g(6) += n * s * s * a;
+  }
+  return e;
+}
+
+}  // namespace
+
+PhotometricAlignmentResult align_photometric(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
+                                             const cv::Mat& cur_gray, const SE3& T_init,
+                                             const PhotometricAlignmentOptions& opt) {
+  PhotometricAligner aligner;
+  return aligner.align(cam, ref_gray, ref_depth, cur_gray, T_init, opt);
+}
+
+PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv::Mat& ref_gray, const cv::Mat& ref_depth,
+                                                     const cv::Mat& cur_gray, const SE3& T_init,
+                                                     const PhotometricAlignmentOptions& opt) {
+  opt.check();
+  PhotometricAlignmentResult res;
+  res.T_cur_ref = T_init;
+  if (ref_gray.empty() || cur_gray.empty() || ref_depth.empty()) return res;
+  if (ref_gray.type() != CV_8UC1 || cur_gray.type() != CV_8UC1 || ref_depth.type() != CV_32F)
+    throw Error("align_photometric: 8-bit grey images and a CV_32F depth needed");
+  if (ref_gray.size() != cur_gray.size() || ref_gray.size() != ref_depth.size())
+    throw Error("align_photometric: images and depth must have one size");
+
+  // Level l >= 1 from level l - 1; only levels >= finest_level get
+  // gradients. The buffers persist in levels_ (no reallocation for a fixed
+  // image size).
+  if (levels_.size() != static_cast<std::size_t>(opt.levels)) levels_.resize(static_cast<std::size_t>(opt.levels));
+  std::vector<Level>& L = levels_;
+  ref_gray.convertTo(L[0].ref, CV_32F);
+  cur_gray.convertTo(L[0].cur, CV_32F);
+  ref_depth.copyTo(L[0].depth);
+  L[0].fx = cam.fx();
+  L[0].fy = cam.fy();
+  L[0].cx = cam.cx();
+  L[0].cy = cam.cy();
+  int used = 1;
+  for (std::size_t l = 1; l < L.size(); ++l) {
+    const Level& up = L[l - 1];
+    if (up.ref.cols < 40 || up.ref.rows < 30) break;
+    const cv::Size half(up.ref.cols / 2, up.ref.rows / 2);
+    cv::pyrDown(up.ref, L[l].ref, half);
+    cv::pyrDown(up.cur, L[l].cur, half);
+    down_depth(up.depth, L[l].depth);
+    // Pixel centres: u_l = (u_{l-1} + 0.5) / 2 - 0.5.
+    L[l].fx = up.fx / 2;
+    L[l].fy = up.fy / 2;
+    L[l].cx = (up.cx + 0.5) / 2 - 0.5;
+    L[l].cy = (up.cy + 0.5) / 2 - 0.5;
+    used = static_cast<int>(l) + 1;
+  }
+  const int finest = std::min(opt.finest_level, used - 1);
+  for (int l = finest; l < used; ++l) {
+    Level& lv = L[static_cast<std::size_t>(l)];
+    // Central differences (half the Sobel-1 kernel): grey levels per pixel.
+    cv::Sobel(lv.cur, lv.gx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(lv.cur, lv.gy, CV_32F, 0, 1, 1, 0.5);
+    lv.cur_ig.create(lv.cur.size(), CV_32FC4);
+    for (int v = 0; v < lv.cur.rows; ++v) {
+      const float *i = lv.cur.ptr<float>(v), *gx = lv.gx.ptr<float>(v), *gy = lv.gy.ptr<float>(v);
+      float* o = lv.cur_ig.ptr<float>(v);
+      for (int u = 0; u < lv.cur.cols; ++u, o += 4) {
+        o[0] = i[u];
+        o[1] = gx[u];
+        o[2] = gy[u];
+        o[3] = 0;
+      }
+    }
+    cv::Sobel(lv.ref, lv.rgx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(lv.ref, lv.rgy, CV_32F, 0, 1, 1, 0.5);
+  }
+
+  SE3 T = T_init;
+  double a = 0, b = 0;
+  for (int l = used - 1; l >= finest; --l) {
+    const Level& lv = L[static_cast<std::size_t>(l)];
+    // Candidates (depth in range, gradient above min_gradient) in row-major
+    // order, then every stride-th of them; the index buffer persists.
+    const float g2 = static_cast<float>(opt.min_gradient * opt.min_gradient);
+    const float zmax = static_cast<float>(opt.max_depth);
+    candidates_.clear();
+    for (int v = 1; v < lv.ref.rows - 1; ++v) {
+      const float *z = lv.depth.ptr<float>(v), *gx = lv.rgx.ptr<float>(v), *gy = lv.rgy.ptr<float>(v);
+      for (int u = 1; u < lv.ref.cols - 1; ++u)
+        if (z[u] > 0.1f && z[u] < zmax && gx[u] * gx[u] + gy[u] * gy[u] >= g2)  // NaN fails the depth test
+          candidates_.push_back(v * lv.ref.cols + u);
+    }
+    const std::size_t stride =
+        std::max<std::size_t>(1, (candidates_.size() + static_cast<std::size_t>(opt.max_points) - 1) /
+                                     static_cast<std::size_t>(opt.max_points));
+    pts_.clear();
+    for (std::size_t i = 0; i < candidates_.size(); i += stride) {
+      const int u = candidates_[i] % lv.ref.cols, v = candidates_[i] / lv.ref.cols;
+      const float z = lv.depth.at<float>(v, u);
+      pts_.push_back({Eigen::Vector3d((u - lv.cx) / lv.fx * z, (v - lv.cy) / lv.fy * z, z), lv.ref.at<float>(v, u)});
+    }
+    const std::vector<Point>& pts = pts_;
+    if (pts.size() < 30) continue;  // nothing to align at this level
+
+    double lambda = 1e-3;
+    Eval cur = evaluate(lv, pts, T, a, b, opt.huber, opt.gain_prior, true, Jw_, rw_);
+    for (int it = 0; it < opt.iterations; ++it) {
+      ++res.iterations;
+      Eigen::Matrix<double, 8, 8> A = cur.H;
+      A.diagonal() += lambda * (cur.H.diagonal().array() + 1e-6).matrix();
+      const Eigen::Matrix<double, 8, 1> d = A.ldlt().solve(-cur.g);
+      if (!d.allFinite()) break;
+      const SE3 Tn = SE3::exp(d.head<6>()) * T;  // left update, xi = [rho, omega] as evaluate()'s Jacobian
+      const double an = a + d(6), bn = b + d(7);
+      const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, true, Jw_, rw_);
+      if (next.cost < cur.cost) {
+        const bool converged = cur.cost - next.cost < opt.min_cost_decrease * cur.cost || d.head<6>().norm() < 1e-6;
+        T = Tn;
+        a = an;
+        b = bn;
+        cur = next;
+        lambda = std::max(lambda / 2, 1e-7);
+        if (converged) break;
+      } else {
+        lambda *= 4;
+        if (lambda > 1e4) break;
+      }
+    }
+    if (l == finest) {
+      res.points = cur.projected;
+      res.inlier_fraction = cur.projected > 0 ? static_cast<double>(cur.inliers) / cur.projected : 0;
+      res.rms = cur.inliers > 0 ? std::sqrt(cur.inlier_ss / cur.inliers) : 0;
+    }
+  }
+  for (int i = 0; i < 7; ++i)
+    if (!std::isfinite(T.data()[i])) return res;
+  res.T_cur_ref = T;
+  res.gain = std::exp(a);
+  res.offset = b;
+  res.ok = res.points >= 100 && res.inlier_fraction >= opt.min_inlier_fraction && res.rms <= opt.max_rms;
+  return res;
+}
+
+}  // namespace popslam

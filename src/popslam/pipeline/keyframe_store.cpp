@@ -1,0 +1,71 @@
+#include "popslam/pipeline/keyframe_store.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace popslam {
+
+void store_popup(Keyframe& kf, const PopupModel& model, const std::vector<int>& plane_of_model, const cv::Mat& bgr,
+                 int step, FeatureFrame&& features) {
+  // Dense samples for the model (every step-th pixel of a sent plane).
+  if (!model.plane_index.empty() && !bgr.empty()) {
+    for (int v = step / 2; v < model.plane_index.rows; v += step) {
+      const short* row = model.plane_index.ptr<short>(v);
+      const cv::Vec3b* img = bgr.ptr<cv::Vec3b>(std::min(v, bgr.rows - 1));
+      for (int u = step / 2; u < model.plane_index.cols; u += step) {
+        const int pi = row[u];
+        if (pi < 0 || pi >= static_cast<int>(plane_of_model.size()) || plane_of_model[static_cast<std::size_t>(pi)] < 0)
+          continue;
+        const cv::Vec3b c = img[std::min(u, bgr.cols - 1)];
+        kf.pixels.push_back({static_cast<std::uint16_t>(u), static_cast<std::uint16_t>(v),
+                             kf.landmark[static_cast<std::size_t>(plane_of_model[static_cast<std::size_t>(pi)])], c[0],
+                             c[1], c[2]});
+      }
+    }
+  }
+  if (!model.plane_index.empty()) {
+    std::vector<int> landmark_of(model.planes.size(), -1);
+    for (std::size_t i = 0; i < model.planes.size(); ++i)
+      if (plane_of_model[i] >= 0) landmark_of[i] = kf.landmark[static_cast<std::size_t>(plane_of_model[i])];
+    kf.support = encode_support(model.plane_index, landmark_of);
+  }
+  // Features remember the plane they lie on (kf.planes index) for the next
+  // keyframes' odometry.
+  if (!features.keypoints.empty()) {
+    assign_planes(features, model.plane_index);
+    for (int& pl : features.plane)
+      pl = pl >= 0 && pl < static_cast<int>(plane_of_model.size()) ? plane_of_model[static_cast<std::size_t>(pl)] : -1;
+    kf.features = std::move(features);
+  }
+}
+
+LandmarkMap rebuilt_extents(const LandmarkMap& map, const KeyframeStore& kfs, const std::vector<char>* want) {
+  LandmarkMap fresh;
+  std::vector<std::vector<std::vector<Eigen::Vector3d>>> polys(map.size());
+  std::vector<std::vector<int>> seen(map.size());
+  for (std::size_t k = 0; k < kfs.size(); ++k) {
+    for (std::size_t i = 0; i < kfs[k].planes.size(); ++i) {
+      const auto id = static_cast<std::size_t>(kfs[k].landmark[i]);
+      if (want && !(*want)[id]) continue;
+      std::vector<Eigen::Vector3d> poly;
+      for (const auto& X : kfs[k].planes[i].polygon_world)
+        poly.push_back(project_onto(map.at(static_cast<int>(id)).plane_world, X));
+      polys[id].push_back(std::move(poly));
+      seen[id].push_back(static_cast<int>(k));
+    }
+  }
+  for (std::size_t id = 0; id < map.size(); ++id) {
+    const Landmark& L = map.at(static_cast<int>(id));
+    const auto empty = std::vector<Eigen::Vector3d>{};
+    const int nid = fresh.add(L.label, L.plane_world, polys[id].empty() ? empty : polys[id][0],
+                              seen[id].empty() ? L.first_seen : seen[id][0]);
+    for (std::size_t j = 1; j < polys[id].size(); ++j) fresh.observe(nid, polys[id][j], seen[id][j]);
+    if (polys[id].empty()) fresh.set_plane(nid, L.plane_world);
+  }
+  // Keep the first-observation normal sign of the original map.
+  for (std::size_t id = 0; id < map.size(); ++id)
+    fresh.set_plane(static_cast<int>(id), map.at(static_cast<int>(id)).plane_world);
+  return fresh;
+}
+
+}  // namespace popslam

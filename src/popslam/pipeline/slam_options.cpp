@@ -1,0 +1,131 @@
+#include "popslam/pipeline/slam_options.h"
+
+#include <cmath>
+
+#include "popslam/core/error.h"
+
+namespace popslam {
+
+namespace {
+bool positive(double x) { return std::isfinite(x) && x > 0; }
+}  // namespace
+
+PopupOptions slam_popup_defaults() {
+  PopupOptions p;
+  // The SLAM does not use the per-pixel depth sigma (5 of the pop-up's 6 ms).
+  p.compute_sigma = false;
+  // Small walls stay: their ground edges still constrain the poses.
+  p.min_wall_image_fraction = 0;
+  p.top_line_min_overlap = 0.9;
+  // A face's top is one graph variable for all its views, so every view must
+  // cut at the same line (the top plate's top, not its lower edge).
+  p.top_line_lip_band = 0.08;
+  // Feet stay on the detected edge (a skirting's lower line moved the
+  // cabinet maps the wrong way) and the edge refinement's reach stays 8 px:
+  // docs/experiments/popup_in_slam.md.
+  p.contact_drop_px = 0;
+  p.refine_edge_px = 8;
+  return p;
+}
+
+PlaneGraphOptions slam_backend_defaults() {
+  PlaneGraphOptions b;
+  // Walls popped up at the SLAM's own attitude estimate (0.8 deg median
+  // gravity error on TUM cabinet), not a ground-truth one: a pitch sigma /
+  // height of 0.02 instead of 0.01 (docs/experiments/back_end_noise.md).
+  b.noise.offset_per_m2 = 0.02;
+  return b;
+}
+
+void StartOptions::check() const {
+  if (!positive(camera_height)) throw Error("start options: camera_height must be > 0");
+}
+
+void MotionOptions::check() const {
+  if (!positive(sigma_translation) || !positive(first_motion_sigma_translation) || !positive(sigma_rotation_deg) ||
+      !positive(first_pose_sigma_translation) || !positive(first_pose_sigma_rotation_deg) ||
+      !positive(ground_prior_sigma_deg) || !positive(ground_prior_sigma_offset))
+    throw Error("motion options: every sigma must be > 0");
+  if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
+  if (!(height_prior_sigma >= 0 && std::isfinite(height_prior_sigma)))
+    throw Error("motion options: height_prior_sigma must be >= 0");
+}
+
+void FileOdometryOptions::check() const {
+  if (!positive(sigma_translation) || !positive(sigma_rotation_deg))
+    throw Error("odometry.file options: the sigmas must be > 0");
+}
+
+void PhotometricFallbackOptions::check() const {
+  if (!positive(max_rotation_change_deg) || !positive(sigma_translation) || !positive(sigma_rotation_deg))
+    throw Error("odometry.photometric options: max_rotation_change_deg and the sigmas must be > 0");
+  alignment.check();
+}
+
+void OdometryOptions::check() const {
+  if (skip_keyframes < 0 || skip_keyframes > 5) throw Error("odometry options: skip_keyframes must be in [0, 5]");
+  if (backward_rotation_min_inliers < 0)
+    throw Error("odometry options: backward_rotation_min_inliers must be >= 0");
+  file.check();
+  photometric.check();
+  features.check();
+}
+
+void ManhattanOptions::check() const {
+  if (!(attitude_sigma_deg >= 0)) throw Error("manhattan options: attitude_sigma_deg must be >= 0");
+  if (!(attitude_gate_deg > 0)) throw Error("manhattan options: attitude_gate_deg must be > 0");
+  if (!(rotation_sigma_deg >= 0)) throw Error("manhattan options: rotation_sigma_deg must be >= 0");
+  if (!(rotation_agree_deg > 0 && rotation_agree_deg < 45))
+    throw Error("manhattan options: rotation_agree_deg must be in (0, 45)");
+  if (!(rotation_gate_deg > 0 && rotation_gate_deg < 45))
+    throw Error("manhattan options: rotation_gate_deg must be in (0, 45)");
+  if (rotation_min_horizontal < 0) throw Error("manhattan options: rotation_min_horizontal must be >= 0");
+  if (rotation_far_min_segments < 0) throw Error("manhattan options: rotation_far_min_segments must be >= 0");
+  vanishing_points.check();
+}
+
+void LoopClosureOptions::check() const {
+  if (candidates < 1 || min_inliers < 1)
+    throw Error("loop_closure options: candidates and min_inliers must be >= 1");
+  if (!(ratio > 0 && ratio <= 1)) throw Error("loop_closure options: ratio must be in (0, 1]");
+  if (!positive(max_distance) || !positive(max_correction) || !(min_path >= 0 && std::isfinite(min_path)) ||
+      !(max_angle_deg > 0 && max_angle_deg <= 180))
+    throw Error(
+        "loop_closure options: max_distance and max_correction must be > 0, min_path >= 0, max_angle_deg in (0, "
+        "180]");
+}
+
+void WallOptions::check() const {
+  if (!(edge_sigma_px > 0) || !(vertical_sigma_deg > 0))
+    throw Error("walls options: edge_sigma_px and vertical_sigma_deg must be > 0");
+  if (!(min_view_angle_deg >= 0 && min_view_angle_deg < 90))
+    throw Error("walls options: min_view_angle_deg must be in [0, 90)");
+}
+
+void TopEdgeOptions::check() const {
+  if (!positive(agree)) throw Error("top_edges options: agree must be > 0");
+}
+
+void OptimisationOptions::check() const {
+  if (batch_every < 1) throw Error("optimisation options: batch_every must be >= 1");
+  if (final_iterations < 1) throw Error("optimisation options: final_iterations must be >= 1");
+}
+
+void SlamOptions::check() const {
+  start.check();
+  odometry.check();
+  manhattan.check();
+  loop_closure.check();
+  walls.check();
+  top_edges.check();
+  optimisation.check();
+  motion.check();
+  segment.check();
+  lines.check();
+  edges.check();
+  popup.check();
+  association.check();
+  backend.check();
+}
+
+}  // namespace popslam
