@@ -11,7 +11,7 @@ namespace popslam::cli {
 namespace {
 
 struct EvalArgs {
-  std::string gt, est, format = "tum";
+  std::string gt, est, format = "tum", align = enum_name(AteOptions{}.align), delta_unit;
   bool json = false;
   AteOptions ate;
   RpeOptions rpe;
@@ -42,10 +42,11 @@ void add_eval_commands(CLI::App& app) {
       "positions, e_i = |p_gt - (s R p_est + t)|; prints rmse mean median std min max [m], pairs, scale, "
       "gt_length (GT path length over associated poses) [m]");
   add_common(ate, *a, a->ate.max_diff);
-  ate->add_option("--align", a->ate.align, "none | se3 (Horn/Kabsch) | sim3 (Umeyama, with scale)")
+  ate->add_option("--align", a->align, "none | se3 (Horn/Kabsch) | sim3 (Umeyama, with scale)")
       ->check(CLI::IsMember({"none", "se3", "sim3"}))
       ->capture_default_str();
   ate->callback([a] {
+    a->ate.align = parse_enum<AlignMode>(a->align, "--align");
     const AteResult r = evaluate_ate_files(a->gt, a->est, parse_trajectory_format(a->format), a->ate);
     std::cout << ate_report(r, a->json);
   });
@@ -59,10 +60,11 @@ void add_eval_commands(CLI::App& app) {
       "rmse mean median std min max of |t(E)| [m] and angle(E) [deg], and pairs");
   add_common(rpe, *a, a->rpe.max_diff);
   rpe->add_option("--delta", a->rpe.delta, "pair spacing in --delta-unit (integer for f)")->required();
-  rpe->add_option("--delta-unit", a->rpe.delta_unit, "f (frames) | s (seconds) | m (metres of the estimate)")
+  rpe->add_option("--delta-unit", a->delta_unit, "f (frames) | s (seconds) | m (metres of the estimate)")
       ->required()
       ->check(CLI::IsMember({"f", "s", "m"}));
   rpe->callback([a] {
+    a->rpe.delta_unit = parse_enum<DeltaUnit>(a->delta_unit, "--delta-unit");
     const RpeResult r = evaluate_rpe_files(a->gt, a->est, parse_trajectory_format(a->format), a->rpe);
     std::cout << rpe_report(r, a->json);
   });

@@ -116,7 +116,7 @@ void run_popup(const PopupArgs& a, CLI::App* cmd) {
       ceiling->mask = load_mask(a.ceiling_mask);
     } else {
       SegmentOptions so = o.segment;
-      so.backend = "classical";
+      so.backend = SegmentBackend::kClassical;
       auto seg = make_ground_segmenter(so);
       SegmentationHints hints;
       hints.camera = cam;
@@ -180,6 +180,9 @@ void add_popup_command(CLI::App& app) {
   auto masks = std::make_shared<std::string>();
   auto cfg = std::make_shared<std::string>();
   auto synth = std::make_shared<int>(0);
+  auto ground = std::make_shared<std::string>(enum_name(e->ground));
+  auto ceiling = std::make_shared<std::string>(enum_name(e->ceiling));
+  auto ceiling_height = std::make_shared<std::string>(enum_name(e->ceiling_height));
   auto* ev = app.add_subcommand(
       "popup-eval",
       "measure the single-image pop-up on a dataset with GT depth and poses: GT roll/pitch/height in a "
@@ -188,14 +191,14 @@ void add_popup_command(CLI::App& app) {
   ev->add_option("--dataset", *ds, "sequence folder (TUM, ICL-NUIM, or folder with depth and poses)");
   ev->add_option("--camera", *cam, "camera preset or calibration YAML");
   ev->add_option("--masks", *masks, "folder of ground masks (sets --seg masks)");
-  ev->add_option("--seg", e->ground, "ground source: gt (GT floor masks) | classical | masks | onnx")
+  ev->add_option("--seg", *ground, "ground source: gt (GT floor masks) | classical | masks | onnx")
       ->check(CLI::IsMember({"gt", "classical", "masks", "onnx"}))
       ->capture_default_str();
-  ev->add_option("--ceiling", e->ceiling,
+  ev->add_option("--ceiling", *ceiling,
                  "ceiling evidence (walls also popped from ceiling-wall edges): none | gt (GT ceiling masks) | classical")
       ->check(CLI::IsMember({"none", "gt", "classical"}))
       ->capture_default_str();
-  ev->add_option("--ceiling-height", e->ceiling_height,
+  ev->add_option("--ceiling-height", *ceiling_height,
                  "ceiling height: image (from walls showing both contacts) | gt (the dataset's)")
       ->check(CLI::IsMember({"image", "gt"}))
       ->capture_default_str();
@@ -221,8 +224,11 @@ void add_popup_command(CLI::App& app) {
     e->edges = o.edges;
     e->segment = o.segment;
     e->ceiling_edges = o.ceiling_edges;
+    e->ground = parse_enum<PopupEvalGround>(*ground, "--seg");
+    e->ceiling = parse_enum<PopupEvalCeiling>(*ceiling, "--ceiling");
+    e->ceiling_height = parse_enum<PopupEvalCeilingHeight>(*ceiling_height, "--ceiling-height");
     if (!masks->empty()) {
-      e->ground = "masks";
+      e->ground = PopupEvalGround::kMasks;
       e->segment.masks.dir = *masks;
     }
     std::cout << evaluate_popup_sequence(*ds, *cam, *e).to_text();

@@ -9,20 +9,26 @@ namespace popslam::cli {
 
 void add_run_command(CLI::App& app) {
   auto cfg = std::make_shared<RunConfig>();
+  auto format = std::make_shared<std::string>(enum_name(cfg->format));
   auto* run = app.add_subcommand("run", "Pop-up Plane SLAM over a sequence; writes trajectory, planes, cloud, depth, labels, stats");
-  run->add_option("--dataset", cfg->dataset, "sequence folder (TUM, ICL-NUIM or image folder)")->required();
-  run->add_option("--format", cfg->format, "auto | tum | icl | folder")->default_str("auto");
+  run->add_option("--dataset", cfg->dataset, "sequence folder (TUM, ICL-NUIM, EuRoC mav0 or image folder) or video file")->required();
+  run->add_option("--format", *format, "auto | tum | icl | folder | euroc | video")->default_str("auto");
+  run->add_option("--fps", cfg->fps, "frame rate: frame i at i / F s (image folders, videos; default: times from the file names or the video)")
+      ->check(CLI::Range(1e-3, 1e4));
   run->add_option("--camera", cfg->camera, "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML")->required();
   run->add_option("--config", cfg->config, "run configuration YAML (see `popslam config --defaults`)");
   run->add_option("--masks", cfg->masks, "folder of <rgb stem>.png ground masks (255 = ground)");
-  run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the first ground-truth pose (metric; as the paper on TUM)");
+  run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the ground-truth pose of the first frame that has one (metric; as the paper on TUM)");
   run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry.source = file)");
   run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config keyframes.every, 10)");
-  run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0)");
+  run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0; with --init-from-gt at the first frame from here with a GT pose)");
   run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)");
   run->add_flag("!--no-progress", cfg->progress, "no progress bar");
   run->add_option("--out", cfg->out, "output folder")->required();
-  run->callback([cfg] { run_sequence(*cfg); });
+  run->callback([cfg, format] {
+    cfg->format = parse_enum<DatasetFormat>(*format, "--format");
+    run_sequence(*cfg);
+  });
 
   auto* config = app.add_subcommand("config", "print the documented configuration");
   auto defaults = std::make_shared<bool>(false);
@@ -43,7 +49,10 @@ void add_run_command(CLI::App& app) {
   edc->add_option("--camera", ed->camera, "camera preset or calibration YAML")->required();
   edc->add_option("--pred", ed->pred, "folder of predicted depth PNGs (OUT/depth)")->required();
   edc->add_flag("--json", ed->json, "one JSON object");
-  edc->callback([ed] { std::cout << depth_eval_report(evaluate_depth_dir(ed->dataset, ed->format, ed->camera, ed->pred), ed->json); });
+  edc->callback([ed] {
+    const DatasetFormat format = parse_enum<DatasetFormat>(ed->format, "--format");
+    std::cout << depth_eval_report(evaluate_depth_dir(ed->dataset, format, ed->camera, ed->pred), ed->json);
+  });
 
   auto ep = std::make_shared<EvalArgs>();
   auto* epc = app.add_subcommand("eval-planes", "normal error of a run's planes against RANSAC planes of the GT depth");
@@ -52,7 +61,10 @@ void add_run_command(CLI::App& app) {
   epc->add_option("--camera", ep->camera, "camera preset or calibration YAML")->required();
   epc->add_option("--run", ep->pred, "output folder of popslam run (planes.json, trajectory.txt)")->required();
   epc->add_flag("--json", ep->json, "one JSON object");
-  epc->callback([ep] { std::cout << plane_eval_report(evaluate_planes_dir(ep->dataset, ep->format, ep->camera, ep->pred), ep->json); });
+  epc->callback([ep] {
+    const DatasetFormat format = parse_enum<DatasetFormat>(ep->format, "--format");
+    std::cout << plane_eval_report(evaluate_planes_dir(ep->dataset, format, ep->camera, ep->pred), ep->json);
+  });
 }
 
 }  // namespace popslam::cli

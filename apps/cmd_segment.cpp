@@ -31,7 +31,7 @@ struct SegmentFileOptions {
 
 void add_segment_command(CLI::App& app) {
   struct Args {
-    std::string dataset, config, seg = "classical", masks, masks_prefix, onnx, overlays;
+    std::string dataset, config, seg = "classical", masks, masks_prefix, onnx, overlays, format = "auto";
     SegmentDatasetOptions data;
     bool no_prior = false, json = false;
     int oracle_bins = 64;
@@ -44,7 +44,7 @@ void add_segment_command(CLI::App& app) {
   cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
   cmd->add_option("--camera", a->data.camera,
                   "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML (sequences: default by folder)");
-  cmd->add_option("--format", a->data.format, "sequences: auto | tum | icl | folder")
+  cmd->add_option("--format", a->format, "sequences: auto | tum | icl | folder")
       ->check(CLI::IsMember({"auto", "tum", "icl", "folder"}))
       ->capture_default_str();
   cmd->add_option("--seg", a->seg,
@@ -70,17 +70,18 @@ void add_segment_command(CLI::App& app) {
     SegmentFileOptions file;
     load_options(a->config, file);
     SegmentOptions& opt = file.segment;
-    opt.backend = a->masks.empty() ? a->seg : "masks";
-    const bool oracle = opt.backend == "colour-oracle" || opt.backend == "classical-oracle";
-    if (oracle) opt.backend = "classical";  // options are checked as the classical segmenter's
+    const bool oracle = a->masks.empty() && (a->seg == "colour-oracle" || a->seg == "classical-oracle");
+    opt.backend = !a->masks.empty() ? SegmentBackend::kMasks
+                  : oracle          ? SegmentBackend::kClassical  // options are checked as the classical segmenter's
+                                    : parse_enum<SegmentBackend>(a->seg, "--seg");
     if (!a->masks.empty()) opt.masks.dir = a->masks;
     if (!a->masks_prefix.empty()) opt.masks.prefix = a->masks_prefix;
     if (!a->onnx.empty()) opt.onnx.model = a->onnx;
-    if (opt.backend == "masks" && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
-    if (opt.backend == "onnx" && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
+    if (opt.backend == SegmentBackend::kMasks && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
+    if (opt.backend == SegmentBackend::kOnnx && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
     opt.check();
-    if (oracle) opt.backend = a->seg;
     a->data.pose_prior = !a->no_prior;
+    a->data.format = parse_enum<DatasetFormat>(a->format, "--format");
     const auto samples = load_segmentation_dataset(a->dataset, a->data);
     std::filesystem::path p = std::filesystem::path(a->dataset).lexically_normal();
     if (p.filename().empty()) p = p.parent_path();  // "dir/"
@@ -97,14 +98,14 @@ void add_segment_command(CLI::App& app) {
     if (oracle) {
       const ClassicalSegmenterOptions classical = opt.classical;
       const int bins = a->oracle_bins;
-      const bool colour = opt.backend == "colour-oracle";
+      const bool colour = a->seg == "colour-oracle";
       const auto oracle_mask = [&](const SegmentationSample& smp) {
         const cv::Mat labels = oracle_labels(smp.gt, smp.valid);
         if (colour) return colour_oracle_mask(smp.bgr, labels, bins);
         return segment_floor_classical(smp.bgr, classical, smp.hints.camera, smp.hints.T_world_cam, labels).mask;
       };
       const SegmentationScore s = evaluate_segmentation(oracle_mask, samples, p.filename().string(), on_frame);
-      std::cout << segmentation_report(s, colour ? "colour-oracle-" + std::to_string(bins) : opt.backend, a->json);
+      std::cout << segmentation_report(s, colour ? "colour-oracle-" + std::to_string(bins) : a->seg, a->json);
       return;
     }
     auto seg = make_ground_segmenter(opt);

@@ -30,7 +30,7 @@ const Sample& sample(int i) {
   return s[i % s.size()];
 }
 
-void BM_DetectLines(benchmark::State& st, std::string method) {
+void BM_DetectLines(benchmark::State& st, LineMethod method) {
   cv::setNumThreads(1);
   LineDetectorOptions opt;
   opt.method = method;
@@ -49,7 +49,7 @@ void BM_SelectEdges(benchmark::State& st) {
   }
 }
 
-void BM_DetectAndSelect(benchmark::State& st, std::string method) {
+void BM_DetectAndSelect(benchmark::State& st, LineMethod method) {
   cv::setNumThreads(1);
   LineDetectorOptions opt;
   opt.method = method;
@@ -62,7 +62,7 @@ void BM_DetectAndSelect(benchmark::State& st, std::string method) {
 // FLD only in the band around the ground boundary (where I_close can hold).
 // Slower than the full image with ximgproc's FLD (the band covers most of
 // the image and xi is extracted twice); with the FLD written here it is
-// 1.78 vs 2.10 ms (session 8). The SLAM needs the whole image's lines for
+// 1.78 vs 2.10 ms (2026-12-18). The SLAM needs the whole image's lines for
 // the vanishing points and object tops, so it does not use the band.
 void BM_DetectAndSelectRoi(benchmark::State& st) {
   cv::setNumThreads(1);
@@ -78,11 +78,11 @@ void BM_DetectAndSelectRoi(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_DetectAndSelectRoi)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectLines, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectLines, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectLines, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectLines, lsd, LineMethod::kLsd)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectLines, fld, LineMethod::kFld)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectLines, fld_ximgproc, LineMethod::kFldXimgproc)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelectEdges)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectAndSelect, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectAndSelect, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_DetectAndSelect, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectAndSelect, lsd, LineMethod::kLsd)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectAndSelect, fld, LineMethod::kFld)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_DetectAndSelect, fld_ximgproc, LineMethod::kFldXimgproc)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

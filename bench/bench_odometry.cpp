@@ -58,7 +58,7 @@ void BM_ExtractFeatures(benchmark::State& st) {
   st.counters["keypoints"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
 }
 
-void BM_MatchAndPnP(benchmark::State& st, std::string pnp, bool by_projection = true) {
+void BM_MatchAndPnP(benchmark::State& st, PnpMethod pnp, bool by_projection = true) {
   cv::setNumThreads(1);
   FeatureOdometryOptions opt;
   opt.max_features = static_cast<int>(st.range(0));
@@ -98,7 +98,7 @@ void BM_Match(benchmark::State& st, MatchKernel kernel) {
   st.counters["matches"] = benchmark::Counter(n, benchmark::Counter::kAvgIterations);
 }
 
-// Direct alignment (the SLAM's photometric_fallback) on the same pairs with
+// Direct alignment (the SLAM's odometry.photometric) on the same pairs with
 // their GT depth, from the true rotation and no translation (what the
 // vanishing points give the SLAM); counters: LM iterations, results ok.
 // Args: finest level aligned, points per level.
@@ -191,10 +191,10 @@ BENCHMARK_CAPTURE(BM_Match, scalar, MatchKernel::scalar)->Arg(1500)->Unit(benchm
 BENCHMARK_CAPTURE(BM_Match, avx512, MatchKernel::avx512)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Match, avx2, MatchKernel::avx2)->Arg(1500)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ExtractFeatures)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, std::string("epnp"))->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, std::string("lo-ap3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p, std::string("lo-p3p"))->Arg(1500)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p_no_search_by_projection, std::string("lo-p3p"), false)
+BENCHMARK_CAPTURE(BM_MatchAndPnP, epnp, PnpMethod::kEpnp)->Arg(500)->Arg(800)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_ap3p, PnpMethod::kLoAp3p)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p, PnpMethod::kLoP3p)->Arg(1500)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_MatchAndPnP, lo_p3p_no_search_by_projection, PnpMethod::kLoP3p, false)
     ->Arg(1500)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -15,7 +15,7 @@
 
 using namespace popslam;
 
-static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& line_method, int skip_keyframes) {
+static void BM_SlamKeyframe_Cabinet(benchmark::State& state, LineMethod line_method, int skip_keyframes) {
   cv::setNumThreads(1);  // one core, as the target states
   const std::string dir = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   Camera cam = load_camera("tum-fr3");
@@ -53,12 +53,12 @@ static void BM_SlamKeyframe_Cabinet(benchmark::State& state, const std::string& 
 }
 // fld_ximgproc gives the same segments as fld (so the same keyframes): the
 // pair shows what the detector written here saves per keyframe; no_skip
-// what the second odometry factor (odometry_skip_keyframes) costs.
-BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld, std::string("fld"), 1)->Unit(benchmark::kMillisecond)->Iterations(58);
-BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_ximgproc, std::string("fld_ximgproc"), 1)
+// what the second odometry factor (odometry.skip_keyframes) costs.
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld, LineMethod::kFld, 1)->Unit(benchmark::kMillisecond)->Iterations(58);
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_ximgproc, LineMethod::kFldXimgproc, 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(58);
-BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_no_skip, std::string("fld"), 0)
+BENCHMARK_CAPTURE(BM_SlamKeyframe_Cabinet, fld_no_skip, LineMethod::kFld, 0)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(58);
 

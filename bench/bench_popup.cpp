@@ -60,17 +60,16 @@ void BM_ClassicalSegmentation(benchmark::State& st) {
 }
 BENCHMARK(BM_ClassicalSegmentation)->Unit(benchmark::kMillisecond);
 
-// One cabinet frame through each line detector (BM_LinesLsd used the
-// default, fld, until session 8).
-void BM_Lines(benchmark::State& st, const std::string& method) {
+// One cabinet frame through each line detector.
+void BM_Lines(benchmark::State& st, LineMethod method) {
   const Frame& f = frame();
   LineDetectorOptions o;
   o.method = method;
   for (auto _ : st) benchmark::DoNotOptimize(detect_lines(f.rgb, o).size());
 }
-BENCHMARK_CAPTURE(BM_Lines, lsd, std::string("lsd"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Lines, fld, std::string("fld"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Lines, fld_ximgproc, std::string("fld_ximgproc"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, lsd, LineMethod::kLsd)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, fld, LineMethod::kFld)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Lines, fld_ximgproc, LineMethod::kFldXimgproc)->Unit(benchmark::kMillisecond);
 
 void BM_PopUpDense(benchmark::State& st) {
   const Frame& f = frame();

@@ -14,9 +14,8 @@
 # not judged on one run of a system whose runs move with single settings,
 # and prints the mean % of path over the real runs. --wider adds more still:
 # cabinet every 1st from frames 1-3, every 2nd from 2-3, every 3rd from 3-5,
-# and synthetic seeds 2-5 (18 real runs, 19 synthetic): session 11 found the
-# ten --wide runs flattering (cabinet every frame 2.4 % from frame 0 but 8.4
-# and 10.5 % from frames 1 and 2; synthetic rooms of seeds 2-5 17-55 %).
+# and synthetic seeds 2-5 (18 real runs, 19 synthetic): the ten --wide runs
+# flattered the system (docs/experiments/slam_figures.md, 2026-12-18).
 # --loop adds the whole synthetic loop60 corridor (1900 frames, every 5th,
 # seed 11: 63 m, back past its start, where loop closure acts), printed
 # apart from the means (its generation takes ~1.5 min).

@@ -155,7 +155,7 @@ TEST(GroundEdgeFactor, TopEdgesHoldTheCameraHeightAtAnObject) {
   const Eigen::Vector3d up(0, 0, 0.55);
   const auto solve = [&](bool tops) {
     PlaneGraphOptions opt;
-    opt.robust_loss = "none";
+    opt.robust_loss = RobustLoss::kNone;
     PlaneGraph g(opt);
     std::vector<PoseId> ids;
     for (std::size_t k = 0; k < truth.size(); ++k) ids.push_back(g.add_pose(truth[0], static_cast<double>(k)));
@@ -205,7 +205,7 @@ TEST(GroundEdgeFactor, TiedTopsCarryTheHeightFromFaceToFace) {
   const Eigen::Vector3d up(0, 0, 0.55);
   const auto solve = [&](bool tie) {
     PlaneGraphOptions opt;
-    opt.robust_loss = "none";
+    opt.robust_loss = RobustLoss::kNone;
     PlaneGraph g(opt);
     const PoseId p0 = g.add_pose(t0, 0.0), p1 = g.add_pose(t0, 1.0);
     g.add_pose_prior(p0, t0, Matrix6d::Identity() * 1e3);
@@ -277,7 +277,7 @@ TEST(GroundEdgeFactor, GraphRecoversAttitudeAndHeight) {
   const std::vector<SE3> truth = {camera(0.0, -0.3, 0.3, 1.2), camera(0.01, -0.28, 0.4, 1.21),
                                   camera(-0.01, -0.32, 0.5, 1.19)};
   PlaneGraphOptions opt;
-  opt.robust_loss = "none";
+  opt.robust_loss = RobustLoss::kNone;
   PlaneGraph g(opt);
   std::vector<PoseId> ids;
   std::mt19937_64 rng(3);

@@ -122,7 +122,7 @@ void check_plane_jacobians(const SE3& T, const Plane& pw, const Plane& z, PlaneE
     const Eigen::Vector3d ep = plane_measurement_error(T * SE3::exp(d), pw, z, model);
     const Eigen::Vector3d em = plane_measurement_error(T * SE3::exp(-d), pw, z, model);
     const Eigen::Vector3d num = (ep - em) / (2 * kH);
-    EXPECT_LT((num - Jx.col(c)).norm(), kJacTol * (1 + num.norm())) << "pose col " << c << " " << to_string(model);
+    EXPECT_LT((num - Jx.col(c)).norm(), kJacTol * (1 + num.norm())) << "pose col " << c << " " << enum_name(model);
   }
   for (int c = 0; c < 3; ++c) {
     Eigen::Vector3d d = Eigen::Vector3d::Zero();
@@ -130,7 +130,7 @@ void check_plane_jacobians(const SE3& T, const Plane& pw, const Plane& z, PlaneE
     const Eigen::Vector3d ep = plane_measurement_error(T, pw.retract(d), z, model);
     const Eigen::Vector3d em = plane_measurement_error(T, pw.retract(-d), z, model);
     const Eigen::Vector3d num = (ep - em) / (2 * kH);
-    EXPECT_LT((num - Jp.col(c)).norm(), kJacTol * (1 + num.norm())) << "plane col " << c << " " << to_string(model);
+    EXPECT_LT((num - Jp.col(c)).norm(), kJacTol * (1 + num.norm())) << "plane col " << c << " " << enum_name(model);
   }
 }
 
@@ -275,7 +275,7 @@ TEST(PlaneNoise, SqrtInformationMatchesPhysicalSigmas) {
     const Eigen::Matrix3d L = plane_sqrt_information(z, sa, so, m);
     const Eigen::Vector3d e = plane_measurement_error(SE3(), zp, z, m);
     // Second-order terms are ~|p|^2 relative: 1e-3 relative is ample.
-    EXPECT_NEAR((L * e).squaredNorm(), expect, 1e-3 * expect) << to_string(m);
+    EXPECT_NEAR((L * e).squaredNorm(), expect, 1e-3 * expect) << enum_name(m);
   }
   PlaneNoiseOptions n;
   EXPECT_NEAR(n.sigma_offset(4.0), 0.02 + 0.01 * 16, 1e-12);

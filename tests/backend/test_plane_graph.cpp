@@ -192,8 +192,7 @@ TEST(PlaneGraph, MergePlanesReattachesFactors) {
         if (ob.plane == wall) first = id;
       }
       g.add_plane_measurement(k, id, ob.z_cam,
-                              plane_sqrt_information(ob.z_cam, ob.distance, noise,
-                                                     parse_plane_error_model(g.options().plane_error)));
+                              plane_sqrt_information(ob.z_cam, ob.distance, noise, g.options().plane_error));
     }
   }
   ASSERT_GE(first, 0);
@@ -294,7 +293,7 @@ TEST(PlaneGraph, ErrorModelsCompareOnNoisyCorridor) {
   int n = 0;
   for (const char* model : {"quaternion", "normal_offset"}) {
     PlaneGraphOptions go;
-    go.plane_error = model;
+    go.plane_error = parse_enum<PlaneErrorModel>(model, "model");
     PlaneGraph g(go);
     feed_corridor(d, co, noise, g, false);
     const SolveSummary s = g.optimize_batch();
@@ -331,17 +330,15 @@ TEST(PlaneGraph, ErrorModelsOnFarPlanes) {
   xi << 1.2, -1.0, 1.2, 0.1, -0.08, 0.12;
   for (const char* model : {"quaternion", "normal_offset"}) {
     PlaneGraphOptions go;
-    go.plane_error = model;
-    go.robust_loss = "none";
+    go.plane_error = parse_enum<PlaneErrorModel>(model, "model");
+    go.robust_loss = RobustLoss::kNone;
     PlaneGraph g(go);
     const PoseId p = g.add_pose(truth * SE3::exp(xi), 0);
     for (const Plane& pl : planes) {
       const PlaneId id = g.add_plane(pl, PlaneLabel::kWall);
       g.add_plane_prior(id, pl, Eigen::Matrix3d::Identity() * 1e6);  // known map
       const Plane z = pl.transformed_to(truth);
-      g.add_plane_measurement(p, id, z, plane_sqrt_information(z, 0.2 * M_PI / 180, 0.05, go.plane_error == "quaternion"
-                                                                   ? PlaneErrorModel::kQuaternion
-                                                                   : PlaneErrorModel::kNormalOffset));
+      g.add_plane_measurement(p, id, z, plane_sqrt_information(z, 0.2 * M_PI / 180, 0.05, go.plane_error));
     }
     const SolveSummary s = g.optimize_batch();
     ASSERT_TRUE(s.ok) << s.message;
@@ -367,9 +364,6 @@ TEST(PlaneGraph, RejectsBadInput) {
   EXPECT_THROW(g.add_plane(at_infinity, PlaneLabel::kWall), Error);
   EXPECT_THROW(g.add_plane_measurement(p, pl, at_infinity, Eigen::Matrix3d::Identity()), Error);
   EXPECT_THROW(g.add_plane_measurement(p, pl, Plane(), std::nan("")), Error);  // distance NaN
-  PlaneGraphOptions bad;
-  bad.plane_error = "euler";
-  EXPECT_THROW(PlaneGraph{bad}, Error);
 }
 
 }  // namespace
@@ -387,11 +381,12 @@ TEST(PlaneGraphOptions, YamlRoundTripAndCheck) {
   const YAML::Node root = YAML::Load(os.str());
   PlaneGraphOptions back;
   back.window.window_poses = 99;
+  back.plane_error = PlaneErrorModel::kQuaternion;
   YamlReader r(root, "defaults.yaml");
   back.visit(r);
   r.finish();
   EXPECT_EQ(back.window.window_poses, o.window.window_poses);
-  EXPECT_EQ(back.plane_error, "normal_offset");
+  EXPECT_EQ(back.plane_error, PlaneErrorModel::kNormalOffset);
   EXPECT_DOUBLE_EQ(back.noise.offset_per_m2, o.noise.offset_per_m2);
   // A typo is an InputError naming the file.
   YamlReader bad(YAML::Load("window: {window_pose: 3}"), "cfg.yaml");
@@ -400,9 +395,16 @@ TEST(PlaneGraphOptions, YamlRoundTripAndCheck) {
     x.visit(bad);
     bad.finish();
   }, InputError);
-  x = PlaneGraphOptions{};
-  x.window.linear_solver = "qr";
-  EXPECT_THROW(x.check(), Error);
+  // A mode that is not one of the names: the error lists them.
+  YamlReader bad_solver(YAML::Load("window: {linear_solver: qr}"), "cfg.yaml");
+  try {
+    x.visit(bad_solver);
+    ADD_FAILURE() << "linear_solver qr accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("one of dense_schur, dense_normal_cholesky, sparse_normal_cholesky"),
+              std::string::npos)
+        << e.what();
+  }
   x = PlaneGraphOptions{};
   x.noise.offset0 = 0;
   EXPECT_THROW(x.check(), Error);

@@ -72,7 +72,7 @@ TEST(CliEval, AteJsonFr2DeskMonoSim3HasScale) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(keys(j), kAteKeys);
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   const AteResult lib = evaluate_ate_files(kGt2, kEst2, TrajectoryFormat::kTum, opt);
   EXPECT_DOUBLE_EQ(j["scale"].get<double>(), lib.scale);
   EXPECT_DOUBLE_EQ(j["rmse"].get<double>(), lib.stats.rmse);
@@ -100,7 +100,7 @@ TEST(CliEval, RpeJsonKeys) {
   EXPECT_EQ(keys(j), expect);
   RpeOptions opt;
   opt.delta = 1;
-  opt.delta_unit = "s";
+  opt.delta_unit = DeltaUnit::kSeconds;
   const RpeResult lib = evaluate_rpe_files(kGt1, kEst1, TrajectoryFormat::kTum, opt);
   EXPECT_EQ(j["pairs"].get<std::size_t>(), lib.pairs.size());
   EXPECT_DOUBLE_EQ(j["trans_rmse"].get<double>(), lib.trans.rmse);
@@ -127,7 +127,7 @@ TEST(CliEval, EurocAndKittiFormatsGiveTheTumFigures) {
   // KITTI has no stamps (pose i at t = i): the associated GT poses, written
   // one per estimate pose, pair by index.
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   const AteResult lib = compute_ate(gt, est, opt);
   Trajectory g2, e2;
   for (const auto& [i, j] : lib.matches) g2.push_back(gt[i]), e2.push_back(est[j]);

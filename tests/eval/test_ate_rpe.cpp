@@ -147,7 +147,7 @@ TEST(Ate, Fr1XyzRgbdslamSe3MatchesHornReference) {
   const Trajectory gt = read_trajectory(kDir + "freiburg1_xyz-groundtruth.txt");
   const Trajectory est = read_trajectory(kDir + "freiburg1_xyz-rgbdslam.txt");
   AteOptions opt;
-  opt.align = "se3";
+  opt.align = AlignMode::kSe3;
   const AteResult a = compute_ate(gt, est, opt);
   const RefAte r = ref_ate(gt, est, "se3");
   expect_ate_matches(a, r, kAgree);
@@ -167,7 +167,7 @@ TEST(Ate, Fr2DeskOrbMonoSim3MatchesHornAndUmeyamaReferences) {
   const Trajectory gt = read_trajectory(kDir + "fr2_desk_groundtruth.txt");
   const Trajectory est = read_trajectory(kDir + "fr2_desk_ORB_kf_mono.txt");
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   const AteResult a = compute_ate(gt, est, opt);
   const RefAte r = ref_ate(gt, est, "sim3");
   expect_ate_matches(a, r, kAgree);
@@ -179,7 +179,7 @@ TEST(Ate, Fr2DeskOrbMonoSim3MatchesHornAndUmeyamaReferences) {
   // A monocular estimate without scale alignment is far off; with it, ORB-SLAM
   // keyframes on fr2/desk are at centimetre level.
   EXPECT_LT(a.stats.rmse, 0.05);
-  opt.align = "se3";
+  opt.align = AlignMode::kSe3;
   EXPECT_GT(compute_ate(gt, est, opt).stats.rmse, 2 * a.stats.rmse);
 }
 
@@ -187,7 +187,7 @@ TEST(Ate, Fr1XyzOrbMonoSim3MatchesReference) {
   const Trajectory gt = read_trajectory(kDir + "freiburg1_xyz-groundtruth.txt");
   const Trajectory est = read_trajectory(kDir + "freiburg1_xyz-ORB_kf_mono.txt");
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   const AteResult a = compute_ate(gt, est, opt);
   const RefAte r = ref_ate(gt, est, "sim3");
   expect_ate_matches(a, r, kAgree);
@@ -199,11 +199,11 @@ TEST(Ate, NoAlignmentMatchesReference) {
   const Trajectory gt = read_trajectory(kDir + "freiburg1_xyz-groundtruth.txt");
   const Trajectory est = read_trajectory(kDir + "freiburg1_xyz-rgbdslam.txt");
   AteOptions opt;
-  opt.align = "none";
+  opt.align = AlignMode::kNone;
   const AteResult a = compute_ate(gt, est, opt);
   expect_ate_matches(a, ref_ate(gt, est, "none"), kAgree);
   // Alignment minimises the sum of squares, so it can only lower the rmse.
-  opt.align = "se3";
+  opt.align = AlignMode::kSe3;
   EXPECT_LE(compute_ate(gt, est, opt).stats.rmse, a.stats.rmse);
 }
 
@@ -211,7 +211,7 @@ TEST(Ate, MaxDiffChangesAssociationLikeTheReference) {
   const Trajectory gt = read_trajectory(kDir + "fr2_desk_groundtruth.txt");
   const Trajectory est = read_trajectory(kDir + "fr2_desk_ORB_kf_mono.txt");
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   opt.max_diff = 0.004;  // below half the ~10 ms GT spacing: some keyframes lose their match
   const AteResult a = compute_ate(gt, est, opt);
   const RefAte r = ref_ate(gt, est, "sim3", 0.004);
@@ -244,7 +244,7 @@ TEST(Ate, KnownSim3GivesZeroErrorAndTheInverseScale) {
     p.T_world_cam.translation() = q;
   }
   AteOptions opt;
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   const AteResult a = compute_ate(gt, est, opt);
   // est = s R gt + t exactly, so gt = (1/s) R^T (est - t): zero error up to rounding.
   EXPECT_LT(a.stats.rmse, 1e-12);
@@ -252,7 +252,7 @@ TEST(Ate, KnownSim3GivesZeroErrorAndTheInverseScale) {
   EXPECT_LT((a.alignment.R - R.transpose()).norm(), 1e-12);
   EXPECT_EQ(a.pairs, 80u);
   // se3 cannot undo the scale.
-  opt.align = "se3";
+  opt.align = AlignMode::kSe3;
   EXPECT_GT(compute_ate(gt, est, opt).stats.rmse, 0.1);
 }
 
@@ -273,7 +273,7 @@ TEST(Ate, ConstantOffsetGivesTheOffsetWithoutAlignment) {
   Trajectory est = gt;
   for (auto& p : est) p.T_world_cam.translation() += Eigen::Vector3d(0.03, -0.04, 0);  // |offset| = 0.05 m
   AteOptions opt;
-  opt.align = "none";
+  opt.align = AlignMode::kNone;
   const AteResult a = compute_ate(gt, est, opt);
   EXPECT_NEAR(a.stats.rmse, 0.05, 1e-12);
   EXPECT_NEAR(a.stats.mean, 0.05, 1e-12);
@@ -281,7 +281,7 @@ TEST(Ate, ConstantOffsetGivesTheOffsetWithoutAlignment) {
   EXPECT_NEAR(a.stats.min, 0.05, 1e-12);
   EXPECT_NEAR(a.stats.max, 0.05, 1e-12);
   EXPECT_NEAR(a.stats.std, 0, 1e-12);
-  opt.align = "se3";  // a translation is exactly what se3 removes
+  opt.align = AlignMode::kSe3;  // a translation is exactly what se3 removes
   EXPECT_LT(compute_ate(gt, est, opt).stats.rmse, 1e-12);
 }
 
@@ -303,7 +303,7 @@ TEST(Ate, AssociationIsGreedyByDifferenceNotOptimal) {
   Trajectory gt = {{0.000, SE3()}, {0.010, SE3()}};
   Trajectory est = {{0.009, SE3()}, {0.028, SE3()}};
   AteOptions opt;
-  opt.align = "none";
+  opt.align = AlignMode::kNone;
   const AteResult a = compute_ate(gt, est, opt);
   ASSERT_EQ(a.pairs, 1u);
   EXPECT_EQ(a.matches[0], std::make_pair(std::size_t(1), std::size_t(0)));
@@ -319,10 +319,9 @@ TEST(Ate, ErrorsAreThrownNotNan) {
   EXPECT_THROW(compute_ate(gt, Trajectory(gt.begin(), gt.begin() + 2), opt), Error);  // 2 < 3 poses
   Trajectory still = gt;
   for (auto& p : still) p.T_world_cam.translation().setConstant(1.0);
-  opt.align = "sim3";
+  opt.align = AlignMode::kSim3;
   EXPECT_THROW(compute_ate(gt, still, opt), Error);  // no spread: scale undetermined
-  opt.align = "affine";
-  EXPECT_THROW(compute_ate(gt, gt, opt), Error);
+  EXPECT_THROW(parse_enum<AlignMode>("affine", "align"), Error);
 }
 
 // ------------------------------------------------------------------ RPE
@@ -358,7 +357,7 @@ TEST(Rpe, PerStepTranslationErrorIsRecoveredPerFrame) {
   const auto [gt, est] = drift_pair(50, rz(0, Eigen::Vector3d(0.003, 0.004, 0)));
   RpeOptions opt;
   opt.delta = 1;
-  opt.delta_unit = "f";
+  opt.delta_unit = DeltaUnit::kFrames;
   const RpeResult r = compute_rpe(gt, est, opt);
   EXPECT_EQ(r.pairs.size(), 48u);  // i = 0..47: j = i+1 = 49 (the last pose) is dropped, as evaluate_rpe.py
   EXPECT_NEAR(r.trans.rmse, 0.005, 1e-12);
@@ -375,7 +374,7 @@ TEST(Rpe, PerStepRotationErrorGivesKnownAngleAndLever) {
   const auto [gt, est] = drift_pair(30, rz(phi, Eigen::Vector3d::Zero()));
   RpeOptions opt;
   opt.delta = 1;
-  opt.delta_unit = "f";
+  opt.delta_unit = DeltaUnit::kFrames;
   const RpeResult r = compute_rpe(gt, est, opt);
   EXPECT_NEAR(r.rot_deg.mean, 0.5, 1e-10);
   EXPECT_NEAR(r.rot_deg.std, 0.0, 1e-10);
@@ -386,16 +385,16 @@ TEST(Rpe, SecondsAndMetresSelectTheSamePairsAsFrames) {
   const auto [gt, est] = drift_pair(40, rz(0.002, Eigen::Vector3d(0.001, 0.002, -0.001)));
   RpeOptions f;
   f.delta = 5;
-  f.delta_unit = "f";
+  f.delta_unit = DeltaUnit::kFrames;
   RpeOptions s = f;
   s.delta = 0.5;  // 10 Hz: 5 frames
-  s.delta_unit = "s";
+  s.delta_unit = DeltaUnit::kSeconds;
   RpeOptions m = f;
   // Each estimate step P_k -> P_k M D moves by |t_M + R_M t_D|, the same for every k:
   const Eigen::Matrix4d MD = rz(3 * M_PI / 180, Eigen::Vector3d(0.1, 0, 0)) *
                              rz(0.002, Eigen::Vector3d(0.001, 0.002, -0.001));
   m.delta = 5 * MD.block<3, 1>(0, 3).norm();
-  m.delta_unit = "m";
+  m.delta_unit = DeltaUnit::kMetres;
   const RpeResult rf = compute_rpe(gt, est, f), rs = compute_rpe(gt, est, s), rm = compute_rpe(gt, est, m);
   ASSERT_EQ(rf.pairs.size(), 34u);  // i = 0..33 (j = i + 5 <= 38; 39 is the last)
   ASSERT_EQ(rs.pairs.size(), rf.pairs.size());
@@ -448,7 +447,7 @@ TEST(Rpe, Fr1XyzRgbdslamMatchesMatrixReference) {
   for (const auto& [delta, unit] : {std::pair{1.0, 's'}, std::pair{1.0, 'f'}, std::pair{0.1, 'm'}}) {
     RpeOptions opt;
     opt.delta = delta;
-    opt.delta_unit = std::string(1, unit);
+    opt.delta_unit = parse_enum<DeltaUnit>(std::string(1, unit), "delta_unit");
     const RpeResult r = compute_rpe(gt, est, opt);
     const RefRpe ref = ref_rpe(gt, est, delta, unit);
     ASSERT_EQ(r.pairs.size(), ref.trans.size()) << unit;
@@ -469,7 +468,7 @@ TEST(Rpe, Fr1XyzRgbdslamMatchesMatrixReference) {
 TEST(Rpe, BadOptionsAndShortTrajectoriesThrow) {
   const auto [gt, est] = drift_pair(10, Eigen::Matrix4d::Identity());
   RpeOptions opt;
-  opt.delta_unit = "f";
+  opt.delta_unit = DeltaUnit::kFrames;
   opt.delta = 1.5;
   EXPECT_THROW(compute_rpe(gt, est, opt), Error);  // frames must be whole
   opt.delta = 0;
@@ -478,8 +477,7 @@ TEST(Rpe, BadOptionsAndShortTrajectoriesThrow) {
   EXPECT_THROW(compute_rpe(gt, est, opt), Error);
   opt.delta = 8;
   EXPECT_EQ(compute_rpe(gt, est, opt).pairs.size(), 1u);
-  opt.delta_unit = "deg";
-  EXPECT_THROW(compute_rpe(gt, est, opt), Error);
+  EXPECT_THROW(parse_enum<DeltaUnit>("deg", "delta_unit"), Error);
 }
 
 }  // namespace

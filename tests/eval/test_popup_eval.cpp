@@ -12,7 +12,7 @@ namespace {
 const std::string kCabinet = POPSLAM_SHARED_DIR "/data/tum_fr3_cabinet_keyframes";
 const std::string kIcl = POPSLAM_SHARED_DIR "/data/icl_office_kt3";
 
-PopupEvalReport evaluate(const std::string& dataset, const std::string& camera, const std::string& ground) {
+PopupEvalReport evaluate(const std::string& dataset, const std::string& camera, PopupEvalGround ground) {
   PopupEvalOptions opt;
   opt.ground = ground;
   opt.use_vp = false;
@@ -31,17 +31,17 @@ void expect_single_image_targets(const PopupEvalReport& r) {
 // Ground-truth floor masks: the pop-up's own error. Measured 2.30 cm,
 // 99.2 %, 1.28 deg (median 1.27), coverage 70.6 %.
 TEST(PopupEvalReal, CabinetWithGtFloorMasksMeetsTheSingleImageTargets) {
-  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "gt"));
+  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", PopupEvalGround::kGt));
 }
 
 // The classical segmentation: measured 4.14 cm, 92.8 %, normals mean 1.90
-// deg, coverage 81.4 %. Before: walls that show almost nothing of themselves
-// (popup min_wall_image_fraction) were 90 deg off the GT (a cable at the
-// image top, a floor-coloured blob on the cabinet top) and made the mean
-// 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured
+// deg, coverage 81.4 %. Without these rules: walls that show almost nothing
+// of themselves (popup min_wall_image_fraction) were 90 deg off the GT (a
+// cable at the image top, a floor-coloured blob on the cabinet top) and made
+// the mean 3.58 deg; a 16 px edge (min_edge_length) 14 deg off; floor-coloured
 // cabinet tops (clear_floor_on_object_tops) made the depth error 5.81 cm.
 TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
-  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", "classical"));
+  expect_single_image_targets(evaluate(kCabinet, "tum-fr3", PopupEvalGround::kClassical));
 }
 
 // ICL office kt3 with GT floor masks: measured 3.80 cm, 98.6 % within
@@ -54,7 +54,7 @@ TEST(PopupEvalReal, CabinetWithClassicalSegmentation) {
 // boards are 8 px tall at 4 m: refine_edge_px 12 reaches the contact from
 // their top line (8 px: 7.30 cm, 73.9 %).
 TEST(PopupEvalReal, IclWithGtFloorMasks) {
-  const PopupEvalReport r = evaluate(kIcl, "icl", "gt");
+  const PopupEvalReport r = evaluate(kIcl, "icl", PopupEvalGround::kGt);
   ASSERT_GE(r.frames, 100);
   EXPECT_LE(r.depth.mean_abs_error(), 0.05);
   EXPECT_GE(r.depth.fraction_within(), 0.90);
@@ -71,11 +71,11 @@ TEST(PopupEvalReal, IclWithGtFloorMasks) {
 // of the issue holds.
 TEST(PopupEvalReal, IclWithGtCeilingMasksPopsWallsFromTheCeiling) {
   PopupEvalOptions opt;
-  opt.ground = "gt";
+  opt.ground = PopupEvalGround::kGt;
   opt.use_vp = false;
-  opt.ceiling = "gt";
+  opt.ceiling = PopupEvalCeiling::kGt;
   const PopupEvalReport r = evaluate_popup_sequence(kIcl, "icl", opt);
-  const PopupEvalReport floor_only = evaluate(kIcl, "icl", "gt");
+  const PopupEvalReport floor_only = evaluate(kIcl, "icl", PopupEvalGround::kGt);
   ASSERT_GE(r.frames, 100);
   // Three times the coverage (measured 3.2x) at the issue's targets.
   EXPECT_GE(r.depth.coverage(), 3 * floor_only.depth.coverage());

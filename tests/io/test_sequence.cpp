@@ -229,11 +229,12 @@ TEST(FolderSequence, PlainImagesSortedNaturallyAndPoseCountChecked) {
 }
 
 TEST(Sequence, ParseFormat) {
-  EXPECT_EQ(parse_dataset_format("tum"), DatasetFormat::kTum);
-  EXPECT_EQ(parse_dataset_format("icl"), DatasetFormat::kIcl);
-  EXPECT_EQ(parse_dataset_format("folder"), DatasetFormat::kFolder);
-  EXPECT_EQ(parse_dataset_format("auto"), DatasetFormat::kAuto);
-  EXPECT_THROW(parse_dataset_format("kitti"), Error);
+  EXPECT_EQ(parse_enum<DatasetFormat>("tum", "format"), DatasetFormat::kTum);
+  EXPECT_EQ(parse_enum<DatasetFormat>("icl", "format"), DatasetFormat::kIcl);
+  EXPECT_EQ(parse_enum<DatasetFormat>("folder", "format"), DatasetFormat::kFolder);
+  EXPECT_EQ(parse_enum<DatasetFormat>("auto", "format"), DatasetFormat::kAuto);
+  EXPECT_THROW(parse_enum<DatasetFormat>("kitti", "format"), Error);
+  EXPECT_STREQ(enum_name(DatasetFormat::kFolder), "folder");
 }
 
 TEST(FolderSequence, CorridorSamplesGetGroundMasks) {

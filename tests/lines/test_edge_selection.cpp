@@ -241,7 +241,7 @@ TEST(ExampleConfig, LinesAndEdgesReadBackAsDefaults) {
   const std::string path = POPSLAM_SOURCE_DIR "/configs/segment_lines.yaml";
   const YAML::Node root = YAML::LoadFile(path);
   LineDetectorOptions l;
-  l.method = "";
+  l.method = LineMethod::kLsd;  // must be overwritten by the file
   YamlReader rl(root["lines"], path);
   l.visit(rl);
   rl.finish();

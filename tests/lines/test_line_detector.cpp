@@ -27,7 +27,7 @@ cv::Mat synthetic_quad() {
 }
 }  // namespace
 
-class DetectLines : public ::testing::TestWithParam<std::string> {};
+class DetectLines : public ::testing::TestWithParam<LineMethod> {};
 
 TEST_P(DetectLines, FindsTheEdgesOfAQuadrilateral) {
   LineDetectorOptions opt;
@@ -65,17 +65,14 @@ TEST_P(DetectLines, DropsSegmentsHuggingTheBorder) {
   EXPECT_FALSE(detect_lines(img, opt).empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, DetectLines, ::testing::Values("lsd", "fld", "fld_ximgproc"));
+INSTANTIATE_TEST_SUITE_P(Methods, DetectLines, ::testing::Values(LineMethod::kLsd, LineMethod::kFld, LineMethod::kFldXimgproc));
 
 TEST(DetectLines, RejectsBadOptionsAndTypes) {
   LineDetectorOptions opt;
-  opt.method = "hough";
-  EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
   EXPECT_THROW(detect_lines(cv::Mat(10, 10, CV_32F, cv::Scalar(0)), {}), Error);
-  opt = {};
   opt.fld_canny_aperture = 0;  // an edge-map input: fld_ximgproc only
   EXPECT_THROW(detect_lines(synthetic_quad(), opt), Error);
-  opt.method = "fld_ximgproc";
+  opt.method = LineMethod::kFldXimgproc;
   EXPECT_NO_THROW(detect_lines(synthetic_quad(), opt));
   opt = {};
   opt.fld_do_merge = true;  // fld_ximgproc only
@@ -90,7 +87,7 @@ TEST(DetectLines, RealCorridorImage) {
   ASSERT_FALSE(img.empty());
   for (const char* m : {"lsd", "fld", "fld_ximgproc"}) {
     LineDetectorOptions opt;
-    opt.method = m;
+    opt.method = parse_enum<LineMethod>(m, "method");
     const LineSegments segs = detect_lines(img, opt);
     // A corridor image has tens of strong lines at least (doors, floor edges).
     EXPECT_GT(segs.size(), 20u) << m;
@@ -159,7 +156,7 @@ namespace {
 // orientation (the SLAM figures depend on both), to float precision.
 void expect_same_as_ximgproc(const cv::Mat& img, const cv::Rect& roi, double border_margin, const std::string& what) {
   LineDetectorOptions ours, theirs;
-  theirs.method = "fld_ximgproc";
+  theirs.method = LineMethod::kFldXimgproc;
   ours.border_margin = theirs.border_margin = border_margin;
   const LineSegments a = detect_lines(img, ours, roi), b = detect_lines(img, theirs, roi);
   ASSERT_EQ(a.size(), b.size()) << what;

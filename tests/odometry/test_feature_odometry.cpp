@@ -25,7 +25,7 @@ std::vector<double> gt_depths(const FeatureFrame& f, const cv::Mat& depth) {
   return z;
 }
 
-class FeatureOdometryPnp : public ::testing::TestWithParam<std::string> {};
+class FeatureOdometryPnp : public ::testing::TestWithParam<PnpMethod> {};
 
 TEST_P(FeatureOdometryPnp, CabinetConsecutiveKeyframesWithTrueDepth) {
   const Sequence seq = read_sequence(kCabinet);
@@ -51,7 +51,7 @@ TEST_P(FeatureOdometryPnp, CabinetConsecutiveKeyframesWithTrueDepth) {
   ASSERT_GT(n, 15);
   std::sort(et.begin(), et.end());
   std::sort(er.begin(), er.end());
-  std::printf("cabinet odometry (%s): %d / %d pairs, median error %.4f m %.3f deg, max %.4f m %.3f deg\n", opt.pnp.c_str(), ok, n,
+  std::printf("cabinet odometry (%s): %d / %d pairs, median error %.4f m %.3f deg, max %.4f m %.3f deg\n", enum_name(opt.pnp), ok, n,
               et[et.size() / 2], er[er.size() / 2], et.back(), er.back());
   // Bounds from the data: keyframes are ~0.14 m / ~5 deg apart; the Kinect
   // depth of fr3 has ~1-2 cm noise at 1-2 m, ORB keypoints ~1 px: the median
@@ -61,9 +61,12 @@ TEST_P(FeatureOdometryPnp, CabinetConsecutiveKeyframesWithTrueDepth) {
   EXPECT_LT(et[et.size() / 2], 0.03);
   EXPECT_LT(er[er.size() / 2], 1.0);
 }
-INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp, ::testing::Values("epnp", "lo-ap3p", "lo-p3p"),
+INSTANTIATE_TEST_SUITE_P(Methods, FeatureOdometryPnp,
+                         ::testing::Values(PnpMethod::kEpnp, PnpMethod::kLoAp3p, PnpMethod::kLoP3p),
                          [](const auto& info) {
-                           return info.param == "epnp" ? std::string("EPnP") : info.param == "lo-ap3p" ? std::string("LoAp3p") : std::string("LoP3p");
+                           return info.param == PnpMethod::kEpnp     ? std::string("EPnP")
+                                  : info.param == PnpMethod::kLoAp3p ? std::string("LoAp3p")
+                                                                     : std::string("LoP3p");
                          });
 
 // Search by projection (guided_radius_px) on the consecutive pairs of the

@@ -80,7 +80,7 @@ AteResult run_ate(const std::filesystem::path& out) {
   const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
   for (const auto& p : est) EXPECT_TRUE(finite(p.T_world_cam));
   AteOptions ao;
-  ao.align = "none";
+  ao.align = AlignMode::kNone;
   return compute_ate(gt, est, ao);
 }
 
@@ -157,7 +157,7 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   const SlamOutput out = slam.finish();
   ASSERT_EQ(out.trajectory.size(), gt.size());
   AteOptions ao;
-  ao.align = "none";
+  ao.align = AlignMode::kNone;
   const AteResult ate = compute_ate(gt, out.trajectory, ao);
   const double baseline = stay_at_start_rmse(gt);
   // Measured 0.03-0.1 m here against a baseline of ~0.3 m; half the
@@ -236,8 +236,9 @@ TEST(SlamSystem, RejectsBadSetup) {
   EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), opt), Error);
   OutputOptions step0;
   step0.cloud_step = 0;
-  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), SlamOptions{}, step0), Error);
-  EXPECT_THROW(SlamSystem(Camera(500, -500, 160, 120, 320, 240), SlamOptions{}), Error);
+  const SlamOptions defaults;
+  EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), defaults, step0), Error);
+  EXPECT_THROW(SlamSystem(Camera(500, -500, 160, 120, 320, 240), defaults), Error);
   for (const double bad : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
     SlamOptions m;
     m.motion.first_motion_sigma_translation = bad;
@@ -341,22 +342,40 @@ TEST(SlamOptions, ModesAndMovedKeysAreExplained) {
   const std::string bad_mode = error_of("start:\n  from: vp\nodometry:\n  depth: map\n");
   EXPECT_NE(bad_mode.find("one of keyframe, landmarks"), std::string::npos) << bad_mode;
   EXPECT_EQ(line, 4);  // the line of the value
-  for (const auto& [yaml, where] : std::vector<std::pair<std::string, std::string>>{
-           {"odometry_depth: landmarks", "odometry.depth"},
-           {"vp_rotation_sigma_deg: 2", "manhattan.rotation_sigma_deg"},
-           {"keyframe_every: 3", "keyframes.every"},
-           {"cloud_color: image", "outputs.cloud_color"},
-           {"plane_noise:\n  offset0: 0.1", "backend.noise"},
-           {"odometry: file", "odometry.source"},
-           {"loop_closure: false", "loop_closure.enabled"},
-           {"manhattan:\n  iterations: 10", "manhattan.vanishing_points.iterations"}}) {
+  // The stages' modes list their names too; moved keys name their new place.
+  for (const auto& [yaml, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"segment:\n  backend: cnn", "one of classical, masks, onnx"},
+           {"lines:\n  method: hough", "one of fld, fld_ximgproc, lsd"},
+           {"lines:\n  lsd_refine: full", "one of none, std, adv"},
+           {"odometry:\n  features:\n    pnp: p4p", "one of epnp, lo-p3p, lo-ap3p"},
+           {"backend:\n  plane_error: euler", "one of quaternion, normal_offset"},
+           {"backend:\n  robust_loss: tukey", "one of none, huber, cauchy"},
+           {"backend:\n  window:\n    linear_solver: qr", "one of dense_schur, dense_normal_cholesky, sparse_normal_cholesky"},
+           {"odometry_depth: landmarks", "is now 'odometry.depth'"},
+           {"vp_rotation_sigma_deg: 2", "is now 'manhattan.rotation_sigma_deg'"},
+           {"keyframe_every: 3", "is now 'keyframes.every'"},
+           {"cloud_color: image", "is now 'outputs.cloud_color'"},
+           {"plane_noise:\n  offset0: 0.1", "is now 'backend.noise'"},
+           {"odometry: file", "is now 'odometry.source'"},
+           {"loop_closure: false", "is now 'loop_closure.enabled'"},
+           {"manhattan:\n  iterations: 10", "is now 'manhattan.vanishing_points.iterations'"}}) {
     const std::string e = error_of(yaml + "\n");
-    EXPECT_NE(e.find("is now '" + where + "'"), std::string::npos) << yaml << ": " << e;
+    EXPECT_NE(e.find(expected), std::string::npos) << yaml << ": " << e;
   }
   // The new keys read.
-  std::ofstream(path) << "odometry:\n  depth: landmarks\nkeyframes:\n  every: 3\noutputs:\n  cloud_color: image\n";
+  std::ofstream(path) << "odometry:\n  depth: landmarks\n  features:\n    pnp: epnp\nkeyframes:\n  every: 3\noutputs:\n"
+                         "  cloud_color: image\nsegment:\n  backend: masks\nlines:\n  method: lsd\n  lsd_refine: adv\n"
+                         "backend:\n  plane_error: quaternion\n  robust_loss: cauchy\n  window:\n"
+                         "    linear_solver: sparse_normal_cholesky\n";
   RunOptions o;
   load_options(path, o);
+  EXPECT_EQ(o.slam.odometry.features.pnp, PnpMethod::kEpnp);
+  EXPECT_EQ(o.slam.segment.backend, SegmentBackend::kMasks);
+  EXPECT_EQ(o.slam.lines.method, LineMethod::kLsd);
+  EXPECT_EQ(o.slam.lines.lsd_refine, LsdRefine::kAdv);
+  EXPECT_EQ(o.slam.backend.plane_error, PlaneErrorModel::kQuaternion);
+  EXPECT_EQ(o.slam.backend.robust_loss, RobustLoss::kCauchy);
+  EXPECT_EQ(o.slam.backend.window.linear_solver, WindowSolver::kSparseNormalCholesky);
   EXPECT_EQ(o.slam.odometry.depth, OdometryDepth::kLandmarks);
   EXPECT_EQ(o.keyframes.every, 3);
   EXPECT_EQ(o.outputs.cloud_color, CloudColor::kImage);
@@ -411,18 +430,18 @@ TEST(RunSequence, CabinetKeyframesOutputs) {
   EXPECT_EQ(d.cols, 640);
   EXPECT_EQ(d.rows, 480);
   EXPECT_TRUE(std::filesystem::exists(out / "labels" / "0000_rgb_raw.png"));
-  // Per-keyframe landmark ids (depth_output = keyframe), read by eval-planes.
+  // Per-keyframe landmark ids (outputs.depth_output = keyframe), read by eval-planes.
   const cv::Mat ids = cv::imread((out / "planes" / "0000_rgb_raw.png").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(ids.type(), CV_16U);
   double max_id = 0;
   cv::minMaxLoc(ids, nullptr, &max_id);
   EXPECT_GE(max_id, 1.0);  // the floor at least
-  const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
+  const PlaneEvalResult pe = evaluate_planes_dir(data, DatasetFormat::kAuto, "tum-fr3", out.string());
   EXPECT_EQ(pe.frames, 6);
   EXPECT_GT(pe.matches, 0);
   EXPECT_TRUE(std::isfinite(pe.mean_angle_deg));
   // eval-depth: per keyframe, in sequence order, adding up to the total.
-  const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string());
+  const DepthEvalResult de = evaluate_depth_dir(data, DatasetFormat::kAuto, "tum-fr3", (out / "depth").string());
   ASSERT_EQ(de.frames, 6);
   ASSERT_EQ(de.per_frame.size(), 6u);
   EXPECT_EQ(de.per_frame[0].stem, "0000_rgb_raw");
@@ -522,7 +541,7 @@ TEST(SlamSystem, LevelCameraPoseFromUpMatchesConvention) {
 // texture for ORB: the feature odometry must carry (almost) every keyframe
 // and beat the paper's constant-velocity model. Measured (default options):
 // features 0.083 m ATE with 33/33 odometry keyframes, constant velocity
-// 1.54 m (with wall_factor = plane: 0.100 / 0.847 m); the assertion keeps a
+// 1.54 m (with walls.factor = plane: 0.100 / 0.847 m); the assertion keeps a
 // factor 2 between them.
 TEST(RunSequence, IclFeatureOdometryBeatsConstantVelocity) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/icl_office_kt3";
@@ -594,15 +613,14 @@ TEST(RunSequence, IclFloorOutOfViewOdometryTakesDepthFromTheMap) {
   EXPECT_LT(ate_on, 0.5 * ate_off) << "with the map's depth " << ate_on << " m, without " << ate_off << " m";
 }
 
-// The back end given the true motion (odometry = file with the ground truth
+// The back end given the true motion (odometry.source = file with the ground truth
 // as the external odometry, sigma 2 cm / 0.5 deg per keyframe): the plane
 // factors and vanishing-point rotations must not pull the trajectory off it.
 // Measured 0.044 m on the 8.27 m path (0.066 m with the camera-height prior,
-// odometry_file_height_prior, which the hand-held camera's 0.4 m height range
+// odometry.file.height_prior, which the hand-held camera's 0.4 m height range
 // works against): 0.53 % and 0.80 % of the path, 0.65 % between them (the
 // issue's bound is 2 %). The feature odometry
-// gives 0.12 m here (0.56 m when this test was written): the gap is the
-// odometry, not the graph.
+// gives 0.12 m here: the gap is the odometry, not the graph.
 TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_file_odometry";
@@ -627,7 +645,7 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
     EXPECT_NE(std::string(e.what()).find("bad.txt"), std::string::npos) << e.what();
     EXPECT_EQ(e.line(), 2) << e.what();
   }
-  // odometry = file in the config without a file.
+  // odometry.source = file in the config without a file.
   std::ofstream(root / "file.yaml") << "odometry:\n  source: file\n";
   cfg.odometry.clear();
   cfg.config = (root / "file.yaml").string();
@@ -636,14 +654,14 @@ TEST(RunSequence, CabinetWithTrueOdometryStaysOnIt) {
 
 // With the GT as odometry and no camera-height prior (the default with an
 // external odometry, set here explicitly), the object-top edges
-// are what hold the camera height against the cabinet. A landmark's first
-// top used to set its top outright: on cabinet keyframe 0 the front face's
-// top was taken where the floor reappears behind the cabinet (0.76 m against
-// the true 0.56 m), and the right tops of the next keyframes were then
-// refused as more than top_edge_agree away. With the first top confirmed by
-// a second keyframe the map depth is 5.2 cm mean, 91.6 % within 0.1 m
-// (top_edge_confirm off: 10.2 cm, 70 %, with the faces' tops shared; 8.5 cm,
-// 75 % before; the target: 5 cm, 90 %). 7 cm and 85 % lie between.
+// are what hold the camera height against the cabinet. Unconfirmed, a
+// landmark's first top sets its top outright: on cabinet keyframe 0 the front
+// face's top was taken where the floor reappears behind the cabinet (0.76 m
+// against the true 0.56 m), and the right tops of the next keyframes were
+// then refused as more than top_edges.agree away. With the first top confirmed
+// by a second keyframe the map depth is 5.2 cm mean, 91.6 % within 0.1 m
+// (top_edges.confirm off: 10.2 cm, 70 % with top_edges.shared, 8.5 cm, 75 %
+// without; the target: 5 cm, 90 %). 7 cm and 85 % lie between.
 TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
   const std::string data = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_tops";
@@ -651,7 +669,7 @@ TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
   cfg.config = (root / "slam.yaml").string();
   std::ofstream(cfg.config) << "motion:\n  height_prior_sigma: 0\n";
   run_sequence(cfg);
-  const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (root / "out" / "depth").string());
+  const DepthEvalResult de = evaluate_depth_dir(data, DatasetFormat::kAuto, "tum-fr3", (root / "out" / "depth").string());
   ASSERT_EQ(de.frames, 58);
   EXPECT_LT(de.stats.mean_abs_error(), 0.07);
   EXPECT_GT(de.stats.fraction_within(), 0.85);
@@ -661,9 +679,8 @@ TEST(RunSequence, CabinetWithTrueOdometryObjectTopsNeedConfirming) {
 
 // The main job on real data with the default configuration: TUM fr3/cabinet,
 // every frame a keyframe, classical segmentation, from the first GT pose.
-// Measured 0.12 m ATE over the 8.27 m path (1.4 %; 0.20 m in session 10,
-// 0.35 m before its noise values; the paper's system on a
-// different TUM sequence: 3.9 %); before the vanishing-point rotation and
+// Measured 0.12 m ATE over the 8.27 m path (1.4 %; the paper's system on a
+// different TUM sequence: 3.9 %); without the vanishing-point rotation and
 // height priors it was 15 %, and the failure modes seen while choosing them
 // (a PnP on wrong-depth points repeated by the motion model, height drift)
 // gave 20-40 %. 8 % separates the two.
@@ -676,9 +693,9 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   ASSERT_EQ(ate.pairs, 58u);
   EXPECT_LT(ate.stats.rmse, 0.08 * ate.gt_length) << "ATE " << ate.stats.rmse << " m over " << ate.gt_length << " m";
   // The map planes against the GT depth's RANSAC planes: measured 1.0 deg
-  // mean (1.7 before the Manhattan frame's vertical was the world's); the
+  // mean (1.7 before manhattan.vertical_is_world_up); the
   // issue's target is 2 deg, 4 catches a broken map.
-  const PlaneEvalResult pe = evaluate_planes_dir(data, "auto", "tum-fr3", out.string());
+  const PlaneEvalResult pe = evaluate_planes_dir(data, DatasetFormat::kAuto, "tum-fr3", out.string());
   EXPECT_LT(pe.mean_angle_deg, 4.0);
   // stats.json accounts for every keyframe after the first: feature odometry
   // used, or the reason it was not (measured 45 used; 8 too few RANSAC
@@ -694,7 +711,7 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   EXPECT_EQ(st["keyframes_feature_odometry"].get<int>() + rejected, 57);
   // Which matcher kernel ran, so timings from different CPUs can be compared.
   EXPECT_EQ(st["match_kernel"].get<std::string>(), automatic_match_kernel());
-  // 45 measured (41 in session 12); 31 without the search by projection (features.guided_*),
+  // 45 measured; 31 without the search by projection (odometry.features.guided_*),
   // 24 before the floor reached the cabinet's base (the contact-strip climb,
   // segment/classical_segmenter.h), whose faces give depth on keyframes
   // 13-21; EPnP gave 20.
@@ -709,7 +726,7 @@ TEST(RunSequence, CabinetDefaultsWithinEightPercentOfThePath) {
   EXPECT_GT(me["motion_model"]["rms_translation_m"].get<double>(), 0.0);
 }
 
-// The Manhattan frame's vertical is the world's z (manhattan_vertical_is_world_up):
+// The Manhattan frame's vertical is the world's z (manhattan.vertical_is_world_up):
 // against the floor in each keyframe's own GT depth the cameras' up is off by
 // 0.98 deg on average (the GT poses themselves: ~1 deg). With the frame's
 // vertical taken from the first keyframe's vanishing points it was 1.70 deg:
@@ -733,7 +750,7 @@ TEST(RunSequence, CabinetCamerasStayLevelWithTheFloorInTheirDepth) {
   RecordProperty("mean_tilt_tilted_deg", std::to_string(tilted));
 }
 
-// odometry_depth: landmarks (the previous keyframe's features take their
+// odometry.depth: landmarks (the previous keyframe's features take their
 // depth from the landmark planes, not its own pop-up) on the same run:
 // measured 0.12 m (1.5 %), the feature odometry used on 40 keyframes (0.17 m
 // and 31 without the search by projection); the bounds are the default's
@@ -787,7 +804,7 @@ TEST(RunSequence, PopupWarningsAreCountedNotPrinted) {
 // inliers, 1.3 deg from the GT motion), put it 7.7 deg from its estimate:
 // the rotation-only factor alone brings it to 5.2 deg (its own
 // vanishing-point prior, 1 deg, against the factor's 0.71 deg, keeps it from
-// the GT); with that prior taken out (backward_rotation_drops_vp) 2.7 deg.
+// the GT); with that prior taken out (odometry.backward_rotation_drops_vp) 2.7 deg.
 // 7 and 4 deg sit between the measured values.
 TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
   const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_backward";
@@ -826,7 +843,7 @@ TEST(RunSequence, CabinetBackwardRotationTurnsAWrongAttitudeBack) {
 // the low ones lifted the camera: 0.12 / 0.11 / 0.10 m too high. With the
 // SLAM's top_line_lip_band the frontal views take the plate's top too:
 // 0.05 m each (mean 0.102 -> 0.048 m), and the every-frame map 7.49 -> 6.32
-// cm (77.0 -> 86.3 % within 0.1 m; at session 21, with the object tops in
+// cm (77.0 -> 86.3 % within 0.1 m; on 2026-12-23, with the object tops in
 // the outputs, 6.59 -> 5.37 cm, 6.94 -> 5.58 cm without them). Bounds near
 // halfway between the measured figures.
 TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
@@ -844,7 +861,7 @@ TEST(RunSequence, CabinetTopPlateIsTheFaceTopInEveryView) {
     ASSERT_EQ(gt.size(), 58u);
     for (const int k : {15, 16, 17})
       dz[on] += std::abs(est[k].T_world_cam.translation().z() - gt[k].T_world_cam.translation().z()) / 3;
-    depth[on] = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
+    depth[on] = evaluate_depth_dir(data, DatasetFormat::kAuto, "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
   }
   EXPECT_GT(dz[false], 0.08);
   EXPECT_LT(dz[true], 0.08);
@@ -870,7 +887,7 @@ TEST(RunSequence, CabinetTopSeenAsFloorGoesOntoTheObjectTop) {
   for (const bool on : {false, true}) {
     const auto out = root / (on ? "on" : "off");
     cabinet_run_with(out, std::string("outputs:\n  object_tops: ") + (on ? "true" : "false"));
-    const DepthEvalResult de = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string());
+    const DepthEvalResult de = evaluate_depth_dir(data, DatasetFormat::kAuto, "tum-fr3", (out / "depth").string());
     ASSERT_EQ(de.frames, 58);
     map_error[on] = de.stats.mean_abs_error();
     ASSERT_EQ(de.per_frame[13].stem, "0013_rgb_raw");
@@ -925,7 +942,7 @@ TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
     ASSERT_EQ(gt.size(), 57u);
     for (std::size_t k = 52; k < 57; ++k)
       end_error[on] += (est[k].T_world_cam.translation() - gt[k].T_world_cam.translation()).norm() / 5;
-    depth[on] = evaluate_depth_dir(data, "auto", "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
+    depth[on] = evaluate_depth_dir(data, DatasetFormat::kAuto, "tum-fr3", (out / "depth").string()).stats.mean_abs_error();
   }
   EXPECT_EQ(loops[false], 0);
   EXPECT_GE(loops[true], 1);
@@ -936,7 +953,7 @@ TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
 }
 
 // The second odometry factor from the keyframe before the previous one
-// (odometry_skip_keyframes): TUM cabinet, every keyframe, from frames 0-3 the
+// (odometry.skip_keyframes): TUM cabinet, every keyframe, from frames 0-3 the
 // ATE went 0.117 / 0.101 / 0.091 / 0.093 -> 0.089 / 0.074 / 0.073 / 0.076 m
 // (ratios 0.73-0.82) with 22-24 such factors. 0.9 asks for most of that gain;
 // a factor that only repeated the first one's error would leave ~1.0.
@@ -962,10 +979,11 @@ TEST(RunSequence, CabinetSkipOdometryFactorLowersTheError) {
 // 150 --seed 2` writes), every 5th frame. Its walls are bare: keyframe 5's
 // vanishing points rest on 4 / 1 / 5 segments and put the camera 37 deg off
 // its true rotation, 29 deg from the prediction; with too few matches to
-// arbitrate, that rotation was taken and the run was lost (2.0 m ATE, 41 %
-// of the path). A rotation that far from the prediction now needs two
-// segments on every axis: measured 0.07 m. 0.3 m is the scale of the other
-// synthetic runs' worst errors (corridor-turns seed 11, 0.33 m).
+// arbitrate, that rotation was taken and the run lost (2.0 m ATE, 41 % of
+// the path) when a rotation that far from the prediction did not need two
+// segments on every axis (manhattan.rotation_far_min_segments); with it,
+// measured 0.07 m. 0.3 m is the scale of the other synthetic runs' worst
+// errors (corridor-turns seed 11, 0.33 m).
 TEST(RunSequence, SyntheticRoomSparseVanishingPointsDoNotTurnTheCamera) {
   const auto dir = std::filesystem::temp_directory_path() / "popslam_test_room_seed2";
   std::filesystem::remove_all(dir);
@@ -1055,7 +1073,7 @@ TEST(TopdownPlot, DrawsTrajectoriesAndWallFootprintsToScale) {
   EXPECT_NEAR(render_topdown(est, gt, {wall, far}).px_per_m, p.px_per_m, 1e-9);
 }
 
-// Floor features on an object's top (odometry_object_tops): a box x in
+// Floor features on an object's top (odometry.object_tops): a box x in
 // [1, 1.8], y in [2, 2.4], 0.56 m high, seen from 1.5 m. A floor keypoint
 // whose ray meets the top takes the top's camera-z depth (exact: ray-plane);
 // one beside the box, one not on the floor and one without depth keep theirs.
@@ -1173,7 +1191,7 @@ TEST(MapDepth, CabinetTopFeaturesTakeTheTopsDepth) {
   EXPECT_LT(quantile(err_top, 0.5), 0.02);
 }
 
-// Feature depth from the map (odometry_map_depth_fallback): a keypoint without
+// Feature depth from the map (odometry.map_depth_fallback): a keypoint without
 // depth on a mapped polygon gets the exact ray-plane depth of the nearest
 // plane there; keypoints with a depth keep it, keypoints off every polygon
 // stay without.

@@ -250,7 +250,7 @@ TEST(Classical, RealDataIoURegression) {
   const std::string corridor_dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples";
   const SegmentationScore c = evaluate_segmentation(*seg, load_labelled_samples(corridor_dir), "corridor");
   EXPECT_EQ(c.n_failed, 0);
-  EXPECT_GT(c.mean_iou, 0.59);  // 0.604 before the top rows were kept out without a horizon
+  EXPECT_GT(c.mean_iou, 0.59);  // 0.604 without cap_top_without_horizon
   {
     // Level camera 1 m up with the intrinsics of data/README.md.
     auto s = load_labelled_samples(corridor_dir);
@@ -266,7 +266,7 @@ TEST(Classical, RealDataIoURegression) {
   ASSERT_EQ(tum.size(), 58u);
   const SegmentationScore t = evaluate_segmentation(*seg, tum, "tum");
   EXPECT_EQ(t.n_failed, 0);
-  EXPECT_GT(t.mean_iou, 0.90);  // 0.911 before the contact-strip climb (CabinetBaseIsTheBoundaryOnRealData checks it)
+  EXPECT_GT(t.mean_iou, 0.90);  // 0.911 without the contact-strip climb (CabinetBaseIsTheBoundaryOnRealData checks it)
   for (const auto& f : t.frames) {
     EXPECT_TRUE(std::isfinite(f.iou));
     EXPECT_GE(f.iou, 0.0);

@@ -52,7 +52,7 @@ TEST(MaskFolder, MatchesByStemNumberAndTimestamp) {
 
 TEST(MaskFolder, RealCorridorMasksAndBadInput) {
   SegmentOptions opt;
-  opt.backend = "masks";
+  opt.backend = SegmentBackend::kMasks;
   opt.masks.dir = kCorridor;
   opt.masks.prefix = "label_";  // the folder also holds the rgb_ images
   auto seg = make_ground_segmenter(opt);
@@ -82,9 +82,9 @@ TEST(MaskFolder, RealCorridorMasksAndBadInput) {
 
 TEST(SegmentOptions, RejectsUnknownBackend) {
   SegmentOptions o;
-  o.backend = "cnn";
-  EXPECT_THROW(make_ground_segmenter(o), Error);
-  o.backend = "onnx";
+  YamlReader r(YAML::Load("backend: cnn"), "cfg.yaml");
+  EXPECT_THROW(o.visit(r), InputError);
+  o.backend = SegmentBackend::kOnnx;
   o.onnx.model = "/nonexistent/model.onnx";
   EXPECT_THROW(make_ground_segmenter(o), InputError);
 }
@@ -107,7 +107,7 @@ class OnnxBackend : public ::testing::Test {
 
 TEST_F(OnnxBackend, TwoClassNetRunsAndResizesBack) {
   SegmentOptions o;
-  o.backend = "onnx";
+  o.backend = SegmentBackend::kOnnx;
   o.onnx.model = model("tiny_seg2.onnx");
   o.onnx.input_width = 80;
   o.onnx.input_height = 64;
@@ -163,10 +163,11 @@ TEST(ExampleConfig, ReadsBackAsDefaults) {
   const YAML::Node root = YAML::LoadFile(path);
   SegmentOptions s;
   s.classical.w_edge = -1;  // must be overwritten by the file
+  s.backend = SegmentBackend::kMasks;
   YamlReader rs(root["segment"], path);
   s.visit(rs);
   rs.finish();
-  EXPECT_EQ(s.backend, "classical");
+  EXPECT_EQ(s.backend, SegmentBackend::kClassical);
   EXPECT_DOUBLE_EQ(s.classical.w_edge, ClassicalSegmenterOptions{}.w_edge);
   EXPECT_DOUBLE_EQ(s.classical.other_top_fraction, ClassicalSegmenterOptions{}.other_top_fraction);
   EXPECT_NO_THROW(s.check());

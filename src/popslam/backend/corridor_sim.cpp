@@ -109,7 +109,7 @@ CorridorData make_corridor(const CorridorOptions& o, const PlaneNoiseOptions& no
 
 std::vector<PlaneId> feed_corridor(const CorridorData& data, const CorridorOptions& opt,
                                    const PlaneNoiseOptions& noise, PlaneGraph& graph, bool incremental) {
-  const PlaneErrorModel model = parse_plane_error_model(graph.options().plane_error);
+  const PlaneErrorModel model = graph.options().plane_error;
   std::vector<PlaneId> ids(data.true_planes.size(), -1);
   const Matrix6d L_odo = pose_sqrt_information(Eigen::Vector3d::Constant(opt.odom_sigma_xyz),
                                                Eigen::Vector3d::Constant(opt.odom_sigma_rpy_deg * kDeg));

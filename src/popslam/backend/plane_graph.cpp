@@ -23,9 +23,6 @@ void WindowOptions::check() const {
   if (window_poses < 1) throw Error("backend.window.window_poses must be >= 1");
   if (context_poses < 0) throw Error("backend.window.context_poses must be >= 0");
   if (max_iterations < 1) throw Error("backend.window.max_iterations must be >= 1");
-  if (linear_solver != "dense_schur" && linear_solver != "dense_normal_cholesky" &&
-      linear_solver != "sparse_normal_cholesky")
-    throw Error("backend.window.linear_solver: unknown '" + linear_solver + "'");
 }
 
 void BatchOptions::check() const {
@@ -34,9 +31,6 @@ void BatchOptions::check() const {
 }
 
 void PlaneGraphOptions::check() const {
-  parse_plane_error_model(plane_error);
-  if (robust_loss != "none" && robust_loss != "huber" && robust_loss != "cauchy")
-    throw Error("backend.robust_loss must be none, huber or cauchy, not '" + robust_loss + "'");
   if (!(robust_scale > 0)) throw Error("backend.robust_scale must be > 0");
   if (!(min_normal_eigenvalue >= 0 && min_normal_eigenvalue < 1))
     throw Error("backend.min_normal_eigenvalue must be in [0, 1)");
@@ -91,7 +85,6 @@ double thread_cpu_ms() {
 
 struct PlaneGraph::Impl {
   PlaneGraphOptions opt;
-  PlaneErrorModel model;
   // deques: parameter block memory must not move when nodes are added.
   std::deque<PoseNode> poses;
   std::deque<PlaneNode> planes;
@@ -242,10 +235,10 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
     so.max_num_iterations = opt.batch.max_iterations;
     so.function_tolerance = opt.batch.function_tolerance;
   } else {
-    const std::string& ls = opt.window.linear_solver;
-    so.linear_solver_type = ls == "dense_schur"             ? ceres::DENSE_SCHUR
-                            : ls == "dense_normal_cholesky" ? ceres::DENSE_NORMAL_CHOLESKY
-                                                            : ceres::SPARSE_NORMAL_CHOLESKY;
+    const WindowSolver ls = opt.window.linear_solver;
+    so.linear_solver_type = ls == WindowSolver::kDenseSchur            ? ceres::DENSE_SCHUR
+                            : ls == WindowSolver::kDenseNormalCholesky ? ceres::DENSE_NORMAL_CHOLESKY
+                                                                       : ceres::SPARSE_NORMAL_CHOLESKY;
     so.max_num_iterations = opt.window.max_iterations;
   }
   ceres::Solver::Summary sum;
@@ -280,10 +273,9 @@ SolveSummary PlaneGraph::Impl::solve(const Selection& sel, bool batch) {
 PlaneGraph::PlaneGraph(const PlaneGraphOptions& options) : impl_(std::make_unique<Impl>()) {
   options.check();
   impl_->opt = options;
-  impl_->model = parse_plane_error_model(options.plane_error);
-  if (options.robust_loss == "huber")
+  if (options.robust_loss == RobustLoss::kHuber)
     impl_->loss = std::make_unique<ceres::HuberLoss>(options.robust_scale);
-  else if (options.robust_loss == "cauchy")
+  else if (options.robust_loss == RobustLoss::kCauchy)
     impl_->loss = std::make_unique<ceres::CauchyLoss>(options.robust_scale);
 }
 PlaneGraph::~PlaneGraph() = default;
@@ -321,7 +313,7 @@ FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Pla
   f.type = FactorType::kPlane;
   f.pose_a = pose;
   f.plane = plane;
-  f.cost = std::make_unique<backend::PlaneMeasurementCost>(z, L, impl_->model);
+  f.cost = std::make_unique<backend::PlaneMeasurementCost>(z, L, impl_->opt.plane_error);
   const int id = impl_->add_factor(std::move(f));
   impl_->poses[pose].factors.push_back(id);
   impl_->planes[plane].factors.push_back(id);
@@ -335,7 +327,7 @@ FactorId PlaneGraph::add_plane_measurement(PoseId pose, PlaneId plane, const Pla
 }
 
 Eigen::Matrix3d PlaneGraph::plane_sqrt_info(const Plane& z, double distance) const {
-  return plane_sqrt_information(z, distance, impl_->opt.noise, impl_->model);
+  return plane_sqrt_information(z, distance, impl_->opt.noise, impl_->opt.plane_error);
 }
 
 void PlaneGraph::set_plane_measurement(FactorId fid, const Plane& z, const Eigen::Matrix3d& L) {

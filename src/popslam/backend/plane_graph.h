@@ -16,12 +16,14 @@
 // Ids are dense indices in creation order. merge_planes() keeps dropped ids
 // valid: resolve(id) gives the landmark they were merged into.
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "popslam/backend/plane_noise.h"
+#include "popslam/core/enum_names.h"
 #include "popslam/geometry/plane.h"
 #include "popslam/geometry/plane_label.h"
 #include "popslam/geometry/se3.h"
@@ -33,12 +35,26 @@ using PlaneId = int;
 using FactorId = int;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
+/// Ceres linear solver of the incremental solve.
+enum class WindowSolver { kDenseSchur, kDenseNormalCholesky, kSparseNormalCholesky };
+constexpr std::array<EnumName<WindowSolver>, 3> enum_names(WindowSolver) {
+  return {{{"dense_schur", WindowSolver::kDenseSchur},
+           {"dense_normal_cholesky", WindowSolver::kDenseNormalCholesky},
+           {"sparse_normal_cholesky", WindowSolver::kSparseNormalCholesky}}};
+}
+
+/// Loss on the whitened plane measurement residuals.
+enum class RobustLoss { kNone, kHuber, kCauchy };
+constexpr std::array<EnumName<RobustLoss>, 3> enum_names(RobustLoss) {
+  return {{{"none", RobustLoss::kNone}, {"huber", RobustLoss::kHuber}, {"cauchy", RobustLoss::kCauchy}}};
+}
+
 struct WindowOptions {
   int window_poses = 8;
   int context_poses = 8;
   int max_iterations = 4;
   bool fix_ground = true;
-  std::string linear_solver = "dense_schur";
+  WindowSolver linear_solver = WindowSolver::kDenseSchur;
 
   template <class V>
   void visit(V& v) {
@@ -64,8 +80,8 @@ struct BatchOptions {
 };
 
 struct PlaneGraphOptions {
-  std::string plane_error = "normal_offset";
-  std::string robust_loss = "huber";
+  PlaneErrorModel plane_error = PlaneErrorModel::kNormalOffset;
+  RobustLoss robust_loss = RobustLoss::kHuber;
   double robust_scale = 3.0;
   double min_normal_eigenvalue = 0.05;
   PlaneNoiseOptions noise;

@@ -9,14 +9,6 @@
 
 namespace popslam {
 
-PlaneErrorModel parse_plane_error_model(const std::string& name) {
-  if (name == "quaternion") return PlaneErrorModel::kQuaternion;
-  if (name == "normal_offset") return PlaneErrorModel::kNormalOffset;
-  throw Error("unknown plane error model '" + name + "' (expected quaternion or normal_offset)");
-}
-
-const char* to_string(PlaneErrorModel m) { return m == PlaneErrorModel::kQuaternion ? "quaternion" : "normal_offset"; }
-
 void PlaneNoiseOptions::check() const {
   if (!(angle0_deg > 0 && angle_per_m_deg >= 0 && offset0 > 0 && offset_per_m2 >= 0))
     throw Error("plane noise: angle0_deg and offset0 must be > 0, growth terms >= 0");

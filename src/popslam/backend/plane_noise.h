@@ -17,8 +17,9 @@
 // and mapped exactly (to first order) onto whichever error the factor uses
 // (plane_sqrt_information), so both error models see the same information.
 #include <Eigen/Core>
-#include <string>
+#include <array>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/geometry/plane.h"
 
 namespace popslam {
@@ -29,9 +30,9 @@ enum class PlaneErrorModel {
   kNormalOffset,  ///< [normal tangent error; offset error] (GTSAM OrientedPlane3)
 };
 
-/// "quaternion" / "normal_offset"; throws popslam::Error on other names.
-PlaneErrorModel parse_plane_error_model(const std::string& name);
-const char* to_string(PlaneErrorModel m);
+constexpr std::array<EnumName<PlaneErrorModel>, 2> enum_names(PlaneErrorModel) {
+  return {{{"quaternion", PlaneErrorModel::kQuaternion}, {"normal_offset", PlaneErrorModel::kNormalOffset}}};
+}
 
 struct PlaneNoiseOptions {
   double angle0_deg = 1.0;

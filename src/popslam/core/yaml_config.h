@@ -9,7 +9,7 @@
 // and the same visit() drives reading YAML, writing the documented defaults
 // and any CLI binding, so parse, print and defaults cannot drift apart.
 // Fields may be bool, int, double, std::string, std::vector<double|int>, an
-// enum with names (enum_names below), or a nested options struct with its own
+// enum with names (core/enum_names.h), or a nested options struct with its own
 // visit() (read from a YAML sub-map). A key that moved is declared with
 // v.renamed("old", "new.path"): reading the old key is an error naming the new.
 #include <yaml-cpp/yaml.h>
@@ -21,41 +21,10 @@
 #include <type_traits>
 #include <vector>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/core/error.h"
 
 namespace popslam {
-
-/// One name of an enum option. An enum E read from YAML provides, found by
-/// argument-dependent lookup, `constexpr std::array<EnumName<E>, N> enum_names(E)`.
-template <class E>
-struct EnumName {
-  const char* name;
-  E value;
-};
-
-/// The name of e (nullptr when it has none).
-template <class E>
-const char* enum_name(E e) {
-  for (const auto& n : enum_names(E{}))
-    if (n.value == e) return n.name;
-  return nullptr;
-}
-
-/// The valid names of E, comma separated (for error messages).
-template <class E>
-std::string enum_name_list() {
-  std::string out;
-  for (const auto& n : enum_names(E{})) out += (out.empty() ? "" : ", ") + std::string(n.name);
-  return out;
-}
-
-/// The value named name; throws popslam::Error listing the valid names.
-template <class E>
-E parse_enum(const std::string& name, const char* what) {
-  for (const auto& n : enum_names(E{}))
-    if (name == n.name) return n.value;
-  throw Error(std::string(what) + ": '" + name + "' is not one of " + enum_name_list<E>());
-}
 
 template <class T, class = void>
 struct HasVisit : std::false_type {};

@@ -8,29 +8,13 @@
 
 namespace popslam {
 
-AlignMode parse_align_mode(const std::string& name) {
-  if (name == "none") return AlignMode::kNone;
-  if (name == "se3") return AlignMode::kSe3;
-  if (name == "sim3") return AlignMode::kSim3;
-  throw Error("unknown alignment '" + name + "' (expected none, se3 or sim3)");
-}
-
-const char* to_string(AlignMode mode) {
-  switch (mode) {
-    case AlignMode::kNone: return "none";
-    case AlignMode::kSe3: return "se3";
-    case AlignMode::kSim3: return "sim3";
-  }
-  return "?";
-}
-
 PointAlignment align_points(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, AlignMode mode) {
   if (est.cols() != gt.cols()) throw Error("align_points: point sets differ in size");
   PointAlignment a;
   if (mode == AlignMode::kNone) return a;
   const Eigen::Index n = est.cols();
   if (n < 3)
-    throw Error(std::string(to_string(mode)) + " alignment needs at least 3 associated poses, got " +
+    throw Error(std::string(enum_name(mode)) + " alignment needs at least 3 associated poses, got " +
                 std::to_string(n));
   const Eigen::Vector3d mu_e = est.rowwise().mean();
   const Eigen::Vector3d mu_g = gt.rowwise().mean();

@@ -10,15 +10,16 @@
 // S = diag(1, 1, -1) if det(U) det(V) < 0 (reflection fix) else I,
 // R = U S V^T, s = tr(D S) / sigma_est^2 (sim3 only), t = mu_gt - s R mu_est.
 #include <Eigen/Core>
-#include <string>
+#include <array>
+
+#include "popslam/core/enum_names.h"
 
 namespace popslam {
 
 enum class AlignMode { kNone, kSe3, kSim3 };
-
-/// "none", "se3", "sim3"; throws popslam::Error otherwise.
-AlignMode parse_align_mode(const std::string& name);
-const char* to_string(AlignMode mode);
+constexpr std::array<EnumName<AlignMode>, 3> enum_names(AlignMode) {
+  return {{{"none", AlignMode::kNone}, {"se3", AlignMode::kSe3}, {"sim3", AlignMode::kSim3}}};
+}
 
 /// p_gt ~ s R p_est + t.
 struct PointAlignment {

@@ -11,7 +11,6 @@
 namespace popslam {
 
 void AteOptions::check() const {
-  parse_align_mode(align);
   if (!(max_diff > 0)) throw Error("ate: max_diff must be > 0 s");
 }
 
@@ -25,7 +24,7 @@ AteResult compute_ate(const Trajectory& gt, const Trajectory& est, const AteOpti
     P_gt.col(k) = gt[r.matches[k].first].T_world_cam.translation();
     P_est.col(k) = est[r.matches[k].second].T_world_cam.translation();
   }
-  r.alignment = align_points(P_est, P_gt, parse_align_mode(opt.align));
+  r.alignment = align_points(P_est, P_gt, opt.align);
   r.scale = r.alignment.s;
   r.pairs = n;
   r.errors.resize(n);

@@ -18,7 +18,7 @@
 namespace popslam {
 
 struct AteOptions {
-  std::string align = "se3";
+  AlignMode align = AlignMode::kSe3;
   double max_diff = 0.02;
 
   template <class V>

@@ -26,7 +26,7 @@ struct DepthErrorStats {
 
 /// Compares depth_pred (CV_32F m, 0 = none) with depth_gt (CV_32F m, 0 =
 /// missing) over the pixels whose label (CV_8U) is in eval_labels (e.g. {1, 2}
-/// = ground and wall of popup/popup_model.h). Sizes must match (throws
+/// = ground and wall of geometry/plane_label.h). Sizes must match (throws
 /// popslam::Error otherwise). Non-finite values count as missing.
 DepthErrorStats depth_error_stats(const cv::Mat& depth_pred, const cv::Mat& labels, const cv::Mat& depth_gt,
                                   const std::vector<int>& eval_labels, double within_m = 0.1);

@@ -22,15 +22,15 @@ namespace popslam {
 namespace fs = std::filesystem;
 
 namespace {
-void load_dataset(const std::string& dataset, const std::string& format, const std::string& camera, Camera& cam,
+void load_dataset(const std::string& dataset, DatasetFormat format, const std::string& camera, Camera& cam,
                   Sequence& seq) {
   cam = load_camera(camera);
-  seq = read_sequence(dataset, parse_dataset_format(format));
+  seq = read_sequence(dataset, format);
   to_standard_convention(cam, seq);
 }
 }  // namespace
 
-DepthEvalResult evaluate_depth_dir(const std::string& dataset, const std::string& format, const std::string& camera,
+DepthEvalResult evaluate_depth_dir(const std::string& dataset, DatasetFormat format, const std::string& camera,
                                    const std::string& pred_dir) {
   Camera cam;
   Sequence seq;
@@ -60,7 +60,7 @@ DepthEvalResult evaluate_depth_dir(const std::string& dataset, const std::string
   return r;
 }
 
-PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::string& format, const std::string& camera,
+PlaneEvalResult evaluate_planes_dir(const std::string& dataset, DatasetFormat format, const std::string& camera,
                                     const std::string& run_dir) {
   Camera cam;
   Sequence seq;

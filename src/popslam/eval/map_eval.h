@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "popslam/eval/depth_metrics.h"
+#include "popslam/io/sequence.h"
 
 namespace popslam {
 
@@ -25,7 +26,7 @@ struct DepthEvalResult {
 /// fraction within 0.1 m over the pixels labelled ground/wall/ceiling in
 /// pred_dir/../labels/<stem>.png (or with any predicted depth when there is
 /// no label image), and the coverage (labelled / all pixels).
-DepthEvalResult evaluate_depth_dir(const std::string& dataset, const std::string& format, const std::string& camera,
+DepthEvalResult evaluate_depth_dir(const std::string& dataset, DatasetFormat format, const std::string& camera,
                                    const std::string& pred_dir);
 
 struct PlaneEvalResult {
@@ -41,7 +42,7 @@ struct PlaneEvalResult {
 /// against sequential-RANSAC planes of each
 /// keyframe's GT depth (eval/gt_planes.h), matched by pixel overlap
 /// (eval/depth_metrics.h match_plane_normals).
-PlaneEvalResult evaluate_planes_dir(const std::string& dataset, const std::string& format, const std::string& camera,
+PlaneEvalResult evaluate_planes_dir(const std::string& dataset, DatasetFormat format, const std::string& camera,
                                     const std::string& run_dir);
 
 /// Text lines, or one JSON object (mean_abs_error_m, within_0.1m, coverage,

@@ -49,18 +49,16 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   to_standard_convention(cam, seq);
   if (!cam.is_standard()) throw InputError(camera, 0, "pop-up evaluation needs an undistorted camera");
   std::unique_ptr<GroundSegmenter> segmenter, ceiling_segmenter;
-  if (opt.ground != "gt") {
+  if (opt.ground != PopupEvalGround::kGt) {
     SegmentOptions so = opt.segment;
-    so.backend = opt.ground;
+    so.backend = opt.ground == PopupEvalGround::kMasks  ? SegmentBackend::kMasks
+                 : opt.ground == PopupEvalGround::kOnnx ? SegmentBackend::kOnnx
+                                                        : SegmentBackend::kClassical;
     segmenter = make_ground_segmenter(so);
   }
-  if (opt.ceiling != "none" && opt.ceiling != "gt" && opt.ceiling != "classical")
-    throw Error("popup-eval: ceiling must be none, gt or classical (got '" + opt.ceiling + "')");
-  if (opt.ceiling_height != "image" && opt.ceiling_height != "gt")
-    throw Error("popup-eval: ceiling_height must be image or gt (got '" + opt.ceiling_height + "')");
-  if (opt.ceiling == "classical") {
+  if (opt.ceiling == PopupEvalCeiling::kClassical) {
     SegmentOptions so = opt.segment;
-    so.backend = "classical";
+    so.backend = SegmentBackend::kClassical;
     ceiling_segmenter = make_ground_segmenter(so);
   }
 
@@ -69,7 +67,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   rep.dataset = dir;
   rep.ground = opt.ground;
   rep.ceiling = opt.ceiling;
-  if (opt.ceiling != "none" && !floor.ceiling_height && (opt.ceiling == "gt" || opt.ceiling_height == "gt"))
+  if (opt.ceiling != PopupEvalCeiling::kNone && !floor.ceiling_height &&
+      (opt.ceiling == PopupEvalCeiling::kGt || opt.ceiling_height == PopupEvalCeilingHeight::kGt))
     throw Error("popup-eval: " + dir + ": the GT depth shows no ceiling (needed by ceiling gt)");
   if (floor.ceiling_height) rep.notes.push_back("ceiling: " + std::to_string(*floor.ceiling_height) + " m above the floor (GT)");
   std::vector<double> ceiling_h_err, ceiling_iou;
@@ -122,13 +121,13 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     if (opt.popup.snap_walls_to_manhattan) vp = estimate_manhattan_rotation(cam, lines, opt.vp);
     std::optional<CeilingEvidence> ceiling;
     cv::Mat gt_ceiling;
-    if (opt.ceiling != "none") {
+    if (opt.ceiling != PopupEvalCeiling::kNone) {
       ceiling.emplace();
       ceiling->image = rgb;
       if (floor.ceiling_height)
         gt_ceiling =
             gt_floor_mask(gt, cam, T, Plane(Eigen::Vector4d(0, 0, 1, -*floor.ceiling_height)), opt.ceiling_mask_tol);
-      if (opt.ceiling == "gt") {
+      if (opt.ceiling == PopupEvalCeiling::kGt) {
         ceiling->mask = gt_ceiling;
       } else {
         SegmentationHints hints;
@@ -149,7 +148,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
         cv::imwrite((std::filesystem::path(opt.overlay_dir) / ("ceiling_" + f.stem() + ".png")).string(),
                     draw_edge_selection(rgb, cs));
       }
-      if (opt.ceiling_height == "gt") ceiling->height = *floor.ceiling_height;
+      if (opt.ceiling_height == PopupEvalCeilingHeight::kGt) ceiling->height = *floor.ceiling_height;
     }
     const PopupModel model =
         pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr, ceiling ? &*ceiling : nullptr);
@@ -256,14 +255,14 @@ std::string PopupEvalReport::to_text() const {
   std::ostringstream s;
   s.setf(std::ios::fixed);
   s.precision(2);
-  s << "dataset: " << dataset << " (ground: " << ground << ")\n";
+  s << "dataset: " << dataset << " (ground: " << enum_name(ground) << ")\n";
   s << "frames: " << frames << " (without a good wall: " << frames_without_walls << ", good walls: " << walls_total
     << ", snapped to the VP Manhattan frame: " << walls_snapped << ")\n";
   s << "depth over ground+wall pixels: mean abs error " << 100 * depth.mean_abs_error() << " cm, within 0.1 m "
     << 100 * depth.fraction_within() << " %, compared " << depth.compared << " px\n";
   s << "coverage (labelled ground/wall pixels / image): " << 100 * depth.coverage() << " %\n";
-  if (ceiling != "none") {
-    s << "ceiling (" << ceiling << "): " << ceiling_frames << " frames popped with one, " << ceiling_walls
+  if (ceiling != PopupEvalCeiling::kNone) {
+    s << "ceiling (" << enum_name(ceiling) << "): " << ceiling_frames << " frames popped with one, " << ceiling_walls
       << " good walls from ceiling edges, height error mean " << 100 * ceiling_height_error_mean << " cm";
     if (ceiling_mask_iou >= 0) s << ", mask IoU vs GT " << ceiling_mask_iou;
     s << "\n  ceiling pixels: mean abs error " << 100 * ceiling_depth.mean_abs_error() << " cm, within 0.1 m "

@@ -8,10 +8,12 @@
 //  - normal error of each popped plane against the GT-depth RANSAC plane
 //    covering most of its pixels;
 //  - rotation from vanishing points (eq. 5) against the GT roll/pitch.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/eval/depth_metrics.h"
 #include "popslam/geometry/plane_ransac.h"
 #include "popslam/io/floor_alignment.h"
@@ -23,8 +25,27 @@
 
 namespace popslam {
 
+/// The ground masks: the GT floor's, or those of a segment backend.
+enum class PopupEvalGround { kGt, kClassical, kMasks, kOnnx };
+constexpr std::array<EnumName<PopupEvalGround>, 4> enum_names(PopupEvalGround) {
+  return {{{"gt", PopupEvalGround::kGt}, {"classical", PopupEvalGround::kClassical},
+           {"masks", PopupEvalGround::kMasks}, {"onnx", PopupEvalGround::kOnnx}}};
+}
+
+/// Ceiling evidence for the pop-up.
+enum class PopupEvalCeiling { kNone, kGt, kClassical };
+constexpr std::array<EnumName<PopupEvalCeiling>, 3> enum_names(PopupEvalCeiling) {
+  return {{{"none", PopupEvalCeiling::kNone}, {"gt", PopupEvalCeiling::kGt}, {"classical", PopupEvalCeiling::kClassical}}};
+}
+
+/// Where the ceiling's height comes from.
+enum class PopupEvalCeilingHeight { kImage, kGt };
+constexpr std::array<EnumName<PopupEvalCeilingHeight>, 2> enum_names(PopupEvalCeilingHeight) {
+  return {{{"image", PopupEvalCeilingHeight::kImage}, {"gt", PopupEvalCeilingHeight::kGt}}};
+}
+
 struct PopupEvalOptions {
-  std::string ground = "gt";   // gt (GT floor masks) | a segment backend: classical | masks | onnx
+  PopupEvalGround ground = PopupEvalGround::kGt;
   SegmentOptions segment;      // backend options when ground != gt (backend is set from ground)
   int max_frames = 0;          // 0 = all frames
   int min_plane_overlap = 500; // pixels for a plane normal match
@@ -34,13 +55,13 @@ struct PopupEvalOptions {
   // Ceiling evidence for the pop-up: none | gt (GT ceiling masks from depth
   // and pose) | classical (segment/ceiling_segmentation.h); its height:
   // image (popup estimate_ceiling_height) | gt (the dataset's, FloorAlignment).
-  std::string ceiling = "none";
-  std::string ceiling_height = "image";
+  PopupEvalCeiling ceiling = PopupEvalCeiling::kNone;
+  PopupEvalCeilingHeight ceiling_height = PopupEvalCeilingHeight::kImage;
   // GT ceiling mask: pixels within this of the ceiling plane. Not the
   // floor's 3 cm: the band of wall within 3 cm of the ceiling is 4 px at
   // 4 m, which moves the mask's boundary (and edges on it) down the wall,
   // and at the ceiling's grazing view that puts ICL's walls popped from it
-  // 12 cm too far (popup-eval: within 0.1 m 60 % at 3 cm, 96 % at 1 cm).
+  // 12 cm too far (docs/popup.md, "Ceiling segmentation").
   // ICL's depth is rendered: its ceiling is flat to well under 1 cm.
   double ceiling_mask_tol = 0.01;
   // GT floor masks without the band of wall (an occluder's first 3 cm) at
@@ -56,7 +77,8 @@ struct PopupEvalOptions {
 };
 
 struct PopupEvalReport {
-  std::string dataset, ground;
+  std::string dataset;
+  PopupEvalGround ground = PopupEvalGround::kGt;
   int frames = 0;
   DepthErrorStats depth;          // ground + wall pixels
   DepthErrorStats ceiling_depth;  // ceiling pixels (with ceiling evidence)
@@ -65,7 +87,7 @@ struct PopupEvalReport {
   int ceiling_walls = 0;          // good walls popped from a ceiling edge
   double ceiling_height_error_mean = 0;  // |used - GT| over ceiling_frames [m] (when the GT has one)
   double ceiling_mask_iou = -1;   // mean IoU of the ceiling masks vs GT (classical; -1 = not measured)
-  std::string ceiling;
+  PopupEvalCeiling ceiling = PopupEvalCeiling::kNone;
   int planes_matched = 0, planes_unmatched = 0;
   double normal_error_mean_deg = 0, normal_error_median_deg = 0;
   double ground_normal_error_mean_deg = 0, wall_normal_error_mean_deg = 0;

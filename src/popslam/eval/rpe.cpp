@@ -12,17 +12,9 @@
 
 namespace popslam {
 
-DeltaUnit parse_delta_unit(const std::string& name) {
-  if (name == "f") return DeltaUnit::kFrames;
-  if (name == "s") return DeltaUnit::kSeconds;
-  if (name == "m") return DeltaUnit::kMetres;
-  throw Error("unknown delta unit '" + name + "' (expected f, s or m)");
-}
-
 void RpeOptions::check() const {
-  const DeltaUnit u = parse_delta_unit(delta_unit);
   if (!(delta > 0) || !std::isfinite(delta)) throw Error("rpe: delta must be > 0");
-  if (u == DeltaUnit::kFrames && delta != std::round(delta))
+  if (delta_unit == DeltaUnit::kFrames && delta != std::round(delta))
     throw Error("rpe: a delta in frames must be an integer");
   if (!(max_diff > 0)) throw Error("rpe: max_diff must be > 0 s");
 }
@@ -42,7 +34,7 @@ std::size_t closest(const std::vector<double>& index, double x) {
 
 RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOptions& opt) {
   opt.check();
-  const DeltaUnit unit = parse_delta_unit(opt.delta_unit);
+  const DeltaUnit unit = opt.delta_unit;
   auto m = match_trajectories(gt, est, opt.max_diff);
   std::sort(m.begin(), m.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
   const std::size_t n = m.size();
@@ -86,7 +78,7 @@ RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOpti
   }
   if (r.pairs.empty()) {
     std::ostringstream os;
-    os << "no pose pair is " << opt.delta << " " << opt.delta_unit << " apart among the " << n
+    os << "no pose pair is " << opt.delta << " " << enum_name(opt.delta_unit) << " apart among the " << n
        << " associated poses (delta too large?)";
     throw Error(os.str());
   }

@@ -19,23 +19,25 @@
 //   translational error = ||t(E)|| [m], rotational error = angle(R(E)) [deg]
 //   (evaluate_rpe.py's arccos((tr R - 1)/2), computed as 2 atan2(|v|, |w|) of
 //   the quaternion, which is the same angle without arccos's loss near 0).
+#include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/core/error_stats.h"
 #include "popslam/io/trajectory.h"
 
 namespace popslam {
 
 enum class DeltaUnit { kFrames, kSeconds, kMetres };
-
-/// "f", "s", "m"; throws popslam::Error otherwise.
-DeltaUnit parse_delta_unit(const std::string& name);
+constexpr std::array<EnumName<DeltaUnit>, 3> enum_names(DeltaUnit) {
+  return {{{"f", DeltaUnit::kFrames}, {"s", DeltaUnit::kSeconds}, {"m", DeltaUnit::kMetres}}};
+}
 
 struct RpeOptions {
   double delta = 1.0;
-  std::string delta_unit = "s";
+  DeltaUnit delta_unit = DeltaUnit::kSeconds;
   double max_diff = 0.02;
 
   template <class V>

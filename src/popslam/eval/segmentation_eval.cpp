@@ -115,7 +115,7 @@ std::vector<SegmentationSample> load_labelled_samples(const std::string& dir) {
 }
 
 std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir, const DepthGtOptions& opt) {
-  Sequence seq = read_sequence(seq_dir, parse_dataset_format(opt.format));
+  Sequence seq = read_sequence(seq_dir, opt.format);
   std::string preset = opt.camera;
   if (preset.empty()) preset = fs::exists(fs::path(seq_dir) / "associations.txt") &&
                                        !fs::exists(fs::path(seq_dir) / "rgb.txt")

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "popslam/io/sequence.h"
 #include "popslam/segment/ground_segmenter.h"
 
 namespace popslam {
@@ -68,7 +69,7 @@ std::vector<SegmentationSample> load_labelled_samples(const std::string& dir);
 
 struct DepthGtOptions {
   std::string camera = "";  // preset or calibration file; "" = by folder (icl / tum-fr3)
-  std::string format = "auto";  // auto | tum | icl | folder (io/sequence.h)
+  DatasetFormat format = DatasetFormat::kAuto;
   bool pose_prior = true;   // give the GT roll/pitch/height (floor-aligned T_world_cam) as hints
   double floor_tol = 0.03;  // GT floor: |distance to the floor plane| < max(tol, k_sigma * sigma_z(z)) [m]
   double k_sigma = 3.0;     // with sigma_z(z) = 0.0012 + 0.0019 (z - 0.4)^2 m, the Kinect axial noise (kinect_axial_sigma)
@@ -90,7 +91,7 @@ std::vector<SegmentationSample> load_depth_gt_samples(const std::string& seq_dir
 /// pairs (labelled samples), or a sequence with GT depth and poses (GT floor
 /// from depth + pose, load_depth_gt_samples).
 struct SegmentDatasetOptions {
-  std::string format = "auto";  // sequences: auto | tum | icl | folder
+  DatasetFormat format = DatasetFormat::kAuto;  // sequences
   std::string camera;           // preset or calibration file ("" = by folder for sequences, none for samples)
   bool pose_prior = true;       // sequences: GT roll/pitch/height as hints
   double level_height = 0;      // labelled samples: > 0 = hint a level camera this high [m] (needs camera)

@@ -8,7 +8,7 @@
 //  - Always stored normalised ||pi||_2 = 1, which makes pi a unit quaternion
 //    q(pi) = d + a i + b j + c k. In Eigen coefficient order (x, y, z, w) that
 //    is exactly (a, b, c, d), so coeffs() is the quaternion's memory and the
-//    Ceres parameter block of a plane landmark (backend/plane_manifold.h).
+//    Ceres parameter block of a plane landmark (backend/manifolds.h).
 //  - pi and -pi are the same plane (quaternion double cover); error() is
 //    invariant to either sign.
 //  - Retraction (left): pi (+) delta = q(delta) * q(pi), with the HALF-angle

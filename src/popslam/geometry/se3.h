@@ -6,7 +6,7 @@
 //    coordinates to world coordinates, p_world = T_world_cam * p_cam
 //    (camera-to-world, as TUM ground truth).
 //  - Memory: 7 contiguous scalars [qx qy qz qw tx ty tz]; data() is the Ceres
-//    parameter block of a pose (see backend/pose_manifold.h).
+//    parameter block of a pose (see backend/manifolds.h).
 //  - Tangent vector xi = (rho, omega): translation part first, rotation part
 //    last (as Sophus). exp(xi) = [exp(omega), J_l(omega) rho; 0 1].
 //  - Perturbations are applied on the right: T (+) xi = T * exp(xi).

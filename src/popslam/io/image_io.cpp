@@ -1,7 +1,9 @@
 #include "popslam/io/image_io.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -105,6 +107,33 @@ cv::Mat load_mask(const std::string& path) {
   cv::Mat out;
   cv::compare(g, 0, out, cv::CMP_GT);  // 255 where non-zero
   return out;
+}
+
+std::optional<cv::Size> image_file_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[24];
+  if (!in.read(reinterpret_cast<char*>(h), 2)) return std::nullopt;
+  const auto be16 = [](const unsigned char* p) { return (p[0] << 8) | p[1]; };
+  const auto be32 = [&](const unsigned char* p) { return (be16(p) << 16) | be16(p + 2); };
+  if (h[0] == 0x89 && h[1] == 'P') {  // PNG: the signature, then IHDR with width and height
+    if (!in.read(reinterpret_cast<char*>(h + 2), 22) || std::memcmp(h + 12, "IHDR", 4) != 0) return std::nullopt;
+    return cv::Size(be32(h + 16), be32(h + 20));
+  }
+  if (h[0] != 0xFF || h[1] != 0xD8) return std::nullopt;
+  for (;;) {  // JPEG: segments up to the first frame header (SOF0-15 but DHT, JPG, DAC)
+    if (in.get() != 0xFF) return std::nullopt;
+    int m = in.get();
+    while (m == 0xFF) m = in.get();  // fill bytes
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // markers without a length
+    if (m == EOF || m == 0xD9 || m == 0xDA || !in.read(reinterpret_cast<char*>(h), 2)) return std::nullopt;
+    const int len = be16(h);
+    if (len < 2) return std::nullopt;
+    if (m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC) {
+      if (!in.read(reinterpret_cast<char*>(h), 5)) return std::nullopt;
+      return cv::Size(be16(h + 3), be16(h + 1));  // precision, height, width
+    }
+    in.seekg(len - 2, std::ios::cur);
+  }
 }
 
 }  // namespace popslam

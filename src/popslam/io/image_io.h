@@ -2,6 +2,7 @@
 // Image loading with errors that name the file. Depth follows TUM RGB-D:
 // 16-bit single-channel PNG, metres = raw / scale (5000), raw 0 = no depth.
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 namespace popslam {
@@ -22,5 +23,8 @@ void write_depth_png(const std::string& path, const cv::Mat& depth_m, double sca
 /// Binary ground mask, CV_8U 255 = ground, 0 = not (Pop-up SLAM label
 /// format). The file must be 8-bit; any non-zero value counts as ground.
 cv::Mat load_mask(const std::string& path);
+/// Width and height from a PNG or JPEG file's header (nothing decoded);
+/// nullopt for other formats or an unreadable header.
+std::optional<cv::Size> image_file_size(const std::string& path);
 
 }  // namespace popslam

@@ -10,7 +10,9 @@
 
 #include "popslam/core/error.h"
 #include "popslam/io/associate.h"
+#include "popslam/io/image_io.h"
 #include "popslam/io/text_table.h"
+#include "popslam/io/video.h"
 
 namespace fs = std::filesystem;
 
@@ -145,13 +147,13 @@ Sequence read_tum(const std::string& root) {
   if (!fs::exists(rgb_file)) throw InputError(rgb_file, 0, "TUM sequence has no rgb.txt");
   const std::vector<ListEntry> rgb = read_stamp_list(rgb_file, root);
   std::vector<ListEntry> depth;
-  const bool has_depth = fs::exists(depth_file);
-  if (has_depth) depth = read_stamp_list(depth_file, root);
+  if (fs::exists(depth_file)) depth = read_stamp_list(depth_file, root);
+  const bool has_depth = !depth.empty();  // an empty depth.txt: a monocular sequence
   PoseList gt;
   if (fs::exists(gt_file)) gt = read_pose_list(gt_file);
 
   // Frames = rgb images with an associated depth image (associate.py), or
-  // every rgb image when the sequence has no depth.txt.
+  // every rgb image when the sequence lists no depth.
   std::vector<std::pair<std::size_t, std::optional<std::size_t>>> pairs;
   if (has_depth) {
     std::vector<double> ta, tb;
@@ -270,7 +272,60 @@ std::size_t attach(const std::vector<std::string>& frame_names, const fs::path& 
   return attached;
 }
 
-Sequence read_folder(const std::string& root) {
+double ns_to_seconds(long long ns) {
+  return static_cast<double>(ns / 1000000000) + static_cast<double>(ns % 1000000000) * 1e-9;
+}
+
+// Nanoseconds as an integer of up to 19 digits (EuRoC, ROS); nullopt otherwise.
+std::optional<long long> parse_ns(const std::string& s) {
+  if (s.empty() || s.size() > 19 || !std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); }))
+    return std::nullopt;
+  try {
+    return std::stoll(s);
+  } catch (const std::out_of_range&) {
+    return std::nullopt;
+  }
+}
+
+// The time a file name states: seconds ("1305031102.175304", "17"), or
+// nanoseconds for an integer of 18+ digits ("1403636579763555584").
+std::optional<double> name_time(const std::string& stem) {
+  const auto dots = std::count(stem.begin(), stem.end(), '.');
+  if (stem.empty() || dots > 1 || stem.front() == '.' || stem.back() == '.' ||
+      !std::all_of(stem.begin(), stem.end(), [](unsigned char c) { return std::isdigit(c) || c == '.'; }))
+    return std::nullopt;
+  if (dots == 0 && stem.size() >= 18) {
+    const auto ns = parse_ns(stem);
+    return ns ? std::optional<double>(ns_to_seconds(*ns)) : std::nullopt;
+  }
+  return std::stod(stem);
+}
+
+// Frame times of an image folder: i / fps; else the names' own, when every
+// name states one (the names are then sorted by it: natural order misplaces
+// decimals of unequal length); else the index.
+std::vector<double> folder_times(std::vector<std::string>& names, const fs::path& img_dir, double fps) {
+  std::vector<double> t(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) t[i] = fps > 0 ? static_cast<double>(i) / fps : static_cast<double>(i);
+  if (fps > 0) return t;
+  std::vector<std::pair<double, std::string>> named;
+  for (const auto& n : names) {
+    const auto v = name_time(fs::path(n).stem().string());
+    if (!v) return t;
+    named.emplace_back(*v, n);
+  }
+  std::stable_sort(named.begin(), named.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (std::size_t i = 0; i < named.size(); ++i) {
+    if (i > 0 && !(named[i].first > named[i - 1].first))
+      throw InputError((img_dir / named[i].second).string(), 0,
+                       "states the same time as " + named[i - 1].second + " (frame times from the file names)");
+    t[i] = named[i].first;
+    names[i] = named[i].second;
+  }
+  return t;
+}
+
+Sequence read_folder(const std::string& root, double fps) {
   Sequence seq;
   seq.root = root;
   const fs::path dir(root);
@@ -295,9 +350,10 @@ Sequence read_folder(const std::string& root) {
     }
   }
   if (names.empty()) throw InputError(root, 0, "folder holds no images (nor rgb/, raw_imgs/, images/)");
+  const std::vector<double> times = folder_times(names, img_dir, fps);
   for (std::size_t i = 0; i < names.size(); ++i) {
     SequenceFrame f;
-    f.timestamp = static_cast<double>(i);
+    f.timestamp = times[i];
     f.rgb_path = (img_dir / names[i]).lexically_normal().string();
     seq.frames.push_back(std::move(f));
   }
@@ -325,6 +381,7 @@ Sequence read_folder(const std::string& root) {
   for (const char* pf : {"truth_cam_poses.txt", "poses.txt", "groundtruth.txt"}) {
     const std::string file = (dir / pf).string();
     if (!fs::exists(file)) continue;
+    if (fps > 0) throw InputError(file, 0, "this pose file states the frame times: fps (--fps) is for folders without one");
     const PoseList poses = read_pose_list(file);
     if (poses.poses.size() != names.size())
       throw InputError(file, 0, std::to_string(poses.poses.size()) + " poses for " + std::to_string(names.size()) +
@@ -338,32 +395,113 @@ Sequence read_folder(const std::string& root) {
   return seq;
 }
 
-}  // namespace
-
-std::string SequenceFrame::stem() const { return fs::path(rgb_path).stem().string(); }
-
-DatasetFormat parse_dataset_format(const std::string& name) {
-  if (name == "auto") return DatasetFormat::kAuto;
-  if (name == "tum") return DatasetFormat::kTum;
-  if (name == "icl") return DatasetFormat::kIcl;
-  if (name == "folder") return DatasetFormat::kFolder;
-  throw Error("unknown dataset format '" + name + "' (expected auto, tum, icl or folder)");
+// cam0 of a EuRoC MAV folder: DIR/mav0/cam0, DIR/cam0 (DIR = mav0) or DIR.
+std::optional<fs::path> euroc_cam0(const fs::path& dir) {
+  for (const fs::path& c : {dir / "mav0" / "cam0", dir / "cam0", dir})
+    if (fs::is_regular_file(c / "data.csv") && fs::is_directory(c / "data")) return c;
+  return std::nullopt;
 }
 
-Sequence read_sequence(const std::string& dir, DatasetFormat fmt) {
-  if (!fs::is_directory(dir)) throw InputError(dir, 0, "sequence folder does not exist");
+Sequence read_euroc(const std::string& root) {
+  const auto cam0 = euroc_cam0(root);
+  if (!cam0) throw InputError(join(root, "mav0/cam0/data.csv"), 0, "EuRoC sequence has no mav0/cam0/data.csv and data/");
+  const std::string csv = (*cam0 / "data.csv").string();
+  Sequence seq;
+  seq.root = root;
+  std::vector<std::string> missing;
+  std::size_t listed = 0;
+  double prev = 0;
+  for (const TextRow& r : read_text_table(csv)) {  // "timestamp [ns],filename"
+    require_columns(r, 2, csv);
+    const auto ns = parse_ns(r.tokens[0]);
+    if (!ns) throw InputError(csv, r.line, "'" + r.tokens[0] + "' is not a time in nanoseconds");
+    SequenceFrame f;
+    f.timestamp = ns_to_seconds(*ns);
+    require_increasing(prev, f.timestamp, listed == 0, csv, r.line);
+    prev = f.timestamp;
+    ++listed;
+    f.rgb_path = (*cam0 / "data" / r.tokens[1]).lexically_normal().string();
+    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path);
+    else seq.frames.push_back(std::move(f));
+  }
+  warn_missing(csv, missing, listed);
+  if (seq.frames.empty()) throw InputError(csv, 0, "no frames with existing images");
+  return seq;
+}
+
+Sequence read_video(const std::string& file, double fps) {
+  const VideoInfo v = probe_video(file);
+  Sequence seq;
+  seq.root = fs::path(file).parent_path().string();
+  seq.video = file;
+  for (std::size_t k = 0; k < v.stamps.size(); ++k) {
+    SequenceFrame f;
+    f.timestamp = fps > 0 ? static_cast<double>(k) / fps : v.stamps[k];
+    if (k > 0 && !(f.timestamp > seq.frames.back().timestamp))
+      throw InputError(file, 0, "frame " + std::to_string(k) + ": its time " + std::to_string(f.timestamp) +
+                                    " s does not increase (previous " + std::to_string(seq.frames.back().timestamp) +
+                                    " s); --fps sets the times instead");
+    f.rgb_path = file;
+    f.video_frame = static_cast<int>(k);
+    seq.frames.push_back(std::move(f));
+  }
+  if (v.undecodable > 0)
+    spdlog::warn("{}: {} frames did not decode and are skipped (the first before frame {} at {:.3f} s)", file,
+                 v.undecodable, v.first_undecodable, seq.frames[static_cast<std::size_t>(v.first_undecodable)].timestamp);
+  if (v.untimed > 0) spdlog::debug("{}: {} frames at the end without a time, timed one frame after the previous", file, v.untimed);
+  if (v.listed > static_cast<int>(v.stamps.size()) + v.undecodable)
+    spdlog::warn("{}: the container lists {} frames, {} decode (a truncated file?)", file, v.listed, v.stamps.size());
+  return seq;
+}
+
+}  // namespace
+
+std::string SequenceFrame::stem() const {
+  if (video_frame < 0) return fs::path(rgb_path).stem().string();
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06d", video_frame);
+  return buf;
+}
+
+Sequence read_sequence(const std::string& dir, DatasetFormat fmt, double fps) {
+  const bool file = fs::is_regular_file(dir);
+  if (!file && !fs::is_directory(dir)) throw InputError(dir, 0, "sequence folder or video file does not exist");
   if (fmt == DatasetFormat::kAuto) {
-    if (fs::exists(fs::path(dir) / "rgb.txt")) fmt = DatasetFormat::kTum;
+    if (file) fmt = DatasetFormat::kVideo;
+    else if (fs::exists(fs::path(dir) / "rgb.txt")) fmt = DatasetFormat::kTum;
     else if (fs::exists(fs::path(dir) / "associations.txt")) fmt = DatasetFormat::kIcl;
+    else if (euroc_cam0(dir)) fmt = DatasetFormat::kEuroc;
     else fmt = DatasetFormat::kFolder;
   }
-  Sequence seq = fmt == DatasetFormat::kTum   ? read_tum(dir)
-                 : fmt == DatasetFormat::kIcl ? read_icl(dir)
-                                              : read_folder(dir);
+  if (file != (fmt == DatasetFormat::kVideo))
+    throw InputError(dir, 0, file ? "is a file, not a dataset folder (a video needs format auto or video)"
+                                  : "format video needs a video file, not a folder");
+  if (fps > 0 && fmt != DatasetFormat::kFolder && fmt != DatasetFormat::kVideo)
+    throw InputError(dir, 0, "the sequence's list states its frame times: fps (--fps) is for image folders and videos");
+  Sequence seq = fmt == DatasetFormat::kTum     ? read_tum(dir)
+                 : fmt == DatasetFormat::kIcl   ? read_icl(dir)
+                 : fmt == DatasetFormat::kEuroc ? read_euroc(dir)
+                 : fmt == DatasetFormat::kVideo ? read_video(dir, fps)
+                                                : read_folder(dir, fps);
   fs::path p = fs::path(dir).lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
-  seq.name = p.filename().string();
+  seq.name = file ? p.stem().string() : p.filename().string();
   return seq;
+}
+
+void require_image_size(const Sequence& seq, std::size_t first, cv::Size size) {
+  for (std::size_t i = first; i < seq.frames.size(); ++i) {
+    const SequenceFrame& f = seq.frames[i];
+    if (f.video_frame >= 0) continue;
+    const auto s = image_file_size(f.rgb_path);
+    if (!s || *s == size) continue;
+    const std::string dims = std::to_string(s->width) + "x" + std::to_string(s->height);
+    const std::string want = std::to_string(size.width) + "x" + std::to_string(size.height);
+    throw InputError(f.rgb_path, 0,
+                     i > first ? "image is " + dims + ", the sequence's images before it and the camera " + want +
+                                     " (mixed image sizes)"
+                               : "image is " + dims + ", the camera's size is " + want);
+  }
 }
 
 void to_standard_convention(Camera& cam, Sequence& seq) {

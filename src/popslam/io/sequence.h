@@ -1,6 +1,7 @@
 #pragma once
 // A monocular image sequence with optional ground truth, read from a TUM
-// RGB-D folder, an ICL-NUIM folder or a plain image folder.
+// RGB-D folder, an ICL-NUIM folder, a EuRoC MAV folder, a plain image folder
+// or a video file. Depth, where a dataset has it, is for evaluation only.
 //
 // Readers return the dataset's poses as stated (T_world_cam, camera to world).
 // A dataset whose calibration has fy < 0 (ICL-NUIM) states poses for a camera
@@ -11,7 +12,8 @@
 //  - TUM RGB-D: rgb.txt, depth.txt, groundtruth.txt ("#" comments; spaces,
 //    tabs or commas). Frames = rgb/depth pairs associated exactly like TUM's
 //    associate.py (max difference 0.02 s, greedy by smallest difference,
-//    sorted by rgb stamp); without depth.txt every rgb image is a frame.
+//    sorted by rgb stamp); without depth.txt, or with one that lists no
+//    image (monocular sequences in TUM format), every rgb image is a frame.
 //    Ground truth of a frame: the groundtruth pose whose stamp is nearest to
 //    the rgb stamp, if closer than 0.02 s (no interpolation; TUM ground truth
 //    is 100 Hz, so the nearest pose is at most 5 ms away).
@@ -29,6 +31,20 @@
 //    name (or by position when numbers are missing/repeated); optional pose
 //    file truth_cam_poses.txt, poses.txt or groundtruth.txt with exactly one
 //    "t tx ty tz qx qy qz qw" line per image (t becomes the frame stamp).
+//    Frame times otherwise: frame i at i / fps with read_sequence's fps; else
+//    from the names when every name is a number (an integer of 18+ digits:
+//    nanoseconds, as EuRoC's 1403636579763555584.png; another number as it
+//    stands: seconds as TUM's 1305031102.175304.png, or a frame number), the
+//    images then sorted by it; else the frame index.
+//  - EuRoC MAV: mav0/cam0/data.csv "#timestamp [ns],filename" with the images
+//    in mav0/cam0/data/; the folder given may be mav0's parent, mav0 or cam0.
+//    Ground truth (the body frame's, state_groundtruth_estimate0) is not read.
+//  - Video: any file OpenCV's FFmpeg backend opens (io/video.h); frame i is
+//    the i-th frame that decodes, its time the container's (or i / fps), its
+//    stem the 6-digit index. Frames are decoded when read (io/frame_reader.h);
+//    read_sequence decodes each once for its time (about 1 ms a 640x480
+//    frame). Frames that fail to decode are skipped with one warning; a
+//    container that lists more frames than decode (a truncated file) gets one.
 // Images a list names but that are absent are skipped with ONE warning
 // (count and first names). Malformed lines, non-unit quaternions and
 // non-increasing timestamps throw InputError(file, line).
@@ -49,10 +65,14 @@
 // y-up (floor at y = -1.494 m, normal within 0.04 deg of +y); in the
 // converted world the floor normal is -y' and the floor is at y' = +1.494 m
 // (io/floor_alignment.h estimate_floor() gives the map to a z-up world).
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
+#include "popslam/core/enum_names.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/se3.h"
 
@@ -64,7 +84,8 @@ struct SequenceFrame {
   std::string depth_path;         // empty when there is no depth
   std::string mask_path;          // ground mask (255 = ground), folder format only; else empty
   std::optional<SE3> T_world_cam_gt;  // ground truth when known
-  std::string stem() const;       // rgb file name without extension
+  int video_frame = -1;           // video sequences: the frame's index in Sequence::video (rgb_path = the video)
+  std::string stem() const;       // rgb file name without extension; videos: the 6-digit frame index
 };
 
 struct Sequence {
@@ -72,14 +93,26 @@ struct Sequence {
   std::string root;
   std::vector<SequenceFrame> frames;
   double depth_scale = 5000.0;  // raw 16-bit value / depth_scale = metres
+  std::string video;            // the video file the frames come from; empty for image sequences
 };
 
-enum class DatasetFormat { kAuto, kTum, kIcl, kFolder };
-DatasetFormat parse_dataset_format(const std::string& name);  // auto|tum|icl|folder
+enum class DatasetFormat { kAuto, kTum, kIcl, kFolder, kEuroc, kVideo };
+constexpr std::array<EnumName<DatasetFormat>, 6> enum_names(DatasetFormat) {
+  return {{{"auto", DatasetFormat::kAuto}, {"tum", DatasetFormat::kTum}, {"icl", DatasetFormat::kIcl},
+           {"folder", DatasetFormat::kFolder}, {"euroc", DatasetFormat::kEuroc}, {"video", DatasetFormat::kVideo}}};
+}
 
-/// Reads a sequence folder; format kAuto detects rgb.txt (TUM),
-/// associations.txt (ICL) or else a plain image folder.
-Sequence read_sequence(const std::string& dir, DatasetFormat fmt = DatasetFormat::kAuto);
+/// Reads a sequence folder or video file; format kAuto takes a file for a
+/// video and detects rgb.txt (TUM), associations.txt (ICL), cam0/data.csv
+/// (EuRoC) or else a plain image folder. fps > 0 gives frame i the time
+/// i / fps (image folders and videos; InputError for a sequence whose own
+/// list or pose file states its times).
+Sequence read_sequence(const std::string& dir, DatasetFormat fmt = DatasetFormat::kAuto, double fps = 0);
+
+/// Throws InputError naming the first image of frames[first..] whose size,
+/// read from its PNG / JPEG header (other formats are checked as they are
+/// read), is not size: a size other than the camera's, or mixed sizes.
+void require_image_size(const Sequence& seq, std::size_t first, cv::Size size);
 
 /// If cam.fy() < 0: cam becomes cam.flip_y_convention() and every pose
 /// T becomes F T F with F = diag(1, -1, 1) (a right-handed world again).

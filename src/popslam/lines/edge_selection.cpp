@@ -189,8 +189,8 @@ class CurveIndex {
       if (i < 0 || j < 0 || i >= gw_ || j >= gh_) continue;
       for (const auto& q : buckets_[idx(i, j)]) {
         const double d2 = (q - p).squaredNorm();
-        // sqrt(d2) < r exactly as the distance was compared before; the
-        // square only decides away from the rounding boundary.
+        // The result of sqrt(d2) < r, bit for bit; the square only decides
+        // away from the rounding boundary.
         if (d2 < r2 * (1 - 1e-12) || (d2 <= r2 * (1 + 1e-12) && std::sqrt(d2) < r)) return true;
       }
     }

@@ -48,9 +48,7 @@ struct EdgeSelectionOptions {
   bool require_ground_below = true;
   // A little under close_px: an object's base edge stands above its
   // contact shadow, which a colour segmenter leaves out of the floor (TUM
-  // cabinet: 30-40 px); 25 px (the pop-up's floor check) dropped those
-  // edges. 45 was the one value tried (popup-eval cabinet classical wall
-  // normals 7.8 -> 6.2 deg; GT masks unchanged).
+  // cabinet: 30-40 px), which 25 px dropped (docs/experiments/line_detection.md).
   double ground_below_px = 45.0;
   int ground_run_px = 3;
   double ground_below_fraction = 0.5;

@@ -15,8 +15,8 @@ namespace {
 // to float as cv::fitLine does: a pixel's distance from the line is compared
 // with the tolerance, and without the same rounding a pixel right at the
 // tolerance would be judged differently from ximgproc's FLD now and then
-// (0.1 % of the segments on ICL kt3 in double precision), which was enough
-// to move a chaotic SLAM run (synthetic loop60: ATE 2.5 -> 10.9 %).
+// (0.1 % of the segments on ICL kt3 in double precision), enough to move a
+// chaotic SLAM run (docs/lines.md).
 struct LineFit {
   double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;  // exact: integer sums
   int n = 0;
@@ -67,8 +67,8 @@ bool kept(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int L, int w, int 
 
 // FLD's orientation: p0 -> p1 keeps the brighter side on the left (image
 // axes, y down), judged by the grey values one pixel either side at ten
-// points along the segment. Something downstream depends on it: without it
-// ICL's SLAM runs moved by 0.1-0.4 % of the path. Reproduced with
+// points along the segment. Something downstream depends on it (ICL's SLAM
+// runs moved without it, docs/lines.md). Reproduced with
 // ximgproc's arithmetic (float, cv::fastAtan2, points kept 5 px inside the
 // image) for the same segments.
 LineSegment oriented(const cv::Mat& gray, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {

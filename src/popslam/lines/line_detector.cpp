@@ -9,10 +9,6 @@
 namespace popslam {
 
 void LineDetectorOptions::check() const {
-  if (method != "lsd" && method != "fld" && method != "fld_ximgproc")
-    throw Error("lines.method must be fld, fld_ximgproc or lsd, got '" + method + "'");
-  if (lsd_refine != "none" && lsd_refine != "std" && lsd_refine != "adv")
-    throw Error("lines.lsd_refine must be none, std or adv, got '" + lsd_refine + "'");
   if (!(border_margin >= 0) || !(min_length >= 0) || !(equalize_below >= 0))
     throw Error("lines: border_margin, min_length and equalize_below must be >= 0");
   if (fld_length_threshold < 0 || !(fld_distance_threshold > 0))
@@ -20,9 +16,9 @@ void LineDetectorOptions::check() const {
   if (fld_canny_aperture != 0 && fld_canny_aperture != 3 && fld_canny_aperture != 5 &&
       fld_canny_aperture != 7)
     throw Error("lines.fld_canny_aperture must be 0, 3, 5 or 7");
-  if (method == "fld" && fld_do_merge)
+  if (method == LineMethod::kFld && fld_do_merge)
     throw Error("lines.fld_do_merge is for fld_ximgproc only (fld does not merge)");
-  if (method == "fld" && fld_canny_aperture == 0)
+  if (method == LineMethod::kFld && fld_canny_aperture == 0)
     throw Error("lines.fld_canny_aperture 0 (the image is an edge map) is for fld_ximgproc only; fld takes 3, 5 or 7");
 }
 
@@ -61,17 +57,17 @@ LineSegments detect_lines(const cv::Mat& image, const LineDetectorOptions& opt, 
   if (roi.width < 2 || roi.height < 2) return {};
   // FLD drops every segment with both ends within 5 px of one border, so an
   // image under 6 px in a dimension has none (and ximgproc's would throw).
-  if (opt.method != "lsd" && (roi.width < 6 || roi.height < 6)) return {};
+  if (opt.method != LineMethod::kLsd && (roi.width < 6 || roi.height < 6)) return {};
   const cv::Mat sub = gray(roi);
   std::vector<cv::Vec4f> raw;
-  if (opt.method == "lsd") {
+  if (opt.method == LineMethod::kLsd) {
     // Created per call: the detector is cheap to build and not thread-safe.
     cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(
-        opt.lsd_refine == "adv"   ? cv::LSD_REFINE_ADV
-        : opt.lsd_refine == "std" ? cv::LSD_REFINE_STD
-                                  : cv::LSD_REFINE_NONE);
+        opt.lsd_refine == LsdRefine::kAdv   ? cv::LSD_REFINE_ADV
+        : opt.lsd_refine == LsdRefine::kStd ? cv::LSD_REFINE_STD
+                                            : cv::LSD_REFINE_NONE);
     lsd->detect(sub, raw);
-  } else if (opt.method == "fld") {
+  } else if (opt.method == LineMethod::kFld) {
     const FastLineParams fp{opt.fld_canny_th1, opt.fld_canny_th2, opt.fld_canny_aperture, opt.fld_length_threshold,
                             opt.fld_distance_threshold};
     for (const LineSegment& s : detect_fast_lines(sub, fp))

@@ -12,16 +12,29 @@
 // Dark images (mean < equalize_below) are histogram-equalised first, as the
 // original code does. Segments with both endpoints within border_margin of
 // the same image border are dropped (they trace the image frame, not walls).
+#include <array>
 #include <opencv2/core.hpp>
-#include <string>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/lines/line_segment.h"
 
 namespace popslam {
 
+/// Which detector detect_lines runs (see above).
+enum class LineMethod { kFld, kFldXimgproc, kLsd };
+constexpr std::array<EnumName<LineMethod>, 3> enum_names(LineMethod) {
+  return {{{"fld", LineMethod::kFld}, {"fld_ximgproc", LineMethod::kFldXimgproc}, {"lsd", LineMethod::kLsd}}};
+}
+
+/// LSD's refinement (cv::LSD_REFINE_*).
+enum class LsdRefine { kNone, kStd, kAdv };
+constexpr std::array<EnumName<LsdRefine>, 3> enum_names(LsdRefine) {
+  return {{{"none", LsdRefine::kNone}, {"std", LsdRefine::kStd}, {"adv", LsdRefine::kAdv}}};
+}
+
 struct LineDetectorOptions {
-  std::string method = "fld";  // 10x faster than lsd at similar quality (bench_lines)
-  std::string lsd_refine = "std";  // adv misses long low-contrast lines (corridor rgb_0185)
+  LineMethod method = LineMethod::kFld;  // 10x faster than lsd at similar quality (bench_lines)
+  LsdRefine lsd_refine = LsdRefine::kStd;  // adv misses long low-contrast lines (corridor rgb_0185)
   double border_margin = 10.0;
   double min_length = 0.0;
   double equalize_below = 90.0;
@@ -46,7 +59,7 @@ struct LineDetectorOptions {
     v("fld_canny_aperture", fld_canny_aperture, "FLD: Canny Sobel aperture (3, 5 or 7; fld_ximgproc also 0 = the image is an edge map)");
     v("fld_do_merge", fld_do_merge, "fld_ximgproc only: merge collinear segments");
   }
-  /// Throws popslam::Error on an unknown method or out-of-range value.
+  /// Throws popslam::Error on an out-of-range value.
   void check() const;
 };
 

@@ -25,11 +25,8 @@
 namespace popslam {
 
 struct AssociationOptions {
-  // 10 deg / 0.7 m: wider gates (35 deg / 2 m) merged object faces and
-  // other walls into a landmark (seen on TUM cabinet: 34 deg, 0 overlap
-  // accepted), which drags the pose (cabinet ATE 14.7 m -> 1.5 m); pop-ups
-  // of one wall at the true pose agree to ~5 deg and ~0.3 m there, and 0.5 m
-  // broke the synthetic room (far walls drift more than that, 0.23 -> 0.89 m).
+  // 10 deg / 0.7 m: wider gates merged object faces and walls into one
+  // landmark, narrower lost far walls (docs/experiments/walls_and_association.md).
   double max_angle_deg = 10.0;
   double max_distance = 0.7;
   double min_overlap = -1.0;

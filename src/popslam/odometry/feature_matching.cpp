@@ -386,9 +386,9 @@ std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::v
     throw Error("match_features: one search centre per prev descriptor and one keypoint per cur descriptor needed");
   const double r2 = radius_px > 0 ? radius_px * radius_px : 1e300;
   // Cells of half the radius, 5x5 of them searched: 6.25 r^2 of area
-  // tested instead of 9 r^2 with cells of the radius (measured 3.5 -> 2.8
-  // ms per cabinet pair; thirds gave no more). A tie for the best distance
-  // fails the ratio test, so the visiting order does not change the result.
+  // tested instead of 9 r^2 (docs/experiments/speed.md). A tie for the best
+  // distance fails the ratio test, so the visiting order does not change the
+  // result.
   const int reach = radius_px > 0 ? 2 : 1;
   const double cell = radius_px > 0 ? radius_px / reach : 1e9;
   const Words pw = to_words(prev.descriptors);

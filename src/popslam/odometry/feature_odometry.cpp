@@ -24,8 +24,6 @@ void FeatureOdometryOptions::check() const {
   if (!(search_radius_px >= 0)) throw Error("features.search_radius_px must be >= 0");
   if (max_hamming < 1 || max_hamming > 256) throw Error("features.max_hamming must be in [1, 256]");
   if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("features: bad RANSAC settings");
-  if (pnp != "epnp" && pnp != "lo-p3p" && pnp != "lo-ap3p")
-    throw Error("features.pnp must be lo-p3p, lo-ap3p or epnp, got '" + pnp + "'");
   if (min_inliers < 6) throw Error("features.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("features.min_inlier_ratio must be in [0, 1]");
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
@@ -194,10 +192,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   cv::Mat rvec, tvec;
   std::vector<int> inl;
   bool ok = false;
-  if (opt.pnp == "lo-p3p" || opt.pnp == "lo-ap3p") {
+  if (opt.pnp == PnpMethod::kLoP3p || opt.pnp == PnpMethod::kLoAp3p) {
     PnpRansacOptions po;
-    po.minimal = opt.pnp == "lo-p3p" ? PnpRansacOptions::MinimalSolver::lambda_twist
-                                     : PnpRansacOptions::MinimalSolver::opencv_ap3p;
+    po.minimal = opt.pnp == PnpMethod::kLoP3p ? PnpRansacOptions::MinimalSolver::lambda_twist
+                                              : PnpRansacOptions::MinimalSolver::opencv_ap3p;
     po.threshold_px = opt.ransac_reprojection_px;
     po.max_iterations = opt.ransac_iterations;
     const PnpRansacResult pr = pnp_ransac(cam, Xe, xe, po);
@@ -319,10 +317,8 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   }
   est.inliers = n_inliers;
   // More inliers average the matches' noise, not the pop-up depth's bias or
-  // the previous pose's error, which they all share: on TUM cabinet the
-  // odometry errs by 4.7 cm RMS (2.7 cm per axis) on pop-up depth. The
-  // sigma stops shrinking at max_information_inliers (200: 2.1 cm at the
-  // defaults); ICL's 700 inliers gave 1.1 cm to steps 0.5-5 cm off.
+  // the previous pose's error, which they all share: the sigma stops
+  // shrinking at max_information_inliers (docs/experiments/odometry_factors.md).
   const int counted = opt.max_information_inliers > 0 ? std::min(est.inliers, opt.max_information_inliers) : est.inliers;
   const double s = std::sqrt(static_cast<double>(opt.reference_inliers) / counted);
   const double st = opt.sigma_translation * s, sr = opt.sigma_rotation_deg * M_PI / 180.0 * s;

@@ -10,17 +10,25 @@
 // Low-texture scenes give few features: the estimate then reports ok = false
 // and the caller keeps its motion model.
 #include <Eigen/Core>
+#include <array>
 #include <opencv2/core.hpp>
 #include <opencv2/core/types.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/plane.h"
 #include "popslam/geometry/se3.h"
 
 namespace popslam {
+
+/// The PnP RANSAC of the feature odometry (FeatureOdometryOptions::pnp).
+enum class PnpMethod { kEpnp, kLoP3p, kLoAp3p };
+constexpr std::array<EnumName<PnpMethod>, 3> enum_names(PnpMethod) {
+  return {{{"epnp", PnpMethod::kEpnp}, {"lo-p3p", PnpMethod::kLoP3p}, {"lo-ap3p", PnpMethod::kLoAp3p}}};
+}
 
 struct FeatureOdometryOptions {
   int max_features = 1500;
@@ -31,7 +39,7 @@ struct FeatureOdometryOptions {
   double search_radius_px = 160.0;
   double ransac_reprojection_px = 3.0;
   int ransac_iterations = 200;
-  std::string pnp = "lo-p3p";
+  PnpMethod pnp = PnpMethod::kLoP3p;
   int min_inliers = 15;
   double min_inlier_ratio = 0.3;
   double max_depth = 10.0;

@@ -76,8 +76,8 @@ double huber_cost(double r, double k) {
 // jac, the Gauss-Newton system in (xi [rho, omega] left perturbation, a, b).
 // The weighted Jacobian rows (sqrt(w) J) and residuals go to Jw, rw (kept
 // by the caller), and H = Jw^T Jw, g = Jw^T rw are one matrix product
-// instead of per-point rank-one updates (bench_odometry: the one bilinear
-// lookup took an alignment 15.1 -> 13.3 ms, the product 13.3 -> 11.5 ms).
+// instead of per-point rank-one updates, which is faster
+// (docs/experiments/photometric_alignment.md).
 Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, double a, double b, double k, double prior_grey,
               bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
   Eval e;

@@ -60,7 +60,7 @@ struct PhotometricAlignmentResult {
 /// The alignment with its image pyramids kept between calls: a caller that
 /// aligns every keyframe reuses the buffers instead of allocating (and, on
 /// Linux, page-faulting in) ~10 MB per call, which cost more than the
-/// alignment itself (measured 13.4 -> 5.1 ms per cabinet pair).
+/// alignment itself (docs/experiments/photometric_alignment.md).
 class PhotometricAligner {
  public:
   /// ref_gray, cur_gray: CV_8UC1 of the camera's size; ref_depth: CV_32F

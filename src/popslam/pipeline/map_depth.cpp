@@ -12,7 +12,7 @@ int fill_depth_from_map(const Camera& cam, const SE3& T_world_cam, const std::ve
   bool needed = false;
   for (double z : depth) needed = needed || !(z > 0);
   if (!needed || planes.empty()) return 0;
-  // One z-buffered render of the map (as the run's depth_output map does);
+  // One z-buffered render of the map (as the run's outputs.depth_output map does);
   // only on keyframes whose odometry failed, so its few ms rarely count.
   const cv::Mat map = depth_from_planes(cam, T_world_cam, planes, max_depth, near_clip).depth;
   int added = 0;

@@ -75,7 +75,7 @@ TrackedMotion MotionTracker::track(int k, const cv::Mat& gray, const FrameInput&
         // (the floor left the view, no wall popped): its other features get
         // depth from the map's landmarks at its pose, and the estimate is
         // tried again. Not where its own depth was enough but the consensus
-        // was not (retries there took estimates 2-11 cm off on TUM cabinet).
+        // was not: retries there went wrong (docs/experiments/odometry_depth.md).
         const int added = fill_depth_from_map(cam_, T_world_prev, renderable_planes(g.map().landmarks()), prev.features,
                                               opt_.popup.max_depth, opt_.popup.near_clip, prev_depth);
         if (added > 0) {

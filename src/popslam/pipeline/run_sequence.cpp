@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "popslam/io/associate.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/floor_alignment.h"
+#include "popslam/io/frame_reader.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/io/trajectory.h"
@@ -43,6 +45,8 @@ std::string default_config_yaml() {
 }
 
 RunSummary run_sequence(const RunConfig& cfg) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t_start = Clock::now();
   RunOptions run;
   load_options(cfg.config, run);
   SlamOptions& opt = run.slam;
@@ -52,14 +56,14 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (cfg.camera_height > 0) opt.start.camera_height = cfg.camera_height;
   if (!cfg.odometry.empty()) opt.odometry.source = OdometrySource::kFile;
   if (!cfg.masks.empty()) {
-    opt.segment.backend = "masks";
+    opt.segment.backend = SegmentBackend::kMasks;
     opt.segment.masks.dir = cfg.masks;
   }
   run.check();
   const bool init_gt = opt.start.from == StartMode::kGroundTruth;
 
   Camera cam = load_camera(cfg.camera);
-  Sequence seq = read_sequence(cfg.dataset, parse_dataset_format(cfg.format));
+  Sequence seq = read_sequence(cfg.dataset, cfg.format, cfg.fps);
   require(!seq.frames.empty(), cfg.dataset, 0, "the sequence has no frames");
   const bool mirrored_gt = cam.fy() < 0;  // ICL-NUIM: GT world is not floor-aligned
   to_standard_convention(cam, seq);
@@ -99,34 +103,67 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (cfg.first_frame < 0 || cfg.first_frame >= static_cast<int>(seq.frames.size()))
     throw InputError(cfg.dataset, 0, "first frame " + std::to_string(cfg.first_frame) + " is outside the sequence's " +
                                          std::to_string(seq.frames.size()) + " frames");
-  for (auto i = static_cast<std::size_t>(cfg.first_frame); i < seq.frames.size(); i += static_cast<std::size_t>(run.keyframes.every))
+  // start.from = gt: the first frame from --first-frame on with a GT pose
+  // (TUM: within 0.02 s of the image; most TUM sequences start before it).
+  auto start = static_cast<std::size_t>(cfg.first_frame);
+  while (init_gt && start < seq.frames.size() && !seq.frames[start].T_world_cam_gt) ++start;
+  if (start == seq.frames.size())
+    throw InputError(cfg.dataset, 0, "start.from = gt: no frame from frame " + std::to_string(cfg.first_frame) +
+                                         " on has a ground-truth pose");
+  summary.first_frame = static_cast<int>(start);
+  summary.skipped_without_gt = static_cast<int>(start) - cfg.first_frame;
+  if (summary.skipped_without_gt > 0)
+    spdlog::info("start.from = gt: skipped {} frames without a ground-truth pose; starting at frame {} ({}, t = {:.6f})",
+                 summary.skipped_without_gt, start, seq.frames[start].stem(), seq.frames[start].timestamp);
+  require_image_size(seq, start, cv::Size(cam.width(), cam.height()));
+  for (std::size_t i = start; i < seq.frames.size(); i += static_cast<std::size_t>(run.keyframes.every))
     kf_frames.push_back(i);
-  Progress progress("slam", kf_frames.size(), cfg.progress);
+  // Progress in input frames (those between keyframes count as passed).
+  Progress progress("slam", seq.frames.size() - start, cfg.progress, "frames/s");
+  FrameReader reader(seq);
+  std::vector<std::size_t> processed;  // kf_frames that decoded
+  bool was_lost = false;
+  const Clock::time_point t_loop = Clock::now();
   for (std::size_t fi : kf_frames) {
+    progress.step(fi - start - progress.done());
     const SequenceFrame& sf = seq.frames[fi];
     FrameInput in;
     in.timestamp = sf.timestamp;
     in.stem = sf.stem();
-    in.rgb = load_rgb(sf.rgb_path);
+    in.rgb = reader.rgb(sf);
+    if (in.rgb.empty()) {
+      spdlog::warn("{}: frame {} (t = {:.3f} s) does not decode: skipped", sf.rgb_path, sf.stem(), sf.timestamp);
+      ++summary.undecodable;
+      continue;
+    }
     if (in.rgb.cols != cam.width() || in.rgb.rows != cam.height())
       throw InputError(sf.rgb_path, 0, "image size differs from the camera's " + std::to_string(cam.width()) + "x" +
                                             std::to_string(cam.height()));
     // Folder sequences may carry their own masks; --masks (segment backend
     // "masks") otherwise, else the configured segmenter.
-    if (cfg.masks.empty() && !sf.mask_path.empty() && opt.segment.backend == "masks") in.ground_mask = load_mask(sf.mask_path);
+    if (cfg.masks.empty() && !sf.mask_path.empty() && opt.segment.backend == SegmentBackend::kMasks) in.ground_mask = load_mask(sf.mask_path);
     if (sf.T_world_cam_gt) in.T_world_cam_gt = T_floor_world * *sf.T_world_cam_gt;
     if (const auto j = odom.empty() ? std::nullopt : nearest_stamp(odom_stamps, sf.timestamp)) in.T_odom_cam = odom[*j].T_world_cam;
-    slam.process(in);
-    progress.step();
+    const KeyframeResult r = slam.process(in);
+    // Lost tracking: a run of keyframes whose odometry failed (the motion model's pose).
+    const bool lost = !processed.empty() && !r.odometry_ok && opt.odometry.source != OdometrySource::kConstantVelocity;
+    summary.lost_tracking += lost && !was_lost;
+    summary.lost_keyframes += lost;
+    was_lost = lost;
+    processed.push_back(fi);
   }
+  progress.step(seq.frames.size() - start - progress.done());
   progress.finish();
+  const double loop_s = std::chrono::duration<double>(Clock::now() - t_loop).count();
+  require(!processed.empty(), cfg.dataset, 0, "no frame to process decodes");
   SlamOutput out = slam.finish();
+  const double finish_s = std::chrono::duration<double>(Clock::now() - t_loop).count() - loop_s;
   out.stats.frames = static_cast<int>(seq.frames.size());
 
   const fs::path od(cfg.out);
   write_trajectory((od / "trajectory.txt").string(), out.trajectory);
   Trajectory gt;
-  for (std::size_t fi : kf_frames)
+  for (std::size_t fi : processed)
     if (seq.frames[fi].T_world_cam_gt) gt.push_back({seq.frames[fi].timestamp, T_floor_world * *seq.frames[fi].T_world_cam_gt});
   if (!gt.empty()) write_trajectory((od / "groundtruth_keyframes.txt").string(), gt);
   write_planes_json((od / "planes.json").string(), out.landmarks);
@@ -151,9 +188,21 @@ RunSummary run_sequence(const RunConfig& cfg) {
   summary.frames = out.stats.frames;
   summary.keyframes = out.stats.keyframes;
   summary.planes = static_cast<int>(out.landmarks.size());
-  spdlog::info("{} frames, {} keyframes, {} planes, {} under-constrained keyframes, {} with pop-up warnings (-v lists them) -> {}",
-               summary.frames, summary.keyframes, summary.planes, out.stats.keyframes_under_constrained,
+  summary.loops = out.stats.loop_closures;
+  summary.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  // The closing summary; time per frame over the input frames from the start.
+  const double frames_run = static_cast<double>(seq.frames.size() - start);
+  spdlog::info("{} frames ({} from frame {}), {} keyframes, {} planes, {} loop closures, {} lost-tracking episodes "
+               "({} keyframes on the motion model), {} under-constrained keyframes, {} with pop-up warnings (-v lists "
+               "them) -> {}",
+               summary.frames, seq.frames.size() - start, start, summary.keyframes, summary.planes, summary.loops,
+               summary.lost_tracking, summary.lost_keyframes, out.stats.keyframes_under_constrained,
                out.stats.keyframes_popup_warnings, cfg.out);
+  spdlog::info("time: {:.1f} ms per frame ({:.1f} frames/s), {:.1f} ms per keyframe; {:.2f} s in all: {:.2f} s the "
+               "frames, {:.2f} s the final optimisation, {:.2f} s reading and writing",
+               1e3 * summary.seconds / frames_run, frames_run / summary.seconds,
+               1e3 * loop_s / static_cast<double>(processed.size()), summary.seconds, loop_s, finish_s,
+               summary.seconds - loop_s - finish_s);
   return summary;
 }
 

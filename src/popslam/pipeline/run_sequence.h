@@ -3,6 +3,7 @@
 // files). Frames are read lazily, one keyframe at a time.
 #include <string>
 
+#include "popslam/io/sequence.h"
 #include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_system.h"
 
@@ -39,8 +40,8 @@ struct RunOptions {
 };
 
 struct RunConfig {
-  std::string dataset;            // sequence folder
-  std::string format = "auto";    // auto | tum | icl | folder
+  std::string dataset;            // sequence folder or video file
+  DatasetFormat format = DatasetFormat::kAuto;
   std::string camera;             // preset or calibration YAML
   std::string config;             // RunOptions YAML (empty = defaults)
   std::string masks;              // folder of <rgb stem>.png ground masks (empty = segmenter)
@@ -48,7 +49,9 @@ struct RunConfig {
   std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry.source = file)
   bool init_from_gt = false;      // overrides start.from
   int keyframe_every = 0;         // > 0 overrides keyframes.every
-  int first_frame = 0;            // the first keyframe is this frame index (0-based)
+  int first_frame = 0;            // the first keyframe is this frame index (0-based; start.from = gt: the first
+                                  // frame from here with a GT pose)
+  double fps = 0;                 // > 0: frame i at i / fps s (image folders, videos; read_sequence)
   double camera_height = 0;       // > 0 overrides start.camera_height
   bool progress = true;
 };
@@ -56,6 +59,13 @@ struct RunConfig {
 struct RunSummary {
   int frames = 0, keyframes = 0, planes = 0;
   bool floor_aligned = false;  // start.from = gt on a non-floor-aligned GT (ICL): world = floor frame
+  int first_frame = 0;         // the first keyframe's frame index
+  int skipped_without_gt = 0;  // start.from = gt: frames from cfg.first_frame before the first with a GT pose
+  int undecodable = 0;         // frames to process that did not decode (videos), skipped
+  int loops = 0;               // loop closures
+  int lost_tracking = 0;       // episodes: runs of keyframes whose odometry failed (their pose: the motion model)
+  int lost_keyframes = 0;      // the keyframes in them
+  double seconds = 0;          // wall time of the whole run
 };
 
 /// Runs the SLAM and writes OUT/{trajectory.txt, planes.json, cloud.ply,

@@ -26,22 +26,22 @@ struct SlamStats {
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_file_odometry = 0;     // motion from the external odometry file
   int keyframes_photometric_odometry = 0;  // of keyframes_feature_odometry: from the direct alignment fallback
-  int keyframes_map_depth_odometry = 0;    // of keyframes_feature_odometry: after depth from the map (odometry_map_depth_fallback)
-  int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (backward_rotation_min_inliers)
+  int keyframes_map_depth_odometry = 0;    // of keyframes_feature_odometry: after depth from the map (odometry.map_depth_fallback)
+  int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (odometry.backward_rotation_min_inliers)
   int backward_rotation_vp_dropped = 0;    // vanishing-point rotation priors those factors contradicted, taken out
-  int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry_skip_keyframes)
-  int loop_closures = 0;                   // loop odometry factors (SlamOptions::loop_closure)
+  int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry.skip_keyframes)
+  int loop_closures = 0;                   // loop odometry factors (loop_closure.enabled)
   int loop_attempts = 0;                   // loop candidates tried
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
   /// points"): they took the motion model.
   std::map<std::string, int> odometry_rejections;
   int keyframes_under_constrained = 0; // observed normals span < 3 directions
-  int top_edge_factors = 0;            // object-top edge factors (SlamOptions::top_edge_factors)
+  int top_edge_factors = 0;            // object-top edge factors (top_edges.factors)
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
   std::string init;                    // "gt" or "vp" or "level"
-  std::string match_kernel;            // odometry = features: the descriptor matcher's kernel on this CPU (avx512 | scalar)
+  std::string match_kernel;            // odometry.source = features: the descriptor matcher's kernel on this CPU (avx512 | scalar)
   /// Where consecutive keyframes have GT poses: the error of the motion the
   /// odometry factor between them carries (T_prev_cur of the feature
   /// odometry, the file or the direct alignment, else the motion model's)

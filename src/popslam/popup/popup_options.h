@@ -50,11 +50,8 @@ struct PopupOptions {
   // on the wall as a horizontal 3D line parallel to the edge is the top of
   // an object face (cabinet, desk front); the wall is cut at the lowest one.
   bool bound_walls_by_lines = true;   // only when pop_up is given image_lines
-  // Its column overlap / the edge's column span. Objects on top break the
-  // line and edges are extended to the image border past the face: popup-eval
-  // depth error with GT masks, 0.9 / 0.8 / 0.7: cabinet 3.51 / 3.06 / 3.04
-  // cm, ICL 11.2 / 9.3 / 8.6 cm; coverage 72.6 / 71.9 / 71.7 and 16.8 /
-  // 15.3 / 13.5 % (chosen on the same data).
+  // Its column overlap / the edge's column span: under 1, as objects on top
+  // break the line and edges run past the face (docs/experiments/object_tops.md).
   double top_line_min_overlap = 0.8;
   double top_line_max_slope_deg = 8.0;  // max 3D angle to the horizontal on the plane [deg]
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
@@ -62,9 +59,9 @@ struct PopupOptions {
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
   // A top plate overhanging the face shows two covered lines, its lower edge
   // and its top; with a band > 0 the face is cut at the highest covered line
-  // within it above the lowest. Off for a single image (ICL with GT masks
-  // 9.27 -> 9.56 cm at 0.08); the SLAM sets it, where a top is one variable
-  // seen from many views.
+  // within it above the lowest. Off for a single image (worse on ICL,
+  // docs/experiments/object_tops.md); the SLAM, where a top is one variable
+  // seen from many views, sets it.
   double top_line_lip_band = 0.0;  // [m]
   // An object face cut at a height below the camera shows the object's top
   // right above its top edge: when an image line lies on that height as the
@@ -89,10 +86,8 @@ struct PopupOptions {
   // metres a pixel is centimetres of wall depth. Each edge is moved onto the
   // mask's floor boundary when that boundary runs within refine_edge_px of it
   // (robust: median offsets of the edge's two halves). 12 px reaches the
-  // contact from the top of ICL's skirting boards (8 px tall at 4 m, frame
-  // 1 rows 412-420): with GT masks without the band at the feet
-  // (eval trim_floor_mask_at_feet) ICL 7.30 / 3.85 / 3.80 cm at 8 / 10 /
-  // 12 px, cabinet 2.07 / 2.05 cm at 8 / 12 px (session 19).
+  // contact from the top of ICL's 8 px skirting boards
+  // (docs/experiments/popup_floor_edges.md).
   bool refine_edges_to_mask = true;
   double refine_edge_px = 12.0;  // search distance from the line [px]
   // Given the image lines, a parallel line just below the edge, within its
@@ -101,8 +96,7 @@ struct PopupOptions {
   // the one the greedy selection keeps): the edge moves onto it, to the
   // line's sub-pixel position, and the mask refinement is skipped for it
   // (a mask's boundary is a pixel row, and a GT mask built with a height
-  // tolerance lies above the contact). ICL kt3: 7.5 px above the contact,
-  // that wall 8.5 -> 0.9 cm at 3.9 m.
+  // tolerance lies above the contact; docs/experiments/popup_floor_edges.md).
   double contact_drop_px = 10.0;
   double contact_drop_angle_deg = 5.0;
   // Manhattan walls: a wall's normal from its ground edge's direction is
@@ -117,9 +111,8 @@ struct PopupOptions {
   // from a ceiling-wall edge. Where the image shows floor right below its
   // floor line the wall reaches the floor; elsewhere its foot is hidden
   // (desks, cabinets stand before it) and it ends ceiling_wall_bottom below
-  // the camera: furniture rarely stands above eye height. ICL with GT masks
-  // (popup-eval --ceiling gt), 0 / 0.3 / 0.6 m: depth 7.6 / 8.8 / 11.5 cm,
-  // coverage 34 / 40 / 46 % (chosen on the same data).
+  // the camera: furniture rarely stands above eye height (lower ends gave
+  // more coverage but a larger depth error on ICL, docs/popup.md).
   bool walls_from_ceiling = true;
   double ceiling_wall_bottom = 0.0;   // [m] below the camera height (clamped at the floor)
   bool ceiling_from_mask = true;      // ceiling-mask pixels above the horizon are ceiling

@@ -34,7 +34,7 @@
 // the contact shadow or highlight at an object's base otherwise keeps the
 // object's bottom edge, its ground-wall edge, out of the boundary (TUM
 // cabinet keyframes 13-21: no wall popped at all). About 2 ms CPU at
-// 640x480 (bench_segment, session 11).
+// 640x480 (bench_segment, 2026-12-18).
 //
 // Measured (bench_segment --eval, all frames, GT pose prior for ICL/TUM, GT
 // floor re-fitted per frame): mean floor IoU 0.64 on the corridor samples

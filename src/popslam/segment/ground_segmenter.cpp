@@ -14,11 +14,9 @@ namespace popslam {
 namespace fs = std::filesystem;
 
 void SegmentOptions::check() const {
-  if (backend != "classical" && backend != "masks" && backend != "onnx")
-    throw Error("segment.backend must be classical, masks or onnx, got '" + backend + "'");
   masks.check();
   classical.check();
-  if (backend == "onnx") onnx.check();
+  if (backend == SegmentBackend::kOnnx) onnx.check();
 }
 
 namespace {
@@ -188,8 +186,8 @@ SegmentationResult MaskFolderSegmenter::segment(const cv::Mat& bgr, const Segmen
 
 std::unique_ptr<GroundSegmenter> make_ground_segmenter(const SegmentOptions& opt) {
   opt.check();
-  if (opt.backend == "masks") return std::make_unique<MaskFolderSegmenter>(opt.masks);
-  if (opt.backend == "onnx") return std::make_unique<OnnxGroundSegmenter>(opt.onnx);
+  if (opt.backend == SegmentBackend::kMasks) return std::make_unique<MaskFolderSegmenter>(opt.masks);
+  if (opt.backend == SegmentBackend::kOnnx) return std::make_unique<OnnxGroundSegmenter>(opt.onnx);
   return std::make_unique<ClassicalGroundSegmenter>(opt.classical);
 }
 

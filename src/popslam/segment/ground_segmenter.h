@@ -8,12 +8,14 @@
 //                 classical_segmenter.h), the default;
 //  - "onnx":      any segmentation network exported to ONNX, run by OpenCV's
 //                 dnn module (see onnx_segmenter.h).
+#include <array>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "popslam/core/enum_names.h"
 #include "popslam/core/error.h"
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/se3.h"
@@ -63,8 +65,14 @@ struct MaskFolderOptions {
   }
 };
 
+/// Which segmenter make_ground_segmenter builds.
+enum class SegmentBackend { kClassical, kMasks, kOnnx };
+constexpr std::array<EnumName<SegmentBackend>, 3> enum_names(SegmentBackend) {
+  return {{{"classical", SegmentBackend::kClassical}, {"masks", SegmentBackend::kMasks}, {"onnx", SegmentBackend::kOnnx}}};
+}
+
 struct SegmentOptions {
-  std::string backend = "classical";
+  SegmentBackend backend = SegmentBackend::kClassical;
   MaskFolderOptions masks;
   ClassicalSegmenterOptions classical;
   OnnxSegmenterOptions onnx;

@@ -1,0 +1,16 @@
+#include "popslam/io/frame_reader.h"
+
+#include "popslam/io/image_io.h"
+
+namespace popslam {
+
+FrameReader::FrameReader(const Sequence& seq) {
+  if (!seq.video.empty()) video_ = std::make_unique<VideoReader>(seq.video);
+}
+
+cv::Mat FrameReader::rgb(const SequenceFrame& f) {
+  if (f.video_frame >= 0 && video_) return video_->frame(f.video_frame);
+  return load_rgb(f.rgb_path);
+}
+
+}  // namespace popslam

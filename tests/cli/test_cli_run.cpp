@@ -1,0 +1,247 @@
+// `popslam run` on sequences as users have them (issue 31): a real TUM
+// sequence whose ground truth starts after the first image (fr3/cabinet
+// keyframes in TUM format, the first GT poses removed), and a synthetic room
+// (`popslam synth`) as a video, a EuRoC MAV folder and an image folder timed
+// by --fps; bad inputs exit 2 naming the file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_run.h"
+#include "popslam/io/sequence.h"
+#include "popslam/io/trajectory.h"
+
+namespace popslam {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CliRun;
+using testing::quote;
+using testing::run_cli;
+const std::string kCabinet = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
+
+// The cabinet keyframes as a TUM folder: rgb.txt naming the images in place,
+// no depth.txt, groundtruth.txt without its first `drop` poses.
+fs::path cabinet_tum(int drop) {
+  const fs::path d = testing::cli_temp_dir() / "cabinet_tum";
+  fs::create_directories(d);
+  const Sequence seq = read_sequence(kCabinet);
+  std::ofstream rgb(d / "rgb.txt"), gt(d / "groundtruth.txt");
+  rgb << "# color images\n# timestamp filename\n";
+  gt << "# timestamp tx ty tz qx qy qz qw\n";
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.4f", seq.frames[i].timestamp);
+    rgb << t << " " << fs::absolute(seq.frames[i].rgb_path).string() << "\n";
+    if (static_cast<int>(i) < drop) continue;
+    const SE3& T = *seq.frames[i].T_world_cam_gt;
+    const Eigen::Quaterniond q(T.rotation());
+    gt << t << " " << T.translation().x() << " " << T.translation().y() << " " << T.translation().z() << " " << q.x()
+       << " " << q.y() << " " << q.z() << " " << q.w() << "\n";
+  }
+  return d;
+}
+
+// The synthetic room, `frames` frames at 30 Hz (rgb/, masks/, calib.yaml, ...).
+fs::path synth_room(int frames) {
+  const fs::path d = testing::cli_temp_dir() / "room";
+  const CliRun r = run_cli("synth --preset room --frames " + std::to_string(frames) + " --out " + quote(d.string()));
+  EXPECT_EQ(r.code, 0) << r.err;
+  return d;
+}
+
+// The room's images in time order (their names are their times).
+std::vector<fs::path> room_images(const fs::path& room) {
+  std::vector<fs::path> out;
+  for (const SequenceFrame& f : read_sequence(room.string()).frames) out.push_back(f.rgb_path);
+  return out;
+}
+
+void write_video(const fs::path& file, const char* fourcc, const std::vector<fs::path>& images) {
+  const cv::Mat first = cv::imread(images.front().string());
+  cv::VideoWriter w(file.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]),
+                    30, first.size());
+  ASSERT_TRUE(w.isOpened()) << file << " " << fourcc;
+  for (const fs::path& p : images) w.write(cv::imread(p.string()));
+}
+
+std::string run_args(const fs::path& dataset, const fs::path& camera, const fs::path& out, int every) {
+  return "run --dataset " + quote(dataset.string()) + " --camera " + quote(camera.string()) + " --keyframe-every " +
+         std::to_string(every) + " --out " + quote(out.string());
+}
+
+bool same_poses(const Trajectory& a, const Trajectory& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if ((a[i].T_world_cam.translation() - b[i].T_world_cam.translation()).norm() > 1e-12) return false;
+  return true;
+}
+
+// TUM sequences start before their ground truth (fr3/structure_notexture_far:
+// 0.15 s). With the first 3 poses gone, --init-from-gt starts at frame 3,
+// says it skipped 3 frames, and the trajectory, its GT file and the first
+// pose agree with that start; --first-frame 1 skips 2; no GT from the first
+// frame on is an error.
+TEST(CliRun, GroundTruthThatStartsLateStartsAtItsFirstPose) {
+  const fs::path data = cabinet_tum(3);
+  const Sequence cab = read_sequence(kCabinet);
+  const fs::path out = testing::cli_temp_dir() / "out";
+  const std::string args = "run --dataset " + quote(data.string()) + " --camera tum-fr3 --init-from-gt --keyframe-every 10 --no-progress";
+  CliRun r = run_cli(args + " --out " + quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("skipped 3 frames without a ground-truth pose; starting at frame 3"), std::string::npos) << r.err;
+  const Trajectory est = read_trajectory((out / "trajectory.txt").string());
+  const Trajectory gt = read_trajectory((out / "groundtruth_keyframes.txt").string());
+  ASSERT_EQ(est.size(), 6u);  // frames 3, 13, ..., 53 of 58
+  ASSERT_EQ(gt.size(), est.size());
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    EXPECT_NEAR(est[k].t, cab.frames[3 + 10 * k].timestamp, 1e-4) << k;
+    EXPECT_EQ(est[k].t, gt[k].t) << k;
+  }
+  EXPECT_LT((est[0].T_world_cam.translation() - cab.frames[3].T_world_cam_gt->translation()).norm(), 1e-3);
+  EXPECT_NE(r.err.find("58 frames (55 from frame 3), 6 keyframes"), std::string::npos) << r.err;
+
+  r = run_cli(args + " --first-frame 1 --out " + quote((out.string() + "1")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("skipped 2 frames"), std::string::npos) << r.err;
+  r = run_cli(args + " --first-frame 3 --out " + quote((out.string() + "3")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("skipped"), std::string::npos) << r.err;  // nothing skipped, nothing said
+
+  cabinet_tum(58);  // no pose at all
+  r = run_cli(args + " --out " + quote((out.string() + "none")));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: " + data.string() + ": start.from = gt: no frame from frame 0 on has a ground-truth pose"),
+            std::string::npos)
+      << r.err;
+}
+
+// A video of the synthetic room: lossless (FFV1) it gives the same run as the
+// room's own PNG folder; MJPG runs too, with the progress line's frames per
+// second and the closing summary on stderr; a frame that does not decode is
+// a warning and is skipped.
+TEST(CliRun, VideoOfTheSyntheticRoom) {
+  const fs::path room = synth_room(30);
+  const fs::path d = testing::cli_temp_dir();
+  const std::vector<fs::path> images = room_images(room);
+  write_video(d / "room.avi", "FFV1", images);
+  CliRun r = run_cli(run_args(d / "room.avi", room / "calib.yaml", d / "video", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli(run_args(room, room / "calib.yaml", d / "png", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Trajectory video = read_trajectory((d / "video" / "trajectory.txt").string());
+  const Trajectory png = read_trajectory((d / "png" / "trajectory.txt").string());
+  ASSERT_EQ(video.size(), 6u);
+  EXPECT_TRUE(same_poses(video, png));
+  for (std::size_t k = 0; k < video.size(); ++k) EXPECT_NEAR(video[k].t, png[k].t, 1e-6) << k;  // container times
+  EXPECT_TRUE(fs::exists(d / "video" / "depth" / "000025.png"));  // stems: frame numbers
+
+  write_video(d / "room_mjpg.avi", "MJPG", images);
+  r = run_cli(run_args(d / "room_mjpg.avi", room / "calib.yaml", d / "mjpg", 5));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("slam: 30/30 ("), std::string::npos) << r.err;  // stderr is a file: one line per 10 %
+  EXPECT_NE(r.err.find("frames/s)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("30 frames (30 from frame 0), 6 keyframes, "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" loop closures, "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" lost-tracking episodes ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" ms per frame ("), std::string::npos) << r.err;
+  EXPECT_EQ(read_trajectory((d / "mjpg" / "trajectory.txt").string()).size(), 6u);
+  const CliRun ate = run_cli("eval ate --gt " + quote((room / "groundtruth.txt").string()) + " --est " +
+                             quote((d / "mjpg" / "trajectory.txt").string()) + " --align sim3 --json");
+  ASSERT_EQ(ate.code, 0) << ate.err;
+  EXPECT_NE(ate.out.find("\"pairs\":6"), std::string::npos) << ate.out;
+
+  // Frame 10's JPEG data zeroed (keyframe every 5): skipped with a warning.
+  std::ifstream in(d / "room_mjpg.avi", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::vector<std::size_t> chunks;
+  for (std::size_t i = bytes.find("00dc", bytes.find("movi")); i != std::string::npos; i = bytes.find("00dc", i + 4))
+    chunks.push_back(i);
+  ASSERT_GE(chunks.size(), 30u);
+  std::fill(bytes.begin() + static_cast<long>(chunks[10] + 10), bytes.begin() + static_cast<long>(chunks[11] - 16), '\0');
+  std::ofstream(d / "bad.avi", std::ios::binary) << bytes;
+  r = run_cli(run_args(d / "bad.avi", room / "calib.yaml", d / "bad", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("bad.avi: 1 frames did not decode and are skipped"), std::string::npos) << r.err;
+  const Trajectory bad = read_trajectory((d / "bad" / "trajectory.txt").string());
+  ASSERT_EQ(bad.size(), 6u);  // 29 frames: 0, 5, ..., 25 of them
+  EXPECT_NEAR(bad[2].t, 11 / 30.0, 1e-6);  // the 10th frame that decodes is the 11th written
+}
+
+// The room as a EuRoC MAV folder (mav0/cam0/data.csv, nanosecond names) and
+// as a plain image folder run at --fps 30: the same poses as each other, each
+// with its own times.
+TEST(CliRun, EurocAndImageFolderOfTheSyntheticRoom) {
+  const fs::path room = synth_room(20);
+  const fs::path d = testing::cli_temp_dir();
+  const std::vector<fs::path> images = room_images(room);
+  const long long t0 = 1403636579763555584LL, dt = 33333333LL;
+  fs::create_directories(d / "MH_01" / "mav0" / "cam0" / "data");
+  fs::create_directories(d / "folder" / "images");
+  std::ofstream csv(d / "MH_01" / "mav0" / "cam0" / "data.csv");
+  csv << "#timestamp [ns],filename\n";
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::string ns = std::to_string(t0 + static_cast<long long>(i) * dt);
+    csv << ns << "," << ns << ".png\n";
+    fs::copy_file(images[i], d / "MH_01" / "mav0" / "cam0" / "data" / (ns + ".png"));
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%03zu.png", i);
+    fs::copy_file(images[i], d / "folder" / "images" / name);
+  }
+  csv.close();
+  CliRun r = run_cli(run_args(d / "MH_01", room / "calib.yaml", d / "euroc", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli(run_args(d / "folder", room / "calib.yaml", d / "fps", 5) + " --format folder --fps 30 --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Trajectory euroc = read_trajectory((d / "euroc" / "trajectory.txt").string());
+  const Trajectory fps = read_trajectory((d / "fps" / "trajectory.txt").string());
+  ASSERT_EQ(euroc.size(), 4u);
+  EXPECT_TRUE(same_poses(euroc, fps));
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_NEAR(euroc[k].t, 1403636579.763555584 + 5 * k * 0.033333333, 1e-6) << k;
+    EXPECT_NEAR(fps[k].t, 5 * k / 30.0, 1e-9) << k;
+  }
+  // mav0 itself is accepted too.
+  r = run_cli(run_args(d / "MH_01" / "mav0", room / "calib.yaml", d / "mav0", 10) + " --no-progress");
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(CliRun, BadInputsExitTwoNamingTheFile) {
+  const fs::path d = testing::cli_temp_dir();
+  std::ofstream(d / "cam.yaml") << "fx: 525\nfy: 525\ncx: 319.5\ncy: 239.5\nwidth: 640\nheight: 480\n";
+  std::ofstream(d / "clip.mp4") << "not a video\n";
+  CliRun r = run_cli(run_args(d / "clip.mp4", d / "cam.yaml", d / "o1", 1));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: " + (d / "clip.mp4").string() + ": cannot open as a video"), std::string::npos) << r.err;
+
+  // Mixed image sizes: refused before the run, naming the odd image.
+  fs::create_directories(d / "mixed");
+  const cv::Mat img(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  cv::imwrite((d / "mixed" / "0.png").string(), img);
+  cv::imwrite((d / "mixed" / "1.png").string(), img);
+  cv::Mat small;
+  cv::resize(img, small, cv::Size(320, 240));
+  cv::imwrite((d / "mixed" / "2.png").string(), small);
+  r = run_cli(run_args(d / "mixed", d / "cam.yaml", d / "o2", 1));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: " + (d / "mixed" / "2.png").string() + ": image is 320x240"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mixed image sizes"), std::string::npos) << r.err;
+
+  // Times that go backwards: the file and line.
+  fs::create_directories(d / "euroc" / "mav0" / "cam0" / "data");
+  std::ofstream(d / "euroc" / "mav0" / "cam0" / "data.csv") << "#timestamp [ns],filename\n2000000000,0.png\n1000000000,1.png\n";
+  r = run_cli(run_args(d / "euroc", d / "cam.yaml", d / "o3", 1));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("mav0/cam0/data.csv:3: timestamps must increase"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace popslam
