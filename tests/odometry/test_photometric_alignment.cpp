@@ -3,10 +3,13 @@
 // reference warped by the plane's homography, with a brightness change.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "popslam/core/error.h"
 #include "popslam/io/calibration.h"
@@ -79,6 +82,49 @@ TEST(PhotometricAlignment, RecoversAPlaneMotionWithABrightnessChange) {
   const PhotometricAlignmentResult h = align_photometric(kCam, p.ref, p.depth, p.cur, SE3(), half);
   ASSERT_TRUE(h.ok) << h.points << " " << h.inlier_fraction << " " << h.rms << " " << (T.inverse() * h.T_cur_ref).log().transpose();
   EXPECT_LT((T.inverse() * h.T_cur_ref).log().head<3>().norm(), 0.005);
+}
+
+// The information matrix predicts the estimate's spread: the same pair with
+// independent image noise of 6 grey levels, 16 seeds; the per-axis standard
+// deviations of the left error log(T_est T_true^-1) against those of the
+// inverse information.
+TEST(PhotometricAlignment, InformationPredictsTheSpreadUnderNoise) {
+  const SE3 T(Eigen::Quaterniond(Eigen::AngleAxisd(1 * M_PI / 180, Eigen::Vector3d::UnitY())),
+              Eigen::Vector3d(0.03, 0.0, -0.02));
+  const Pair p = make_pair(T, 1.0, 0.0);
+  constexpr int kSeeds = 16;
+  std::vector<Eigen::Matrix<double, 6, 1>> errs;
+  Eigen::Matrix<double, 6, 6> info_mean = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int s = 0; s < kSeeds; ++s) {
+    cv::Mat noise(p.cur.size(), CV_32F), cur;
+    cv::RNG rng(100 + s);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 6.0);
+    cv::Mat curf;
+    p.cur.convertTo(curf, CV_32F);
+    curf += noise;
+    curf.convertTo(cur, CV_8U);
+    const PhotometricAlignmentResult r = align_photometric(kCam, p.ref, p.depth, cur, SE3(), {});
+    ASSERT_TRUE(r.ok) << s;
+    // Symmetric and positive definite.
+    EXPECT_LT((r.information - r.information.transpose()).norm(), 1e-9 * r.information.norm());
+    EXPECT_GT(r.information.selfadjointView<Eigen::Lower>().eigenvalues().minCoeff(), 0.0);
+    errs.push_back((r.T_cur_ref * T.inverse()).log());
+    info_mean += r.information / kSeeds;
+  }
+  Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const auto& e : errs) mean += e / kSeeds;
+  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const auto& e : errs) cov += (e - mean) * (e - mean).transpose() / (kSeeds - 1);
+  const Eigen::Matrix<double, 6, 6> predicted = info_mean.inverse();
+  // Measured: empirical / predicted std 1.34-1.47 on all six axes (the model
+  // ignores the bilinear interpolation's correlation and the 8-bit rounding
+  // of the noise). Bound: 16 seeds give a sample std within +-36 % at two
+  // standard errors (1 / sqrt(2 * 15) each); a factor 2 either way.
+  for (int i = 0; i < 6; ++i) {
+    const double ratio = std::sqrt(cov(i, i) / predicted(i, i));
+    EXPECT_GT(ratio, 0.5) << "axis " << i;
+    EXPECT_LT(ratio, 2.0) << "axis " << i;
+  }
 }
 
 TEST(PhotometricAlignment, ReusedAlignerGivesTheSameResult) {

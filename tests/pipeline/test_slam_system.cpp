@@ -999,7 +999,8 @@ TEST(RunSequence, SyntheticRoomSparseVanishingPointsDoNotTurnTheCamera) {
     run_sequence(cfg);
     return run_ate(dir / name).stats.rmse;
   };
-  EXPECT_LT(run("default", SlamOptions{}.manhattan.rotation_far_min_segments), 0.3);
+  const ManhattanOptions defaults;
+  EXPECT_LT(run("default", defaults.rotation_far_min_segments), 0.3);
   EXPECT_GT(run("off", 0), 1.0);
 }
 

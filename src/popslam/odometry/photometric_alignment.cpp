@@ -268,6 +268,12 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
       res.points = cur.projected;
       res.inlier_fraction = cur.projected > 0 ? static_cast<double>(cur.inliers) / cur.projected : 0;
       res.rms = cur.inliers > 0 ? std::sqrt(cur.inlier_ss / cur.inliers) : 0;
+      // The brightness parameters marginalised out of the Hessian.
+      const Eigen::Matrix<double, 6, 2> Hpa = cur.H.topRightCorner<6, 2>();
+      const Eigen::Matrix2d Haa = cur.H.bottomRightCorner<2, 2>();
+      const Eigen::Matrix<double, 6, 6> S = cur.H.topLeftCorner<6, 6>() - Hpa * Haa.ldlt().solve(Hpa.transpose());
+      const double var = std::max(res.rms * res.rms, 1.0);
+      if (S.allFinite()) res.information = 0.5 * (S + S.transpose()) / var;
     }
   }
   for (int i = 0; i < 7; ++i)

@@ -55,6 +55,11 @@ struct PhotometricAlignmentResult {
   double inlier_fraction = 0;   // finest level: residual within the Huber threshold
   double rms = 0;               // finest level: RMS of the inlier residuals [grey levels]
   int iterations = 0;           // Levenberg-Marquardt iterations over all levels
+  /// Information of T_cur_ref for a left perturbation exp(xi) T_cur_ref, xi =
+  /// (rho, omega): the finest level's Gauss-Newton Hessian (Huber weights) at
+  /// the estimate, gain and offset marginalised (Schur complement), over the
+  /// inliers' residual variance (rms^2, at least 1 grey level^2).
+  Eigen::Matrix<double, 6, 6> information = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 /// The alignment with its image pyramids kept between calls: a caller that
