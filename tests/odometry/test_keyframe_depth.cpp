@@ -9,11 +9,13 @@
 #include <vector>
 
 #include "popslam/core/error.h"
+#include "popslam/core/order_statistics.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/odometry/keyframe_depth.h"
 #include "popslam/synth/synth_sequence.h"
+#include "../small_scene.h"
 
 using namespace popslam;
 
@@ -36,19 +38,20 @@ double median_relative_error(const cv::Mat& z, const cv::Mat& z_gt, int* n = nul
     }
   if (n) *n = static_cast<int>(e.size());
   if (e.empty()) return 1e9;
-  std::nth_element(e.begin(), e.begin() + static_cast<long>(e.size() / 2), e.end());
-  return e[e.size() / 2];
+  return upper_median(e);
 }
 
-synth::SynthSequence room(int frames) {
-  synth::TrajectoryOptions t;
-  t.frames = frames;
-  synth::RenderOptions r;
-  r.width = 320;
-  r.height = 240;
-  r.samples = 1;
-  return synth::render_sequence(synth::preset_scene("room"), t, r);
+// The median GT depth of kd's semi-dense pixels (the plain start's depth); n: how many.
+double median_semi_dense_depth(const KeyframeDepth& kd, const cv::Mat& z_gt, std::size_t& n) {
+  std::vector<double> zs;
+  for (int y = 0; y < z_gt.rows; ++y)
+    for (int x = 0; x < z_gt.cols; ++x)
+      if (kd.semi_dense().at<std::uint8_t>(y, x) && z_gt.at<float>(y, x) > 0) zs.push_back(z_gt.at<float>(y, x));
+  n = zs.size();
+  return zs.empty() ? 0 : upper_median(zs);
 }
+
+synth::SynthSequence room(int frames) { return test::small_scene("room", frames); }
 
 // A random texture, blurred so that its gradients are smooth at the sample spacing.
 cv::Mat texture(int w, int h, unsigned seed) {
@@ -179,13 +182,10 @@ TEST(KeyframeDepth, StereoOnRenderedFramesRefinesTheDepth) {
   const synth::SynthFrame& key = seq.frames[0];
   KeyframeDepth plain(seq.camera, grey(key.rgb), KeyframeDepthOptions{});
   // The constant start: the median GT depth of the semi-dense pixels, sigma 50 %.
-  std::vector<float> zs;
-  for (int y = 0; y < key.depth.rows; ++y)
-    for (int x = 0; x < key.depth.cols; ++x)
-      if (plain.semi_dense().at<std::uint8_t>(y, x) && key.depth.at<float>(y, x) > 0) zs.push_back(key.depth.at<float>(y, x));
-  ASSERT_GT(zs.size(), 500u);
-  std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
-  plain.set_constant(zs[zs.size() / 2], 0.5);
+  std::size_t n_gt = 0;
+  const double z_median = median_semi_dense_depth(plain, key.depth, n_gt);
+  ASSERT_GT(n_gt, 500u);
+  plain.set_constant(z_median, 0.5);
   const double plain0 = median_relative_error(plain.depth(), key.depth);
   for (std::size_t i = 1; i < seq.frames.size(); ++i) {
     const SE3 T_cur_key = seq.frames[i].T_world_cam.inverse() * key.T_world_cam;
@@ -202,7 +202,7 @@ TEST(KeyframeDepth, StereoOnRenderedFramesRefinesTheDepth) {
   // aliased edges. The count: a quarter of the semi-dense pixels (the others
   // have gradients along their epipolar lines or no unambiguous match).
   EXPECT_LT(stereo, 0.05) << m << " px";
-  EXPECT_GT(m, static_cast<int>(zs.size()) / 4);
+  EXPECT_GT(m, static_cast<int>(n_gt) / 4);
   EXPECT_LT(plain1, plain0);
 
   // Depth-Enhanced: the same frames from the GT depth with 10 % noise and
@@ -237,13 +237,10 @@ TEST(KeyframeDepth, StereoOnIclFramesRefinesTheDepth) {
   ASSERT_TRUE(key.T_world_cam_gt);
   const cv::Mat key_gray = load_gray(key.rgb_path), key_depth = load_depth(key.depth_path, seq.depth_scale);
   KeyframeDepth plain(cam, key_gray, KeyframeDepthOptions{}), enhanced(cam, key_gray, KeyframeDepthOptions{});
-  std::vector<float> zs;
-  for (int y = 0; y < key_depth.rows; ++y)
-    for (int x = 0; x < key_depth.cols; ++x)
-      if (plain.semi_dense().at<std::uint8_t>(y, x) && key_depth.at<float>(y, x) > 0) zs.push_back(key_depth.at<float>(y, x));
-  ASSERT_GT(zs.size(), 1000u);
-  std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
-  plain.set_constant(zs[zs.size() / 2], 0.5);
+  std::size_t n_gt = 0;
+  const double z_median = median_semi_dense_depth(plain, key_depth, n_gt);
+  ASSERT_GT(n_gt, 1000u);
+  plain.set_constant(z_median, 0.5);
   const auto [noisy, noisy_sigma] = noisy_depth(key_depth, 0.1, 11);
   enhanced.fuse_depth(noisy, noisy_sigma);
   const double plain0 = median_relative_error(plain.depth(), key_depth);
@@ -267,7 +264,7 @@ TEST(KeyframeDepth, StereoOnIclFramesRefinesTheDepth) {
   const double plain1 = median_relative_error(plain.depth(), key_depth);
   const double enhanced1 = median_relative_error(enhanced.depth(), key_depth);
   std::printf("ICL median depth error: plain %.4f -> %.4f (stereo-measured %.4f on %d of %zu px), enhanced %.4f -> %.4f\n",
-              plain0, plain1, stereo, m, zs.size(), enhanced0, enhanced1);
+              plain0, plain1, stereo, m, n_gt, enhanced0, enhanced1);
   EXPECT_LT(plain1, plain0);
   EXPECT_LT(enhanced1, enhanced0);
 }

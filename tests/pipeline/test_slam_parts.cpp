@@ -15,6 +15,7 @@
 #include "popslam/pipeline/manhattan_attitude.h"
 #include "popslam/pipeline/motion_tracker.h"
 #include "popslam/synth/synth_sequence.h"
+#include "../small_scene.h"
 
 using namespace popslam;
 
@@ -22,16 +23,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// 20 frames of a preset at 320x240.
-synth::SynthSequence render(const char* preset) {
-  synth::TrajectoryOptions t;
-  t.frames = 20;
-  synth::RenderOptions r;
-  r.width = 320;
-  r.height = 240;
-  r.samples = 1;
-  return synth::render_sequence(synth::preset_scene(preset), t, r);
-}
+synth::SynthSequence render(const char* preset) { return test::small_scene(preset, 20); }
 
 const synth::SynthSequence& room() {
   static const synth::SynthSequence seq = render("room");

@@ -31,20 +31,13 @@
 #include "popslam/pipeline/topdown_plot.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/synth/synth_sequence.h"
+#include "../small_scene.h"
 
 using namespace popslam;
 
 namespace {
 
-synth::SynthSequence small_room(int frames) {
-  synth::TrajectoryOptions t;
-  t.frames = frames;
-  synth::RenderOptions r;
-  r.width = 320;
-  r.height = 240;
-  r.samples = 1;
-  return synth::render_sequence(synth::preset_scene("room"), t, r);
-}
+synth::SynthSequence small_room(int frames) { return test::small_scene("room", frames); }
 
 // RMS distance of the GT keyframe positions from the first one: the ATE of an
 // estimate that never moves (the motion model alone, started at rest, from

@@ -16,6 +16,7 @@
 #include "popslam/backend/ground_edge_factor.h"
 #include "popslam/backend/manifolds.h"
 #include "popslam/core/error.h"
+#include "popslam/core/timing.h"
 
 namespace popslam {
 
@@ -72,9 +73,6 @@ struct Factor {
 };
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 double thread_cpu_ms() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -142,11 +140,7 @@ struct PlaneGraph::Impl {
 
 namespace {
 
-bool finite_se3(const SE3& T) {
-  for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(T.data()[i])) return false;
-  return T.quaternion().coeffs().norm() > 0.5;
-}
+bool finite_se3(const SE3& T) { return T.all_finite() && T.quaternion().coeffs().norm() > 0.5; }
 // A plane needs a normal: (0, 0, 0, 1) is the plane at infinity, which no
 // camera measures and whose normal-offset error is undefined.
 bool finite_plane(const Plane& p) {

@@ -11,6 +11,7 @@
 
 #include "popslam/core/error.h"
 #include "popslam/core/progress.h"
+#include "popslam/core/timing.h"
 #include "popslam/eval/gt_planes.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
@@ -152,7 +153,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
     }
     const PopupModel model =
         pop_up(cam, T, sel.edges, mask, opt.popup, lines, vp ? &*vp : nullptr, ceiling ? &*ceiling : nullptr);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(ms_since(t0));
     ++rep.frames;
     for (const std::string& w : model.warnings) spdlog::debug("{} pop-up: {}", f.stem(), w);
 

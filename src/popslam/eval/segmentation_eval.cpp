@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "popslam/core/timing.h"
 #include "popslam/eval/gt_planes.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/floor_alignment.h"
@@ -68,7 +69,7 @@ SegmentationScore evaluate_segmentation(const SampleSegmentation& seg, const std
     f.name = smp.name;
     const auto t0 = std::chrono::steady_clock::now();
     const cv::Mat mask = seg(smp);
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms += ms_since(t0);
     f.ok = !mask.empty() && mask.size() == smp.gt.size() && mask.type() == CV_8UC1;
     if (f.ok) f.iou = mask_iou(mask, smp.gt, smp.valid, &f.precision, &f.recall);
     if (on_frame) on_frame(smp, f.ok ? mask : cv::Mat(), f);

@@ -10,6 +10,7 @@
 //  - Tangent vector xi = (rho, omega): translation part first, rotation part
 //    last (as Sophus). exp(xi) = [exp(omega), J_l(omega) rho; 0 1].
 //  - Perturbations are applied on the right: T (+) xi = T * exp(xi).
+#include <cmath>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -53,6 +54,12 @@ class SE3T {
 
   const S* data() const { return d_; }
   S* data() { return d_; }
+  /// Every one of the seven stored scalars finite.
+  bool all_finite() const {
+    for (int i = 0; i < 7; ++i)
+      if (!std::isfinite(d_[i])) return false;
+    return true;
+  }
 
   void set_quaternion(const Quat& q) {
     Eigen::Map<Quat> m(d_);
@@ -133,5 +140,13 @@ class SE3T {
 };
 
 using SE3 = SE3T<double>;
+
+/// T turned by the smallest rotation that makes the world's z, seen from the
+/// camera, up_cam (unit); heading (as near as that allows) and translation kept.
+inline SE3 with_camera_up(const SE3& T, const Eigen::Vector3d& up_cam) {
+  const Eigen::Vector3d u = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u, up_cam).toRotationMatrix();
+  return SE3(Eigen::Matrix3d(T.rotation() * Qt.transpose()), Eigen::Vector3d(T.translation()));
+}
 
 }  // namespace popslam

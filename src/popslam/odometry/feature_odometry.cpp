@@ -305,11 +305,10 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
   }
 
   est.T_prev_cur = se3_of(rvec, tvec).inverse();
-  for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(est.T_prev_cur.data()[i])) {
-      est.failure = "non-finite pose";
-      return est;
-    }
+  if (!est.T_prev_cur.all_finite()) {
+    est.failure = "non-finite pose";
+    return est;
+  }
   const Eigen::Matrix<double, 6, 1> motion = est.T_prev_cur.log();
   if (motion.head<3>().norm() > opt.max_translation || motion.tail<3>().norm() > opt.max_rotation_deg * M_PI / 180.0) {
     est.failure = "motion too large";

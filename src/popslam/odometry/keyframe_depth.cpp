@@ -22,13 +22,6 @@ bool sample(const cv::Mat& img, double x, double y, double& out) {
   return true;
 }
 
-// Pixel of camera point P (pinhole); false behind the camera.
-bool to_pixel(const Camera& cam, const Eigen::Vector3d& P, Eigen::Vector2d& uv) {
-  if (!(P.z() > 1e-9)) return false;
-  uv = Eigen::Vector2d(cam.fx() * P.x() / P.z() + cam.cx(), cam.fy() * P.y() / P.z() + cam.cy());
-  return true;
-}
-
 }  // namespace
 
 void KeyframeDepthOptions::check() const {
@@ -47,6 +40,8 @@ void KeyframeDepthOptions::check() const {
 KeyframeDepth::KeyframeDepth(const Camera& cam, const cv::Mat& gray, const KeyframeDepthOptions& opt)
     : cam_(cam), opt_(opt) {
   opt_.check();
+  // The stereo's rays and projections are a pinhole's.
+  if (!cam.is_standard()) throw Error("KeyframeDepth: the camera must be an undistorted pinhole with fy > 0");
   if (gray.type() != CV_8UC1 || gray.cols != cam.width() || gray.rows != cam.height())
     throw Error("KeyframeDepth: the image must be 8-bit grey of the camera's size");
   gray.convertTo(gray_, CV_32F);
@@ -174,10 +169,13 @@ bool KeyframeDepth::match(int x, int y, const cv::Mat& cur, const SE3& T_cur_key
     }
   // The epipolar segment in the current image, far (d_lo) to near (d_hi).
   Eigen::Vector2d u_far, u_near;
-  if (!to_pixel(cam_, a + d_lo * t, u_far) || !to_pixel(cam_, a + d_hi * t, u_near)) {
+  const auto far = cam_.project(a + d_lo * t), near = cam_.project(a + d_hi * t);
+  if (!far || !near) {
     ++st.no_parallax;
     return false;
   }
+  u_far = *far;
+  u_near = *near;
   Eigen::Vector2d seg = u_near - u_far;
   double len = seg.norm();
   if (!(len >= 1.0) || !std::isfinite(len)) {
@@ -289,10 +287,10 @@ KeyframeDepth KeyframeDepth::propagate(const SE3& T_new_key, const cv::Mat& new_
       const double d = idepth_.at<float>(y, x);
       if (!(d > 0)) continue;
       const Eigen::Vector3d P((x - cam_.cx()) / (cam_.fx() * d), (y - cam_.cy()) / (cam_.fy() * d), 1.0 / d);
-      Eigen::Vector2d uv;
       const Eigen::Vector3d Q = R * P + t;
-      if (!to_pixel(cam_, Q, uv)) continue;
-      const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+      const auto uv = cam_.project(Q);
+      if (!uv) continue;
+      const int u = static_cast<int>(std::lround(uv->x())), v = static_cast<int>(std::lround(uv->y()));
       if (u < 0 || v < 0 || u >= out.mask_.cols || v >= out.mask_.rows || !out.mask_.at<std::uint8_t>(v, u)) continue;
       const double d_new = 1.0 / Q.z();
       const double ratio = d_new / d;

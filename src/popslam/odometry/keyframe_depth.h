@@ -73,7 +73,8 @@ struct DepthUpdateStats {
 class KeyframeDepth {
  public:
   KeyframeDepth() = default;
-  /// The semi-dense pixels of gray (CV_8UC1) without depth.
+  /// The semi-dense pixels of gray (CV_8UC1) without depth; cam must be
+  /// standard (fy > 0, no distortion).
   KeyframeDepth(const Camera& cam, const cv::Mat& gray, const KeyframeDepthOptions& opt);
 
   /// Sets every semi-dense pixel to depth z with relative sigma (the plain

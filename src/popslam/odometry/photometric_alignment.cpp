@@ -276,8 +276,7 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
       if (S.allFinite()) res.information = 0.5 * (S + S.transpose()) / var;
     }
   }
-  for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(T.data()[i])) return res;
+  if (!T.all_finite()) return res;
   res.T_cur_ref = T;
   res.gain = std::exp(a);
   res.offset = b;

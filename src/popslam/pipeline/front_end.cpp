@@ -6,16 +6,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/core/timing.h"
 #include "popslam/lines/line_detector.h"
 #include "popslam/popup/popup.h"
 
 namespace popslam {
-
-namespace {
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
 
 FrameImages frame_images(const FrameInput& f) {
   FrameImages img{f.rgb, cv::Mat()};

@@ -157,9 +157,7 @@ AttitudeUpdate ManhattanAttitude::correct(int k, const VanishingPointResult& vp,
                       std::acos(std::clamp(u_gt.dot(u_pred), -1.0, 1.0)) / kDeg);
       }
       if (ang < mo.attitude_gate_deg * kDeg) {
-        // R_new = R_pred Q with Q^T u_pred = u_vp (the smallest such rotation): yaw kept.
-        const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u_pred, up->up_cam).toRotationMatrix();
-        const SE3 P(Eigen::Matrix3d(T_pred.rotation() * Qt.transpose()), Eigen::Vector3d(T_pred.translation()));
+        const SE3 P = with_camera_up(T_pred, up->up_cam);  // yaw kept
         // Information only on the body-frame rotations that tilt the up vector.
         const Eigen::Vector3d a = up->up_cam.unitOrthogonal(), b = up->up_cam.cross(a);
         Matrix6d L = Matrix6d::Zero();

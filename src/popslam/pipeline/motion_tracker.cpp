@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "popslam/backend/plane_noise.h"
+#include "popslam/core/timing.h"
 #include "popslam/geometry/so3.h"
 #include "popslam/odometry/feature_matching.h"
 #include "popslam/pipeline/keyframe_support.h"
@@ -18,15 +19,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-bool finite_pose(const SE3& T) {
-  for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(T.data()[i])) return false;
-  return true;
-}
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 }  // namespace
 
@@ -118,7 +111,7 @@ TrackedMotion MotionTracker::track(int k, const cv::Mat& gray, const FrameInput&
     e.T_prev_cur = kfs.back().T_odom_cam->inverse() * *f.T_odom_cam;
     e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(opt_.odometry.file.sigma_translation),
                                         Eigen::Vector3d::Constant(opt_.odometry.file.sigma_rotation_deg * kDeg));
-    if (finite_pose(e.T_prev_cur)) {
+    if (e.T_prev_cur.all_finite()) {
       m.odometry = e;
       m.source = "file";
     }
@@ -136,7 +129,7 @@ SE3 MotionTracker::predict(int k, const KeyframeStore& kfs, const GraphBuilder& 
   // Roll and pitch of a hand-held or walking camera oscillate about level:
   // extrapolating their rate doubles every tilt error or jitter. Keep the
   // last pose's up direction and the predicted heading and translation.
-  return with_up_of(T, T1);
+  return with_camera_up(T, T1.rotation().transpose() * Eigen::Vector3d::UnitZ());
 }
 
 MotionFactor MotionTracker::motion_model_factor(int k, const KeyframeStore& kfs, const GraphBuilder& g) const {
@@ -150,13 +143,6 @@ MotionFactor MotionTracker::motion_model_factor(int k, const KeyframeStore& kfs,
   f.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(st),
                                       Eigen::Vector3d::Constant(opt_.motion.sigma_rotation_deg * kDeg));
   return f;
-}
-
-SE3 MotionTracker::with_up_of(const SE3& T, const SE3& U) {
-  const Eigen::Vector3d u = T.rotation().transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d target = U.rotation().transpose() * Eigen::Vector3d::UnitZ();
-  const Eigen::Matrix3d Qt = Eigen::Quaterniond::FromTwoVectors(u, target).toRotationMatrix();
-  return SE3(Eigen::Matrix3d(T.rotation() * Qt.transpose()), Eigen::Vector3d(T.translation()));
 }
 
 SE3 MotionTracker::damped_motion(const SE3& T2, const SE3& T1) const {
@@ -191,7 +177,7 @@ bool MotionTracker::photometric(int k, const cv::Mat& gray, const SE3& T_pred, c
     e.T_prev_cur = pa.T_cur_ref.inverse();
     e.sqrt_info = pose_sqrt_information(Eigen::Vector3d::Constant(po.sigma_translation),
                                         Eigen::Vector3d::Constant(po.sigma_rotation_deg * kDeg));
-    if (finite_pose(e.T_prev_cur)) {
+    if (e.T_prev_cur.all_finite()) {
       motion.odometry = e;
       motion.source = "photometric";
       taken = true;

@@ -72,7 +72,6 @@ class MotionTracker {
   std::vector<double> feature_depths(const Keyframe& kd, const GraphBuilder& g) const;
 
  private:
-  static SE3 with_up_of(const SE3& T, const SE3& U);
   SE3 damped_motion(const SE3& T2, const SE3& T1) const;
   std::vector<Plane> planes_cam(const Keyframe& kd, const GraphBuilder& g) const;
 

@@ -9,6 +9,7 @@
 
 #include "popslam/backend/plane_noise.h"
 #include "popslam/core/error.h"
+#include "popslam/core/timing.h"
 #include "popslam/geometry/so3.h"
 #include "popslam/mapping/object_top.h"
 #include "popslam/odometry/feature_matching.h"
@@ -23,15 +24,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
-bool finite_pose(const SE3& T) {
-  for (int i = 0; i < 7; ++i)
-    if (!std::isfinite(T.data()[i])) return false;
-  return true;
-}
 
 // Logs the predicted and optimised pose of keyframe k (yaw of the optical
 // axis, tilt of the up vector), against the ground truth when known.
@@ -120,7 +113,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
                : motion.odometry ? m.graph.pose(m.kfs.back().pose) * motion.odometry->T_prev_cur
                                  : m.tracker.predict(k, m.kfs, m.graph);
   if (k == 0) m.stats.init = init;
-  if (!finite_pose(T_pred)) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
+  if (!T_pred.all_finite()) T_pred = k == 0 ? SE3() : m.graph.pose(m.kfs.back().pose);
 
   // 3. Attitude from the vanishing points.
   if (vp_after_prediction) {
