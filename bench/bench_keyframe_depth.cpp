@@ -4,7 +4,10 @@
 // the propagation to the next keyframe. Issue 30's target: a keyframe's depth
 // update and fusion <= 10 ms. Counters: semi-dense pixels, and bytes per
 // keyframe (the map's images: grey, two gradients, inverse depth, variance,
-// mask, conflicts).
+// mask, conflicts). And the direct odometry's frame tracking
+// (odometry/direct_odometry.h): one frame aligned to the keyframe, without
+// and with the stereo update that follows it (issue 30's target: >= 100
+// frames per second for the tracking).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -13,6 +16,7 @@
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
+#include "popslam/odometry/direct_odometry.h"
 #include "popslam/odometry/keyframe_depth.h"
 
 using namespace popslam;
@@ -72,5 +76,37 @@ static void BM_KeyframeDepth_Propagate(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(kd.propagate(p.T_cur_key, p.cur_gray));
 }
 BENCHMARK(BM_KeyframeDepth_Propagate)->Unit(benchmark::kMillisecond);
+
+// Frame 1 tracked against keyframe 0 (its ICL depth as the pop-up's), from
+// the last frame's pose each time: the per-frame work of the direct odometry.
+static void BM_DirectOdometry_Track(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const IclPair p = load_pair(1);
+  DirectOdometryOptions opt;
+  opt.stereo = state.range(0) != 0;
+  DirectOdometry vo(p.cam, opt);
+  int frames = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    vo.start_keyframe(p.key_gray, p.key_depth, cv::Mat(), std::nullopt);
+    state.ResumeTiming();
+    const FrameTrack t = vo.track(p.cur_gray);
+    benchmark::DoNotOptimize(t);
+    frames += t.ok;
+  }
+  state.counters["tracked"] = benchmark::Counter(frames, benchmark::Counter::kAvgIterations);
+  state.counters["keyframe_bytes"] = static_cast<double>(vo.bytes());
+}
+BENCHMARK(BM_DirectOdometry_Track)->Arg(0)->Arg(1)->ArgName("stereo")->Unit(benchmark::kMillisecond);
+
+// A new keyframe: the old depth propagated, the pop-up fused, the pyramids built.
+static void BM_DirectOdometry_NewKeyframe(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const IclPair p = load_pair(30);
+  DirectOdometry vo(p.cam, DirectOdometryOptions{});
+  vo.start_keyframe(p.key_gray, p.key_depth, cv::Mat(), std::nullopt);
+  for (auto _ : state) vo.start_keyframe(p.key_gray, p.key_depth, cv::Mat(), SE3());
+}
+BENCHMARK(BM_DirectOdometry_NewKeyframe)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

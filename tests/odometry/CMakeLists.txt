@@ -1,2 +1,2 @@
 popslam_add_test(test_odometry SOURCES test_feature_odometry.cpp test_feature_matching.cpp test_p3p.cpp test_pnp_ransac.cpp test_photometric_alignment.cpp DEPS popslam_odometry popslam_io)
-popslam_add_test(test_keyframe_depth SOURCES test_keyframe_depth.cpp DEPS popslam_odometry popslam_synth popslam_io)
+popslam_add_test(test_keyframe_depth SOURCES test_keyframe_depth.cpp test_direct_odometry.cpp DEPS popslam_odometry popslam_synth popslam_io)

@@ -21,11 +21,7 @@ using namespace popslam;
 
 namespace {
 
-cv::Mat grey(const cv::Mat& bgr) {
-  cv::Mat g;
-  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
-  return g;
-}
+using test::grey;
 
 // Median relative depth error |z - z_gt| / z_gt over the pixels with both an
 // estimate and a GT depth; n: how many.

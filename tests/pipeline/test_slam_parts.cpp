@@ -3,6 +3,7 @@
 // keyframe store. Rendered frames of the synthetic room at their GT poses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +15,7 @@
 #include "popslam/pipeline/loop_closer.h"
 #include "popslam/pipeline/manhattan_attitude.h"
 #include "popslam/pipeline/motion_tracker.h"
+#include "popslam/pipeline/slam_system.h"
 #include "popslam/synth/synth_sequence.h"
 #include "../small_scene.h"
 
@@ -216,4 +218,50 @@ TEST(SlamParts, LoopCloserNeedsPathAndFeatures) {
   EXPECT_TRUE(none.find(1, cur, seq.frames[1].T_world_cam, std::nullopt, kfs, g, tracker, stats).empty());
   EXPECT_TRUE(loops.find(1, FeatureFrame{}, seq.frames[1].T_world_cam, std::nullopt, kfs, g, tracker, stats).empty());
   EXPECT_EQ(stats.loop_attempts, 0);
+}
+
+// The direct odometry in the SLAM (odometry.source = direct): every frame is
+// tracked, keyframes come by motion, every frame gets a final pose on its
+// keyframe's, a forced keyframe comes where asked.
+TEST(SlamParts, DirectOdometryTracksEveryFrameAndPicksKeyframes) {
+  const auto& seq = room();
+  SlamOptions opt;
+  opt.start.from = StartMode::kGroundTruth;
+  opt.odometry.source = OdometrySource::kDirect;  // the frames carry their masks
+  SlamSystem slam(seq.camera, opt);
+  int keyframes = 0, tracked = 0;
+  std::vector<std::string> reasons;
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    FrameInput f = input(seq.frames[i]);
+    f.timestamp = seq.frames[i].timestamp;
+    const FrameResult r = slam.add_frame(f, i == 15);  // frame 15: forced
+    EXPECT_TRUE(r.T_world_cam.all_finite());
+    EXPECT_EQ(r.keyframe, r.kf.has_value());
+    keyframes += r.keyframe;
+    tracked += r.tracked;
+    if (r.keyframe) reasons.push_back(r.keyframe_reason);
+    if (i == 15) {
+      EXPECT_TRUE(r.keyframe);
+    }
+  }
+  const SlamOutput out = slam.finish();
+  ASSERT_EQ(out.frames.size(), seq.frames.size());
+  ASSERT_EQ(out.trajectory.size(), static_cast<std::size_t>(keyframes));
+  EXPECT_EQ(reasons.front(), "first");
+  EXPECT_NE(std::find(reasons.begin(), reasons.end(), "every"), reasons.end());
+  // 0.63 m in 20 frames at 2-3 m of depth: keyframes by distance (0.15 of
+  // the median depth), but not every frame.
+  EXPECT_GE(keyframes, 3);
+  EXPECT_LT(keyframes, 10);
+  EXPECT_EQ(tracked, static_cast<int>(seq.frames.size()) - 1);  // no frame lost on clean renders
+  EXPECT_EQ(out.stats.frames_tracked, tracked);
+  // A keyframe's frame pose is its keyframe's.
+  std::size_t k = 0;
+  for (const StampedPose& p : out.frames) {
+    if (k < out.trajectory.size() && p.t == out.trajectory[k].t) {
+      EXPECT_LT((p.T_world_cam.translation() - out.trajectory[k].T_world_cam.translation()).norm(), 1e-12);
+      ++k;
+    }
+  }
+  EXPECT_EQ(k, out.trajectory.size());
 }

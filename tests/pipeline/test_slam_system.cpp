@@ -308,7 +308,7 @@ TEST(SlamOptions, DefaultConfigParsesBack) {
   o.keyframes.every = 3;
   EXPECT_NO_THROW(load_options(path, o));
   EXPECT_EQ(o.slam.start.camera_height, 1.0);  // the file states the default
-  EXPECT_EQ(o.keyframes.every, 10);
+  EXPECT_EQ(o.keyframes.every, 0);  // automatic
   {
     std::ofstream os(path);
     os << "association:\n  max_angel_deg: 3\n";  // typo

@@ -67,12 +67,12 @@ KeyframeDepth::KeyframeDepth(const Camera& cam, const cv::Mat& gray, const Keyfr
 
 int KeyframeDepth::estimates() const { return idepth_.empty() ? 0 : cv::countNonZero(idepth_ > 0); }
 
-void KeyframeDepth::set_constant(double z, double relative_sigma) {
+void KeyframeDepth::set_constant(double z, double relative_sigma, bool only_missing) {
   if (!(z > 0) || !(relative_sigma > 0)) throw Error("KeyframeDepth::set_constant: depth and sigma must be > 0");
   const double d = 1.0 / z, s = relative_sigma * d;
   for (int y = 0; y < mask_.rows; ++y)
     for (int x = 0; x < mask_.cols; ++x)
-      if (mask_.at<std::uint8_t>(y, x)) {
+      if (mask_.at<std::uint8_t>(y, x) && !(only_missing && idepth_.at<float>(y, x) > 0)) {
         idepth_.at<float>(y, x) = static_cast<float>(d);
         var_.at<float>(y, x) = static_cast<float>(s * s);
       }
@@ -117,7 +117,9 @@ DepthUpdateStats KeyframeDepth::fuse_depth(const cv::Mat& depth, const cv::Mat& 
       const double z = depth.at<float>(y, x);
       if (!(z > 0) || !std::isfinite(z)) continue;
       ++st.candidates;
-      const double sz = depth_sigma.empty() ? relative_sigma * z : depth_sigma.at<float>(y, x);
+      // A sigma of 0 is "none" (the pop-up's when it does not compute them).
+      const double s_given = depth_sigma.empty() ? 0.0 : depth_sigma.at<float>(y, x);
+      const double sz = s_given > 0 ? s_given : relative_sigma * z;
       if (!(sz > 0) || !std::isfinite(sz)) continue;
       const double d_obs = 1.0 / z, s_obs = sz / (z * z);  // sigma_d = sigma_z / z^2
       float& d = idepth_.at<float>(y, x);

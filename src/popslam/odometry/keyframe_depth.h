@@ -77,11 +77,12 @@ class KeyframeDepth {
   /// standard (fy > 0, no distortion).
   KeyframeDepth(const Camera& cam, const cv::Mat& gray, const KeyframeDepthOptions& opt);
 
-  /// Sets every semi-dense pixel to depth z with relative sigma (the plain
-  /// direct start: LSD-SLAM starts from random depth with a large variance).
-  void set_constant(double z, double relative_sigma);
+  /// Sets every semi-dense pixel (only_missing: those without an estimate)
+  /// to depth z with relative sigma (the plain direct start: LSD-SLAM starts
+  /// from random depth with a large variance).
+  void set_constant(double z, double relative_sigma, bool only_missing = false);
   /// The pop-up depth (CV_32F camera z [m], 0 = none) and its sigma (CV_32F
-  /// [m]; empty: relative_sigma of the depth) by the paper's rules (1)/(2).
+  /// [m]; empty or 0: relative_sigma of the depth) by the paper's rules (1)/(2).
   DepthUpdateStats fuse_depth(const cv::Mat& depth, const cv::Mat& depth_sigma, double relative_sigma = 0.1);
   /// Small-baseline stereo with a later frame cur_gray at T_cur_key.
   DepthUpdateStats update(const cv::Mat& cur_gray, const SE3& T_cur_key);

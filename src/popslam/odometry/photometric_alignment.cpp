@@ -17,6 +17,7 @@ void PhotometricAlignmentOptions::check() const {
   if (!(min_cost_decrease >= 0 && min_cost_decrease < 1)) throw Error("photometric.min_cost_decrease must be in [0, 1)");
   if (!(min_gradient >= 0) || max_points < 10 || !(huber > 0) || !(max_depth > 0))
     throw Error("photometric: min_gradient >= 0, max_points >= 10, huber > 0 and max_depth > 0 needed");
+  if (!(image_sigma > 0)) throw Error("photometric.image_sigma must be > 0");
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1) || !(max_rms > 0))
     throw Error("photometric: min_inlier_fraction in [0, 1] and max_rms > 0 needed");
 }
@@ -40,19 +41,24 @@ Sample bilinear3(const cv::Mat& m, double x, double y) {
   return {at(0), at(1), at(2)};
 }
 
-// Depth of the coarser level: per 2x2 block the nearest valid depth (a plane
-// boundary keeps the front surface).
-void down_depth(const cv::Mat& d, cv::Mat& out) {
-  out.create(d.rows / 2, d.cols / 2, CV_32F);
-  for (int v = 0; v < out.rows; ++v) {
-    const float* r0 = d.ptr<float>(2 * v);
-    const float* r1 = d.ptr<float>(2 * v + 1);
-    float* o = out.ptr<float>(v);
-    for (int u = 0; u < out.cols; ++u) {
+// Depth (and sigma) of the coarser level: per 2x2 block the nearest valid
+// depth (a plane boundary keeps the front surface).
+void down_depth(const Level& up, Level& lo, bool with_sigma) {
+  const cv::Mat& d = up.depth;
+  lo.depth.create(d.rows / 2, d.cols / 2, CV_32F);
+  if (with_sigma) lo.sigma.create(lo.depth.size(), CV_32F);
+  for (int v = 0; v < lo.depth.rows; ++v) {
+    const float* r[2] = {d.ptr<float>(2 * v), d.ptr<float>(2 * v + 1)};
+    float* o = lo.depth.ptr<float>(v);
+    for (int u = 0; u < lo.depth.cols; ++u) {
       float best = 0;
-      for (const float z : {r0[2 * u], r0[2 * u + 1], r1[2 * u], r1[2 * u + 1]})
-        if (std::isfinite(z) && z > 0 && (best == 0 || z < best)) best = z;
+      int bi = -1;
+      for (int j = 0; j < 4; ++j) {
+        const float z = r[j / 2][2 * u + j % 2];
+        if (std::isfinite(z) && z > 0 && (best == 0 || z < best)) best = z, bi = j;
+      }
       o[u] = best;
+      if (with_sigma) lo.sigma.at<float>(v, u) = bi < 0 ? 0.0f : up.sigma.at<float>(2 * v + bi / 2, 2 * u + bi % 2);
     }
   }
 }
@@ -79,7 +85,8 @@ double huber_cost(double r, double k) {
 // instead of per-point rank-one updates, which is faster
 // (docs/experiments/photometric_alignment.md).
 Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, double a, double b, double k, double prior_grey,
-              bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
+              double image_sigma, bool jac, Eigen::Matrix<double, Eigen::Dynamic, 8>& Jw, Eigen::VectorXd& rw) {
+  const double two_var_i = 2 * image_sigma * image_sigma;
   Eval e;
   if (jac && Jw.rows() < static_cast<Eigen::Index>(pts.size())) {
     Jw.resize(static_cast<Eigen::Index>(pts.size()), 8);
@@ -107,7 +114,22 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
     }
     ++e.projected;
     const Sample smp = bilinear3(L.cur_ig, x, y);
-    const double r = smp.i - (ga * p.intensity + b);
+    const double dx = smp.gx, dy = smp.gy;
+    // dr/dq (the image gradient through the projection), then dq/dxi = [I, -[q]x].
+    const double j0 = dx * L.fx * iz, j1 = dy * L.fy * iz;
+    const double j2 = -(dx * L.fx * q.x() + dy * L.fy * q.y()) * iz * iz;
+    double r = smp.i - (ga * p.intensity + b);
+    // Variance normalisation (LSD-SLAM): the depth's sigma moves the warped
+    // pixel along the gradient, so the residual's variance is 2 s_I^2 +
+    // (dr/dz)^2 s_z^2, dq/dz = R P / z. The residual is scaled back to grey
+    // levels of a pixel with an exact depth (the Huber threshold keeps its unit).
+    double scale = 1;
+    if (p.sigma_z > 0) {
+      const Eigen::Vector3d dq = (q - t) / p.P.z();
+      const double drdz = j0 * dq.x() + j1 * dq.y() + j2 * dq.z();
+      scale = std::sqrt(two_var_i / (two_var_i + drdz * drdz * p.sigma_z * p.sigma_z));
+      r *= scale;
+    }
     e.cost += huber_cost(r, k);
     if (std::abs(r) <= k) {
       ++e.inliers;
@@ -115,17 +137,13 @@ Eval evaluate(const Level& L, const std::vector<Point>& pts, const SE3& T, doubl
     }
     if (!jac) continue;
     const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
-    const double dx = smp.gx, dy = smp.gy;
-    // d(pixel)/dq, then dq/dxi = [I, -[q]x].
-    const double j0 = dx * L.fx * iz, j1 = dy * L.fy * iz;
-    const double j2 = -(dx * L.fx * q.x() + dy * L.fy * q.y()) * iz * iz;
     // (j0 j1 j2) * -[q]x, the columns of -[q]x being (0, -qz, qy),
     // (qz, 0, -qx) and (-qy, qx, 0).
-    const double sw = std::sqrt(w);
+    const double sw = std::sqrt(w) * scale;
     const double J[8] = {j0, j1, j2, -j1 * q.z() + j2 * q.y(), j0 * q.z() - j2 * q.x(), -j0 * q.y() + j1 * q.x(),
                          -ga * p.intensity, -1.0};
     for (int c = 0; c < 8; ++c) Jw(n_rows, c) = sw * J[c];
-    rw(n_rows++) = sw * r;
+    rw(n_rows++) = std::sqrt(w) * r;  // r is scaled already
   }
   if (jac && n_rows > 0) {
     e.H.noalias() = Jw.topRows(n_rows).transpose() * Jw.topRows(n_rows);
@@ -157,65 +175,67 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
                                                      const cv::Mat& cur_gray, const SE3& T_init,
                                                      const PhotometricAlignmentOptions& opt) {
   opt.check();
-  PhotometricAlignmentResult res;
-  res.T_cur_ref = T_init;
-  if (ref_gray.empty() || cur_gray.empty() || ref_depth.empty()) return res;
-  if (ref_gray.type() != CV_8UC1 || cur_gray.type() != CV_8UC1 || ref_depth.type() != CV_32F)
-    throw Error("align_photometric: 8-bit grey images and a CV_32F depth needed");
-  if (ref_gray.size() != cur_gray.size() || ref_gray.size() != ref_depth.size())
-    throw Error("align_photometric: images and depth must have one size");
+  if (ref_gray.empty() || cur_gray.empty() || ref_depth.empty()) {
+    PhotometricAlignmentResult res;
+    res.T_cur_ref = T_init;
+    return res;
+  }
+  set_reference(cam, ref_gray, opt);
+  set_reference_depth(ref_depth);
+  return align_to(cur_gray, T_init);
+}
 
+void PhotometricAligner::set_reference(const Camera& cam, const cv::Mat& ref_gray, const PhotometricAlignmentOptions& opt) {
+  opt.check();
+  if (ref_gray.empty() || ref_gray.type() != CV_8UC1) throw Error("align_photometric: an 8-bit grey reference image needed");
+  opt_ = opt;
   // Level l >= 1 from level l - 1; only levels >= finest_level get
   // gradients. The buffers persist in levels_ (no reallocation for a fixed
   // image size).
   if (levels_.size() != static_cast<std::size_t>(opt.levels)) levels_.resize(static_cast<std::size_t>(opt.levels));
   std::vector<Level>& L = levels_;
   ref_gray.convertTo(L[0].ref, CV_32F);
-  cur_gray.convertTo(L[0].cur, CV_32F);
-  ref_depth.copyTo(L[0].depth);
   L[0].fx = cam.fx();
   L[0].fy = cam.fy();
   L[0].cx = cam.cx();
   L[0].cy = cam.cy();
-  int used = 1;
+  used_ = 1;
   for (std::size_t l = 1; l < L.size(); ++l) {
     const Level& up = L[l - 1];
     if (up.ref.cols < 40 || up.ref.rows < 30) break;
     const cv::Size half(up.ref.cols / 2, up.ref.rows / 2);
     cv::pyrDown(up.ref, L[l].ref, half);
-    cv::pyrDown(up.cur, L[l].cur, half);
-    down_depth(up.depth, L[l].depth);
     // Pixel centres: u_l = (u_{l-1} + 0.5) / 2 - 0.5.
     L[l].fx = up.fx / 2;
     L[l].fy = up.fy / 2;
     L[l].cx = (up.cx + 0.5) / 2 - 0.5;
     L[l].cy = (up.cy + 0.5) / 2 - 0.5;
-    used = static_cast<int>(l) + 1;
+    used_ = static_cast<int>(l) + 1;
   }
-  const int finest = std::min(opt.finest_level, used - 1);
-  for (int l = finest; l < used; ++l) {
+  finest_ = std::min(opt.finest_level, used_ - 1);
+  for (int l = finest_; l < used_; ++l) {
     Level& lv = L[static_cast<std::size_t>(l)];
     // Central differences (half the Sobel-1 kernel): grey levels per pixel.
-    cv::Sobel(lv.cur, lv.gx, CV_32F, 1, 0, 1, 0.5);
-    cv::Sobel(lv.cur, lv.gy, CV_32F, 0, 1, 1, 0.5);
-    lv.cur_ig.create(lv.cur.size(), CV_32FC4);
-    for (int v = 0; v < lv.cur.rows; ++v) {
-      const float *i = lv.cur.ptr<float>(v), *gx = lv.gx.ptr<float>(v), *gy = lv.gy.ptr<float>(v);
-      float* o = lv.cur_ig.ptr<float>(v);
-      for (int u = 0; u < lv.cur.cols; ++u, o += 4) {
-        o[0] = i[u];
-        o[1] = gx[u];
-        o[2] = gy[u];
-        o[3] = 0;
-      }
-    }
     cv::Sobel(lv.ref, lv.rgx, CV_32F, 1, 0, 1, 0.5);
     cv::Sobel(lv.ref, lv.rgy, CV_32F, 0, 1, 1, 0.5);
   }
+  level_points_.assign(static_cast<std::size_t>(used_), {});
+}
 
-  SE3 T = T_init;
-  double a = 0, b = 0;
-  for (int l = used - 1; l >= finest; --l) {
+void PhotometricAligner::set_reference_depth(const cv::Mat& ref_depth, const cv::Mat& ref_depth_sigma) {
+  std::vector<Level>& L = levels_;
+  if (L.empty() || L[0].ref.empty()) throw Error("align_photometric: set_reference before set_reference_depth");
+  if (ref_depth.type() != CV_32F || ref_depth.size() != L[0].ref.size())
+    throw Error("align_photometric: a CV_32F depth of the reference's size needed");
+  const bool with_sigma = !ref_depth_sigma.empty();
+  if (with_sigma && (ref_depth_sigma.type() != CV_32F || ref_depth_sigma.size() != ref_depth.size()))
+    throw Error("align_photometric: a CV_32F depth sigma of the depth's size needed");
+  ref_depth.copyTo(L[0].depth);
+  if (with_sigma) ref_depth_sigma.copyTo(L[0].sigma);
+  for (int l = 1; l < used_; ++l)
+    down_depth(L[static_cast<std::size_t>(l - 1)], L[static_cast<std::size_t>(l)], with_sigma);
+  const PhotometricAlignmentOptions& opt = opt_;
+  for (int l = finest_; l < used_; ++l) {
     const Level& lv = L[static_cast<std::size_t>(l)];
     // Candidates (depth in range, gradient above min_gradient) in row-major
     // order, then every stride-th of them; the index buffer persists.
@@ -231,17 +251,62 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
     const std::size_t stride =
         std::max<std::size_t>(1, (candidates_.size() + static_cast<std::size_t>(opt.max_points) - 1) /
                                      static_cast<std::size_t>(opt.max_points));
-    pts_.clear();
+    std::vector<RefPoint>& pts = level_points_[static_cast<std::size_t>(l)];
+    pts.clear();
     for (std::size_t i = 0; i < candidates_.size(); i += stride) {
       const int u = candidates_[i] % lv.ref.cols, v = candidates_[i] / lv.ref.cols;
       const float z = lv.depth.at<float>(v, u);
-      pts_.push_back({Eigen::Vector3d((u - lv.cx) / lv.fx * z, (v - lv.cy) / lv.fy * z, z), lv.ref.at<float>(v, u)});
+      const double sz = with_sigma ? std::max(0.0f, lv.sigma.at<float>(v, u)) : 0.0;
+      pts.push_back({Eigen::Vector3d((u - lv.cx) / lv.fx * z, (v - lv.cy) / lv.fy * z, z), lv.ref.at<float>(v, u),
+                     std::isfinite(sz) ? sz : 0.0});
     }
-    const std::vector<Point>& pts = pts_;
+  }
+}
+
+int PhotometricAligner::reference_points() const {
+  return level_points_.empty() ? 0 : static_cast<int>(level_points_[static_cast<std::size_t>(finest_)].size());
+}
+
+PhotometricAlignmentResult PhotometricAligner::align_to(const cv::Mat& cur_gray, const SE3& T_init) {
+  PhotometricAlignmentResult res;
+  res.T_cur_ref = T_init;
+  std::vector<Level>& L = levels_;
+  if (L.empty() || L[0].depth.empty()) throw Error("align_photometric: set_reference_depth before align_to");
+  if (cur_gray.empty()) return res;
+  if (cur_gray.type() != CV_8UC1) throw Error("align_photometric: 8-bit grey images and a CV_32F depth needed");
+  if (cur_gray.size() != L[0].ref.size()) throw Error("align_photometric: images and depth must have one size");
+  const PhotometricAlignmentOptions& opt = opt_;
+  cur_gray.convertTo(L[0].cur, CV_32F);
+  for (int l = 1; l < used_; ++l) {
+    const Level& up = L[static_cast<std::size_t>(l - 1)];
+    cv::pyrDown(up.cur, L[static_cast<std::size_t>(l)].cur, L[static_cast<std::size_t>(l)].ref.size());
+  }
+  for (int l = finest_; l < used_; ++l) {
+    Level& lv = L[static_cast<std::size_t>(l)];
+    cv::Sobel(lv.cur, lv.gx, CV_32F, 1, 0, 1, 0.5);
+    cv::Sobel(lv.cur, lv.gy, CV_32F, 0, 1, 1, 0.5);
+    lv.cur_ig.create(lv.cur.size(), CV_32FC4);
+    for (int v = 0; v < lv.cur.rows; ++v) {
+      const float *i = lv.cur.ptr<float>(v), *gx = lv.gx.ptr<float>(v), *gy = lv.gy.ptr<float>(v);
+      float* o = lv.cur_ig.ptr<float>(v);
+      for (int u = 0; u < lv.cur.cols; ++u, o += 4) {
+        o[0] = i[u];
+        o[1] = gx[u];
+        o[2] = gy[u];
+        o[3] = 0;
+      }
+    }
+  }
+
+  SE3 T = T_init;
+  double a = 0, b = 0;
+  for (int l = used_ - 1; l >= finest_; --l) {
+    const Level& lv = L[static_cast<std::size_t>(l)];
+    const std::vector<Point>& pts = level_points_[static_cast<std::size_t>(l)];
     if (pts.size() < 30) continue;  // nothing to align at this level
 
     double lambda = 1e-3;
-    Eval cur = evaluate(lv, pts, T, a, b, opt.huber, opt.gain_prior, true, Jw_, rw_);
+    Eval cur = evaluate(lv, pts, T, a, b, opt.huber, opt.gain_prior, opt.image_sigma, true, Jw_, rw_);
     for (int it = 0; it < opt.iterations; ++it) {
       ++res.iterations;
       Eigen::Matrix<double, 8, 8> A = cur.H;
@@ -250,7 +315,7 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
       if (!d.allFinite()) break;
       const SE3 Tn = SE3::exp(d.head<6>()) * T;  // left update, xi = [rho, omega] as evaluate()'s Jacobian
       const double an = a + d(6), bn = b + d(7);
-      const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, true, Jw_, rw_);
+      const Eval next = evaluate(lv, pts, Tn, an, bn, opt.huber, opt.gain_prior, opt.image_sigma, true, Jw_, rw_);
       if (next.cost < cur.cost) {
         const bool converged = cur.cost - next.cost < opt.min_cost_decrease * cur.cost || d.head<6>().norm() < 1e-6;
         T = Tn;
@@ -264,7 +329,7 @@ PhotometricAlignmentResult PhotometricAligner::align(const Camera& cam, const cv
         if (lambda > 1e4) break;
       }
     }
-    if (l == finest) {
+    if (l == finest_) {
       res.points = cur.projected;
       res.inlier_fraction = cur.projected > 0 ? static_cast<double>(cur.inliers) / cur.projected : 0;
       res.rms = cur.inliers > 0 ? std::sqrt(cur.inlier_ss / cur.inliers) : 0;

@@ -29,6 +29,7 @@ struct PhotometricAlignmentOptions {
   double max_depth = 10.0;       // reference depths beyond this are not used [m]
   double min_inlier_fraction = 0.3;  // at the finest level, of the points that project into the image
   double max_rms = 12.0;         // at the finest level, of the inlier residuals [grey levels]
+  double image_sigma = 4.0;      // with a reference depth sigma: image noise of one sample [grey levels]
 
   template <class V>
   void visit(V& v) {
@@ -43,6 +44,7 @@ struct PhotometricAlignmentOptions {
     v("max_depth", max_depth, "reference depths beyond this are not used [m]");
     v("min_inlier_fraction", min_inlier_fraction, "the result is rejected when fewer of the projected points are within the Huber threshold");
     v("max_rms", max_rms, "the result is rejected when the inliers' RMS residual exceeds this [grey levels]");
+    v("image_sigma", image_sigma, "with a reference depth sigma (direct odometry): image noise of one sample; a residual's variance is 2 image_sigma^2 + (dr/dz)^2 sigma_z^2 [grey levels]");
   }
   void check() const;
 };
@@ -75,20 +77,33 @@ class PhotometricAligner {
                                    const cv::Mat& cur_gray, const SE3& T_cur_ref_initial,
                                    const PhotometricAlignmentOptions& opt);
 
+  /// Frame-to-keyframe tracking: the reference's pyramid (set_reference)
+  /// and its points (set_reference_depth) are kept for many align_to calls.
+  void set_reference(const Camera& cam, const cv::Mat& ref_gray, const PhotometricAlignmentOptions& opt);
+  /// ref_depth_sigma (CV_32F camera-z sigma [m], empty: none) normalises each
+  /// residual by its variance (PhotometricAlignmentOptions::image_sigma).
+  void set_reference_depth(const cv::Mat& ref_depth, const cv::Mat& ref_depth_sigma = cv::Mat());
+  PhotometricAlignmentResult align_to(const cv::Mat& cur_gray, const SE3& T_cur_ref_initial);
+  /// Points of the finest level aligned (after set_reference_depth).
+  int reference_points() const;
+
   struct Level {
-    cv::Mat ref, cur, gx, gy, rgx, rgy, depth;  // CV_32F
+    cv::Mat ref, cur, gx, gy, rgx, rgy, depth, sigma;  // CV_32F
     cv::Mat cur_ig;  // CV_32FC4: cur, gx, gy, 0 (one bilinear lookup for the three)
     double fx = 0, fy = 0, cx = 0, cy = 0;
   };
   struct RefPoint {
     Eigen::Vector3d P;  // reference camera frame
     double intensity;
+    double sigma_z;     // of P.z() [m], 0 = exact
   };
 
  private:
+  PhotometricAlignmentOptions opt_;
   std::vector<Level> levels_;
-  std::vector<int> candidates_;  // per level: reference pixels usable as points
-  std::vector<RefPoint> pts_;
+  int used_ = 0, finest_ = 0;    // levels built; the finest aligned
+  std::vector<int> candidates_;  // reference pixels usable as points (one level at a time)
+  std::vector<std::vector<RefPoint>> level_points_;
   Eigen::Matrix<double, Eigen::Dynamic, 8> Jw_;  // weighted Jacobian rows of one evaluation
   Eigen::VectorXd rw_;
 };

@@ -3,6 +3,9 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "popslam/backend/plane_noise.h"
@@ -49,15 +52,60 @@ std::vector<double> MotionTracker::feature_depths(const Keyframe& kd, const Grap
   return d;
 }
 
+OdometryEstimate MotionTracker::direct_estimate(const FrameTrack& t) const {
+  const DirectSlamOptions& d = opt_.odometry.direct;
+  OdometryEstimate e;
+  e.T_prev_cur = t.T_cur_key.inverse();
+  // The alignment's information is of xi in T_cur_key = exp(xi) T^; the
+  // factor's residual Log(Z^-1 T_a^-1 T_b) with Z^-1 = T_cur_key is
+  // Log(exp(xi) ...), xi to first order: the same information.
+  Matrix6d info = d.information_scale * t.information;
+  // Floors: per axis at most 1 / min_sigma^2 (the eigenvalues clamped).
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (info + info.transpose()));
+  if (es.info() != Eigen::Success || !info.allFinite()) return e;
+  const double it = 1 / (d.min_sigma_translation * d.min_sigma_translation);
+  const double ir = 1 / std::pow(d.min_sigma_rotation_deg * kDeg, 2);
+  // Translation rows first in both (rho, omega); a mixed eigenvector is
+  // clamped by the bound of its larger part.
+  Eigen::Matrix<double, 6, 1> ev = es.eigenvalues();
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Matrix<double, 6, 1> v = es.eigenvectors().col(i);
+    const double cap = v.head<3>().squaredNorm() >= 0.5 ? it : ir;
+    ev(i) = std::clamp(ev(i), 1e-6, cap);
+  }
+  const Matrix6d clamped = es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+  Eigen::LLT<Matrix6d> llt(clamped);
+  if (llt.info() != Eigen::Success) return e;
+  e.sqrt_info = llt.matrixU();
+  e.ok = e.T_prev_cur.all_finite() && e.sqrt_info.allFinite();
+  e.inliers = static_cast<int>(t.inlier_fraction * 100);
+  return e;
+}
+
 TrackedMotion MotionTracker::track(int k, const cv::Mat& gray, const FrameInput& f, const KeyframeStore& kfs,
-                                   const GraphBuilder& g) {
+                                   const GraphBuilder& g, const FrameTrack* direct) {
   const auto t0 = std::chrono::steady_clock::now();
   TrackedMotion m;
   const FeatureOdometryOptions& fo = opt_.odometry.features;
-  if (opt_.odometry.source == OdometrySource::kFeatures && !gray.empty()) {
+  if (direct && direct->ok && k > 0) {
+    OdometryEstimate e = direct_estimate(*direct);
+    if (e.ok) {
+      m.odometry = e;
+      m.source = "direct";
+    } else {
+      m.rejection = "direct information not positive";
+    }
+  } else if (direct && k > 0) {
+    m.rejection = "direct tracking lost: " + direct->reason;
+  }
+  const bool features = opt_.odometry.source == OdometrySource::kFeatures || opt_.odometry.source == OdometrySource::kHybrid;
+  if (features && !gray.empty()) {
     m.features = extract_features(gray, fo);
     if (opt_.odometry.object_tops && k > 0) odometry_tops_ = g.current_object_tops(kfs);
-    if (k > 0) {
+    // Hybrid: the features' odometry where the direct tracking is lost, and
+    // in place of a direct motion it contradicts (an alignment that settled
+    // in a wrong basin still looks converged).
+    if (k > 0 && (!m.odometry || opt_.odometry.source == OdometrySource::kHybrid)) {
       const Keyframe& prev = kfs.back();
       const SE3& T_world_prev = g.graph().pose(prev.pose);
       m.matches = match_features(prev.features, m.features, fo);
@@ -96,10 +144,23 @@ TrackedMotion MotionTracker::track(int k, const cv::Mat& gray, const FrameInput&
           spdlog::debug("kf {} odometry from {} keyframes back: {} matches, {} with depth, {}", k, j, e2.matches,
                         e2.with_depth, e2.ok ? std::to_string(e2.inliers) + " inliers" : e2.failure);
       }
-      if (e.ok) {
+      if (e.ok && m.odometry) {
+        const DirectSlamOptions& d = opt_.odometry.direct;
+        const SE3& a = m.odometry->T_prev_cur;
+        const double dt = (a.translation() - e.T_prev_cur.translation()).norm();
+        const double dr = rotation_angle_between(a.rotation(), e.T_prev_cur.rotation());
+        if (dr > d.hybrid_max_rotation_deg * kDeg ||
+            dt > d.hybrid_max_translation + d.hybrid_relative_translation * e.T_prev_cur.translation().norm()) {
+          spdlog::debug("kf {} direct motion overruled by the features ({} inliers): {:.3f} m, {:.2f} deg apart", k,
+                        e.inliers, dt, dr / kDeg);
+          m.odometry = e;
+          m.source = "features";
+          m.direct_overruled = true;
+        }
+      } else if (e.ok) {
         m.odometry = e;
         m.source = "features";
-      } else {
+      } else if (!m.odometry) {
         m.rejection = e.failure;
       }
     }

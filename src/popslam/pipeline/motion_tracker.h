@@ -13,6 +13,7 @@
 
 #include "popslam/geometry/camera.h"
 #include "popslam/mapping/object_top.h"
+#include "popslam/odometry/direct_odometry.h"
 #include "popslam/odometry/feature_odometry.h"
 #include "popslam/odometry/photometric_alignment.h"
 #include "popslam/pipeline/frame_input.h"
@@ -27,9 +28,10 @@ struct TrackedMotion {
   FeatureFrame features;            // this keyframe's (odometry.source = features)
   std::vector<cv::DMatch> matches;  // previous keyframe -> this one
   std::optional<OdometryEstimate> odometry;  // from the previous keyframe; none: the motion model
-  std::string source;               // features | file | photometric, when odometry is set
+  std::string source;               // features | file | photometric | direct, when odometry is set
   std::string rejection;            // why a feature odometry estimate was not used
   bool map_depth = false;           // the estimate rests on depth from the map (odometry.map_depth_fallback)
+  bool direct_overruled = false;    // hybrid: the features contradicted the direct motion and replaced it
   int inliers = 0;                  // of the feature odometry, also when rejected
   std::vector<MotionFactor> skip;   // from keyframes before the previous one (odometry.skip_keyframes)
   double ms = 0;
@@ -45,10 +47,16 @@ class MotionTracker {
  public:
   MotionTracker(const Camera& cam, const SlamOptions& opt) : cam_(cam), opt_(opt) {}
 
-  /// The feature or file odometry of keyframe k (k > 0: from the previous
-  /// keyframes); the objects' tops for the feature depths are taken first.
+  /// The feature, file or direct odometry of keyframe k (k > 0: from the
+  /// previous keyframes); the objects' tops for the feature depths are taken
+  /// first. direct: the direct tracking of this frame against the previous
+  /// keyframe (odometry.source = direct | hybrid; hybrid: the features where
+  /// it failed).
   TrackedMotion track(int k, const cv::Mat& gray, const FrameInput& f, const KeyframeStore& kfs,
-                      const GraphBuilder& g);
+                      const GraphBuilder& g, const FrameTrack* direct = nullptr);
+  /// The odometry factor's motion and square-root information from a direct
+  /// tracking (odometry.direct: the alignment's information scaled, sigmas floored).
+  OdometryEstimate direct_estimate(const FrameTrack& t) const;
   /// Constant velocity on the optimised poses: T_k = T_{k-1} (T_{k-2}^-1 T_{k-1}),
   /// damped, roll and pitch kept at T_{k-1}'s unless motion.attitude_velocity
   /// (k = 1: T_0).

@@ -25,7 +25,7 @@ namespace popslam {
 namespace fs = std::filesystem;
 
 void KeyframeOptions::check() const {
-  if (every < 1) throw Error("keyframes options: every must be >= 1");
+  if (every < 0) throw Error("keyframes options: every must be >= 0 (0 = automatic)");
 }
 
 void RunOptions::check() const {
@@ -116,12 +116,15 @@ RunSummary run_sequence(const RunConfig& cfg) {
     spdlog::info("start.from = gt: skipped {} frames without a ground-truth pose; starting at frame {} ({}, t = {:.6f})",
                  summary.skipped_without_gt, start, seq.frames[start].stem(), seq.frames[start].timestamp);
   require_image_size(seq, start, cv::Size(cam.width(), cam.height()));
-  for (std::size_t i = start; i < seq.frames.size(); i += static_cast<std::size_t>(run.keyframes.every))
-    kf_frames.push_back(i);
+  // Every frame where it is tracked (the SLAM picks the keyframes), else the stride.
+  const bool every_frame = tracks_every_frame(opt.odometry.source);
+  const std::size_t step = every_frame ? 1 : static_cast<std::size_t>(run.keyframes.stride());
+  for (std::size_t i = start; i < seq.frames.size(); i += step) kf_frames.push_back(i);
   // Progress in input frames (those between keyframes count as passed).
   Progress progress("slam", seq.frames.size() - start, cfg.progress, "frames/s");
   FrameReader reader(seq);
   std::vector<std::size_t> processed;  // kf_frames that decoded
+  std::vector<std::size_t> keyframe_frames;  // of which keyframes
   bool was_lost = false;
   const Clock::time_point t_loop = Clock::now();
   for (std::size_t fi : kf_frames) {
@@ -144,12 +147,16 @@ RunSummary run_sequence(const RunConfig& cfg) {
     if (cfg.masks.empty() && !sf.mask_path.empty() && opt.segment.backend == SegmentBackend::kMasks) in.ground_mask = load_mask(sf.mask_path);
     if (sf.T_world_cam_gt) in.T_world_cam_gt = T_floor_world * *sf.T_world_cam_gt;
     if (const auto j = odom.empty() ? std::nullopt : nearest_stamp(odom_stamps, sf.timestamp)) in.T_odom_cam = odom[*j].T_world_cam;
-    const KeyframeResult r = slam.process(in);
-    // Lost tracking: a run of keyframes whose odometry failed (the motion model's pose).
-    const bool lost = !processed.empty() && !r.odometry_ok && opt.odometry.source != OdometrySource::kConstantVelocity;
+    const bool force = every_frame && run.keyframes.every > 0 && (fi - start) % static_cast<std::size_t>(run.keyframes.every) == 0;
+    const FrameResult r = slam.add_frame(in, force);
+    // Lost tracking: a run of keyframes whose odometry failed (the motion
+    // model's pose), or of frames the direct tracking lost.
+    const bool lost = !processed.empty() && ((r.keyframe && !r.kf->odometry_ok) || r.keyframe_reason == "lost") &&
+                      opt.odometry.source != OdometrySource::kConstantVelocity;
     summary.lost_tracking += lost && !was_lost;
-    summary.lost_keyframes += lost;
-    was_lost = lost;
+    summary.lost_keyframes += lost && r.keyframe;
+    if (r.keyframe || lost) was_lost = lost;
+    if (r.keyframe) keyframe_frames.push_back(fi);
     processed.push_back(fi);
   }
   progress.step(seq.frames.size() - start - progress.done());
@@ -161,11 +168,17 @@ RunSummary run_sequence(const RunConfig& cfg) {
   out.stats.frames = static_cast<int>(seq.frames.size());
 
   const fs::path od(cfg.out);
-  write_trajectory((od / "trajectory.txt").string(), out.trajectory);
-  Trajectory gt;
-  for (std::size_t fi : processed)
-    if (seq.frames[fi].T_world_cam_gt) gt.push_back({seq.frames[fi].timestamp, T_floor_world * *seq.frames[fi].T_world_cam_gt});
+  write_trajectory((od / "trajectory.txt").string(), every_frame ? out.frames : out.trajectory);
+  write_trajectory((od / "keyframes.txt").string(), out.trajectory);
+  const auto gt_of = [&](const std::vector<std::size_t>& frames) {
+    Trajectory t;
+    for (std::size_t fi : frames)
+      if (seq.frames[fi].T_world_cam_gt) t.push_back({seq.frames[fi].timestamp, T_floor_world * *seq.frames[fi].T_world_cam_gt});
+    return t;
+  };
+  const Trajectory gt = gt_of(keyframe_frames);
   if (!gt.empty()) write_trajectory((od / "groundtruth_keyframes.txt").string(), gt);
+  if (every_frame && !gt.empty()) write_trajectory((od / "groundtruth_frames.txt").string(), gt_of(processed));
   write_planes_json((od / "planes.json").string(), out.landmarks);
   // The GT is drawn only where it shares the estimate's frame.
   const std::string topdown = (od / "topdown.png").string();
@@ -192,16 +205,18 @@ RunSummary run_sequence(const RunConfig& cfg) {
   summary.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   // The closing summary; time per frame over the input frames from the start.
   const double frames_run = static_cast<double>(seq.frames.size() - start);
-  spdlog::info("{} frames ({} from frame {}), {} keyframes, {} planes, {} loop closures, {} lost-tracking episodes "
+  const std::string tracked =
+      every_frame ? fmt::format(" ({} frames between them tracked by the direct odometry)", out.stats.frames_tracked) : "";
+  spdlog::info("{} frames ({} from frame {}), {} keyframes{}, {} planes, {} loop closures, {} lost-tracking episodes "
                "({} keyframes on the motion model), {} under-constrained keyframes, {} with pop-up warnings (-v lists "
                "them) -> {}",
-               summary.frames, seq.frames.size() - start, start, summary.keyframes, summary.planes, summary.loops,
+               summary.frames, seq.frames.size() - start, start, summary.keyframes, tracked, summary.planes, summary.loops,
                summary.lost_tracking, summary.lost_keyframes, out.stats.keyframes_under_constrained,
                out.stats.keyframes_popup_warnings, cfg.out);
   spdlog::info("time: {:.1f} ms per frame ({:.1f} frames/s), {:.1f} ms per keyframe; {:.2f} s in all: {:.2f} s the "
                "frames, {:.2f} s the final optimisation, {:.2f} s reading and writing",
                1e3 * summary.seconds / frames_run, frames_run / summary.seconds,
-               1e3 * loop_s / static_cast<double>(processed.size()), summary.seconds, loop_s, finish_s,
+               1e3 * loop_s / static_cast<double>(keyframe_frames.size()), summary.seconds, loop_s, finish_s,
                summary.seconds - loop_s - finish_s);
   return summary;
 }

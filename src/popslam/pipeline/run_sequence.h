@@ -11,13 +11,15 @@ namespace popslam {
 
 /// How keyframes are chosen from the input frames.
 struct KeyframeOptions {
-  int every = 10;
+  int every = 0;
 
   template <class V>
   void visit(V& v) {
-    v("every", every, "process every N-th input frame as a keyframe (paper: 10 at 30 Hz)");
+    v("every", every, "0 = automatic: odometry.source = direct | hybrid tracks every frame and makes keyframes by motion (odometry.direct.tracking.keyframe_*), the other sources take every 10th input frame (the paper at 30 Hz); N > 0: every N-th frame is a keyframe (direct | hybrid: at the latest; lost tracking makes one too)");
   }
   void check() const;
+  /// The stride of the sources that do not track every frame.
+  int stride() const { return every > 0 ? every : 10; }
 };
 
 /// The run configuration: one YAML file (`popslam run --config FILE`) with the
@@ -63,15 +65,19 @@ struct RunSummary {
   int skipped_without_gt = 0;  // start.from = gt: frames from cfg.first_frame before the first with a GT pose
   int undecodable = 0;         // frames to process that did not decode (videos), skipped
   int loops = 0;               // loop closures
-  int lost_tracking = 0;       // episodes: runs of keyframes whose odometry failed (their pose: the motion model)
+  int lost_tracking = 0;       // episodes: runs of keyframes whose odometry failed (their pose: the motion model),
+                               // or of frames the direct tracking lost
   int lost_keyframes = 0;      // the keyframes in them
   double seconds = 0;          // wall time of the whole run
 };
 
-/// Runs the SLAM and writes OUT/{trajectory.txt, planes.json, cloud.ply,
-/// depth/, labels/, stats.json} and, when the sequence has ground truth,
-/// OUT/groundtruth_keyframes.txt: the keyframes' GT poses in the SLAM's world
-/// frame when start.from = gt (floor-aligned for ICL), else as stated.
+/// Runs the SLAM and writes OUT/{trajectory.txt, keyframes.txt, planes.json,
+/// cloud.ply, depth/, labels/, stats.json} and, when the sequence has ground
+/// truth, OUT/groundtruth_keyframes.txt (and groundtruth_frames.txt where
+/// every frame is tracked): the GT poses in the SLAM's world frame when
+/// start.from = gt (floor-aligned for ICL), else as stated. trajectory.txt
+/// has every frame where odometry.source = direct | hybrid (each relative to
+/// its keyframe, so it moves with it in the optimisation), else the keyframes.
 RunSummary run_sequence(const RunConfig& cfg);
 
 /// The documented default configuration (every stage's options).

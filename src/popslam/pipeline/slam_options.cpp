@@ -62,6 +62,14 @@ void PhotometricFallbackOptions::check() const {
   alignment.check();
 }
 
+void DirectSlamOptions::check() const {
+  tracking.check();
+  if (!positive(information_scale) || !positive(min_sigma_translation) || !positive(min_sigma_rotation_deg))
+    throw Error("odometry.direct options: information_scale and the minimum sigmas must be > 0");
+  if (!positive(hybrid_max_rotation_deg) || !positive(hybrid_max_translation) || !(hybrid_relative_translation >= 0))
+    throw Error("odometry.direct options: the hybrid bounds must be > 0 (hybrid_relative_translation >= 0)");
+}
+
 void OdometryOptions::check() const {
   if (skip_keyframes < 0 || skip_keyframes > 5) throw Error("odometry options: skip_keyframes must be in [0, 5]");
   if (backward_rotation_min_inliers < 0)
@@ -69,6 +77,7 @@ void OdometryOptions::check() const {
   file.check();
   photometric.check();
   features.check();
+  direct.check();
 }
 
 void ManhattanOptions::check() const {

@@ -14,6 +14,7 @@
 #include "popslam/lines/edge_selection.h"
 #include "popslam/lines/line_detector.h"
 #include "popslam/mapping/plane_association.h"
+#include "popslam/odometry/direct_odometry.h"
 #include "popslam/odometry/feature_odometry.h"
 #include "popslam/odometry/photometric_alignment.h"
 #include "popslam/popup/popup_options.h"
@@ -29,12 +30,16 @@ constexpr std::array<EnumName<StartMode>, 2> enum_names(StartMode) {
 }
 
 /// Where the keyframe-to-keyframe motion comes from.
-enum class OdometrySource { kFeatures, kConstantVelocity, kFile };
-constexpr std::array<EnumName<OdometrySource>, 3> enum_names(OdometrySource) {
+enum class OdometrySource { kFeatures, kConstantVelocity, kFile, kDirect, kHybrid };
+constexpr std::array<EnumName<OdometrySource>, 5> enum_names(OdometrySource) {
   return {{{"features", OdometrySource::kFeatures},
            {"constant_velocity", OdometrySource::kConstantVelocity},
-           {"file", OdometrySource::kFile}}};
+           {"file", OdometrySource::kFile},
+           {"direct", OdometrySource::kDirect},
+           {"hybrid", OdometrySource::kHybrid}}};
 }
+/// Sources that track every frame (SlamSystem::add_frame) and choose keyframes by motion.
+constexpr bool tracks_every_frame(OdometrySource s) { return s == OdometrySource::kDirect || s == OdometrySource::kHybrid; }
 
 /// Which planes give a keyframe's features their depth.
 enum class OdometryDepth { kKeyframe, kLandmarks };
@@ -129,6 +134,29 @@ struct PhotometricFallbackOptions {
   void check() const;
 };
 
+/// Direct odometry in the SLAM (odometry.source = direct | hybrid).
+struct DirectSlamOptions {
+  DirectOdometryOptions tracking;
+  double information_scale = 0.02;
+  double min_sigma_translation = 0.002;
+  double min_sigma_rotation_deg = 0.05;
+  double hybrid_max_rotation_deg = 2.0;
+  double hybrid_max_translation = 0.05;
+  double hybrid_relative_translation = 0.25;
+
+  template <class V>
+  void visit(V& v) {
+    v("tracking", tracking, "the frame-to-keyframe tracking, keyframe depth and keyframe choice (odometry/direct_odometry.h)");
+    v("information_scale", information_scale, "the odometry factor's information is the alignment's (its Gauss-Newton Hessian over the residual variance) times this: neighbouring pixels' residuals are correlated (interpolation, blur) and the alignment's model is not exact, so the Hessian is far too confident");
+    v("min_sigma_translation", min_sigma_translation, "the factor's translation std per axis is at least this [m]");
+    v("min_sigma_rotation_deg", min_sigma_rotation_deg, "the factor's rotation std per axis is at least this [deg]");
+    v("hybrid_max_rotation_deg", hybrid_max_rotation_deg, "source = hybrid: a feature odometry whose rotation is farther than this from the direct motion replaces it, and the direct tracking restarts from the keyframe's pop-up [deg]");
+    v("hybrid_max_translation", hybrid_max_translation, "source = hybrid: the same for translations farther apart than this [m] ...");
+    v("hybrid_relative_translation", hybrid_relative_translation, "... plus this fraction of the feature odometry's translation");
+  }
+  void check() const;
+};
+
 /// The motion tracker: keyframe-to-keyframe odometry (pipeline/motion_tracker.h).
 struct OdometryOptions {
   OdometrySource source = OdometrySource::kFeatures;
@@ -141,10 +169,11 @@ struct OdometryOptions {
   FileOdometryOptions file;
   PhotometricFallbackOptions photometric;
   FeatureOdometryOptions features;
+  DirectSlamOptions direct;
 
   template <class V>
   void visit(V& v) {
-    v("source", source, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, odometry/; falls back to the motion model), constant_velocity (the paper's Pop-up Plane SLAM) or file (relative motions of a metric external odometry, `popslam run --odometry FILE`; the motion model where it has no pose)");
+    v("source", source, "keyframe-to-keyframe motion: features (ORB + PnP on the previous keyframe's pop-up depth, odometry/; falls back to the motion model), constant_velocity (the paper's Pop-up Plane SLAM), file (relative motions of a metric external odometry, `popslam run --odometry FILE`; the motion model where it has no pose), direct (every frame tracked by semi-dense direct odometry on the keyframe's pop-up-enhanced depth, keyframes chosen by motion: the paper's LSD Pop-up SLAM) or hybrid (direct, and the feature odometry where the direct tracking is lost)");
     v("depth", depth, "source = features: the previous keyframe's features get depth from its own re-popped planes (keyframe) or from the landmarks those planes were associated with (landmarks)");
     v("map_depth_fallback", map_depth_fallback, "where too few matches have depth on the previous keyframe's own pop-up planes (fewer than features.min_inliers), its other features get depth from the map's landmarks at its pose and the odometry is tried again");
     v("skip_keyframes", skip_keyframes, "also the feature odometry from this many keyframes before the previous one, each a further factor where it succeeds and its rotation agrees with the prediction within manhattan.rotation_agree_deg (0 = off)");
@@ -153,7 +182,8 @@ struct OdometryOptions {
     v("backward_rotation_drops_vp", backward_rotation_drops_vp, "where such a rotation factor is added and the previous keyframe's own vanishing-point rotation prior is farther than manhattan.rotation_agree_deg from the backward PnP's rotation, that prior is taken out of the graph (it held the wrong attitude)");
     v("file", file, "source = file: the external odometry's noise");
     v("photometric", photometric, "source = features: direct alignment where the features fail");
-    v("features", features, "feature odometry (source = features)");
+    v("features", features, "feature odometry (source = features | hybrid)");
+    v("direct", direct, "direct odometry (source = direct | hybrid)");
   }
   void check() const;
 };

@@ -15,7 +15,8 @@ TimingSummary summarize(std::vector<double> values_ms);
 
 struct SlamStats {
   /// Milliseconds per keyframe of each stage: "odometry", "segmentation", "lines_edges",
-  /// "popup", "association", "optimisation", "total".
+  /// "popup", "association", "optimisation", "total"; with direct odometry
+  /// also per frame "tracking" and per keyframe "keyframe_depth".
   std::map<std::string, std::vector<double>> stage_ms;
   int frames = 0;      // input frames read
   int keyframes = 0;   // frames processed
@@ -25,6 +26,12 @@ struct SlamStats {
   int keyframes_popup_warnings = 0;    // the pop-up skipped edges or walls (PopupModel::warnings; -v logs them)
   int keyframes_feature_odometry = 0;  // motion from feature odometry (others: motion model)
   int keyframes_file_odometry = 0;     // motion from the external odometry file
+  int keyframes_direct_odometry = 0;     // motion from the direct tracking (odometry.source = direct | hybrid)
+  int frames_tracked = 0;                // frames the direct tracking aligned to their keyframe
+  int keyframes_direct_overruled = 0;    // hybrid: direct motions the feature odometry contradicted and replaced
+  /// Why keyframes were made (odometry.source = direct | hybrid): first,
+  /// distance, rotation, overlap, lost (tracking failed), every (forced).
+  std::map<std::string, int> keyframe_reasons;
   int keyframes_photometric_odometry = 0;  // of keyframes_feature_odometry: from the direct alignment fallback
   int keyframes_map_depth_odometry = 0;    // of keyframes_feature_odometry: after depth from the map (odometry.map_depth_fallback)
   int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (odometry.backward_rotation_min_inliers)

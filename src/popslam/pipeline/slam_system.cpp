@@ -12,6 +12,7 @@
 #include "popslam/core/timing.h"
 #include "popslam/geometry/so3.h"
 #include "popslam/mapping/object_top.h"
+#include "popslam/odometry/direct_odometry.h"
 #include "popslam/odometry/feature_matching.h"
 #include "popslam/pipeline/front_end.h"
 #include "popslam/pipeline/keyframe_store.h"
@@ -58,6 +59,18 @@ struct SlamSystem::Impl {
   KeyframeStore kfs;
   SlamStats stats;
   bool finished = false;
+  // Direct odometry (odometry.source = direct | hybrid): the tracker, the
+  // tracking of the frame being made a keyframe, the last keyframe's pop-up
+  // depth, and every frame's keyframe and motion from it.
+  std::optional<DirectOdometry> direct;
+  std::optional<FrameTrack> pending;
+  cv::Mat popup_depth, popup_sigma;
+  struct FramePose {
+    double stamp;
+    std::size_t keyframe;
+    SE3 T_key_cur;
+  };
+  std::vector<FramePose> frame_poses;
 
   Impl(const Camera& c, SlamOptions o, OutputOptions out)
       : cam(c),
@@ -104,8 +117,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.ms_lines_edges = ms_since(t0);
 
   // 2. Motion: odometry from the previous keyframe(s), else the motion model.
-  TrackedMotion motion = m.tracker.track(k, img.gray, f, m.kfs, m.graph);
+  TrackedMotion motion = m.tracker.track(k, img.gray, f, m.kfs, m.graph, m.pending ? &*m.pending : nullptr);
   r.odometry_inliers = motion.inliers;
+  r.direct_overruled = motion.direct_overruled;
+  m.stats.keyframes_direct_overruled += motion.direct_overruled;
   r.odometry_ok = motion.odometry.has_value();
   r.ms_odometry = motion.ms;
   std::string init;
@@ -151,6 +166,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
 
   // 5. Pop-up at the predicted pose: ground mask, edges, plane model.
   FrontEndResult fe = m.front.pop_up(k, f, img, lines, T_pred);
+  if (tracks_every_frame(opt.odometry.source)) {  // the pop-up reuses its buffers
+    fe.model.depth.copyTo(m.popup_depth);
+    fe.model.depth_sigma.copyTo(m.popup_sigma);
+  }
   if (fe.warnings > 0) ++m.stats.keyframes_popup_warnings;
   r.ms_segmentation = fe.ms_segmentation;
   r.ms_lines_edges += fe.ms_edges;
@@ -267,7 +286,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.under_constrained = !pc.fully_constrained;
   if (!r.has_ground) ++m.stats.keyframes_without_ground;
   if (r.planes_measured == 0) ++m.stats.keyframes_without_planes;
-  if (r.odometry_ok)
+  if (r.odometry_ok && motion.source == "direct")
+    ++m.stats.keyframes_direct_odometry;
+  else if (r.odometry_ok)
     ++(opt.odometry.source == OdometrySource::kFile ? m.stats.keyframes_file_odometry
                                                      : m.stats.keyframes_feature_odometry);
   if (r.odometry_ok && motion.source == "features" && motion.map_depth) ++m.stats.keyframes_map_depth_odometry;
@@ -284,6 +305,68 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   st["total"].push_back(r.ms_total);
   ++m.stats.keyframes;
   return r;
+}
+
+FrameResult SlamSystem::add_frame(const FrameInput& f, bool force_keyframe) {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("SlamSystem::add_frame after finish()");
+  FrameResult fr;
+  if (!tracks_every_frame(m.opt.odometry.source)) {
+    fr.kf = process(f);
+    fr.keyframe = true;
+    fr.keyframe_reason = "every";
+    fr.T_world_cam = fr.kf->T_world_cam;
+    m.frame_poses.push_back({f.timestamp, m.kfs.size() - 1, SE3()});
+    return fr;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const cv::Mat gray = frame_images(f).gray;
+  if (!m.direct) m.direct.emplace(m.cam, m.opt.odometry.direct.tracking);
+  std::optional<SE3> T_new_old;  // the new keyframe's motion from the old one, when tracked
+  if (m.kfs.empty()) {
+    fr.keyframe_reason = "first";
+  } else {
+    FrameTrack ft = m.direct->track(gray);
+    fr.tracked = ft.ok;
+    fr.ms_tracking = ms_since(t0);
+    m.stats.stage_ms["tracking"].push_back(fr.ms_tracking);
+    if (ft.ok) ++m.stats.frames_tracked;
+    if (spdlog::should_log(spdlog::level::debug)) {
+      const Eigen::Vector3d t = ft.T_cur_key.inverse().translation();
+      spdlog::debug("frame {}: tracked {} ({}), {:.0f} % of the keyframe's points in view, inliers {:.2f}, rms {:.1f}, "
+                    "moved ({:.3f} {:.3f} {:.3f}) m over median depth {:.2f} m; stereo {} fused, {} reset, {} conflicts",
+                    f.stem, ft.ok ? "yes" : "no", ft.reason, 100 * ft.overlap, ft.inlier_fraction, ft.rms, t.x(), t.y(),
+                    t.z(), m.direct->median_depth(), ft.stereo.fused, ft.stereo.replaced, ft.stereo.conflicts);
+    }
+    if (ft.ok && !ft.keyframe_needed && !force_keyframe) {
+      const SE3 T_key_cur = ft.T_cur_key.inverse();
+      m.frame_poses.push_back({f.timestamp, m.kfs.size() - 1, T_key_cur});
+      fr.T_world_cam = m.graph.pose(m.kfs.back().pose) * T_key_cur;
+      return fr;
+    }
+    fr.keyframe_reason = !ft.ok ? "lost" : force_keyframe ? "every" : ft.reason;
+    if (!ft.ok) spdlog::debug("frame {}: direct tracking lost ({})", f.stem, ft.reason);
+    if (ft.ok) T_new_old = ft.T_cur_key;
+    m.pending = std::move(ft);
+  }
+  ++m.stats.keyframe_reasons[fr.keyframe_reason];
+  try {
+    fr.kf = process(f);
+  } catch (...) {
+    m.pending.reset();
+    throw;
+  }
+  m.pending.reset();
+  fr.keyframe = true;
+  fr.T_world_cam = fr.kf->T_world_cam;
+  // Its depth: the old keyframe's propagated where tracked (and not
+  // overruled by the features), and its pop-up fused in.
+  if (fr.kf->direct_overruled) T_new_old.reset();
+  const auto t1 = std::chrono::steady_clock::now();
+  m.direct->start_keyframe(gray, m.popup_depth, m.popup_sigma, T_new_old);
+  m.stats.stage_ms["keyframe_depth"].push_back(ms_since(t1));
+  m.frame_poses.push_back({f.timestamp, m.kfs.size() - 1, SE3()});
+  return fr;
 }
 
 namespace {
@@ -344,6 +427,8 @@ SlamOutput SlamSystem::finish() {
   m.graph.rebuild_extents(m.kfs);
 
   SlamOutput out;
+  for (const Impl::FramePose& fp : m.frame_poses)
+    out.frames.push_back({fp.stamp, m.graph.pose(m.kfs[fp.keyframe].pose) * fp.T_key_cur});
   for (const Keyframe& kf : m.kfs) {
     out.trajectory.push_back({kf.stamp, m.graph.pose(kf.pose)});
     out.stems.push_back(kf.stem);

@@ -32,6 +32,7 @@
 // optimisation that yields non-finite values is rolled back; nothing NaN
 // reaches the outputs. Deterministic: same input, same output.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,7 @@ struct KeyframeResult {
   int planes_new = 0;
   int planes_oblique = 0;   // walls dropped as seen nearly edge-on
   bool odometry_ok = false; // an odometry gave the motion (else the motion model)
+  bool direct_overruled = false;  // odometry.source = hybrid: the features replaced the direct motion
   int odometry_inliers = 0;
   bool has_ground = false;
   bool under_constrained = false;
@@ -67,8 +69,20 @@ struct KeyframeResult {
          ms_total = 0;
 };
 
+/// What happened to one input frame (add_frame, value out).
+struct FrameResult {
+  bool keyframe = false;
+  std::optional<KeyframeResult> kf;  // when the frame became a keyframe
+  bool tracked = false;              // the direct tracking aligned it to the keyframe
+  SE3 T_world_cam;                   // the current estimate
+  std::string keyframe_reason;       // first | distance | rotation | overlap | lost | every (forced)
+  double ms_tracking = 0;
+};
+
 struct SlamOutput {
   Trajectory trajectory;               // keyframes, final poses, input timestamps
+  Trajectory frames;                   // every frame given to add_frame (keyframes included), final poses:
+                                       // its keyframe's times its tracked motion from it
   std::vector<std::string> stems;      // rgb stem per keyframe
   std::vector<Landmark> landmarks;     // final map
   std::vector<CloudPoint> cloud;       // dense semantic model
@@ -87,6 +101,11 @@ class SlamSystem {
 
   /// Processes the next keyframe (synchronous, deterministic).
   KeyframeResult process(const FrameInput& frame);
+  /// The next input frame. With odometry.source = direct | hybrid it is
+  /// tracked against the current keyframe and becomes a keyframe (process)
+  /// when the motion asks for one, tracking is lost, or force_keyframe;
+  /// with the other sources every call is a keyframe.
+  FrameResult add_frame(const FrameInput& frame, bool force_keyframe = false);
   /// Final batch optimisation and map; the system is finished afterwards.
   SlamOutput finish();
 
