@@ -21,6 +21,7 @@ void add_common(CLI::App* cmd, EvalArgs& a, double& max_diff) {
   cmd->add_option("--gt", a.gt, "ground-truth trajectory file")->required();
   cmd->add_option("--est", a.est, "estimated trajectory file")->required();
   cmd->add_option("--max-diff", max_diff, "max |t_gt - t_est| to associate two poses [s] (TUM associate.py)")
+      ->check(above(0))
       ->capture_default_str();
   cmd->add_option("--format", a.format, "file format of both files: tum (t tx ty tz qx qy qz qw), kitti "
                                         "(3x4 row-major, pose i at t = i), euroc (ns, p xyz, q wxyz)")
@@ -56,10 +57,12 @@ void add_eval_commands(CLI::App& app) {
       "relative pose error (TUM evaluate_rpe.py --fixed_delta) after associating stamps (associate.py). On the "
       "associated poses k = 0..n-1 (estimate-time order), for each i, j = the k whose index (f: k, s: estimate "
       "stamp, m: distance travelled by the estimate) is closest to index_i + delta (ties: lower k); pairs with "
-      "j = n-1 are dropped (as evaluate_rpe.py). E = (P_j^-1 P_i)^-1 (Q_j^-1 Q_i) with P estimate, Q GT; prints "
+      "j = n-1 (as evaluate_rpe.py) or j <= i are dropped. E = (P_j^-1 P_i)^-1 (Q_j^-1 Q_i) with P estimate, Q GT; prints "
       "rmse mean median std min max of |t(E)| [m] and angle(E) [deg], and pairs");
   add_common(rpe, *a, a->rpe.max_diff);
-  rpe->add_option("--delta", a->rpe.delta, "pair spacing in --delta-unit (integer for f)")->required();
+  rpe->add_option("--delta", a->rpe.delta, "pair spacing in --delta-unit (integer for f)")
+      ->required()
+      ->check(above(0));
   rpe->add_option("--delta-unit", a->delta_unit, "f (frames) | s (seconds) | m (metres of the estimate)")
       ->required()
       ->check(CLI::IsMember({"f", "s", "m"}));

@@ -159,19 +159,26 @@ void add_popup_command(CLI::App& app) {
   cmd->add_option("--ceiling-height", a->ceiling_height,
                   "ceiling height above the floor [m]; 0 = from walls showing both contacts, else popup.ceiling_height "
                   "when popup.use_ceiling")
+      ->check(at_least(0))
       ->capture_default_str();
   auto* pose = cmd->add_option("--pose", a->pose,
                                "camera-to-world pose \"tx ty tz qx qy qz qw\" (TUM order) in a z-up world, floor z = 0");
   auto* vp = cmd->add_flag("--pose-from-vp", a->pose_from_vp,
                            "roll and pitch from Manhattan vanishing points, height from --height");
-  cmd->add_option("--height", a->height, "camera height above the floor [m]")->capture_default_str();
-  auto* roll = cmd->add_option("--roll", a->roll_deg, "roll [deg] (see convention above)")->capture_default_str();
-  auto* pitch = cmd->add_option("--pitch", a->pitch_deg, "pitch [deg], > 0 looks down")->capture_default_str();
+  cmd->add_option("--height", a->height, "camera height above the floor [m]")->check(above(0))->capture_default_str();
+  auto* roll = cmd->add_option("--roll", a->roll_deg, "roll [deg] (see convention above)")
+                   ->check(between(-180, 180))
+                   ->capture_default_str();
+  auto* pitch = cmd->add_option("--pitch", a->pitch_deg, "pitch [deg], > 0 looks down")
+                    ->check(between(-90, 90))
+                    ->capture_default_str();
   pose->excludes(vp)->excludes(roll)->excludes(pitch);
   vp->excludes(roll)->excludes(pitch);
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_option("--config", a->config, "YAML with optional blocks popup, lines, edges, ceiling_edges, vp, segment");
-  cmd->add_option("--cloud-step", a->cloud_step, "write every n-th pixel to cloud.ply")->capture_default_str();
+  cmd->add_option("--cloud-step", a->cloud_step, "write every n-th pixel to cloud.ply")
+      ->check(at_least(1))
+      ->capture_default_str();
   cmd->callback([a, cmd] { run_popup(*a, cmd); });
 
   auto e = std::make_shared<PopupEvalOptions>();
@@ -205,10 +212,13 @@ void add_popup_command(CLI::App& app) {
   ev->add_flag("!--gt-feet-band", e->trim_gt_feet,
               "keep the band of wall (its first 3 cm) at each foot in the GT floor masks (off by default: "
               "trim_floor_mask_at_feet)");
-  ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")->capture_default_str();
+  ev->add_option("--max-frames", e->max_frames, "evaluate only the first n frames (0 = all)")
+      ->check(at_least(0))
+      ->capture_default_str();
   ev->add_option("--overlays", e->overlay_dir, "write overlay_<stem>.png (and mask_<stem>.png) of every n-th frame here");
-  ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->capture_default_str();
-  ev->add_option("--synthetic-vp", *synth, "instead: VP rotation error on n synthetic Manhattan frames");
+  ev->add_option("--overlay-every", e->overlay_every, "n of --overlays")->check(at_least(1))->capture_default_str();
+  ev->add_option("--synthetic-vp", *synth, "instead: VP rotation error on n synthetic Manhattan frames")
+      ->check(at_least(0));
   ev->add_option("--config", *cfg, "YAML with optional blocks popup, lines, edges, ceiling_edges, vp, segment");
   ev->callback([=] {
     PopupCommandOptions o;

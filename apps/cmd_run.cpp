@@ -14,15 +14,19 @@ void add_run_command(CLI::App& app) {
   run->add_option("--dataset", cfg->dataset, "sequence folder (TUM, ICL-NUIM, EuRoC mav0 or image folder) or video file")->required();
   run->add_option("--format", *format, "auto | tum | icl | folder | euroc | video")->default_str("auto");
   run->add_option("--fps", cfg->fps, "frame rate: frame i at i / F s (image folders, videos; default: times from the file names or the video)")
-      ->check(CLI::Range(1e-3, 1e4));
+      ->check(between(1e-3, 1e4));
   run->add_option("--camera", cfg->camera, "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML")->required();
   run->add_option("--config", cfg->config, "run configuration YAML (see `popslam config --defaults`)");
   run->add_option("--masks", cfg->masks, "folder of <rgb stem>.png ground masks (255 = ground)");
   run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the ground-truth pose of the first frame that has one (metric; as the paper on TUM)");
   run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry.source = file)");
-  run->add_option("--keyframe-every", cfg->keyframe_every, "process every N-th frame (default: config keyframes.every, 10)");
-  run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0; with --init-from-gt at the first frame from here with a GT pose)");
-  run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)");
+  // Refused at parse time, so a value left at 0 in cfg means "not given".
+  run->add_option("--keyframe-every", cfg->keyframe_every, "every N-th frame is a keyframe (default: config keyframes.every, 0 = automatic: by motion where odometry.source = direct | hybrid tracks every frame, else every 10th)")
+      ->check(at_least(1));
+  run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0; with --init-from-gt at the first frame from here with a GT pose)")
+      ->check(at_least(0));
+  run->add_option("--camera-height", cfg->camera_height, "camera height for the vanishing-point start [m] (default: config, 1.0)")
+      ->check(above(0));
   run->add_flag("!--no-progress", cfg->progress, "no progress bar");
   run->add_option("--out", cfg->out, "output folder")->required();
   run->callback([cfg, format] {

@@ -61,8 +61,9 @@ void add_segment_command(CLI::App& app) {
   cmd->add_option("--config", a->config, "YAML with a 'segment' block (SegmentOptions)");
   cmd->add_flag("--no-prior", a->no_prior, "sequences: do not give the GT roll/pitch/height as hints");
   cmd->add_option("--level-height", a->data.level_height,
-                  "labelled folders: hint a level camera this high above the floor [m] (needs --camera; 0 = none)");
-  cmd->add_option("--max-frames", a->data.max_frames, "score at most this many frames (0 = all)");
+                  "labelled folders: hint a level camera this high above the floor [m] (needs --camera; 0 = none)")
+      ->check(at_least(0));
+  cmd->add_option("--max-frames", a->data.max_frames, "score at most this many frames (0 = all)")->check(at_least(0));
   cmd->add_flag("--json", a->json, "print one JSON object instead of text lines");
   cmd->add_option("--overlays", a->overlays,
                   "write overlay_<frame>.png here: prediction green, missed GT floor red, false floor blue");

@@ -69,6 +69,38 @@ TEST(YamlConfig, WrongTypeNamesLine) {
   }
 }
 
+// yaml-cpp keeps both entries and node[key] returns the first: a repeated key
+// (at the top or in a nested map) is an error at the second one's line.
+TEST(YamlConfig, DuplicateKeyNamesTheSecondLine) {
+  try {
+    read("count: 7\nflag: true\ncount: 8\n");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.file(), "cfg.yaml");
+    EXPECT_NE(std::string(e.what()).find("duplicate key 'count' (first at line 1)"), std::string::npos) << e.what();
+  }
+  try {
+    read("inner:\n  ratio: 0.1\n  ratio: 0.2\n");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_NE(std::string(e.what()).find("'ratio'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read("count: 7\ninner:\n  ratio: 0.1\n").count, 7);  // same key name at two levels is fine
+}
+
+TEST(YamlConfig, DirectoryIsNotAConfigFile) {
+  const std::string dir = ::testing::TempDir();
+  Outer o;
+  try {
+    load_options(dir, o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": is a directory, not a file");
+  }
+}
+
 TEST(YamlConfig, WriterOutputReadsBackToDefaults) {
   Outer o;
   o.count = 11;

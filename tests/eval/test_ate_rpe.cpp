@@ -324,6 +324,44 @@ TEST(Ate, ErrorsAreThrownNotNan) {
   EXPECT_THROW(parse_enum<AlignMode>("affine", "align"), Error);
 }
 
+// A GT whose poses all coincide: sim3 could shrink any estimate onto it
+// (scale ~1e-28, rmse ~1e-15) and call that perfect. It is refused, naming
+// the GT file; se3 keeps scoring (the estimate's spread about its centroid).
+TEST(Ate, Sim3RefusesAGroundTruthThatDoesNotSpread) {
+  const Trajectory est = wavy_trajectory(30, 9);
+  Trajectory still = est;
+  for (auto& p : still) p.T_world_cam.translation() = Eigen::Vector3d(1.5, -2.0, 0.7);
+  AteOptions opt;
+  opt.align = AlignMode::kSim3;
+  EXPECT_THROW(compute_ate(still, est, opt), DegenerateGroundTruth);
+  // Spread at rounding level of large coordinates is no spread either.
+  Trajectory far = still;
+  for (std::size_t k = 0; k < far.size(); ++k)
+    far[k].T_world_cam.translation() = Eigen::Vector3d(1e8, 1e8, 1e8) + Eigen::Vector3d::Constant(1e-8 * (k % 2));
+  EXPECT_THROW(compute_ate(far, est, opt), DegenerateGroundTruth);
+  // A GT that moves 1 mm is fine.
+  Trajectory small = still;
+  for (std::size_t k = 0; k < small.size(); ++k) small[k].T_world_cam.translation().x() += 1e-3 * k / small.size();
+  EXPECT_NO_THROW(compute_ate(small, est, opt));
+  opt.align = AlignMode::kSe3;
+  EXPECT_GT(compute_ate(still, est, opt).stats.rmse, 0.01);
+
+  const std::string dir = ::testing::TempDir();
+  const std::string gt_file = dir + "popslam_ate_still_gt.txt", est_file = dir + "popslam_ate_still_est.txt";
+  write_trajectory(gt_file, still);
+  write_trajectory(est_file, est);
+  opt.align = AlignMode::kSim3;
+  try {
+    evaluate_ate_files(gt_file, est_file, TrajectoryFormat::kTum, opt);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), gt_file);
+    EXPECT_NE(std::string(e.what()).find("ground-truth positions do not spread"), std::string::npos) << e.what();
+  }
+  std::remove(gt_file.c_str());
+  std::remove(est_file.c_str());
+}
+
 // ------------------------------------------------------------------ RPE
 Eigen::Matrix4d mat(const SE3& T) { return T.matrix(); }
 
@@ -478,6 +516,33 @@ TEST(Rpe, BadOptionsAndShortTrajectoriesThrow) {
   opt.delta = 8;
   EXPECT_EQ(compute_rpe(gt, est, opt).pairs.size(), 1u);
   EXPECT_THROW(parse_enum<DeltaUnit>("deg", "delta_unit"), Error);
+}
+
+// An estimate that never moves has no pose 1 m ahead of any other: an error,
+// not every pose paired with pose 0. One that stops half way pairs only
+// forwards (j > i).
+TEST(Rpe, MetresOnAStillEstimateThrowsAndPairsGoForwards) {
+  auto [gt, est] = drift_pair(20, Eigen::Matrix4d::Identity());
+  Trajectory still = est;
+  for (auto& p : still) p.T_world_cam = est.front().T_world_cam;
+  RpeOptions opt;
+  opt.delta_unit = DeltaUnit::kMetres;
+  opt.delta = 0.5;
+  try {
+    compute_rpe(gt, still, opt);
+    ADD_FAILURE() << "expected Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the estimate travels 0 m"), std::string::npos) << e.what();
+  }
+  Trajectory stops = est;
+  for (std::size_t k = 10; k < stops.size(); ++k) stops[k].T_world_cam = est[9].T_world_cam;
+  const RpeResult r = compute_rpe(gt, stops, opt);
+  ASSERT_FALSE(r.pairs.empty());
+  EXPECT_EQ(r.pairs.size(), 9u);  // i = 0..8; from pose 9 on nothing lies ahead
+  for (const RpePair& p : r.pairs) {
+    EXPECT_GT(p.j, p.i);
+    EXPECT_LE(p.j, 9u);
+  }
 }
 
 }  // namespace

@@ -78,4 +78,13 @@ TEST(Calibration, BadFiles) {
 
   msg = input_error_of([] { load_camera("tum-fr4"); });
   EXPECT_NE(msg.find("tum-fr4"), std::string::npos) << msg;
+
+  // A repeated key would silently keep its first value.
+  d.write("dup.yaml", "fx: 500\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\nfx: 600\n");
+  msg = input_error_of([&] { load_camera(d.file("dup.yaml")); });
+  EXPECT_NE(msg.find("dup.yaml:7: duplicate key 'fx' (first at line 1)"), std::string::npos) << msg;
+
+  // A folder: a message naming it, not a stream error.
+  msg = input_error_of([&] { load_camera(d.str()); });
+  EXPECT_EQ(msg, d.str() + ": is a directory, not a file");
 }

@@ -36,7 +36,9 @@ struct HasVisit<T, std::void_t<decltype(std::declval<T&>().visit(std::declval<in
 /// naming the file and line.
 class YamlReader {
  public:
-  YamlReader(const YAML::Node& node, std::string file) : node_(node), file_(std::move(file)) {}
+  YamlReader(const YAML::Node& node, std::string file) : node_(node), file_(std::move(file)) {
+    check_unique_keys(node_, file_);
+  }
 
   template <class T>
   void operator()(const char* key, T& field, const char* /*doc*/) {
@@ -89,6 +91,10 @@ class YamlReader {
 
   static int line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
+  /// yaml-cpp keeps both entries of a repeated key and node[key] finds the
+  /// first: a repeated key of a map is an InputError at its second line.
+  static void check_unique_keys(const YAML::Node& map, const std::string& file);
+
  private:
   YAML::Node node_;
   std::string file_;
@@ -124,10 +130,15 @@ class YamlWriter {
   int indent_;
 };
 
+/// Throws InputError(path, 0, "is a directory, not a file") for a directory
+/// (reading one fails with a stream error that names no file).
+void require_not_directory(const std::string& path);
+
 /// Loads a YAML file (or nothing when path is empty) into opt.
 template <class Opt>
 void load_options(const std::string& path, Opt& opt) {
   if (path.empty()) return;
+  require_not_directory(path);
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

@@ -3,6 +3,8 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "popslam/core/error.h"
 
@@ -31,6 +33,16 @@ PointAlignment align_points(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd&
     const double var_e = de.squaredNorm() / static_cast<double>(n);
     // Relative to the GT spread so that the test is unit-free.
     const double var_g = dg.squaredNorm() / static_cast<double>(n);
+    // s -> 0 maps any estimate onto the GT centroid with an rmse equal to the
+    // GT's RMS spread, so a GT that does not spread beyond 1 um (or beyond the
+    // rounding of its coordinates) makes every estimate score perfectly.
+    const double noise = 1e-6 + 1e-12 * gt.cwiseAbs().maxCoeff();
+    if (!(std::sqrt(var_g) > noise)) {
+      std::ostringstream os;
+      os << "sim3 alignment: the ground-truth positions do not spread (RMS " << std::sqrt(var_g)
+         << " m about their mean), scale is undetermined";
+      throw DegenerateGroundTruth(os.str());
+    }
     if (!(var_e > 1e-20 * std::max(1.0, var_g)))
       throw Error("sim3 alignment: estimated positions do not spread, scale is undetermined");
     a.s = svd.singularValues().dot(S) / var_e;

@@ -13,6 +13,7 @@
 #include <array>
 
 #include "popslam/core/enum_names.h"
+#include "popslam/core/error.h"
 
 namespace popslam {
 
@@ -29,8 +30,15 @@ struct PointAlignment {
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return s * (R * p) + t; }
 };
 
+/// The GT points do not spread (kSim3): the fault is the ground truth's.
+class DegenerateGroundTruth : public Error {
+ public:
+  using Error::Error;
+};
+
 /// est and gt are 3xN with the same N. kSe3/kSim3 need N >= 3, and kSim3 needs
-/// the estimate points to spread (non-zero variance); otherwise throws
+/// the estimate points to spread (non-zero variance) and the GT points to
+/// spread beyond 1e-6 m RMS (DegenerateGroundTruth); otherwise throws
 /// popslam::Error (the rotation or scale would be undetermined).
 PointAlignment align_points(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& gt, AlignMode mode);
 

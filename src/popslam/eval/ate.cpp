@@ -37,8 +37,13 @@ AteResult compute_ate(const Trajectory& gt, const Trajectory& est, const AteOpti
 AteResult evaluate_ate_files(const std::string& gt_path, const std::string& est_path, TrajectoryFormat fmt,
                              const AteOptions& opt) {
   opt.check();
-  return evaluate_trajectory_files(gt_path, est_path, fmt,
-                                   [&](const Trajectory& gt, const Trajectory& est) { return compute_ate(gt, est, opt); });
+  return evaluate_trajectory_files(gt_path, est_path, fmt, [&](const Trajectory& gt, const Trajectory& est) {
+    try {
+      return compute_ate(gt, est, opt);
+    } catch (const DegenerateGroundTruth& e) {
+      throw InputError(gt_path, 0, std::string(e.what()) + " (estimate: " + est_path + ")");
+    }
+  });
 }
 
 std::string ate_report(const AteResult& r, bool json) {

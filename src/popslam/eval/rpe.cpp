@@ -58,7 +58,9 @@ RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOpti
   std::vector<double> te, re;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t j = closest(index, index[i] + opt.delta);
-    if (j == n - 1) continue;
+    // j <= i: nothing lies delta ahead (unit m: the estimate stops moving), and
+    // a pose paired with itself or an earlier one is no relative error.
+    if (j == n - 1 || j <= i) continue;
     const SE3& Pi = est[m[i].second].T_world_cam;
     const SE3& Pj = est[m[j].second].T_world_cam;
     const SE3& Qi = gt[m[i].first].T_world_cam;
@@ -79,7 +81,9 @@ RpeResult compute_rpe(const Trajectory& gt, const Trajectory& est, const RpeOpti
   if (r.pairs.empty()) {
     std::ostringstream os;
     os << "no pose pair is " << opt.delta << " " << enum_name(opt.delta_unit) << " apart among the " << n
-       << " associated poses (delta too large?)";
+       << " associated poses (delta too large?";
+    if (unit == DeltaUnit::kMetres && n > 0) os << " the estimate travels " << index[n - 1] << " m in all";
+    os << ")";
     throw Error(os.str());
   }
   r.trans = compute_error_stats(te);

@@ -13,7 +13,9 @@
 //  - for every i, j = the k whose index_k is closest to index_i + delta (ties:
 //    the lower k); the pair (i, j) is kept unless j = n-1. That last rule is
 //    evaluate_rpe.py's guard against targets beyond the end; as there, it also
-//    drops a pair that lands exactly on the last pose.
+//    drops a pair that lands exactly on the last pose. A pair with j <= i is
+//    dropped too (unit m: an estimate that stops moving has nothing delta
+//    ahead; the closest k would be behind i).
 // Error of a pair (evaluate_rpe.py's ominus order, ominus(a, b) = a^-1 b):
 //   E = (P_j^-1 P_i)^-1 (Q_j^-1 Q_i)
 //   translational error = ||t(E)|| [m], rotational error = angle(R(E)) [deg]

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "popslam/core/error.h"
+#include "popslam/core/yaml_config.h"
 
 namespace popslam {
 
@@ -17,6 +18,7 @@ namespace {
 int line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
 Camera read_camera_yaml(const std::string& path) {
+  require_not_directory(path);
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -26,6 +28,7 @@ Camera read_camera_yaml(const std::string& path) {
     throw InputError(path, e.mark.line + 1, "YAML syntax error: " + e.msg);
   }
   require(root.IsMap(), path, 1, "calibration must be a YAML map with fx fy cx cy width height");
+  YamlReader::check_unique_keys(root, path);
   static const std::set<std::string> kKnown = {"fx", "fy", "cx", "cy", "width", "height",
                                                "k1", "k2", "p1", "p2", "k3"};
   for (const auto& kv : root) {

@@ -3,12 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
 #include <string>
 
 #include "popslam/pipeline/outputs.h"
 
 namespace popslam {
 namespace {
+
+// Coordinates beyond this are not drawn: a diverged run or a GT in another
+// frame would otherwise blow the extent up (and the 1 m grid with it).
+constexpr double kFarM = 1e6;
+
+bool drawable(const Eigen::Vector2d& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() <= kFarM; }
 
 // A wall's footprint: the extreme points of its polygon along the wall's
 // horizontal direction (a vertical plane's polygon projects onto one line).
@@ -39,9 +46,12 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   };
+  std::size_t skipped = 0;
   for (const Trajectory* t : {&est, &gt})
-    for (const StampedPose& p : *t)
-      if (p.T_world_cam.translation().allFinite()) grow(p.T_world_cam.translation().head<2>());
+    for (const StampedPose& p : *t) {
+      if (drawable(p.T_world_cam.translation().head<2>())) grow(p.T_world_cam.translation().head<2>());
+      else ++skipped;
+    }
   // Walls within the trajectory's box grown by its size (at least 5 m) set
   // the extent; a far, wrongly popped wall would shrink everything else (it
   // is still drawn, clipped at the border).
@@ -54,11 +64,16 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
   for (const Landmark& L : landmarks) {
     Eigen::Vector2d a, b;
     if (!wall_footprint(L, a, b)) continue;
+    if (!drawable(a) || !drawable(b)) {
+      ++skipped;
+      continue;
+    }
     walls.emplace_back(a, b);
     wall_ids.push_back(L.id);
     if (inside(a)) grow(a);
     if (inside(b)) grow(b);
   }
+  if (skipped > 0) spdlog::warn("top-down plot: {} poses or walls beyond {:g} m (or not finite) not drawn", skipped, kFarM);
   if (!(hi.x() >= lo.x())) lo = hi = Eigen::Vector2d::Zero();  // nothing to draw
   // At least 1 m each way, centred.
   const Eigen::Vector2d c = 0.5 * (lo + hi);
@@ -81,10 +96,13 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
     return cv::Point(i(q.x), i(q.y));
   };
 
-  // 1 m grid.
+  // 1 m grid; a coarser power of ten when 1 m lines would be under 4 px apart.
   const cv::Scalar grid(225, 225, 225);
-  for (double x = std::ceil(lo.x()); x <= hi.x(); x += 1) cv::line(img, px({x, lo.y()}), px({x, hi.y()}), grid, 1);
-  for (double y = std::ceil(lo.y()); y <= hi.y(); y += 1) cv::line(img, px({lo.x(), y}), px({hi.x(), y}), grid, 1);
+  const double step = std::pow(10.0, std::max(0.0, std::ceil(std::log10(4.0 / plot.px_per_m))));
+  for (double x = step * std::ceil(lo.x() / step); x <= hi.x(); x += step)
+    cv::line(img, px({x, lo.y()}), px({x, hi.y()}), grid, 1);
+  for (double y = step * std::ceil(lo.y() / step); y <= hi.y(); y += step)
+    cv::line(img, px({lo.x(), y}), px({hi.x(), y}), grid, 1);
 
   // Walls past the extent are clipped below the legend's band.
   const cv::Rect area(0, legend + 3, w, h - legend - 3);
@@ -96,12 +114,13 @@ TopdownPlot render_topdown(const Trajectory& est, const Trajectory& gt, const st
   const auto path = [&](const Trajectory& t, const cv::Scalar& col) {
     for (std::size_t k = 1; k < t.size(); ++k) {
       const Eigen::Vector3d a = t[k - 1].T_world_cam.translation(), b = t[k].T_world_cam.translation();
-      if (a.allFinite() && b.allFinite()) cv::line(img, px(a.head<2>()), px(b.head<2>()), col, 2, cv::LINE_AA);
+      if (drawable(a.head<2>()) && drawable(b.head<2>()))
+        cv::line(img, px(a.head<2>()), px(b.head<2>()), col, 2, cv::LINE_AA);
     }
   };
   path(gt, cv::Scalar(0, 0, 0));
   path(est, cv::Scalar(0, 0, 220));
-  if (!est.empty() && est.front().T_world_cam.translation().allFinite())
+  if (!est.empty() && drawable(est.front().T_world_cam.translation().head<2>()))
     cv::circle(img, px(est.front().T_world_cam.translation().head<2>()), 5, cv::Scalar(0, 160, 0), cv::FILLED);
 
   // Scale bar (1 m) and legend.
