@@ -21,7 +21,7 @@ void add_run_command(CLI::App& app) {
   run->add_flag("--init-from-gt", cfg->init_from_gt, "start from the ground-truth pose of the first frame that has one (metric; as the paper on TUM)");
   run->add_option("--odometry", cfg->odometry, "TUM trajectory of an external metric odometry: its keyframe-to-keyframe motions replace the feature odometry (odometry.source = file)");
   // Refused at parse time, so a value left at 0 in cfg means "not given".
-  run->add_option("--keyframe-every", cfg->keyframe_every, "every N-th frame is a keyframe (default: config keyframes.every, 0 = automatic: by motion where odometry.source = direct | hybrid tracks every frame, else every 10th)")
+  run->add_option("--keyframe-every", cfg->keyframe_every, "every N-th frame is a keyframe (default: config keyframes.every, 0 = automatic: by motion where odometry.source = direct | hybrid tracks every frame, else the frames keyframes.interval_s (1/3 s) apart: every 10th at 30 Hz)")
       ->check(at_least(1));
   run->add_option("--first-frame", cfg->first_frame, "start at this frame index (0-based; default 0; with --init-from-gt at the first frame from here with a GT pose)")
       ->check(at_least(0));

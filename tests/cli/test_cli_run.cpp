@@ -176,6 +176,36 @@ TEST(CliRun, VideoOfTheSyntheticRoom) {
   EXPECT_NEAR(bad[2].t, 11 / 30.0, 1e-6);  // the 10th frame that decodes is the 11th written
 }
 
+// Direct odometry (issue 31 part 3): every frame tracked, keyframes by motion;
+// trajectory.txt has every frame, keyframes.txt the keyframes, semidense/
+// each keyframe's semi-dense depth; `--keyframe-every` forces keyframes.
+TEST(CliRun, DirectOdometryWritesEveryFrame) {
+  const fs::path room = synth_room(30);
+  const fs::path d = testing::cli_temp_dir();
+  std::ofstream(d / "direct.yaml") << "odometry:\n  source: direct\n";
+  const std::string base = "run --dataset " + quote(room.string()) + " --camera " + quote((room / "calib.yaml").string()) +
+                           " --masks " + quote((room / "masks").string()) + " --init-from-gt --no-progress --config " +
+                           quote((d / "direct.yaml").string());
+  CliRun r = run_cli(base + " --out " + quote((d / "direct").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("frames between them tracked by the direct odometry"), std::string::npos) << r.err;
+  const Trajectory frames = read_trajectory((d / "direct" / "trajectory.txt").string());
+  const Trajectory kfs = read_trajectory((d / "direct" / "keyframes.txt").string());
+  EXPECT_EQ(frames.size(), 30u);
+  // 1 m in 1 s at 2-3 m of depth: a keyframe every 0.3-0.45 m, not every frame.
+  EXPECT_GE(kfs.size(), 2u);
+  EXPECT_LE(kfs.size(), 10u);
+  std::size_t pngs = 0;
+  for (const auto& e : fs::directory_iterator(d / "direct" / "semidense")) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, kfs.size());
+  EXPECT_EQ(read_trajectory((d / "direct" / "groundtruth_frames.txt").string()).size(), 30u);
+  // Forced: a keyframe at least every 5 frames.
+  r = run_cli(base + " --keyframe-every 5 --out " + quote((d / "forced").string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GE(read_trajectory((d / "forced" / "keyframes.txt").string()).size(), 6u);
+  EXPECT_EQ(read_trajectory((d / "forced" / "trajectory.txt").string()).size(), 30u);
+}
+
 // The room as a EuRoC MAV folder (mav0/cam0/data.csv, nanosecond names) and
 // as a plain image folder run at --fps 30: the same poses as each other, each
 // with its own times.

@@ -296,6 +296,23 @@ TEST(SlamSystem, GreyFramesAsBgrOtherTypesRefused) {
   }
 }
 
+// Automatic keyframes of the sources that do not track every frame: the
+// frames nearest 1/3 s apart (the paper's every 10th at 30 Hz), at least
+// every frame; keyframes.every overrides.
+TEST(RunOptions, AutomaticKeyframeStrideFollowsTheFrameRate) {
+  KeyframeOptions k;
+  EXPECT_EQ(k.stride(1.0 / 30), 10);
+  EXPECT_EQ(k.stride(0.1), 3);
+  EXPECT_EQ(k.stride(0.67), 1);  // the TUM cabinet keyframes
+  EXPECT_EQ(k.stride(0.0), 10);  // unknown: 30 Hz
+  EXPECT_EQ(k.stride(std::nan("")), 10);
+  k.every = 4;
+  EXPECT_EQ(k.stride(0.67), 4);
+  k.every = 0;
+  k.interval_s = 0;
+  EXPECT_THROW(k.check(), Error);
+}
+
 TEST(SlamOptions, DefaultConfigParsesBack) {
   const std::string yaml = default_config_yaml();
   const std::string path = (std::filesystem::temp_directory_path() / "popslam_test_default.yaml").string();

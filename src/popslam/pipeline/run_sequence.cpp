@@ -2,12 +2,15 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "popslam/core/error.h"
+#include "popslam/core/order_statistics.h"
 #include "popslam/core/progress.h"
 #include "popslam/core/yaml_config.h"
 #include "popslam/io/associate.h"
@@ -26,6 +29,13 @@ namespace fs = std::filesystem;
 
 void KeyframeOptions::check() const {
   if (every < 0) throw Error("keyframes options: every must be >= 0 (0 = automatic)");
+  if (!(interval_s > 0 && interval_s < 1e4)) throw Error("keyframes options: interval_s must be in (0, 1e4) s");
+}
+
+int KeyframeOptions::stride(double median_dt) const {
+  if (every > 0) return every;
+  const double dt = median_dt > 0 && std::isfinite(median_dt) ? median_dt : 1.0 / 30;
+  return static_cast<int>(std::clamp(std::lround(interval_s / dt), 1L, 100000L));
 }
 
 void RunOptions::check() const {
@@ -43,6 +53,17 @@ std::string default_config_yaml() {
   opt.visit(w);
   return os.str();
 }
+
+namespace {
+
+// The median time between consecutive frames from `start` (0 without two).
+double median_frame_interval(const Sequence& seq, std::size_t start) {
+  std::vector<double> dt;
+  for (std::size_t i = start + 1; i < seq.frames.size(); ++i) dt.push_back(seq.frames[i].timestamp - seq.frames[i - 1].timestamp);
+  return dt.empty() ? 0.0 : upper_median(dt);
+}
+
+}  // namespace
 
 RunSummary run_sequence(const RunConfig& cfg) {
   using Clock = std::chrono::steady_clock;
@@ -97,6 +118,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   fs::create_directories(fs::path(cfg.out) / "depth");
   fs::create_directories(fs::path(cfg.out) / "labels");
   if (outputs.depth_output == DepthOutput::kKeyframe) fs::create_directories(fs::path(cfg.out) / "planes");
+  if (tracks_every_frame(opt.odometry.source)) fs::create_directories(fs::path(cfg.out) / "semidense");
 
   SlamSystem slam(cam, opt, outputs);
   std::vector<std::size_t> kf_frames;
@@ -118,7 +140,10 @@ RunSummary run_sequence(const RunConfig& cfg) {
   require_image_size(seq, start, cv::Size(cam.width(), cam.height()));
   // Every frame where it is tracked (the SLAM picks the keyframes), else the stride.
   const bool every_frame = tracks_every_frame(opt.odometry.source);
-  const std::size_t step = every_frame ? 1 : static_cast<std::size_t>(run.keyframes.stride());
+  const std::size_t step = every_frame ? 1 : static_cast<std::size_t>(run.keyframes.stride(median_frame_interval(seq, start)));
+  if (!every_frame && run.keyframes.every == 0)
+    spdlog::info("keyframes: every {} frames (keyframes.interval_s {:.3f} s over a median frame interval of {:.4f} s)", step,
+                 run.keyframes.interval_s, median_frame_interval(seq, start));
   for (std::size_t i = start; i < seq.frames.size(); i += step) kf_frames.push_back(i);
   // Progress in input frames (those between keyframes count as passed).
   Progress progress("slam", seq.frames.size() - start, cfg.progress, "frames/s");
@@ -149,6 +174,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
     if (const auto j = odom.empty() ? std::nullopt : nearest_stamp(odom_stamps, sf.timestamp)) in.T_odom_cam = odom[*j].T_world_cam;
     const bool force = every_frame && run.keyframes.every > 0 && (fi - start) % static_cast<std::size_t>(run.keyframes.every) == 0;
     const FrameResult r = slam.add_frame(in, force);
+    if (r.finished) write_depth_png((fs::path(cfg.out) / "semidense" / (r.finished->stem + ".png")).string(), r.finished->depth, kTumDepthScale);
     // Lost tracking: a run of keyframes whose odometry failed (the motion
     // model's pose), or of frames the direct tracking lost.
     const bool lost = !processed.empty() && ((r.keyframe && !r.kf->odometry_ok) || r.keyframe_reason == "lost") &&
@@ -196,6 +222,8 @@ RunSummary run_sequence(const RunConfig& cfg) {
     write_labels_png((od / "labels" / (out.stems[k] + ".png")).string(), r.labels);
     if (outputs.depth_output == DepthOutput::kKeyframe) write_plane_ids_png((od / "planes" / (out.stems[k] + ".png")).string(), r.plane_index);
   }
+  if (out.last_semi_dense)
+    write_depth_png((od / "semidense" / (out.last_semi_dense->stem + ".png")).string(), out.last_semi_dense->depth, kTumDepthScale);
   write_stats_json((od / "stats.json").string(), out.stats);
 
   summary.frames = out.stats.frames;

@@ -12,14 +12,17 @@ namespace popslam {
 /// How keyframes are chosen from the input frames.
 struct KeyframeOptions {
   int every = 0;
+  double interval_s = 1.0 / 3.0;
 
   template <class V>
   void visit(V& v) {
-    v("every", every, "0 = automatic: odometry.source = direct | hybrid tracks every frame and makes keyframes by motion (odometry.direct.tracking.keyframe_*), the other sources take every 10th input frame (the paper at 30 Hz); N > 0: every N-th frame is a keyframe (direct | hybrid: at the latest; lost tracking makes one too)");
+    v("every", every, "0 = automatic: odometry.source = direct | hybrid tracks every frame and makes keyframes by motion (odometry.direct.tracking.keyframe_*), the other sources take the input frames about interval_s apart; N > 0: every N-th frame is a keyframe (direct | hybrid: at the latest; lost tracking makes one too)");
+    v("interval_s", interval_s, "every = 0 with a source that does not track every frame: keyframes every round(interval_s / the median frame interval) frames, at least every frame (1/3 s: every 10th at 30 Hz, the paper's)");
   }
   void check() const;
-  /// The stride of the sources that do not track every frame.
-  int stride() const { return every > 0 ? every : 10; }
+  /// The stride of the sources that do not track every frame, for frames
+  /// median_dt apart [s] (<= 0 or unknown: 30 Hz).
+  int stride(double median_dt) const;
 };
 
 /// The run configuration: one YAML file (`popslam run --config FILE`) with the
@@ -77,7 +80,9 @@ struct RunSummary {
 /// every frame is tracked): the GT poses in the SLAM's world frame when
 /// start.from = gt (floor-aligned for ICL), else as stated. trajectory.txt
 /// has every frame where odometry.source = direct | hybrid (each relative to
-/// its keyframe, so it moves with it in the optimisation), else the keyframes.
+/// its keyframe, so it moves with it in the optimisation), else the keyframes;
+/// there OUT/semidense/ has each keyframe's semi-dense depth (16-bit PNG, the
+/// depth/ scale, 0 = none) as the direct odometry left it.
 RunSummary run_sequence(const RunConfig& cfg);
 
 /// The documented default configuration (every stage's options).

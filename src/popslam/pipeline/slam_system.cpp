@@ -350,6 +350,7 @@ FrameResult SlamSystem::add_frame(const FrameInput& f, bool force_keyframe) {
     m.pending = std::move(ft);
   }
   ++m.stats.keyframe_reasons[fr.keyframe_reason];
+  if (!m.kfs.empty()) fr.finished = SemiDenseDepth{m.kfs.back().stem, m.direct->keyframe_depth().depth()};
   try {
     fr.kf = process(f);
   } catch (...) {
@@ -427,6 +428,8 @@ SlamOutput SlamSystem::finish() {
   m.graph.rebuild_extents(m.kfs);
 
   SlamOutput out;
+  if (m.direct && m.direct->has_keyframe() && !m.kfs.empty())
+    out.last_semi_dense = SemiDenseDepth{m.kfs.back().stem, m.direct->keyframe_depth().depth()};
   for (const Impl::FramePose& fp : m.frame_poses)
     out.frames.push_back({fp.stamp, m.graph.pose(m.kfs[fp.keyframe].pose) * fp.T_key_cur});
   for (const Keyframe& kf : m.kfs) {

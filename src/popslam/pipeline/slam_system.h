@@ -69,6 +69,13 @@ struct KeyframeResult {
          ms_total = 0;
 };
 
+/// A keyframe's semi-dense depth as the direct odometry left it (camera z
+/// [m], CV_32F, 0 = no estimate): its stereo and pop-up fusion done.
+struct SemiDenseDepth {
+  std::string stem;  // the keyframe's rgb stem
+  cv::Mat depth;
+};
+
 /// What happened to one input frame (add_frame, value out).
 struct FrameResult {
   bool keyframe = false;
@@ -77,6 +84,7 @@ struct FrameResult {
   SE3 T_world_cam;                   // the current estimate
   std::string keyframe_reason;       // first | distance | rotation | overlap | lost | every (forced)
   double ms_tracking = 0;
+  std::optional<SemiDenseDepth> finished;  // a new keyframe: the previous one's semi-dense depth
 };
 
 struct SlamOutput {
@@ -87,6 +95,7 @@ struct SlamOutput {
   std::vector<Landmark> landmarks;     // final map
   std::vector<CloudPoint> cloud;       // dense semantic model
   std::vector<KeyframeSupport> support;  // per keyframe: landmark id per pixel (its pop-up)
+  std::optional<SemiDenseDepth> last_semi_dense;  // direct odometry: the last keyframe's (the others: FrameResult::finished)
   SlamStats stats;
 };
 
