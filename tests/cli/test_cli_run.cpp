@@ -273,5 +273,92 @@ TEST(CliRun, BadInputsExitTwoNamingTheFile) {
   EXPECT_NE(r.err.find("mav0/cam0/data.csv:3: timestamps must increase"), std::string::npos) << r.err;
 }
 
+// An image cut short in the middle of a sequence (OpenCV would decode half a
+// JPEG as whole): a warning naming it, the frame skipped, the run goes on.
+// The first frame cut short is skipped the same way.
+TEST(CliRun, TruncatedImageIsSkippedWithAWarning) {
+  const fs::path room = synth_room(20);
+  const fs::path d = testing::cli_temp_dir();
+  const std::vector<fs::path> images = room_images(room);
+  fs::create_directories(d / "jpg" / "images");
+  std::vector<fs::path> jpgs;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%03zu.jpg", i);
+    jpgs.push_back(d / "jpg" / "images" / name);
+    ASSERT_TRUE(cv::imwrite(jpgs.back().string(), cv::imread(images[i].string()), {cv::IMWRITE_JPEG_QUALITY, 95}));
+  }
+  const auto truncate_half = [](const fs::path& p) { fs::resize_file(p, fs::file_size(p) / 2); };
+  truncate_half(jpgs[10]);  // a keyframe at every 5th frame: 0, 5, 10, 15
+  CliRun r = run_cli(run_args(d / "jpg", room / "calib.yaml", d / "out", 5) + " --format folder --fps 30 --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(jpgs[10].string() + ": frame frame_010 (t = 0.333 s) does not decode: skipped"), std::string::npos)
+      << r.err;
+  Trajectory est = read_trajectory((d / "out" / "trajectory.txt").string());
+  ASSERT_EQ(est.size(), 3u);
+  for (std::size_t k = 0; k < est.size(); ++k) EXPECT_NEAR(est[k].t, (k < 2 ? 5 * k : 15) / 30.0, 1e-9) << k;
+
+  truncate_half(images[0]);  // the room's own PNGs, the first frame
+  r = run_cli(run_args(room, room / "calib.yaml", d / "first", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(images[0].string() + ": frame "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not decode: skipped"), std::string::npos) << r.err;
+  est = read_trajectory((d / "first" / "trajectory.txt").string());
+  EXPECT_EQ(est.size(), 3u);  // frames 5, 10, 15
+}
+
+// --odometry whose stamps meet no frame (another recording, other units) is
+// refused naming the file rather than silently unused.
+TEST(CliRun, OdometryThatMissesEveryFrameIsRefused) {
+  const fs::path room = synth_room(20);
+  const fs::path d = testing::cli_temp_dir();
+  Trajectory odom = read_trajectory((room / "groundtruth.txt").string());
+  ASSERT_FALSE(odom.empty());
+  for (StampedPose& p : odom) p.t += 1000;
+  write_trajectory((d / "late.txt").string(), odom);
+  const std::string base = run_args(room, room / "calib.yaml", d / "out", 5) + " --init-from-gt --no-progress --odometry ";
+  CliRun r = run_cli(base + quote((d / "late.txt").string()));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("error: " + (d / "late.txt").string() + ": no pose within 0.02 s of any frame of the sequence ("),
+            std::string::npos)
+      << r.err;
+  r = run_cli(base + quote((room / "groundtruth.txt").string()));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// --out empty or naming a file is refused before any work; an earlier run's
+// outputs in OUT are removed first, so a run that fails leaves none of them.
+TEST(CliRun, OutputFolderIsCheckedAndClearedFirst) {
+  const fs::path room = synth_room(10);
+  const fs::path d = testing::cli_temp_dir();
+  std::ofstream(d / "file.txt") << "not a folder\n";
+  CliRun r = run_cli(run_args(room, room / "calib.yaml", d / "file.txt", 5));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: " + (d / "file.txt").string() + ": --out names an existing file"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::slurp(d / "file.txt"), "not a folder\n");
+  r = run_cli(run_args(room, room / "calib.yaml", "", 5));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: --out"), std::string::npos) << r.err;
+  r = run_cli(run_args(room, room / "calib.yaml", room, 5));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--out is the dataset folder"), std::string::npos) << r.err;
+
+  const fs::path out = d / "out";
+  fs::create_directories(out / "depth");
+  std::ofstream(out / "trajectory.txt") << "junk\n";
+  std::ofstream(out / "groundtruth_keyframes.txt") << "junk\n";
+  std::ofstream(out / "depth" / "old.png") << "junk\n";
+  std::ofstream(out / "notes.txt") << "mine\n";
+  r = run_cli(run_args(room / "absent", room / "calib.yaml", out, 5));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(out / "trajectory.txt"));
+  EXPECT_FALSE(fs::exists(out / "groundtruth_keyframes.txt"));
+  EXPECT_FALSE(fs::exists(out / "depth" / "old.png"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));  // not a run output: kept
+  r = run_cli(run_args(room, room / "calib.yaml", out, 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_trajectory((out / "trajectory.txt").string()).size(), 2u);
+}
+
 }  // namespace
 }  // namespace popslam

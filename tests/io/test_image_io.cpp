@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 
 #include "popslam/core/error.h"
+#include "popslam/io/frame_reader.h"
 #include "popslam/io/image_io.h"
 #include "test_util.h"
 
@@ -12,6 +15,7 @@ using namespace popslam;
 using popslam::test::input_error_of;
 using popslam::test::ScratchDir;
 using popslam::test::shared_data;
+using namespace std::string_literals;
 
 TEST(ImageIo, DepthRoundTripZeroClampAndNaN) {
   ScratchDir d;
@@ -88,4 +92,59 @@ TEST(ImageIo, BadFiles) {
   cv::imwrite(d.file("mask16.png"), cv::Mat(4, 4, CV_16UC1, cv::Scalar(7)));
   msg = input_error_of([&] { load_mask(d.file("mask16.png")); });
   EXPECT_NE(msg.find("mask16.png"), std::string::npos) << msg;
+}
+
+// Files cut short (a copy interrupted, a full disk): OpenCV decodes half a
+// JPEG as whole, so the frame reader refuses it; whole files, a JPEG with
+// bytes after its end and one with an EXIF-style thumbnail pass.
+TEST(ImageIo, FrameReaderRefusesTruncatedImages) {
+  ScratchDir d;
+  cv::Mat img(48, 64, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(255));
+  ASSERT_TRUE(cv::imwrite(d.file("whole.jpg"), img));
+  ASSERT_TRUE(cv::imwrite(d.file("whole.png"), img));
+  const auto bytes_of = [&](const std::string& name) {
+    std::ifstream in(d.file(name), std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const auto put = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(d.file(name), std::ios::binary) << bytes;
+  };
+  const std::string jpg = bytes_of("whole.jpg"), png = bytes_of("whole.png");
+  put("half.jpg", jpg.substr(0, jpg.size() / 2));
+  put("half.png", png.substr(0, png.size() / 2));
+  put("no_iend.png", png.substr(0, png.size() - 12));
+  put("trailer.jpg", jpg + std::string(16, '\0') + "appended data");
+  // A thumbnail (a whole JPEG) inside an APP1 segment: its end marker is not the image's.
+  const std::string thumb = "Exif\0\0"s + jpg;
+  const std::size_t len = thumb.size() + 2;
+  ASSERT_LT(len, 65536u);
+  put("thumb_half.jpg", jpg.substr(0, 2) + "\xFF\xE1"s + static_cast<char>(len >> 8) + static_cast<char>(len & 0xFF) +
+                            thumb + jpg.substr(2, jpg.size() / 2));
+
+  Sequence seq;
+  for (const char* name : {"whole.jpg", "whole.png", "trailer.jpg", "half.jpg", "half.png", "no_iend.png", "thumb_half.jpg"}) {
+    SequenceFrame f;
+    f.rgb_path = d.file(name);
+    seq.frames.push_back(f);
+  }
+  FrameReader reader(seq);
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    const bool whole = i < 3;
+    EXPECT_EQ(image_file_complete(seq.frames[i].rgb_path), whole) << seq.frames[i].rgb_path;
+    const cv::Mat m = reader.rgb(seq.frames[i]);
+    EXPECT_EQ(m.empty(), !whole) << seq.frames[i].rgb_path;
+    if (whole) {
+      EXPECT_EQ(m.size(), img.size()) << seq.frames[i].rgb_path;
+    }
+  }
+  EXPECT_TRUE(cv::imread(d.file("half.jpg")).data != nullptr);  // why the check: OpenCV takes it
+  // Not found stays an error naming the file; other formats are not judged.
+  SequenceFrame absent;
+  absent.rgb_path = d.file("absent.jpg");
+  const std::string msg = input_error_of([&] { reader.rgb(absent); });
+  EXPECT_NE(msg.find("absent.jpg"), std::string::npos) << msg;
+  EXPECT_TRUE(image_file_complete(d.file("absent.jpg")));
+  ASSERT_TRUE(cv::imwrite(d.file("whole.bmp"), img));
+  EXPECT_TRUE(image_file_complete(d.file("whole.bmp")));
 }

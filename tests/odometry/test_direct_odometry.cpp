@@ -12,6 +12,7 @@
 #include "popslam/io/image_io.h"
 #include "popslam/io/sequence.h"
 #include "popslam/odometry/direct_odometry.h"
+#include "popslam/synth/renderer.h"
 #include "../small_scene.h"
 
 using namespace popslam;
@@ -153,4 +154,39 @@ TEST(DirectOdometry, BadFramesLoseTrackingWithoutNan) {
   vo.start_keyframe(grey(seq.frames[1].rgb), seq.frames[1].depth, cv::Mat(), std::nullopt);
   EXPECT_TRUE(vo.track(grey(seq.frames[2].rgb)).ok);
   EXPECT_THROW(vo.start_keyframe(cv::Mat(10, 10, CV_8U), cv::Mat(), cv::Mat(), std::nullopt), Error);
+}
+
+// A sudden 90 deg turn between two frames (the room rendered from the first
+// frame's position, turned about the vertical towards a corner; the other
+// way faces a blank wall whose one baseboard leaves a sideways step
+// unobservable): the tracking reports the loss (or asks for a keyframe),
+// never a NaN pose, and a keyframe restarted there tracks the next frame.
+TEST(DirectOdometry, SuddenTurnIsLostAndRecovered) {
+  const synth::SynthSequence seq = test::small_scene("room", 2);
+  synth::RenderOptions ro;
+  ro.width = 320;
+  ro.height = 240;
+  ro.samples = 1;
+  const synth::Renderer renderer(synth::compile_scene(synth::preset_scene("room")), ro);
+  const SE3& T0 = seq.frames[0].T_world_cam;
+  const SE3 turn(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d::Zero());
+  const SE3 T_turned(turn.rotation() * T0.rotation(), T0.translation());
+  const synth::RenderedFrame turned = renderer.render(T_turned, 0.1, 3);
+  DirectOdometry vo(seq.camera, DirectOdometryOptions{});
+  vo.start_keyframe(grey(seq.frames[0].rgb), seq.frames[0].depth, cv::Mat(), std::nullopt);
+  ASSERT_TRUE(vo.track(grey(seq.frames[1].rgb)).ok);
+  const FrameTrack t = vo.track(grey(turned.rgb));
+  EXPECT_TRUE(t.T_cur_key.all_finite());
+  // A 90 deg turn leaves no keyframe point in view: lost, or a keyframe asked for.
+  EXPECT_TRUE(!t.ok || t.keyframe_needed) << t.reason;
+  vo.start_keyframe(grey(turned.rgb), turned.depth, cv::Mat(), std::nullopt);
+  const SE3 step(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.02, 0, 0));
+  const synth::RenderedFrame next = renderer.render(T_turned * step, 0.133, 4);
+  const FrameTrack n = vo.track(grey(next.rgb));
+  ASSERT_TRUE(n.ok) << n.reason;
+  // 2 cm sideways, recovered to better than half the step (the room's
+  // frame-to-frame error is a few mm).
+  const double err = (n.T_cur_key.inverse().translation() - step.translation()).norm();
+  std::printf("after the turn: 2 cm step tracked to %.4f m\n", err);
+  EXPECT_LT(err, 0.01);
 }

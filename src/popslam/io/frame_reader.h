@@ -14,7 +14,8 @@ class FrameReader {
  public:
   explicit FrameReader(const Sequence& seq);
   /// 8-bit BGR. An image file that is missing or does not decode throws
-  /// InputError (load_rgb); a video frame that does not decode is empty.
+  /// InputError (load_rgb); one cut short (image_file_complete) and a video
+  /// frame that does not decode are empty.
   cv::Mat rgb(const SequenceFrame& f);
 
  private:

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -134,6 +135,42 @@ std::optional<cv::Size> image_file_size(const std::string& path) {
     }
     in.seekg(len - 2, std::ios::cur);
   }
+}
+
+bool image_file_complete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return true;
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto u = [&](std::size_t i) -> std::size_t { return static_cast<unsigned char>(b[i]); };
+  const auto be16 = [&](std::size_t i) { return (u(i) << 8) | u(i + 1); };
+  if (b.size() >= 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
+    for (std::size_t i = 8; i + 8 <= b.size();) {  // chunks: length, type, data, CRC
+      if (b.compare(i + 4, 4, "IEND") == 0) return true;
+      i += 12 + ((be16(i) << 16) | be16(i + 2));
+    }
+    return false;
+  }
+  if (b.size() < 2 || u(0) != 0xFF || u(1) != 0xD8) return true;
+  // Walk the segments to the first scan: an EXIF thumbnail before it has its
+  // own end marker, and entropy-coded data never holds FF D9 (an FF there is
+  // followed by 00 or a restart marker), so the image ends at the first FF D9
+  // after it; data appended after that end is tolerated.
+  std::size_t i = 2;
+  for (;;) {
+    if (i + 1 >= b.size() || u(i) != 0xFF) return false;
+    while (i + 1 < b.size() && u(i + 1) == 0xFF) ++i;  // fill bytes
+    if (i + 1 >= b.size()) return false;
+    const std::size_t m = u(i + 1);
+    if (m == 0xDA) break;
+    if (m == 0xD9) return false;  // no scan at all
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {  // markers without a length
+      i += 2;
+      continue;
+    }
+    if (i + 3 >= b.size()) return false;
+    i += 2 + be16(i + 2);
+  }
+  return b.find("\xFF\xD9", i + 2) != std::string::npos;
 }
 
 }  // namespace popslam

@@ -26,5 +26,10 @@ cv::Mat load_mask(const std::string& path);
 /// Width and height from a PNG or JPEG file's header (nothing decoded);
 /// nullopt for other formats or an unreadable header.
 std::optional<cv::Size> image_file_size(const std::string& path);
+/// False for a PNG without its IEND chunk or a JPEG without an end-of-image
+/// marker after its first scan: a file cut short, which OpenCV decodes as
+/// whole (the missing rows grey). True for complete files, other formats and
+/// files that cannot be read (load_* report those).
+bool image_file_complete(const std::string& path);
 
 }  // namespace popslam

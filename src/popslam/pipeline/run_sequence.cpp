@@ -63,11 +63,44 @@ double median_frame_interval(const Sequence& seq, std::size_t start) {
   return dt.empty() ? 0.0 : upper_median(dt);
 }
 
+// Refuses an OUT that cannot be the output folder, then removes what an
+// earlier run left there of this run's outputs: a run that fails must not
+// leave an old trajectory.txt that reads as its own.
+void clear_output_folder(const RunConfig& cfg) {
+  if (cfg.out.empty()) throw Error("--out: the output folder name is empty");
+  const fs::path od(cfg.out);
+  std::error_code ec;
+  const fs::file_status st = fs::status(od, ec);
+  if (st.type() == fs::file_type::not_found) return;
+  if (ec) throw InputError(cfg.out, 0, "--out: cannot access: " + ec.message());
+  if (!fs::is_directory(st)) throw InputError(cfg.out, 0, "--out names an existing file, not a folder");
+  // TUM and ICL-NUIM keep their depth in depth/: never clear the dataset itself.
+  if (fs::equivalent(od, cfg.dataset, ec))
+    throw InputError(cfg.out, 0, "--out is the dataset folder; its depth/ would be overwritten");
+  const auto remove = [](const fs::path& p) {
+    std::error_code e;
+    if (!fs::is_regular_file(p, e)) return;
+    if (!fs::remove(p, e) && e) throw InputError(p.string(), 0, "cannot remove the earlier run's output: " + e.message());
+  };
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "planes.json", "cloud.ply", "stats.json", "topdown.png"})
+    remove(od / f);
+  for (const fs::directory_entry& e : fs::directory_iterator(od)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("groundtruth_", 0) == 0 && e.path().extension() == ".txt") remove(e.path());
+  }
+  for (const char* sub : {"depth", "labels", "planes", "semidense"}) {
+    if (!fs::is_directory(od / sub, ec)) continue;
+    for (const fs::directory_entry& e : fs::directory_iterator(od / sub))
+      if (e.path().extension() == ".png") remove(e.path());
+  }
+}
+
 }  // namespace
 
 RunSummary run_sequence(const RunConfig& cfg) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t_start = Clock::now();
+  clear_output_folder(cfg);
   RunOptions run;
   load_options(cfg.config, run);
   SlamOptions& opt = run.slam;
@@ -137,6 +170,18 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (summary.skipped_without_gt > 0)
     spdlog::info("start.from = gt: skipped {} frames without a ground-truth pose; starting at frame {} ({}, t = {:.6f})",
                  summary.skipped_without_gt, start, seq.frames[start].stem(), seq.frames[start].timestamp);
+  // Odometry of another recording (or in other units of time) would be silently unused.
+  if (!odom.empty()) {
+    bool overlaps = false;
+    for (std::size_t i = start; i < seq.frames.size() && !overlaps; ++i)
+      overlaps = nearest_stamp(odom_stamps, seq.frames[i].timestamp).has_value();
+    if (!overlaps)
+      throw InputError(cfg.odometry, 0,
+                       fmt::format("no pose within 0.02 s of any frame of the sequence (poses {:.6f} to {:.6f} s, "
+                                   "frames {:.6f} to {:.6f} s from frame {})",
+                                   odom_stamps.front(), odom_stamps.back(), seq.frames[start].timestamp,
+                                   seq.frames.back().timestamp, start));
+  }
   require_image_size(seq, start, cv::Size(cam.width(), cam.height()));
   // Every frame where it is tracked (the SLAM picks the keyframes), else the stride.
   const bool every_frame = tracks_every_frame(opt.odometry.source);

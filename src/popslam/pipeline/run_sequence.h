@@ -50,7 +50,7 @@ struct RunConfig {
   std::string camera;             // preset or calibration YAML
   std::string config;             // RunOptions YAML (empty = defaults)
   std::string masks;              // folder of <rgb stem>.png ground masks (empty = segmenter)
-  std::string out;                // output folder (created)
+  std::string out;                // output folder (created; an earlier run's outputs in it are removed first)
   std::string odometry;           // TUM trajectory of an external metric odometry (sets odometry.source = file)
   bool init_from_gt = false;      // overrides start.from
   int keyframe_every = 0;         // > 0 overrides keyframes.every
@@ -66,7 +66,7 @@ struct RunSummary {
   bool floor_aligned = false;  // start.from = gt on a non-floor-aligned GT (ICL): world = floor frame
   int first_frame = 0;         // the first keyframe's frame index
   int skipped_without_gt = 0;  // start.from = gt: frames from cfg.first_frame before the first with a GT pose
-  int undecodable = 0;         // frames to process that did not decode (videos), skipped
+  int undecodable = 0;         // frames to process that did not decode (videos) or were cut short, skipped
   int loops = 0;               // loop closures
   int lost_tracking = 0;       // episodes: runs of keyframes whose odometry failed (their pose: the motion model),
                                // or of frames the direct tracking lost
