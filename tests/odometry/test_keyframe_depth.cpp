@@ -219,7 +219,6 @@ TEST(KeyframeDepth, StereoOnRenderedFramesRefinesTheDepth) {
   EXPECT_LT(2 * enhanced1, plain1) << "enhanced " << enhanced1 << ", plain " << plain1;
 }
 
-
 // Real images: ICL-NUIM office kt3 (a test set: reported, nothing tuned on
 // it), keyframe 0 refined by frames 10-90 at their GT relative poses,
 // against the GT depth; the same two starts as above.

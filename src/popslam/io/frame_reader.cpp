@@ -11,8 +11,7 @@ FrameReader::FrameReader(const Sequence& seq) {
 cv::Mat FrameReader::rgb(const SequenceFrame& f) {
   if (f.video_frame >= 0 && video_) return video_->frame(f.video_frame);
   // Cut short, OpenCV would decode it as whole (libjpeg only warns on stderr).
-  if (!image_file_complete(f.rgb_path)) return {};
-  return load_rgb(f.rgb_path);
+  return load_rgb_if_complete(f.rgb_path);
 }
 
 }  // namespace popslam

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,16 +15,26 @@ namespace popslam {
 
 namespace {
 
-cv::Mat read_any(const std::string& path) {
+void require_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "image file does not exist");
+}
+
+// imread or imdecode of path's bytes, its failures as InputError naming path.
+template <class Decode>
+cv::Mat decode_or_throw(const std::string& path, Decode decode) {
   cv::Mat m;
   try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
+    m = decode();
   } catch (const cv::Exception& e) {
     throw InputError(path, 0, std::string("cannot decode image: ") + e.what());
   }
   if (m.empty()) throw InputError(path, 0, "not a readable image");
   return m;
+}
+
+cv::Mat read_any(const std::string& path) {
+  require_file(path);
+  return decode_or_throw(path, [&] { return cv::imread(path, cv::IMREAD_UNCHANGED); });
 }
 
 std::string type_name(const cv::Mat& m) {
@@ -42,16 +53,64 @@ cv::Mat to_8bit(const cv::Mat& m, const std::string& path) {
   throw InputError(path, 0, "unsupported image type " + type_name(m));
 }
 
-}  // namespace
-
-cv::Mat load_rgb(const std::string& path) {
-  cv::Mat m = to_8bit(read_any(path), path);
+// 8-bit (16-bit scaled) grey, BGR or BGRA as BGR.
+cv::Mat to_bgr(const cv::Mat& raw, const std::string& path) {
+  const cv::Mat m = to_8bit(raw, path);
   cv::Mat out;
   if (m.channels() == 1) cv::cvtColor(m, out, cv::COLOR_GRAY2BGR);
   else if (m.channels() == 4) cv::cvtColor(m, out, cv::COLOR_BGRA2BGR);
   else if (m.channels() == 3) out = m;
   else throw InputError(path, 0, "unsupported channel count " + std::to_string(m.channels()));
   return out;
+}
+
+// See image_file_complete.
+bool bytes_complete(const std::vector<uchar>& b) {
+  const auto u = [&](std::size_t i) -> std::size_t { return b[i]; };
+  const auto be16 = [&](std::size_t i) { return (u(i) << 8) | u(i + 1); };
+  const auto at = [&](std::size_t i, const char* s, std::size_t n) { return std::memcmp(b.data() + i, s, n) == 0; };
+  if (b.size() >= 8 && at(0, "\x89PNG\r\n\x1a\n", 8)) {
+    for (std::size_t i = 8; i + 8 <= b.size();) {  // chunks: length, type, data, CRC
+      if (at(i + 4, "IEND", 4)) return true;
+      i += 12 + ((be16(i) << 16) | be16(i + 2));
+    }
+    return false;
+  }
+  if (b.size() < 2 || u(0) != 0xFF || u(1) != 0xD8) return true;
+  // Walk the segments to the first scan: an EXIF thumbnail before it has its
+  // own end marker, and entropy-coded data never holds FF D9 (an FF there is
+  // followed by 00 or a restart marker), so the image ends at the first FF D9
+  // after it; data appended after that end is tolerated.
+  std::size_t i = 2;
+  for (;;) {
+    if (i + 1 >= b.size() || u(i) != 0xFF) return false;
+    while (i + 1 < b.size() && u(i + 1) == 0xFF) ++i;  // fill bytes
+    if (i + 1 >= b.size()) return false;
+    const std::size_t m = u(i + 1);
+    if (m == 0xDA) break;
+    if (m == 0xD9) return false;  // no scan at all
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {  // markers without a length
+      i += 2;
+      continue;
+    }
+    if (i + 3 >= b.size()) return false;
+    i += 2 + be16(i + 2);
+  }
+  for (std::size_t j = i + 2; j + 1 < b.size(); ++j)
+    if (b[j] == 0xFF && b[j + 1] == 0xD9) return true;
+  return false;
+}
+
+}  // namespace
+
+cv::Mat load_rgb(const std::string& path) { return to_bgr(read_any(path), path); }
+
+cv::Mat load_rgb_if_complete(const std::string& path) {
+  require_file(path);
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<uchar> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!bytes_complete(b)) return {};
+  return to_bgr(decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); }), path);
 }
 
 cv::Mat load_gray(const std::string& path) {
@@ -140,37 +199,7 @@ std::optional<cv::Size> image_file_size(const std::string& path) {
 bool image_file_complete(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return true;
-  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto u = [&](std::size_t i) -> std::size_t { return static_cast<unsigned char>(b[i]); };
-  const auto be16 = [&](std::size_t i) { return (u(i) << 8) | u(i + 1); };
-  if (b.size() >= 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
-    for (std::size_t i = 8; i + 8 <= b.size();) {  // chunks: length, type, data, CRC
-      if (b.compare(i + 4, 4, "IEND") == 0) return true;
-      i += 12 + ((be16(i) << 16) | be16(i + 2));
-    }
-    return false;
-  }
-  if (b.size() < 2 || u(0) != 0xFF || u(1) != 0xD8) return true;
-  // Walk the segments to the first scan: an EXIF thumbnail before it has its
-  // own end marker, and entropy-coded data never holds FF D9 (an FF there is
-  // followed by 00 or a restart marker), so the image ends at the first FF D9
-  // after it; data appended after that end is tolerated.
-  std::size_t i = 2;
-  for (;;) {
-    if (i + 1 >= b.size() || u(i) != 0xFF) return false;
-    while (i + 1 < b.size() && u(i + 1) == 0xFF) ++i;  // fill bytes
-    if (i + 1 >= b.size()) return false;
-    const std::size_t m = u(i + 1);
-    if (m == 0xDA) break;
-    if (m == 0xD9) return false;  // no scan at all
-    if (m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {  // markers without a length
-      i += 2;
-      continue;
-    }
-    if (i + 3 >= b.size()) return false;
-    i += 2 + be16(i + 2);
-  }
-  return b.find("\xFF\xD9", i + 2) != std::string::npos;
+  return bytes_complete(std::vector<uchar>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
 }
 
 }  // namespace popslam

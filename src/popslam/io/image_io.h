@@ -31,5 +31,7 @@ std::optional<cv::Size> image_file_size(const std::string& path);
 /// whole (the missing rows grey). True for complete files, other formats and
 /// files that cannot be read (load_* report those).
 bool image_file_complete(const std::string& path);
+/// load_rgb of a file read once, empty where image_file_complete is false.
+cv::Mat load_rgb_if_complete(const std::string& path);
 
 }  // namespace popslam

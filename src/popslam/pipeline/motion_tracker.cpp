@@ -22,8 +22,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-
-
 }  // namespace
 
 std::vector<Plane> MotionTracker::planes_cam(const Keyframe& kd, const GraphBuilder& g) const {

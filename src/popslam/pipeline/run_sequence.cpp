@@ -154,7 +154,6 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (tracks_every_frame(opt.odometry.source)) fs::create_directories(fs::path(cfg.out) / "semidense");
 
   SlamSystem slam(cam, opt, outputs);
-  std::vector<std::size_t> kf_frames;
   if (cfg.first_frame < 0 || cfg.first_frame >= static_cast<int>(seq.frames.size()))
     throw InputError(cfg.dataset, 0, "first frame " + std::to_string(cfg.first_frame) + " is outside the sequence's " +
                                          std::to_string(seq.frames.size()) + " frames");
@@ -185,19 +184,19 @@ RunSummary run_sequence(const RunConfig& cfg) {
   require_image_size(seq, start, cv::Size(cam.width(), cam.height()));
   // Every frame where it is tracked (the SLAM picks the keyframes), else the stride.
   const bool every_frame = tracks_every_frame(opt.odometry.source);
-  const std::size_t step = every_frame ? 1 : static_cast<std::size_t>(run.keyframes.stride(median_frame_interval(seq, start)));
+  const double frame_dt = median_frame_interval(seq, start);
+  const std::size_t step = every_frame ? 1 : static_cast<std::size_t>(run.keyframes.stride(frame_dt));
   if (!every_frame && run.keyframes.every == 0)
     spdlog::info("keyframes: every {} frames (keyframes.interval_s {:.3f} s over a median frame interval of {:.4f} s)", step,
-                 run.keyframes.interval_s, median_frame_interval(seq, start));
-  for (std::size_t i = start; i < seq.frames.size(); i += step) kf_frames.push_back(i);
+                 run.keyframes.interval_s, frame_dt);
   // Progress in input frames (those between keyframes count as passed).
   Progress progress("slam", seq.frames.size() - start, cfg.progress, "frames/s");
   FrameReader reader(seq);
-  std::vector<std::size_t> processed;  // kf_frames that decoded
+  std::vector<std::size_t> processed;  // frames given to the SLAM (they decoded)
   std::vector<std::size_t> keyframe_frames;  // of which keyframes
   bool was_lost = false;
   const Clock::time_point t_loop = Clock::now();
-  for (std::size_t fi : kf_frames) {
+  for (std::size_t fi = start; fi < seq.frames.size(); fi += step) {
     progress.step(fi - start - progress.done());
     const SequenceFrame& sf = seq.frames[fi];
     FrameInput in;

@@ -25,8 +25,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-
-
 // Logs the predicted and optimised pose of keyframe k (yaw of the optical
 // axis, tilt of the up vector), against the ground truth when known.
 void log_pose(int k, const SE3& T_pred, const SE3& T_opt, const std::optional<SE3>& T_gt) {
@@ -60,10 +58,8 @@ struct SlamSystem::Impl {
   SlamStats stats;
   bool finished = false;
   // Direct odometry (odometry.source = direct | hybrid): the tracker, the
-  // tracking of the frame being made a keyframe, the last keyframe's pop-up
-  // depth, and every frame's keyframe and motion from it.
+  // last keyframe's pop-up depth, and every frame's keyframe and motion from it.
   std::optional<DirectOdometry> direct;
-  std::optional<FrameTrack> pending;
   cv::Mat popup_depth, popup_sigma;
   struct FramePose {
     double stamp;
@@ -94,7 +90,9 @@ SlamSystem::SlamSystem(const Camera& cam, SlamOptions opt, OutputOptions outputs
 
 SlamSystem::~SlamSystem() = default;
 
-KeyframeResult SlamSystem::process(const FrameInput& f) {
+KeyframeResult SlamSystem::process(const FrameInput& f) { return process(f, nullptr); }
+
+KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct) {
   Impl& m = *impl_;
   if (m.finished) throw Error("SlamSystem::process after finish()");
   const SlamOptions& opt = m.opt;
@@ -117,7 +115,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f) {
   r.ms_lines_edges = ms_since(t0);
 
   // 2. Motion: odometry from the previous keyframe(s), else the motion model.
-  TrackedMotion motion = m.tracker.track(k, img.gray, f, m.kfs, m.graph, m.pending ? &*m.pending : nullptr);
+  TrackedMotion motion = m.tracker.track(k, img.gray, f, m.kfs, m.graph, direct);
   r.odometry_inliers = motion.inliers;
   r.direct_overruled = motion.direct_overruled;
   m.stats.keyframes_direct_overruled += motion.direct_overruled;
@@ -323,6 +321,7 @@ FrameResult SlamSystem::add_frame(const FrameInput& f, bool force_keyframe) {
   const cv::Mat gray = frame_images(f).gray;
   if (!m.direct) m.direct.emplace(m.cam, m.opt.odometry.direct.tracking);
   std::optional<SE3> T_new_old;  // the new keyframe's motion from the old one, when tracked
+  std::optional<FrameTrack> track;  // the new keyframe's tracking (none for the first)
   if (m.kfs.empty()) {
     fr.keyframe_reason = "first";
   } else {
@@ -347,17 +346,11 @@ FrameResult SlamSystem::add_frame(const FrameInput& f, bool force_keyframe) {
     fr.keyframe_reason = !ft.ok ? "lost" : force_keyframe ? "every" : ft.reason;
     if (!ft.ok) spdlog::debug("frame {}: direct tracking lost ({})", f.stem, ft.reason);
     if (ft.ok) T_new_old = ft.T_cur_key;
-    m.pending = std::move(ft);
+    track = std::move(ft);
   }
   ++m.stats.keyframe_reasons[fr.keyframe_reason];
   if (!m.kfs.empty()) fr.finished = SemiDenseDepth{m.kfs.back().stem, m.direct->keyframe_depth().depth()};
-  try {
-    fr.kf = process(f);
-  } catch (...) {
-    m.pending.reset();
-    throw;
-  }
-  m.pending.reset();
+  fr.kf = process(f, track ? &*track : nullptr);
   fr.keyframe = true;
   fr.T_world_cam = fr.kf->T_world_cam;
   // Its depth: the old keyframe's propagated where tracked (and not

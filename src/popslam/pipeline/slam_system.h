@@ -49,6 +49,8 @@
 
 namespace popslam {
 
+struct FrameTrack;  // odometry/direct_odometry.h
+
 /// What happened at one keyframe (value out).
 struct KeyframeResult {
   int keyframe = -1;
@@ -128,6 +130,9 @@ class SlamSystem {
   int keyframes() const;
 
  private:
+  /// process() with the frame's direct tracking against the previous keyframe (add_frame).
+  KeyframeResult process(const FrameInput& frame, const FrameTrack* direct);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
