@@ -1,11 +1,14 @@
-// `popslam synth`: render a synthetic TUM RGB-D sequence (docs/synth.md).
+// `popslam synth`: render a synthetic TUM RGB-D sequence; `popslam
+// synth-segment`: segmentation training images with exact classes (docs/synth.md).
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
 #include "popslam/core/progress.h"
 #include "popslam/core/yaml_config.h"
+#include "popslam/synth/segmentation_samples.h"
 #include "popslam/synth/synth_sequence.h"
 
 namespace popslam::cli {
@@ -66,6 +69,51 @@ void add_synth_command(CLI::App& app) {
     });
     if (bar) bar->finish();
     spdlog::info("wrote {} frames of '{}' to {}", n, scene.name, args->out);
+  });
+}
+
+void add_synth_segment_command(CLI::App& app) {
+  struct Args {
+    std::string out, config;
+    int count = 0, width = 0, height = 0, views = 0, samples = 0, seed = -1;
+    bool print_config = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "synth-segment", "render random indoor scenes with exact floor / wall / ceiling labels (segmenter training data)");
+  cmd->add_option("--out", args->out, "output folder: rgb_*, classes_*, label_* PNGs and samples.csv");
+  cmd->add_option("--count", args->count, "number of samples")->check(at_least(1));
+  cmd->add_option("--seed", args->seed, "seed of scenes, poses and sensor effects")->check(at_least(0));
+  cmd->add_option("--width", args->width, "image width [px]")->check(between(8, 16384));
+  cmd->add_option("--image-height", args->height, "image height [px]")->check(between(8, 16384));
+  cmd->add_option("--views-per-scene", args->views, "samples per random scene")->check(at_least(1));
+  cmd->add_option("--samples", args->samples, "anti-aliasing samples per axis (1 = off)")->check(between(1, 8));
+  cmd->add_option("--config", args->config, "YAML SegmentationSampleOptions (see --print-config)");
+  cmd->add_flag("--print-config", args->print_config, "print the documented default options and exit");
+  cmd->callback([args] {
+    synth::SegmentationSampleOptions opt;
+    if (args->print_config) {
+      YamlWriter w(std::cout);
+      opt.visit(w);
+      return;
+    }
+    load_options(args->config, opt);
+    if (args->seed >= 0) opt.seed = args->seed;
+    if (args->width > 0) opt.width = args->width;
+    if (args->height > 0) opt.height = args->height;
+    if (args->views > 0) opt.views_per_scene = args->views;
+    if (args->samples > 0) opt.samples = args->samples;
+    if (args->out.empty()) throw Error("synth-segment: --out DIR is required");
+    if (args->count < 1) throw Error("synth-segment: --count N is required");
+    if (std::filesystem::exists(args->out) && !std::filesystem::is_directory(args->out))
+      throw Error("synth-segment: --out " + args->out + " is an existing file");
+    opt.check();
+    Progress bar("synth-segment", static_cast<std::size_t>(args->count), true, "samples/s");
+    const auto f = synth::write_segmentation_samples(opt, args->count, args->out, [&](int, int) { bar.step(); });
+    bar.finish();
+    spdlog::info("wrote {} samples to {}; pixel fractions: other {:.3f}, floor {:.3f}, wall {:.3f}, ceiling {:.3f}, "
+                 "ignore {:.3f}",
+                 args->count, args->out, f[0], f[1], f[2], f[3], f[4]);
   });
 }
 

@@ -42,6 +42,7 @@ inline CLI::Validator between(double lo, double hi) { return detail::number_chec
 
 void add_eval_commands(CLI::App& app);
 void add_synth_command(CLI::App& app);
+void add_synth_segment_command(CLI::App& app);
 void add_popup_command(CLI::App& app);
 void add_run_command(CLI::App& app);
 void add_segment_command(CLI::App& app);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
 
   popslam::cli::add_eval_commands(app);
   popslam::cli::add_synth_command(app);
+  popslam::cli::add_synth_segment_command(app);
   popslam::cli::add_popup_command(app);
   popslam::cli::add_run_command(app);
   popslam::cli::add_segment_command(app);

@@ -3,6 +3,7 @@
 // Run: build/bench/bench_synth   (frames/s is the items_per_second column)
 #include <benchmark/benchmark.h>
 
+#include "popslam/synth/segmentation_samples.h"
 #include "popslam/synth/synth_sequence.h"
 
 using namespace popslam::synth;
@@ -49,6 +50,21 @@ void BM_Geometry_Loop60(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
 }
 
+// Segmentation training samples at 320x240, 2x2 AA (synth-segment's default):
+// scene building every 4 samples, rejected views, auto exposure and the final
+// render included, PNG writing not. samples/s = items_per_second.
+void BM_SegmentSamples_320x240(benchmark::State& state) {
+  SegmentationSampleOptions opt;
+  opt.seed = 7;
+  SegmentTrainingSampler sampler(opt);
+  int id = 0;
+  for (auto _ : state) {
+    SegmentTrainingSample s = sampler.sample(id++);
+    benchmark::DoNotOptimize(s.rgb.data);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()));
+}
+
 }  // namespace
 
 BENCHMARK(BM_Render_Corridor_NoAA)->Unit(benchmark::kMillisecond);
@@ -58,4 +74,5 @@ BENCHMARK(BM_Render_Loop60_AA2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render_Office_AA2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Render_Loop60_AA2_MotionBlurOff_Clean)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Geometry_Loop60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentSamples_320x240)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 BENCHMARK_MAIN();

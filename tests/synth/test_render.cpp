@@ -10,6 +10,7 @@
 #include "popslam/io/calibration.h"
 #include "popslam/io/sequence.h"
 #include "popslam/synth/synth_sequence.h"
+#include "synth_test_files.h"
 
 using namespace popslam;
 using namespace popslam::synth;
@@ -24,18 +25,8 @@ RenderOptions small(int w = 160, int h = 120) {
   return o;
 }
 
-std::string tmpdir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("popslam_synth_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  return p.string();
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test_files::slurp;
+using test_files::tmpdir;
 
 Scene floor_only() {
   Scene s;

@@ -68,6 +68,9 @@ struct FaceView {
   int side;           // 0 = camera on the normal side
   float albedo[3];
   float noise_amp, noise_inv_scale;
+  float grid_inv_u, grid_inv_v;    // 1 / pitch, 0 = no lines
+  float grid_line_u, grid_line_v;  // line width [cells]
+  float grid_dark, grid_jitter, grid_stagger;
 };
 
 }  // namespace
@@ -126,13 +129,7 @@ struct Renderer::Impl {
     make_faces(rng);
     expo_phase[0] = 2 * M_PI * uni(rng);
     expo_phase[1] = 2 * M_PI * uni(rng);
-    vignette.resize(static_cast<std::size_t>(base.w) * base.h);
-    const double r2max = base.cx * base.cx + base.cy * base.cy;
-    for (int v = 0; v < base.h; ++v)
-      for (int u = 0; u < base.w; ++u) {
-        const double du = u - base.cx, dv = v - base.cy;
-        vignette[static_cast<std::size_t>(v) * base.w + u] = static_cast<float>(1 - opt.vignetting * (du * du + dv * dv) / r2max);
-      }
+    make_vignette();
     gamma_lut.resize(kGammaLut + 1);
     for (int i = 0; i <= kGammaLut; ++i)
       gamma_lut[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(static_cast<double>(i) / kGammaLut, 1 / 2.2)));
@@ -143,6 +140,25 @@ struct Renderer::Impl {
       for (int k = 0; k < 4; ++k) s += uni(rng);
       n = static_cast<float>((s - 2) * std::sqrt(3.0));
     }
+  }
+
+  void make_vignette() {
+    vignette.resize(static_cast<std::size_t>(base.w) * base.h);
+    const double r2max = base.cx * base.cx + base.cy * base.cy;
+    for (int v = 0; v < base.h; ++v)
+      for (int u = 0; u < base.w; ++u) {
+        const double du = u - base.cx, dv = v - base.cy;
+        vignette[static_cast<std::size_t>(v) * base.w + u] = static_cast<float>(1 - opt.vignetting * (du * du + dv * dv) / r2max);
+      }
+  }
+
+  void set_image_options(const RenderOptions& o) {
+    o.check();
+    opt = o;
+    cam = opt.camera();
+    base.init(cam);
+    ss.init(cam.scaled(opt.samples));
+    make_vignette();
   }
 
   // Periodic multi-octave value noise, normalised to max |v| = 1.
@@ -178,16 +194,6 @@ struct Renderer::Impl {
     if (x >= 1) return 0;
     const double win = (1 - x * x) * (1 - x * x);
     return win / (1 + (d / r) * (d / r));
-  }
-
-  static bool in_polygon(const std::vector<Vector2d>& poly, const Vector2d& p) {
-    bool in = false;
-    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-      if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
-          p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
-        in = !in;
-    }
-    return in;
   }
 
   static cv::Mat3f make_poster_image(std::mt19937_64& rng) {
@@ -271,7 +277,7 @@ struct Renderer::Impl {
             bool ok = true;
             for (const auto& q : {Vector2d(cand.s0, cand.t0), Vector2d(cand.s1, cand.t0), Vector2d(cand.s0, cand.t1),
                                   Vector2d(cand.s1, cand.t1)})
-              ok = ok && in_polygon(st, q);
+              ok = ok && point_in_polygon(st, q);
             for (const auto& o : s.posters)
               ok = ok && (cand.s1 < o.s0 || cand.s0 > o.s1 || cand.t1 < o.t0 || cand.t0 > o.t1);
             if (!ok) continue;
@@ -316,6 +322,13 @@ struct Renderer::Impl {
       for (int k = 0; k < 3; ++k) fv.albedo[k] = static_cast<float>(std::pow(m.color[2 - k], 2.2));
       fv.noise_amp = static_cast<float>(m.noise);
       fv.noise_inv_scale = static_cast<float>(1.0 / m.noise_scale);
+      fv.grid_inv_u = m.grid_u > 0 ? static_cast<float>(1 / m.grid_u) : 0.f;
+      fv.grid_inv_v = m.grid_v > 0 ? static_cast<float>(1 / m.grid_v) : 0.f;
+      fv.grid_line_u = static_cast<float>(m.grid_line) * fv.grid_inv_u;
+      fv.grid_line_v = static_cast<float>(m.grid_line) * fv.grid_inv_v;
+      fv.grid_dark = static_cast<float>(1 - m.grid_contrast);
+      fv.grid_jitter = static_cast<float>(m.grid_jitter);
+      fv.grid_stagger = static_cast<float>(m.grid_stagger);
     }
   }
 
@@ -406,6 +419,31 @@ struct Renderer::Impl {
     return (1 - ay) * ((1 - ax) * p[0] + ax * p[1]) + ay * ((1 - ax) * p[w] + ax * p[w + 1]);
   }
 
+  // Tile / plank grid: dark lines at the cell borders and a per-cell albedo
+  // factor from a hash of the cell (no table: cells are unbounded).
+  static float grid(const FaceView& fv, float sc, float tc) {
+    float g = 1;
+    int ci = 0, cj = 0;
+    if (fv.grid_inv_v > 0) {
+      const float y = tc * fv.grid_inv_v, fl = std::floor(y);
+      cj = static_cast<int>(fl);
+      if (y - fl < fv.grid_line_v) g = fv.grid_dark;
+    }
+    if (fv.grid_inv_u > 0) {
+      const float x = sc * fv.grid_inv_u + fv.grid_stagger * static_cast<float>(cj), fl = std::floor(x);
+      ci = static_cast<int>(fl);
+      if (x - fl < fv.grid_line_u) g = fv.grid_dark;
+    }
+    if (fv.grid_jitter > 0) {
+      std::uint32_t h = static_cast<std::uint32_t>(ci) * 0x9E3779B1u ^ static_cast<std::uint32_t>(cj) * 0x85EBCA77u;
+      h ^= h >> 15;
+      h *= 0x2C1B3C6Du;
+      h ^= h >> 12;
+      g *= 1 + fv.grid_jitter * (static_cast<float>(h) * (2.f / 4294967296.f) - 1);
+    }
+    return g;
+  }
+
   // Linear BGR radiance of every sample of view v.
   void shade(const View& v, const std::vector<FaceView>& fvs, const std::vector<float>& wbuf,
              const std::vector<int>& ibuf, std::vector<float>& rgb) const {
@@ -450,6 +488,7 @@ struct Renderer::Impl {
                            ay * ((1 - ax) * tile[y1 * kTile + x0] + ax * tile[y1 * kTile + x1]);
           tex = 1 + fv.noise_amp * nz;
         }
+        if (fv.grid_inv_u > 0 || fv.grid_inv_v > 0) tex *= grid(fv, sc, tc);
         const float e = irr * tex;
         out[0] = fv.albedo[0] * e;
         out[1] = fv.albedo[1] * e;
@@ -464,10 +503,12 @@ struct Renderer::Impl {
     f.depth = cv::Mat1f(v.h, v.w, 0.f);
     f.ground_mask = cv::Mat1b(v.h, v.w, static_cast<std::uint8_t>(0));
     f.plane_ids = cv::Mat_<std::uint16_t>(v.h, v.w, static_cast<std::uint16_t>(0));
+    f.classes = cv::Mat1b(v.h, v.w, static_cast<std::uint8_t>(kClassNone));
     for (int row = 0; row < v.h; ++row) {
       float* d = f.depth.ptr<float>(row);
       std::uint8_t* m = f.ground_mask.ptr<std::uint8_t>(row);
       std::uint16_t* pid = f.plane_ids.ptr<std::uint16_t>(row);
+      std::uint8_t* cls = f.classes.ptr<std::uint8_t>(row);
       for (int u = 0; u < v.w; ++u) {
         const int fi = ibuf[static_cast<std::size_t>(row) * v.w + u];
         if (fi < 0) continue;
@@ -478,6 +519,7 @@ struct Renderer::Impl {
         const Face& face = scene.faces[fi];
         m[u] = face.label == FaceLabel::kGround ? 255 : 0;
         pid[u] = static_cast<std::uint16_t>(face.plane_id);
+        cls[u] = surface_class(face.segment_class);
       }
     }
     return f;
@@ -488,6 +530,7 @@ Renderer::Renderer(CompiledScene scene, const RenderOptions& opt) : impl_(std::m
 Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+void Renderer::set_image_options(const RenderOptions& o) { impl_->set_image_options(o); }
 const Camera& Renderer::camera() const { return impl_->cam; }
 const CompiledScene& Renderer::scene() const { return impl_->scene; }
 

@@ -65,9 +65,10 @@ struct RenderOptions {
 
 /// One rendered frame. rgb is 8-bit BGR (OpenCV order); depth is the camera
 /// z coordinate [m] (0 = nothing hit); ground_mask 255 = floor; plane_ids
-/// uint16 ids of CompiledScene::planes (0 = none).
+/// uint16 ids of CompiledScene::planes (0 = none); classes uint8
+/// SurfaceClass of Face::segment_class (kClassNone = nothing hit).
 struct RenderedFrame {
-  cv::Mat rgb, depth, ground_mask, plane_ids;
+  cv::Mat rgb, depth, ground_mask, plane_ids, classes;
 };
 
 class Renderer {
@@ -76,6 +77,12 @@ class Renderer {
   ~Renderer();
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
+
+  /// Image size, intrinsics and camera effects of later renders; textures,
+  /// posters and light maps stay those of the constructor's seed (o.seed
+  /// then seeds only the sensor noise). Far cheaper than a new Renderer, for
+  /// many views of one scene with different cameras.
+  void set_image_options(const RenderOptions& o);
 
   const Camera& camera() const;
   const CompiledScene& scene() const;

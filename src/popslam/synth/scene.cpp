@@ -114,7 +114,10 @@ void positive(const Ctx& c, const YAML::Node& n, double v, const std::string& wh
 }
 
 Material parse_material(const Ctx& c, const YAML::Node& n) {
-  check_keys(c, n, {"color", "noise", "noise_scale", "posters", "poster_size"}, "material");
+  check_keys(c, n,
+             {"color", "noise", "noise_scale", "posters", "poster_size", "grid_u", "grid_v", "grid_line", "grid_contrast",
+              "grid_jitter", "grid_stagger"},
+             "material");
   Material m;
   if (n["color"]) {
     m.color = as_vec<3>(c, n["color"], "color");
@@ -124,6 +127,15 @@ Material parse_material(const Ctx& c, const YAML::Node& n) {
   get(c, n, "noise_scale", m.noise_scale);
   get(c, n, "posters", m.posters);
   get(c, n, "poster_size", m.poster_size);
+  for (const auto& [key, field] : {std::pair<const char*, double*>{"grid_u", &m.grid_u}, {"grid_v", &m.grid_v},
+                                   {"grid_line", &m.grid_line}, {"grid_contrast", &m.grid_contrast},
+                                   {"grid_jitter", &m.grid_jitter}, {"grid_stagger", &m.grid_stagger}})
+    get(c, n, key, *field);
+  if (m.grid_u < 0 || m.grid_v < 0) c.fail(n, "'grid_u' and 'grid_v' must be >= 0 (0 = no grid lines)");
+  if (n["grid_line"]) positive(c, n["grid_line"], m.grid_line, "'grid_line'");
+  if (m.grid_contrast < 0 || m.grid_contrast > 1) c.fail(n, "'grid_contrast' must be in [0, 1]");
+  if (m.grid_jitter < 0 || m.grid_jitter > 0.5) c.fail(n, "'grid_jitter' must be in [0, 0.5]");
+  if (m.grid_stagger < 0 || m.grid_stagger > 1) c.fail(n, "'grid_stagger' must be in [0, 1]");
   if (m.noise < 0 || m.noise > 0.5) c.fail(n, "'noise' must be in [0, 0.5]");
   if (n["noise_scale"]) positive(c, n["noise_scale"], m.noise_scale, "'noise_scale'");
   if (m.posters < 0) c.fail(n, "'posters' must be >= 0");
@@ -330,6 +342,12 @@ std::string scene_to_yaml(const Scene& s) {
     emit_vec(e, m.color);
     e << YAML::Key << "noise" << YAML::Value << m.noise << YAML::Key << "noise_scale" << YAML::Value << m.noise_scale;
     e << YAML::Key << "posters" << YAML::Value << m.posters << YAML::Key << "poster_size" << YAML::Value << m.poster_size;
+    if (m.grid_u > 0 || m.grid_v > 0) {  // only then: scene files without a grid stay as they were
+      e << YAML::Key << "grid_u" << YAML::Value << m.grid_u << YAML::Key << "grid_v" << YAML::Value << m.grid_v;
+      e << YAML::Key << "grid_line" << YAML::Value << m.grid_line << YAML::Key << "grid_contrast" << YAML::Value
+        << m.grid_contrast << YAML::Key << "grid_jitter" << YAML::Value << m.grid_jitter << YAML::Key << "grid_stagger"
+        << YAML::Value << m.grid_stagger;
+    }
     e << YAML::EndMap;
   }
   e << YAML::EndMap;
@@ -610,6 +628,25 @@ Scene load_scene_or_preset(const std::string& p) {
   return load_scene(p);
 }
 
+bool point_in_polygon(const std::vector<Vector2d>& poly, const Vector2d& p) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    if ((poly[i].y() > p.y()) != (poly[j].y() > p.y()) &&
+        p.x() < (poly[j].x() - poly[i].x()) * (p.y() - poly[i].y()) / (poly[j].y() - poly[i].y()) + poly[i].x())
+      in = !in;
+  }
+  return in;
+}
+
+SurfaceClass surface_class(FaceLabel l) {
+  switch (l) {
+    case FaceLabel::kGround: return kClassFloor;
+    case FaceLabel::kWall: return kClassWall;
+    case FaceLabel::kCeiling: return kClassCeiling;
+    default: return kClassOther;
+  }
+}
+
 const char* label_name(FaceLabel l) {
   switch (l) {
     case FaceLabel::kGround: return "ground";
@@ -643,6 +680,7 @@ struct Builder {
     f.axis_v = f.normal.cross(f.axis_u).normalized();
     f.two_sided = two_sided;
     f.label = label;
+    f.segment_class = label;
     f.material = material;
     out.faces.push_back(std::move(f));
   }
@@ -662,6 +700,11 @@ struct Builder {
     quad(P(1, 1, 0), P(0, 1, 0), P(0, 1, 1), P(1, 1, 1), v, -u);
     quad(P(1, 0, 0), P(1, 1, 0), P(1, 1, 1), P(1, 0, 1), u, v);
     quad(P(0, 1, 0), P(0, 0, 0), P(0, 0, 1), P(0, 1, 1), -u, -v);
+  }
+
+  // Doors and baseboards are part of the wall for segmentation labels.
+  void segment_as_wall(std::size_t first_face) {
+    for (std::size_t i = first_face; i < out.faces.size(); ++i) out.faces[i].segment_class = FaceLabel::kWall;
   }
 };
 
@@ -698,8 +741,10 @@ CompiledScene compile_scene(const Scene& s) {
         // Extended by its depth at both ends so that corners close.
         const double len = (p1 - p0).norm() + 2 * w.baseboard.depth;
         const Vector2d mid = 0.5 * (p0 + p1);
+        const std::size_t first = b.out.faces.size();
         b.box(Vector3d(mid.x(), mid.y(), 0), d, len, 2 * w.baseboard.depth, w.baseboard.height, false,
               b.mat(w.baseboard.material));
+        b.segment_as_wall(first);
       }
     }
   }
@@ -713,12 +758,14 @@ CompiledScene compile_scene(const Scene& s) {
     const Vector2d u(std::cos(y), std::sin(y));
     const Vector3d u3(u.x(), u.y(), 0);
     const Vector3d c(d.at.x(), d.at.y(), 0);
+    const std::size_t first = b.out.faces.size();
     // Panel proud of both wall faces by 1/3 of the frame depth.
     b.box(c, u, d.width, 2 * d.depth / 3, d.height, false, b.mat(d.panel_material));
     const double off = d.width / 2 + d.frame / 2;
     b.box(c + u3 * off, u, d.frame, 2 * d.depth, d.height + d.frame, false, b.mat(d.material));
     b.box(c - u3 * off, u, d.frame, 2 * d.depth, d.height + d.frame, false, b.mat(d.material));
     b.box(c + Vector3d(0, 0, d.height), u, d.width, 2 * d.depth, d.frame, true, b.mat(d.material));
+    b.segment_as_wall(first);
   }
   b.out.lights = s.lights;
   b.out.ambient = s.ambient;

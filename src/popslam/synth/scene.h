@@ -7,6 +7,7 @@
 // door frames and baseboards, lights and a camera path. compile_scene()
 // turns it into planar polygon faces that the renderer ray-casts.
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -23,6 +24,15 @@ struct Material {
   double noise_scale = 0.03;  // noise texel size [m]
   double posters = 0.0;       // posters per m^2 of surface (0 = textureless)
   double poster_size = 0.5;   // mean poster edge [m]
+  // Optional periodic grid (tiles, planks, carpet tiles): lines every grid_u
+  // along the face's u axis and grid_v along v, each cell's albedo varied by
+  // up to grid_jitter. 0 = none, the default: scenes without it render as before.
+  double grid_u = 0;            // line pitch along u [m]; 0 = no lines
+  double grid_v = 0;            // line pitch along v [m]; 0 = no lines
+  double grid_line = 0.005;     // line width [m]
+  double grid_contrast = 0.3;   // relative darkening of the lines [0, 1]
+  double grid_jitter = 0;       // relative albedo variation between cells [0, 0.5]
+  double grid_stagger = 0;      // shift of the u lines from one v row to the next [cells, 0-1]; 0.5 = planks
 };
 
 struct FloorPolygon {
@@ -113,6 +123,9 @@ Scene parse_scene(const std::string& yaml_text, const std::string& source);
 void write_scene(const std::string& path, const Scene& scene);
 std::string scene_to_yaml(const Scene& scene);
 
+/// Even-odd point-in-polygon test (poly closed implicitly, first vertex not repeated).
+bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p);
+
 /// Presets: room, corridor, corridor-turns, loop60, office.
 Scene preset_scene(const std::string& name);
 std::vector<std::string> preset_names();
@@ -122,6 +135,10 @@ Scene load_scene_or_preset(const std::string& preset_or_file);
 enum class FaceLabel { kGround, kWall, kCeiling, kObject };
 const char* label_name(FaceLabel l);
 
+/// Per-pixel classes of RenderedFrame::classes (segmentation training labels).
+enum SurfaceClass : std::uint8_t { kClassOther = 0, kClassFloor = 1, kClassWall = 2, kClassCeiling = 3, kClassNone = 255 };
+SurfaceClass surface_class(FaceLabel l);
+
 /// One planar polygon of the compiled scene.
 struct Face {
   std::vector<Eigen::Vector3d> polygon;  // world, in order (simple polygon)
@@ -130,6 +147,9 @@ struct Face {
   Eigen::Vector3d axis_u, axis_v;        // in-plane unit axes (texture coords)
   bool two_sided = true;                 // walls; box faces are one-sided
   FaceLabel label = FaceLabel::kObject;
+  // The class for segmentation labels: as label, but door panels, frames and
+  // baseboards count as wall (label stays object: the ground-truth planes use it).
+  FaceLabel segment_class = FaceLabel::kObject;
   int material = 0;                      // index into CompiledScene::materials
   int plane_id = 0;                      // >= 1, shared by coplanar same-label faces
 };
