@@ -1,5 +1,6 @@
 // popslam eval-segment: thin wrapper over eval/segmentation_eval.h
-// (floor IoU, precision, recall of a ground segmenter over a dataset).
+// (floor IoU, precision, recall of a ground segmenter over a dataset; wall
+// and ceiling IoU for multi-class backends where the GT has them).
 #include <spdlog/spdlog.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -39,8 +40,9 @@ void add_segment_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "eval-segment",
-      "floor IoU / precision / recall of a ground segmenter: a folder of rgb_<id> + label_<id>.png pairs, or a "
-      "sequence with GT depth + pose (GT floor from depth)");
+      "floor IoU / precision / recall of a ground segmenter, and wall / ceiling IoU of multi-class ones: a folder of "
+      "rgb_<id> + label_<id>.png pairs (+ optional classes_<id>.png: 0 other, 1 floor, 2 wall, 3 ceiling, 255 "
+      "ignore), or a sequence with GT depth + pose (GT floor, ceiling and walls from depth)");
   cmd->add_option("--dataset", a->dataset, "dataset folder")->required();
   cmd->add_option("--camera", a->data.camera,
                   "camera preset (tum-fr1, tum-fr2, tum-fr3, icl) or calibration YAML (sequences: default by folder)");
@@ -48,16 +50,17 @@ void add_segment_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "tum", "icl", "folder"}))
       ->capture_default_str();
   cmd->add_option("--seg", a->seg,
-                  "segmenter: classical | onnx | masks, or an oracle fitted to each image's own GT: colour-oracle "
+                  "segmenter: classical | onnx | learned | masks, or an oracle fitted to each image's own GT: colour-oracle "
                   "(best per-pixel colour classifier) | classical-oracle (the classical model with GT colour models)")
-      ->check(CLI::IsMember({"classical", "onnx", "masks", "colour-oracle", "classical-oracle"}))
+      ->check(CLI::IsMember({"classical", "onnx", "learned", "masks", "colour-oracle", "classical-oracle"}))
       ->capture_default_str();
   cmd->add_option("--oracle-bins", a->oracle_bins, "colour-oracle: Lab bins per channel")
       ->check(CLI::Range(2, 64))
       ->capture_default_str();
   cmd->add_option("--masks", a->masks, "folder of predicted masks to score (implies --seg masks)");
   cmd->add_option("--masks-prefix", a->masks_prefix, "only files starting with this in --masks are masks (e.g. label_)");
-  cmd->add_option("--onnx", a->onnx, "ONNX model for --seg onnx (else segment.onnx.model of --config)");
+  cmd->add_option("--onnx", a->onnx, "ONNX model for --seg onnx or learned (else segment.onnx.model / segment.learned.model of --config; "
+                  "learned: the shipped model when neither is given)");
   cmd->add_option("--config", a->config, "YAML with a 'segment' block (SegmentOptions)");
   cmd->add_flag("--no-prior", a->no_prior, "sequences: do not give the GT roll/pitch/height as hints");
   cmd->add_option("--level-height", a->data.level_height,
@@ -77,11 +80,14 @@ void add_segment_command(CLI::App& app) {
                                     : parse_enum<SegmentBackend>(a->seg, "--seg");
     if (!a->masks.empty()) opt.masks.dir = a->masks;
     if (!a->masks_prefix.empty()) opt.masks.prefix = a->masks_prefix;
-    if (!a->onnx.empty()) opt.onnx.model = a->onnx;
+    if (!a->onnx.empty()) opt.onnx.model = opt.learned.model = a->onnx;
     if (opt.backend == SegmentBackend::kMasks && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
     if (opt.backend == SegmentBackend::kOnnx && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
     opt.check();
     a->data.pose_prior = !a->no_prior;
+    // Wall / ceiling GT (a RANSAC per frame) only for the backends that label them.
+    a->data.class_gt = opt.backend == SegmentBackend::kLearned ||
+                       (opt.backend == SegmentBackend::kOnnx && opt.onnx.has_classes());
     a->data.format = parse_enum<DatasetFormat>(a->format, "--format");
     const auto samples = load_segmentation_dataset(a->dataset, a->data);
     std::filesystem::path p = std::filesystem::path(a->dataset).lexically_normal();

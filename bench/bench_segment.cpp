@@ -10,6 +10,10 @@
 // --corridor-level gives the corridor samples a level camera 1 m above the
 // floor (their documented setup) as the pose hint, --plain-gt scores ICL/TUM
 // against the fused floor plane without the per-frame re-fit.
+// BM_Backend compares the backends on one real 640x480 image (ICL kt3 frame
+// 0), single-threaded: classical, the onnx teacher at 320x240 (with wall /
+// ceiling classes), learned (network + guided upsampling; skipped until the
+// shipped model exists) and the guided upsampling alone.
 #include <benchmark/benchmark.h>
 
 #include <cstring>
@@ -20,7 +24,9 @@
 
 #include "popslam/core/yaml_config.h"
 #include "popslam/eval/segmentation_eval.h"
+#include "popslam/segment/class_upsampling.h"
 #include "popslam/segment/ground_segmenter.h"
+#include "popslam/segment/shipped_model.h"
 
 using namespace popslam;
 
@@ -145,6 +151,55 @@ void BM_ClassicalSegment(benchmark::State& st, bool prior, bool old_defaults = f
     ++i;
   }
 }
+// The 640x480 image of BM_Backend (empty when /work/shared is absent).
+const cv::Mat& backend_image() {
+  static const cv::Mat img = cv::imread(kData + "icl_office_kt3/rgb/0.png", cv::IMREAD_COLOR);
+  return img;
+}
+
+void BM_Backend(benchmark::State& st, SegmentBackend backend) {
+  cv::setNumThreads(1);
+  const cv::Mat& img = backend_image();
+  if (img.empty()) return st.SkipWithError(("no " + kData + "icl_office_kt3/rgb/0.png").c_str());
+  SegmentOptions opt;
+  opt.backend = backend;
+  if (backend == SegmentBackend::kOnnx) {  // the teacher as models/README.md states it
+    opt.onnx.model = POPSLAM_SHARED_DIR "/models/ade20k_deeplabv3_mnv2/ade20k_deeplabv3_mnv2_320x240.onnx";
+    opt.onnx.mean = opt.onnx.scale = {127.5, 127.5, 127.5};
+    opt.onnx.floor_classes = {4, 29};
+    opt.onnx.wall_classes = {1};
+    opt.onnx.ceiling_classes = {6};
+  }
+  std::unique_ptr<GroundSegmenter> seg;
+  try {
+    seg = make_ground_segmenter(opt);
+  } catch (const Error& e) {
+    return st.SkipWithError(e.what());  // learned: no shipped model yet
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(seg->segment(img));
+}
+BENCHMARK_CAPTURE(BM_Backend, classical, SegmentBackend::kClassical)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Backend, onnx_teacher_320x240, SegmentBackend::kOnnx)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Backend, learned, SegmentBackend::kLearned)->Unit(benchmark::kMillisecond);
+
+// 4 class maps 160x120 -> 640x480 (the learned backend's default radius and eps).
+void BM_ClassUpsampling(benchmark::State& st, bool guided) {
+  cv::setNumThreads(1);
+  const cv::Mat& img = backend_image();
+  if (img.empty()) return st.SkipWithError(("no " + kData + "icl_office_kt3/rgb/0.png").c_str());
+  std::vector<cv::Mat> low(4);
+  for (auto& m : low) {
+    m.create(120, 160, CV_32F);
+    cv::randu(m, 0.f, 1.f);
+  }
+  const LearnedSegmenterOptions o;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(guided ? upsample_guided(low, img, o.guided_radius, o.guided_eps)
+                                    : upsample_bilinear(low, img.size()));
+}
+BENCHMARK_CAPTURE(BM_ClassUpsampling, guided, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ClassUpsampling, bilinear, false)->Unit(benchmark::kMillisecond);
+
 BENCHMARK_CAPTURE(BM_ClassicalSegment, with_horizon, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClassicalSegment, no_prior, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ClassicalSegment, with_horizon_old_defaults, true, true)->Unit(benchmark::kMillisecond);

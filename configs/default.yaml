@@ -336,7 +336,7 @@ motion:
   damping: 1
 # ground segmentation (segment/)
 segment:
-  # ground segmentation backend: classical | masks | onnx
+  # ground segmentation backend: classical | masks | onnx | learned
   backend: classical
   # backend 'masks': precomputed masks
   masks:
@@ -426,10 +426,36 @@ segment:
     swap_rb: true
     # output channel indices that count as ground
     floor_classes: [1]
+    # output channel indices that count as wall (empty = floor only, no labels)
+    wall_classes: []
+    # output channel indices that count as ceiling (empty = floor only, no labels)
+    ceiling_classes: []
     # apply softmax (C > 1) or sigmoid (C = 1) to the raw output
     softmax: true
     # ground where the ground probability exceeds this
     threshold: 0.5
+  # backend 'learned': the project's floor / wall / ceiling network
+  learned:
+    # path of the .onnx file (empty = the shipped models/segnet_fwc.onnx: $POPSLAM_MODEL_DIR, <exe>/../share/popslam/models, the source tree's models/)
+    model: ""
+    # network input width [px]
+    input_width: 160
+    # network input height [px]
+    input_height: 120
+    # per-channel mean subtracted from 0..255 RGB values
+    mean: [127.5, 127.5, 127.5]
+    # per-channel divisor applied after the mean
+    scale: [127.5, 127.5, 127.5]
+    # class probabilities to image resolution: bilinear | guided (edge-aware, grey image as guide)
+    upsampling: guided
+    # guided upsampling: window radius [px, image resolution]
+    guided_radius: 8
+    # guided upsampling: regularisation (grey in [0, 1], squared); larger = smoother, fewer edges followed
+    guided_eps: 0.001
+    # floor mask where the floor probability exceeds this
+    threshold: 0.5
+    # with a pose hint, no floor more than this above the horizon [deg] (negative = off)
+    horizon_margin_deg: 2
 # line segment detection (lines/)
 lines:
   # line detector: fld (Fast Line Detector, fast_line_detector.h) | fld_ximgproc (OpenCV's, same segments, slower) | lsd (OpenCV LSD)

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -172,6 +173,42 @@ TEST(CliSegment, BadInputExitsWithTwo) {
   const CliRun level = run("eval-segment --dataset " + quote(kData + "popup_corridor_samples") + " --level-height 1");
   EXPECT_EQ(level.code, 2);
   EXPECT_NE(level.err.find("--camera"), std::string::npos) << level.err;
+}
+
+// A model that breaks the backend's contract, or is not a model: exit 2
+// with one "error: FILE: ..." line and nothing on stdout.
+TEST(CliSegment, BadModelExitsWithTwo) {
+  const std::string data = " --dataset " + quote(kData + "popup_corridor_samples");
+  const std::string two = std::string(POPSLAM_FIXTURE_DIR) + "/seg2.onnx";
+  const CliRun r = run("eval-segment" + data + " --seg learned --onnx " + quote(two));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: " + two + ": output has 2 channels, expected 4\n");
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const fs::path d = testing::cli_temp_dir();
+  const std::string junk = (d / "junk.onnx").string();
+  { std::ofstream(junk) << "not a model"; }
+  const CliRun c = run("eval-segment" + data + " --seg onnx --onnx " + quote(junk));
+  EXPECT_EQ(c.code, 2);
+  EXPECT_EQ(c.err.rfind("error: " + junk + ": cannot load ONNX model", 0), 0u) << c.err;
+  EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+}
+
+// The learned backend end to end on two TUM cabinet keyframes with the
+// 4-class fixture network: wall IoU is reported (the cabinet sequence shows
+// walls and cabinet sides, no ceiling).
+TEST(CliSegment, LearnedReportsWallAndCeiling) {
+  const std::string model = std::string(POPSLAM_FIXTURE_DIR) + "/seg4.onnx";
+  const CliRun r = run("eval-segment --dataset " + quote(kData + "tum_fr3_cabinet_keyframes") +
+                       " --seg learned --max-frames 2 --json --onnx " + quote(model));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["segmenter"], "learned");
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(j["wall_frames"], 2);
+  EXPECT_TRUE(j["wall_iou"].is_number());
+  EXPECT_EQ(j["ceiling_frames"], 0);
+  EXPECT_TRUE(j["ceiling_iou"].is_null());
+  EXPECT_TRUE(j["per_frame"][0]["wall_iou"].is_number());
 }
 
 }  // namespace popslam

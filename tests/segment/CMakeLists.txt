@@ -1,6 +1,8 @@
 # The real-data quality tests score the segmenters with eval/segmentation_eval.h.
-popslam_add_test(test_segment SOURCES test_segmenters.cpp test_classical.cpp test_colour_oracle.cpp
+popslam_add_test(test_segment SOURCES test_segmenters.cpp test_classical.cpp test_colour_oracle.cpp test_learned.cpp
   DEPS popslam_segment popslam_eval opencv_imgcodecs)
+# Committed fixture networks (tests/data/make_onnx_fixtures.py).
+target_compile_definitions(test_segment PRIVATE POPSLAM_FIXTURE_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
 # Tiny ONNX models for the onnx backend, generated at build time by
 # scripts/make_tiny_onnx.py with Debian's python3-onnx (scripts/setup.sh).

@@ -151,9 +151,8 @@ TEST_F(OnnxBackend, BadModelFileIsAnInputError) {
   o.model = f;
   EXPECT_THROW(OnnxGroundNet{o}, InputError);
   o.model = model("tiny_seg2.onnx");
-  o.floor_classes = {7};  // channel 7 of a 2-class output
-  OnnxGroundNet net(o);
-  EXPECT_THROW(net.probability(half_blue()), Error);
+  o.floor_classes = {7};  // channel 7 of a 2-class output: told when the model is loaded
+  EXPECT_THROW(OnnxGroundNet{o}, InputError);
 }
 
 // configs/segment_lines.yaml holds every option of the three structs with

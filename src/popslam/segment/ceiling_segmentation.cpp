@@ -25,8 +25,8 @@ SegmentationResult segment_ceiling(GroundSegmenter& floor, const cv::Mat& bgr, c
   cv::flip(bgr, flipped, 0);
   SegmentationResult r = floor.segment(flipped, mirrored_hints(hints));
   if (r.ok) {
-    cv::flip(r.mask, r.mask, 0);
-    if (!r.probability.empty()) cv::flip(r.probability, r.probability, 0);
+    for (cv::Mat* m : {&r.mask, &r.probability, &r.labels, &r.ceiling_mask, &r.class_probability})
+      if (!m->empty()) cv::flip(*m, *m, 0);
   }
   return r;
 }

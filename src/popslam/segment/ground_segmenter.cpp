@@ -9,6 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/segment/class_upsampling.h"
+#include "popslam/segment/segment_classes.h"
+
 namespace popslam {
 
 namespace fs = std::filesystem;
@@ -17,6 +20,14 @@ void SegmentOptions::check() const {
   masks.check();
   classical.check();
   if (backend == SegmentBackend::kOnnx) onnx.check();
+  learned.check();
+}
+
+bool usable_image(const cv::Mat& img, SegmentationResult& r, const std::string& who) {
+  if (!img.empty() && img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3)) return true;
+  spdlog::warn("{}: {}", who, "empty or non-8-bit image");
+  r.warnings.push_back("empty or non-8-bit image");
+  return false;
 }
 
 namespace {
@@ -73,10 +84,7 @@ class ClassicalGroundSegmenter : public GroundSegmenter {
   }
   SegmentationResult segment(const cv::Mat& bgr, const SegmentationHints& h) override {
     SegmentationResult r;
-    if (bgr.empty() || bgr.depth() != CV_8U || (bgr.channels() != 1 && bgr.channels() != 3)) {
-      warn(r, "classical segmenter", "empty or non-8-bit image");
-      return r;
-    }
+    if (!usable_image(bgr, r, "classical segmenter")) return r;
     ClassicalSegmentation c = segment_floor_classical(bgr, opt_, h.camera, h.T_world_cam);
     r.mask = c.mask;
     r.ok = !r.mask.empty();
@@ -93,8 +101,11 @@ class OnnxGroundSegmenter : public GroundSegmenter {
   explicit OnnxGroundSegmenter(const OnnxSegmenterOptions& o) : net_(o) {}
   SegmentationResult segment(const cv::Mat& bgr, const SegmentationHints&) override {
     SegmentationResult r;
-    if (bgr.empty() || bgr.depth() != CV_8U || (bgr.channels() != 1 && bgr.channels() != 3)) {
-      warn(r, "onnx segmenter", "empty or non-8-bit image");
+    if (!usable_image(bgr, r, "onnx segmenter")) return r;
+    if (net_.options().has_classes()) {
+      // Bilinear per class: the floor channel is the floor-only path's probability exactly.
+      segmentation_from_classes(upsample_bilinear(net_.class_probabilities(bgr), bgr.size()),
+                                net_.options().threshold, r);
       return r;
     }
     r.probability = net_.probability(bgr);
@@ -188,6 +199,7 @@ std::unique_ptr<GroundSegmenter> make_ground_segmenter(const SegmentOptions& opt
   opt.check();
   if (opt.backend == SegmentBackend::kMasks) return std::make_unique<MaskFolderSegmenter>(opt.masks);
   if (opt.backend == SegmentBackend::kOnnx) return std::make_unique<OnnxGroundSegmenter>(opt.onnx);
+  if (opt.backend == SegmentBackend::kLearned) return make_learned_segmenter(opt.learned);
   return std::make_unique<ClassicalGroundSegmenter>(opt.classical);
 }
 

@@ -7,7 +7,10 @@
 //  - "classical": training-free column-wise floor boundary (see
 //                 classical_segmenter.h), the default;
 //  - "onnx":      any segmentation network exported to ONNX, run by OpenCV's
-//                 dnn module (see onnx_segmenter.h).
+//                 dnn module (see onnx_segmenter.h); with wall and ceiling
+//                 class lists it also labels walls and ceiling;
+//  - "learned":   the project's own floor / wall / ceiling network with
+//                 edge-aware upsampling (see learned_segmenter.h).
 #include <array>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -20,6 +23,7 @@
 #include "popslam/geometry/camera.h"
 #include "popslam/geometry/se3.h"
 #include "popslam/segment/classical_segmenter.h"
+#include "popslam/segment/learned_segmenter.h"
 #include "popslam/segment/onnx_segmenter.h"
 
 namespace popslam {
@@ -35,6 +39,11 @@ struct SegmentationHints {
 struct SegmentationResult {
   cv::Mat mask;         // CV_8U, image size, 255 = ground; empty when !ok
   cv::Mat probability;  // CV_32F ground probability in [0, 1] when the backend has one
+  // Multi-class backends only (empty otherwise, e.g. classical, masks, onnx
+  // without wall / ceiling classes):
+  cv::Mat labels;             // CV_8U, image size: SegmentClass (0 other, 1 floor, 2 wall, 3 ceiling)
+  cv::Mat ceiling_mask;       // CV_8U, 255 = ceiling
+  cv::Mat class_probability;  // CV_32FC4, per pixel the probabilities of the 4 classes (sum 1)
   bool ok = false;
   std::vector<std::string> warnings;
 };
@@ -66,9 +75,12 @@ struct MaskFolderOptions {
 };
 
 /// Which segmenter make_ground_segmenter builds.
-enum class SegmentBackend { kClassical, kMasks, kOnnx };
-constexpr std::array<EnumName<SegmentBackend>, 3> enum_names(SegmentBackend) {
-  return {{{"classical", SegmentBackend::kClassical}, {"masks", SegmentBackend::kMasks}, {"onnx", SegmentBackend::kOnnx}}};
+enum class SegmentBackend { kClassical, kMasks, kOnnx, kLearned };
+constexpr std::array<EnumName<SegmentBackend>, 4> enum_names(SegmentBackend) {
+  return {{{"classical", SegmentBackend::kClassical},
+           {"masks", SegmentBackend::kMasks},
+           {"onnx", SegmentBackend::kOnnx},
+           {"learned", SegmentBackend::kLearned}}};
 }
 
 struct SegmentOptions {
@@ -76,19 +88,26 @@ struct SegmentOptions {
   MaskFolderOptions masks;
   ClassicalSegmenterOptions classical;
   OnnxSegmenterOptions onnx;
+  LearnedSegmenterOptions learned;
 
   template <class V>
   void visit(V& v) {
-    v("backend", backend, "ground segmentation backend: classical | masks | onnx");
+    v("backend", backend, "ground segmentation backend: classical | masks | onnx | learned");
     v("masks", masks, "backend 'masks': precomputed masks");
     v("classical", classical, "backend 'classical': training-free floor boundary");
     v("onnx", onnx, "backend 'onnx': segmentation network via OpenCV dnn");
+    v("learned", learned, "backend 'learned': the project's floor / wall / ceiling network");
   }
   void check() const;
 };
 
+/// False (with a warning in r, also logged) unless img is a non-empty 8-bit
+/// grey or BGR image; `who` names the backend in the warning.
+bool usable_image(const cv::Mat& img, SegmentationResult& r, const std::string& who);
+
 /// The backend named by opt.backend. Throws popslam::Error on bad options,
-/// InputError when the masks folder or ONNX file cannot be read.
+/// InputError when the masks folder or ONNX file cannot be read
+/// or the network's output does not fit.
 std::unique_ptr<GroundSegmenter> make_ground_segmenter(const SegmentOptions& opt);
 
 /// Masks backend (also usable directly).

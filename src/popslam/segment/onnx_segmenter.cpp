@@ -1,11 +1,27 @@
 #include "popslam/segment/onnx_segmenter.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "popslam/segment/segment_classes.h"
+
 namespace popslam {
+
+namespace {
+bool contains(const std::vector<int>& v, int c) { return std::find(v.begin(), v.end(), c) != v.end(); }
+
+// OpenCV's own description without its trailing newline: one error, one line.
+std::string cv_message(const cv::Exception& e) {
+  std::string m = e.err.empty() ? e.what() : e.err;
+  while (!m.empty() && std::isspace(static_cast<unsigned char>(m.back()))) m.pop_back();
+  return m;
+}
+}  // namespace
 
 void OnnxSegmenterOptions::check() const {
   if (input_width < 1 || input_height < 1) throw Error("segment.onnx: input size must be >= 1");
@@ -15,6 +31,13 @@ void OnnxSegmenterOptions::check() const {
   if (floor_classes.empty()) throw Error("segment.onnx.floor_classes must not be empty");
   for (int c : floor_classes)
     if (c < 0) throw Error("segment.onnx.floor_classes must be >= 0");
+  for (int c : wall_classes)
+    if (c < 0 || contains(floor_classes, c))
+      throw Error("segment.onnx.wall_classes must be >= 0 and not in floor_classes (got " + std::to_string(c) + ")");
+  for (int c : ceiling_classes)
+    if (c < 0 || contains(floor_classes, c) || contains(wall_classes, c))
+      throw Error("segment.onnx.ceiling_classes must be >= 0 and in neither floor_classes nor wall_classes (got " +
+                  std::to_string(c) + ")");
   if (!(threshold >= 0 && threshold <= 1)) throw Error("segment.onnx.threshold must be in [0, 1]");
 }
 
@@ -22,30 +45,43 @@ struct OnnxGroundNet::Impl {
   cv::dnn::Net net;
 };
 
-OnnxGroundNet::OnnxGroundNet(const OnnxSegmenterOptions& opt) : opt_(opt), impl_(std::make_unique<Impl>()) {
+OnnxGroundNet::OnnxGroundNet(const OnnxSegmenterOptions& opt, int exact_channels)
+    : opt_(opt), impl_(std::make_unique<Impl>()) {
   opt_.check();
   if (opt_.model.empty()) throw InputError("segment.onnx.model", 0, "no ONNX model given");
   if (!std::filesystem::exists(opt_.model)) throw InputError(opt_.model, 0, "ONNX model file not found");
+  if (std::filesystem::is_directory(opt_.model)) throw InputError(opt_.model, 0, "is a directory, not an ONNX model");
   try {
     impl_->net = cv::dnn::readNetFromONNX(opt_.model);
   } catch (const cv::Exception& e) {
-    throw InputError(opt_.model, 0, std::string("cannot load ONNX model: ") + e.what());
+    throw InputError(opt_.model, 0, "cannot load ONNX model: " + cv_message(e));
   }
   if (impl_->net.empty()) throw InputError(opt_.model, 0, "cannot load ONNX model");
   impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  // One run on a blank input: a wrong output shape is a bad model file, told
+  // now rather than at the first frame.
+  const cv::Mat out = forward(cv::Mat(opt_.input_height, opt_.input_width, CV_8UC3, cv::Scalar::all(0)));
+  std::string shape;
+  for (int d = 0; d < out.dims; ++d) shape += (d ? "x" : "") + std::to_string(out.size[d]);
+  if (out.dims != 4 || out.size[0] < 1)
+    throw InputError(opt_.model, 0, "expected an N x C x h x w output, got " + shape);
+  const int C = out.size[1];
+  if (exact_channels > 0 && C != exact_channels)
+    throw InputError(opt_.model, 0,
+                     "output has " + std::to_string(C) + " channels, expected " + std::to_string(exact_channels));
+  for (const auto* list : {&opt_.floor_classes, &opt_.wall_classes, &opt_.ceiling_classes})
+    for (int c : *list)
+      if ((C > 1 || list != &opt_.floor_classes) && c >= C)
+        throw InputError(opt_.model, 0,
+                         "class " + std::to_string(c) + " >= output channels " + std::to_string(C) + " (output " +
+                             shape + ")");
 }
 
 OnnxGroundNet::~OnnxGroundNet() = default;
 OnnxGroundNet::OnnxGroundNet(OnnxGroundNet&&) noexcept = default;
 
-cv::Mat OnnxGroundNet::probability(const cv::Mat& input) {
-  if (input.empty()) return {};
-  cv::Mat bgr;
-  if (input.channels() == 1)
-    cv::cvtColor(input, bgr, cv::COLOR_GRAY2BGR);
-  else
-    bgr = input;
+cv::Mat OnnxGroundNet::forward(const cv::Mat& bgr) {
   // blobFromImage applies one scalar factor; per-channel scale is done here.
   cv::Mat resized, f;
   cv::resize(bgr, resized, {opt_.input_width, opt_.input_height}, 0, 0, cv::INTER_LINEAR);
@@ -57,60 +93,92 @@ cv::Mat OnnxGroundNet::probability(const cv::Mat& input) {
   cv::multiply(f, inv, f);
   const cv::Mat blob = cv::dnn::blobFromImage(f, 1.0, {}, {}, false, false, CV_32F);
   impl_->net.setInput(blob);
-  cv::Mat out;
   try {
-    out = impl_->net.forward();
+    return impl_->net.forward().clone();
   } catch (const cv::Exception& e) {
-    throw Error(opt_.model + ": inference failed: " + e.what());
+    throw Error(opt_.model + ": inference failed: " + cv_message(e));
   }
-  if (out.dims != 4 || out.size[0] < 1) throw Error(opt_.model + ": expected an N x C x h x w output");
+}
+
+namespace {
+
+cv::Mat as_bgr(const cv::Mat& input) {
+  if (input.channels() != 1) return input;
+  cv::Mat bgr;
+  cv::cvtColor(input, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+// The kNumSegmentClasses group probabilities of an N x C x h x w output:
+// group g receives the channels c with group_of(c) == g (softmax mass, or the
+// argmax's one-hot without softmax; -1 = none); C == 1 is a floor logit (or
+// probability) against other.
+std::vector<cv::Mat> group_probabilities(const cv::Mat& out, bool softmax, const std::function<int(int)>& group_of) {
   const int C = out.size[1], h = out.size[2], w = out.size[3];
-  for (int c : opt_.floor_classes)
-    if (C > 1 && c >= C)
-      throw Error(opt_.model + ": floor class " + std::to_string(c) + " >= output channels " + std::to_string(C));
-  const auto chan = [&](int c) { return cv::Mat(h, w, CV_32F, out.ptr<float>(0, c)); };
-  cv::Mat prob(h, w, CV_32F, cv::Scalar(0));
+  const auto chan = [&](int c) { return cv::Mat(h, w, CV_32F, const_cast<float*>(out.ptr<float>(0, c))); };
+  std::vector<cv::Mat> g(kNumSegmentClasses);
+  for (auto& m : g) m = cv::Mat(h, w, CV_32F, cv::Scalar(0));
   if (C == 1) {
     const cv::Mat x = chan(0);
-    if (opt_.softmax) {
+    if (softmax) {
       cv::Mat e;
       cv::exp(-x, e);
-      prob = 1.0 / (1.0 + e);
+      g[kClassFloor] = 1.0 / (1.0 + e);
     } else {
-      prob = x.clone();
+      g[kClassFloor] = x.clone();
     }
-  } else if (opt_.softmax) {
+    g[kClassOther] = 1.0 - g[kClassFloor];
+  } else if (softmax) {
     cv::Mat mx = chan(0).clone();
     for (int c = 1; c < C; ++c) cv::max(mx, chan(c), mx);
     cv::Mat sum(h, w, CV_32F, cv::Scalar(0)), e;
     for (int c = 0; c < C; ++c) {
       cv::exp(chan(c) - mx, e);
       sum += e;
-      if (std::find(opt_.floor_classes.begin(), opt_.floor_classes.end(), c) != opt_.floor_classes.end()) prob += e;
+      const int k = group_of(c);
+      if (k >= 0) g[k] += e;
     }
-    prob /= sum;
+    for (auto& m : g) m /= sum;
   } else {
-    // Raw scores: ground where the argmax is a floor class.
-    cv::Mat best = chan(0).clone();
-    cv::Mat arg(h, w, CV_32S, cv::Scalar(0));
-    for (int c = 1; c < C; ++c) {
-      const cv::Mat x = chan(c);
-      for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u)
-          if (x.at<float>(v, u) > best.at<float>(v, u)) best.at<float>(v, u) = x.at<float>(v, u), arg.at<int>(v, u) = c;
-    }
+    // Raw scores: each pixel wholly in the group of its argmax.
     for (int v = 0; v < h; ++v)
-      for (int u = 0; u < w; ++u)
-        prob.at<float>(v, u) = std::find(opt_.floor_classes.begin(), opt_.floor_classes.end(), arg.at<int>(v, u)) !=
-                                       opt_.floor_classes.end()
-                                   ? 1.f
-                                   : 0.f;
+      for (int u = 0; u < w; ++u) {
+        int best = 0;
+        for (int c = 1; c < C; ++c)
+          if (out.ptr<float>(0, c)[v * w + u] > out.ptr<float>(0, best)[v * w + u]) best = c;
+        const int k = group_of(best);
+        if (k >= 0) g[k].at<float>(v, u) = 1.f;
+      }
   }
-  cv::patchNaNs(prob, 0.0);
+  for (auto& m : g) cv::patchNaNs(m, 0.0);
+  return g;
+}
+
+}  // namespace
+
+cv::Mat OnnxGroundNet::probability(const cv::Mat& input) {
+  if (input.empty()) return {};
+  const cv::Mat bgr = as_bgr(input);
+  const cv::Mat out = forward(bgr);
+  // Only the floor classes are summed (the other groups stay 0).
+  const cv::Mat prob = group_probabilities(out, opt_.softmax, [this](int c) {
+    return contains(opt_.floor_classes, c) ? static_cast<int>(kClassFloor) : -1;
+  })[kClassFloor];
   cv::Mat full;
   cv::resize(prob, full, bgr.size(), 0, 0, cv::INTER_LINEAR);
   cv::min(cv::max(full, 0.0), 1.0, full);
   return full;
+}
+
+std::vector<cv::Mat> OnnxGroundNet::class_probabilities(const cv::Mat& input) {
+  if (input.empty()) return {};
+  const cv::Mat out = forward(as_bgr(input));
+  return group_probabilities(out, opt_.softmax, [this](int c) {
+    if (contains(opt_.floor_classes, c)) return static_cast<int>(kClassFloor);
+    if (contains(opt_.wall_classes, c)) return static_cast<int>(kClassWall);
+    if (contains(opt_.ceiling_classes, c)) return static_cast<int>(kClassCeiling);
+    return static_cast<int>(kClassOther);
+  });
 }
 
 }  // namespace popslam

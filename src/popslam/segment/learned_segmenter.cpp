@@ -1,0 +1,80 @@
+#include "popslam/segment/learned_segmenter.h"
+
+#include <cmath>
+#include <string>
+
+#include "popslam/segment/class_upsampling.h"
+#include "popslam/segment/ground_segmenter.h"
+#include "popslam/segment/segment_classes.h"
+#include "popslam/segment/shipped_model.h"
+
+namespace popslam {
+
+void LearnedSegmenterOptions::check() const {
+  try {
+    network_options("-").check();  // sizes, mean, scale, threshold
+  } catch (const Error& e) {
+    std::string m = e.what();  // told as this block's keys
+    if (m.rfind("segment.onnx", 0) == 0) m.replace(0, 12, "segment.learned");
+    throw Error(m);
+  }
+  if (guided_radius < 1) throw Error("segment.learned.guided_radius must be >= 1");
+  if (!(guided_eps > 0) || !std::isfinite(guided_eps)) throw Error("segment.learned.guided_eps must be > 0");
+  if (!(threshold >= 0 && threshold <= 1)) throw Error("segment.learned.threshold must be in [0, 1]");
+  if (!std::isfinite(horizon_margin_deg) || horizon_margin_deg >= 90)
+    throw Error("segment.learned.horizon_margin_deg must be < 90 (negative = off)");
+}
+
+OnnxSegmenterOptions LearnedSegmenterOptions::network_options(const std::string& model_path) const {
+  OnnxSegmenterOptions o;
+  o.model = model_path;
+  o.input_width = input_width;
+  o.input_height = input_height;
+  o.mean = mean;
+  o.scale = scale;
+  o.swap_rb = true;
+  o.floor_classes = {kClassFloor};
+  o.wall_classes = {kClassWall};
+  o.ceiling_classes = {kClassCeiling};
+  o.softmax = true;
+  o.threshold = threshold;
+  return o;
+}
+
+namespace {
+
+class LearnedSegmenter : public GroundSegmenter {
+ public:
+  explicit LearnedSegmenter(const LearnedSegmenterOptions& o)
+      : opt_(o), net_(o.network_options(o.model.empty() ? find_shipped_model(kLearnedModelFile) : o.model),
+                      kNumSegmentClasses) {}
+
+  SegmentationResult segment(const cv::Mat& img, const SegmentationHints& h) override {
+    SegmentationResult r;
+    if (!usable_image(img, r, "learned segmenter")) return r;
+    std::vector<cv::Mat> probs = net_.class_probabilities(img);
+    probs = opt_.upsampling == ClassUpsampling::kGuided
+                ? upsample_guided(probs, img, opt_.guided_radius, opt_.guided_eps)
+                : upsample_bilinear(probs, img.size());
+    if (opt_.horizon_margin_deg >= 0 && h.camera && h.T_world_cam)
+      remove_floor(probs, floor_possible_mask(*h.camera, *h.T_world_cam, img.size(), opt_.horizon_margin_deg));
+    // Hook for a colour-model fusion (classical_segmenter.h's floor LLR):
+    // the full-resolution class probabilities before labelling, here.
+    segmentation_from_classes(probs, opt_.threshold, r);
+    return r;
+  }
+  std::string name() const override { return "learned"; }
+
+ private:
+  LearnedSegmenterOptions opt_;
+  OnnxGroundNet net_;
+};
+
+}  // namespace
+
+std::unique_ptr<GroundSegmenter> make_learned_segmenter(const LearnedSegmenterOptions& opt) {
+  opt.check();
+  return std::make_unique<LearnedSegmenter>(opt);
+}
+
+}  // namespace popslam
