@@ -198,12 +198,13 @@ void add_popup_command(CLI::App& app) {
   ev->add_option("--dataset", *ds, "sequence folder (TUM, ICL-NUIM, or folder with depth and poses)");
   ev->add_option("--camera", *cam, "camera preset or calibration YAML");
   ev->add_option("--masks", *masks, "folder of ground masks (sets --seg masks)");
-  ev->add_option("--seg", *ground, "ground source: gt (GT floor masks) | classical | masks | onnx")
-      ->check(CLI::IsMember({"gt", "classical", "masks", "onnx"}))
+  ev->add_option("--seg", *ground, "ground source: gt (GT floor masks) | classical | masks | onnx | learned")
+      ->check(CLI::IsMember({"gt", "classical", "masks", "onnx", "learned"}))
       ->capture_default_str();
   ev->add_option("--ceiling", *ceiling,
-                 "ceiling evidence (walls also popped from ceiling-wall edges): none | gt (GT ceiling masks) | classical")
-      ->check(CLI::IsMember({"none", "gt", "classical"}))
+                 "ceiling evidence (walls also popped from ceiling-wall edges): none | gt (GT ceiling masks) | classical "
+                 "| segmenter (the --seg backend's own ceiling: learned, onnx with ceiling classes)")
+      ->check(CLI::IsMember({"none", "gt", "classical", "segmenter"}))
       ->capture_default_str();
   ev->add_option("--ceiling-height", *ceiling_height,
                  "ceiling height: image (from walls showing both contacts) | gt (the dataset's)")

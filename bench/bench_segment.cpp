@@ -182,6 +182,32 @@ BENCHMARK_CAPTURE(BM_Backend, classical, SegmentBackend::kClassical)->Unit(bench
 BENCHMARK_CAPTURE(BM_Backend, onnx_teacher_320x240, SegmentBackend::kOnnx)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Backend, learned, SegmentBackend::kLearned)->Unit(benchmark::kMillisecond);
 
+// The learned backend's variants on the same image: network alone with
+// either upsampling, and the colour-model fusion (its floor boundary comes
+// from the classical DP on image edges, so bilinear suffices for the rest).
+void BM_Learned(benchmark::State& st, ClassUpsampling up, LearnedFusion fusion) {
+  cv::setNumThreads(1);
+  const cv::Mat& img = backend_image();
+  if (img.empty()) return st.SkipWithError(("no " + kData + "icl_office_kt3/rgb/0.png").c_str());
+  SegmentOptions opt;
+  opt.backend = SegmentBackend::kLearned;
+  opt.learned.upsampling = up;
+  opt.learned.fusion = fusion;
+  std::unique_ptr<GroundSegmenter> seg;
+  try {
+    seg = make_ground_segmenter(opt);
+  } catch (const Error& e) {
+    return st.SkipWithError(e.what());
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(seg->segment(img));
+}
+BENCHMARK_CAPTURE(BM_Learned, bilinear, ClassUpsampling::kBilinear, LearnedFusion::kNone)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Learned, guided, ClassUpsampling::kGuided, LearnedFusion::kNone)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Learned, bilinear_fusion, ClassUpsampling::kBilinear, LearnedFusion::kClassical)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Learned, guided_fusion, ClassUpsampling::kGuided, LearnedFusion::kClassical)
+    ->Unit(benchmark::kMillisecond);
+
 // 4 class maps 160x120 -> 640x480 (the learned backend's default radius and eps).
 void BM_ClassUpsampling(benchmark::State& st, bool guided) {
   cv::setNumThreads(1);

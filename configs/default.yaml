@@ -447,7 +447,7 @@ segment:
     # per-channel divisor applied after the mean
     scale: [127.5, 127.5, 127.5]
     # class probabilities to image resolution: bilinear | guided (edge-aware, grey image as guide)
-    upsampling: guided
+    upsampling: bilinear
     # guided upsampling: window radius [px, image resolution]
     guided_radius: 8
     # guided upsampling: regularisation (grey in [0, 1], squared); larger = smoother, fewer edges followed
@@ -456,6 +456,14 @@ segment:
     threshold: 0.5
     # with a pose hint, no floor more than this above the horizon [deg] (negative = off)
     horizon_margin_deg: 2
+    # floor mask: none (network alone) | classical (colour model + boundary DP of segment.classical with the network as prior)
+    fusion: classical
+    # fusion classical: weight of the network's floor log-odds in the colour LLR
+    fusion_weight: 1
+    # fusion classical: the colour models seeded by the network (true) or by the image's own bottom-centre seeds (false)
+    fusion_seeds: false
+    # fusion classical: colour models seeded where the network's floor probability is above this (floor) or below 1 - this (other)
+    fusion_seed_probability: 0.80000000000000004
 # line segment detection (lines/)
 lines:
   # line detector: fld (Fast Line Detector, fast_line_detector.h) | fld_ximgproc (OpenCV's, same segments, slower) | lsd (OpenCV LSD)

@@ -117,5 +117,21 @@ TEST(CliPopup, BadCeilingInputFailsWithAClearMessage) {
   EXPECT_NE(both.err.find("excludes"), std::string::npos) << both.err;
 }
 
+// popup-eval with the learned backend's own ceiling: run on the first two
+// ICL frames (with a ceiling in view) it pops the ceiling up from the
+// segmenter's mask; with GT floor masks there is no segmenter to ask.
+TEST(CliPopupEval, CeilingFromTheLearnedSegmenter) {
+  const std::string icl = POPSLAM_SHARED_DIR "/data/icl_office_kt3";
+  if (!fs::exists(icl)) GTEST_SKIP() << "ICL missing";
+  const testing::CliRun r =
+      testing::run_cli("popup-eval --dataset " + testing::quote(icl) + " --camera icl --seg learned --ceiling segmenter --max-frames 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("ceiling (segmenter): 2 frames popped with one"), std::string::npos) << r.out;
+  const testing::CliRun gt =
+      testing::run_cli("popup-eval --dataset " + testing::quote(icl) + " --camera icl --seg gt --ceiling segmenter --max-frames 2");
+  EXPECT_EQ(gt.code, 2);
+  EXPECT_NE(gt.err.find("--ceiling segmenter needs a segmenter"), std::string::npos) << gt.err;
+}
+
 }  // namespace
 }  // namespace popslam

@@ -277,3 +277,51 @@ TEST(Classical, RealDataIoURegression) {
   EXPECT_EQ(i.n_failed, 0);
   EXPECT_GT(i.mean_iou, 0.14);
 }
+
+namespace {
+// A floor and a wall of the same colour, two horizontal edges (a baseboard's
+// top and bottom, say) at rows 60 and 90: colour cannot tell which edge is the
+// boundary; a floor prior can, and the DP still puts it on an edge.
+cv::Mat two_edge_image() {
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(150, 150, 150));
+  cv::rectangle(img, {0, 60}, {159, 89}, cv::Scalar(120, 120, 120), cv::FILLED);
+  return img;
+}
+cv::Mat prior_below(int row, float below, float above) {
+  cv::Mat p(120, 160, CV_32F, cv::Scalar(above));
+  p.rowRange(row, 120).setTo(below);
+  return p;
+}
+double median_boundary(const ClassicalSegmentation& s) {
+  std::vector<double> b = s.boundary;
+  std::nth_element(b.begin(), b.begin() + b.size() / 2, b.end());
+  return b[b.size() / 2];
+}
+}  // namespace
+
+TEST(Classical, FloorPriorPicksTheEdgeAndTheDpKeepsItOnTheEdge) {
+  ClassicalSegmenterOptions opt;
+  const cv::Mat img = two_edge_image();
+  // Prior transitions 4 px off each edge: the boundary must still land on
+  // the edge (within the 1-2 px a Sobel step spans at work resolution).
+  for (const auto& [prior_row, edge] : {std::pair{64, 60}, std::pair{86, 90}}) {
+    FloorPrior prior{prior_below(prior_row, 0.95f, 0.05f), 1.0, true, 0.8};
+    const ClassicalSegmentation s = segment_floor_classical(img, opt, std::nullopt, std::nullopt, {}, &prior);
+    EXPECT_NEAR(median_boundary(s), edge, 2.0) << "prior from row " << prior_row;
+  }
+  // Weight 0 and image seeds: the prior has no say, the result is the plain one.
+  FloorPrior off{prior_below(64, 0.95f, 0.05f), 0.0, false, 0.8};
+  const cv::Mat plain = segment_floor_classical(img, opt).mask;
+  EXPECT_EQ(cv::countNonZero(segment_floor_classical(img, opt, std::nullopt, std::nullopt, {}, &off).mask != plain), 0);
+}
+
+TEST(Classical, FloorPriorOfTheWrongSizeOrWeightIsRefused) {
+  ClassicalSegmenterOptions opt;
+  const cv::Mat img = two_edge_image();
+  FloorPrior small{cv::Mat(60, 80, CV_32F, cv::Scalar(0.5f)), 1.0, true, 0.8};
+  EXPECT_THROW(segment_floor_classical(img, opt, std::nullopt, std::nullopt, {}, &small), Error);
+  FloorPrior bad{prior_below(64, 0.9f, 0.1f), -1.0, true, 0.8};
+  EXPECT_THROW(segment_floor_classical(img, opt, std::nullopt, std::nullopt, {}, &bad), Error);
+  bad.weight = 1.0, bad.seed_probability = 0.4;
+  EXPECT_THROW(segment_floor_classical(img, opt, std::nullopt, std::nullopt, {}, &bad), Error);
+}

@@ -59,10 +59,13 @@ std::array<double, 4> seg4_probs(double r, double g, double b) {
   return p;
 }
 
+// The network path alone (no colour-model fusion): the fixtures' outputs are
+// known exactly, the classical model's are not.
 LearnedSegmenterOptions learned(const char* model, ClassUpsampling up = ClassUpsampling::kBilinear) {
   LearnedSegmenterOptions o;
   o.model = fixture(model);
   o.upsampling = up;
+  o.fusion = LearnedFusion::kNone;
   return o;
 }
 
@@ -201,7 +204,10 @@ TEST(LearnedBackend, GuidedUpsamplingKeepsAnEdgeSharp) {
       EXPECT_TRUE(r.ok);
       int first_wall = 0;
       while (first_wall < 640 && r.labels.at<uchar>(240, first_wall) == kClassFloor) ++first_wall;
-      EXPECT_EQ(cv::countNonZero(r.labels.row(240).colRange(first_wall, 640) != kClassWall), 0) << edge;
+      // No floor right of the boundary (the labels follow the floor mask; in a
+      // bilinear blend "other" can outweigh wall for a few pixels there).
+      EXPECT_EQ(cv::countNonZero(r.labels.row(240).colRange(first_wall, 640) == kClassFloor), 0) << edge;
+      EXPECT_EQ(r.labels.at<uchar>(240, 639), kClassWall) << edge;
       worst = std::max(worst, std::abs(first_wall - edge));
     }
     return worst;
@@ -258,6 +264,7 @@ TEST(LearnedBackend, ShippedModelSearch) {
   EXPECT_EQ(find_shipped_model(kLearnedModelFile), (d / kLearnedModelFile).string());
   SegmentOptions so;
   so.backend = SegmentBackend::kLearned;  // model "" = the shipped one
+  so.learned.fusion = LearnedFusion::kNone;
   EXPECT_EQ(make_ground_segmenter(so)->segment(quadrants(160, 120)).labels.at<uchar>(0, 0), kClassFloor);
   // Not found: the error lists every folder looked in.
   const std::string e = input_error_of([] { find_shipped_model("no_such_model.onnx"); });
@@ -364,4 +371,30 @@ TEST(ClassUpsampling, GuidedFollowsTheGuideBilinearDoesNot) {
   // The window averaging of the filter's coefficients leaves the crossing
   // at most 1 px off the guide's edge (measured: 43).
   EXPECT_LE(std::abs(crossing(upsample_guided(two, guide, 8, 1e-3)[0]) - 44), 1);
+}
+
+// The shipped network (models/segnet_fwc.onnx, trained on synthetic scenes
+// and a real corridor that is not this one) on the four corridor samples with
+// their ground masks. Measured with the committed model: floor IoU 0.80
+// network alone, 0.82 fused with the colour model (0.64 classical alone).
+// Bounds: 0.70, about the classical's figure plus two thirds of the gain, so
+// a model that lost its corridor floors would fail; and the fusion's labels
+// must agree with its mask.
+TEST(LearnedBackend, ShippedModelFindsCorridorFloors) {
+  const std::string dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples";
+  if (!fs::exists(dir)) GTEST_SKIP() << "corridor samples missing";
+  const auto samples = load_labelled_samples(dir);
+  ASSERT_EQ(samples.size(), 4u);
+  for (LearnedFusion fusion : {LearnedFusion::kNone, LearnedFusion::kClassical}) {
+    SegmentOptions so;
+    so.backend = SegmentBackend::kLearned;
+    so.learned.fusion = fusion;
+    auto seg = make_ground_segmenter(so);
+    const SegmentationScore s = evaluate_segmentation(*seg, samples, "corridor");
+    EXPECT_EQ(s.n_failed, 0);
+    EXPECT_GT(s.mean_iou, 0.70) << enum_name(fusion);
+    const SegmentationResult r = seg->segment(samples[0].bgr);
+    EXPECT_EQ(cv::countNonZero((r.labels == kClassFloor) != r.mask), 0) << enum_name(fusion);
+    EXPECT_EQ(cv::countNonZero((r.labels == kClassCeiling) != r.ceiling_mask), 0) << enum_name(fusion);
+  }
 }

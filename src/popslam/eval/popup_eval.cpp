@@ -52,9 +52,10 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   std::unique_ptr<GroundSegmenter> segmenter, ceiling_segmenter;
   if (opt.ground != PopupEvalGround::kGt) {
     SegmentOptions so = opt.segment;
-    so.backend = opt.ground == PopupEvalGround::kMasks  ? SegmentBackend::kMasks
-                 : opt.ground == PopupEvalGround::kOnnx ? SegmentBackend::kOnnx
-                                                        : SegmentBackend::kClassical;
+    so.backend = opt.ground == PopupEvalGround::kMasks     ? SegmentBackend::kMasks
+                 : opt.ground == PopupEvalGround::kOnnx    ? SegmentBackend::kOnnx
+                 : opt.ground == PopupEvalGround::kLearned ? SegmentBackend::kLearned
+                                                           : SegmentBackend::kClassical;
     segmenter = make_ground_segmenter(so);
   }
   if (opt.ceiling == PopupEvalCeiling::kClassical) {
@@ -68,6 +69,8 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   rep.dataset = dir;
   rep.ground = opt.ground;
   rep.ceiling = opt.ceiling;
+  if (opt.ceiling == PopupEvalCeiling::kSegmenter && !segmenter)
+    throw Error("popup-eval: --ceiling segmenter needs a segmenter (--seg learned or onnx), not --seg gt");
   if (opt.ceiling != PopupEvalCeiling::kNone && !floor.ceiling_height &&
       (opt.ceiling == PopupEvalCeiling::kGt || opt.ceiling_height == PopupEvalCeilingHeight::kGt))
     throw Error("popup-eval: " + dir + ": the GT depth shows no ceiling (needed by ceiling gt)");
@@ -105,6 +108,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       }
     }
     const auto t0 = std::chrono::steady_clock::now();
+    cv::Mat segmenter_ceiling;
     if (segmenter) {
       SegmentationHints hints;
       hints.camera = cam;
@@ -112,7 +116,10 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       hints.stem = f.stem();
       hints.timestamp = f.timestamp;
       SegmentationResult sr = segmenter->segment(rgb, hints);
-      if (sr.ok) mask = sr.mask;
+      if (sr.ok) {
+        mask = sr.mask;
+        segmenter_ceiling = sr.ceiling_mask;
+      }
     }
     const LineSegments lines = detect_lines(rgb, opt.lines);
     const Eigen::Vector3d vvp = vertical_vanishing_point(cam, T);
@@ -131,11 +138,15 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
       if (opt.ceiling == PopupEvalCeiling::kGt) {
         ceiling->mask = gt_ceiling;
       } else {
-        SegmentationHints hints;
-        hints.camera = cam;
-        hints.T_world_cam = T;
-        SegmentationResult sr = segment_ceiling(*ceiling_segmenter, rgb, hints);
-        if (sr.ok) ceiling->mask = sr.mask;
+        if (opt.ceiling == PopupEvalCeiling::kSegmenter) {
+          ceiling->mask = segmenter_ceiling;
+        } else {
+          SegmentationHints hints;
+          hints.camera = cam;
+          hints.T_world_cam = T;
+          SegmentationResult sr = segment_ceiling(*ceiling_segmenter, rgb, hints);
+          if (sr.ok) ceiling->mask = sr.mask;
+        }
         if (!gt_ceiling.empty() && !ceiling->mask.empty()) {
           const double inter = cv::countNonZero(gt_ceiling & ceiling->mask);
           const double uni = cv::countNonZero(gt_ceiling | ceiling->mask);

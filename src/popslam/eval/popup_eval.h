@@ -26,16 +26,19 @@
 namespace popslam {
 
 /// The ground masks: the GT floor's, or those of a segment backend.
-enum class PopupEvalGround { kGt, kClassical, kMasks, kOnnx };
-constexpr std::array<EnumName<PopupEvalGround>, 4> enum_names(PopupEvalGround) {
+enum class PopupEvalGround { kGt, kClassical, kMasks, kOnnx, kLearned };
+constexpr std::array<EnumName<PopupEvalGround>, 5> enum_names(PopupEvalGround) {
   return {{{"gt", PopupEvalGround::kGt}, {"classical", PopupEvalGround::kClassical},
-           {"masks", PopupEvalGround::kMasks}, {"onnx", PopupEvalGround::kOnnx}}};
+           {"masks", PopupEvalGround::kMasks}, {"onnx", PopupEvalGround::kOnnx}, {"learned", PopupEvalGround::kLearned}}};
 }
 
 /// Ceiling evidence for the pop-up.
-enum class PopupEvalCeiling { kNone, kGt, kClassical };
-constexpr std::array<EnumName<PopupEvalCeiling>, 3> enum_names(PopupEvalCeiling) {
-  return {{{"none", PopupEvalCeiling::kNone}, {"gt", PopupEvalCeiling::kGt}, {"classical", PopupEvalCeiling::kClassical}}};
+/// segmenter: the ground segmenter's own ceiling mask (multi-class backends:
+/// learned, onnx with ceiling classes); nothing for floor-only backends.
+enum class PopupEvalCeiling { kNone, kGt, kClassical, kSegmenter };
+constexpr std::array<EnumName<PopupEvalCeiling>, 4> enum_names(PopupEvalCeiling) {
+  return {{{"none", PopupEvalCeiling::kNone}, {"gt", PopupEvalCeiling::kGt}, {"classical", PopupEvalCeiling::kClassical},
+           {"segmenter", PopupEvalCeiling::kSegmenter}}};
 }
 
 /// Where the ceiling's height comes from.

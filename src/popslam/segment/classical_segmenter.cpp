@@ -139,10 +139,16 @@ std::vector<int> dp_columns(const std::vector<double>& cost, int W, int n, doubl
 
 ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const ClassicalSegmenterOptions& opt,
                                               const std::optional<Camera>& camera,
-                                              const std::optional<SE3>& T_world_cam, const cv::Mat& oracle_labels) {
+                                              const std::optional<SE3>& T_world_cam, const cv::Mat& oracle_labels,
+                                              const FloorPrior* prior) {
   opt.check();
   if (!oracle_labels.empty() && (oracle_labels.type() != CV_8UC1 || oracle_labels.size() != input.size()))
     throw Error("segment_floor_classical: oracle labels must be CV_8U of the image's size");
+  if (prior && (prior->probability.type() != CV_32FC1 || prior->probability.size() != input.size()))
+    throw Error("segment_floor_classical: the floor prior must be CV_32F of the image's size");
+  if (prior && (!(prior->weight >= 0) || !std::isfinite(prior->weight) || !(prior->seed_probability > 0.5) ||
+                !(prior->seed_probability < 1)))
+    throw Error("segment_floor_classical: prior weight must be >= 0 and seed probability in (0.5, 1)");
   ClassicalSegmentation res;
   if (input.empty() || input.depth() != CV_8U || (input.channels() != 3 && input.channels() != 1)) return res;
   cv::Mat bgr;
@@ -333,6 +339,30 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     }
   }
 
+  // Prior: log-odds at work resolution; its confident pixels replace the
+  // seeds when they hold any floor (else the image's own seeds stay).
+  std::vector<double> prior_llr(static_cast<size_t>(Ws) * Hs, 0.0);
+  if (prior) {
+    cv::Mat p;
+    cv::resize(prior->probability, p, {Ws, Hs}, 0, 0, cv::INTER_AREA);
+    const double s = prior->seed_probability;
+    std::vector<char> pf(prior_llr.size(), 0), po(prior_llr.size(), 0);
+    bool any_floor = false;
+    for (int v = 0; v < Hs; ++v)
+      for (int u = 0; u < Ws; ++u) {
+        const double q = std::clamp(static_cast<double>(p.at<float>(v, u)), 1e-6, 1 - 1e-6);
+        const size_t i = static_cast<size_t>(v) * Ws + u;
+        prior_llr[i] = prior->weight * std::clamp(std::log(q / (1 - q)), -opt.llr_clip, opt.llr_clip);
+        pf[i] = q > s && v >= vmin[u];
+        po[i] = q < 1 - s;
+        any_floor = any_floor || pf[i];
+      }
+    if (prior->seed && any_floor) {
+      std::copy(pf.begin(), pf.end(), is_floor.begin());
+      std::copy(po.begin(), po.end(), is_other.begin());
+    }
+  }
+
   // Oracle colour models: the labels at work resolution, mixed pixels
   // (between the two after INTER_AREA) in neither model.
   int iterations = opt.iterations;
@@ -359,7 +389,7 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     }
     const auto lf = log_density(cf, nb, opt.floor_uniform), lo = log_density(co, nb, opt.other_uniform);
     for (size_t i = 0; i < bin.size(); ++i)
-      llr[i] = std::clamp(lf[bin[i]] - lo[bin[i]], -opt.llr_clip, opt.llr_clip);
+      llr[i] = std::clamp(lf[bin[i]] - lo[bin[i]], -opt.llr_clip, opt.llr_clip) + prior_llr[i];
     for (int u = 0; u < Ws; ++u) {
       double* c = &cost[static_cast<size_t>(u) * K];
       c[Hs] = 0;  // no floor in this column

@@ -140,6 +140,19 @@ struct ClassicalSegmenterOptions {
 std::optional<std::vector<double>> floor_horizon_rows(const Camera& cam, const SE3& T_world_cam, int width,
                                                       int height);
 
+/// A floor probability from another model (the learned network) fused into
+/// the colour model: its log-odds, times weight, join the per-pixel colour
+/// log-likelihood ratio the boundary DP sums, and with seed its confident
+/// pixels seed the two colour models in place of the bottom-centre and
+/// above-horizon seeds. The DP still puts the boundary on image edges, one
+/// run per column.
+struct FloorPrior {
+  cv::Mat probability;            // CV_32F, the image's size, in [0, 1]
+  double weight = 1.0;            // LLR units per unit of prior log-odds
+  bool seed = true;               // colour models seeded by the prior (else by the image)
+  double seed_probability = 0.8;  // floor seed where p > this, other seed where p < 1 - this
+};
+
 struct ClassicalSegmentation {
   cv::Mat mask;                  // CV_8U 255 = ground
   std::vector<double> boundary;  // per full-res column, first ground row (height = none)
@@ -153,10 +166,12 @@ struct ClassicalSegmentation {
 /// these labels instead of the seeds, once (no re-estimation), so that the
 /// rest of the model (edges, texture, DP, snapping) is scored with the best
 /// colour model the image allows (`popslam eval-segment --seg
-/// classical-oracle`).
+/// classical-oracle`). prior (optional): see FloorPrior; the oracle labels,
+/// when given too, still fit the colour models.
 ClassicalSegmentation segment_floor_classical(const cv::Mat& bgr, const ClassicalSegmenterOptions& opt,
                                               const std::optional<Camera>& camera = std::nullopt,
                                               const std::optional<SE3>& T_world_cam = std::nullopt,
-                                              const cv::Mat& oracle_labels = cv::Mat());
+                                              const cv::Mat& oracle_labels = cv::Mat(),
+                                              const FloorPrior* prior = nullptr);
 
 }  // namespace popslam

@@ -199,7 +199,7 @@ std::unique_ptr<GroundSegmenter> make_ground_segmenter(const SegmentOptions& opt
   opt.check();
   if (opt.backend == SegmentBackend::kMasks) return std::make_unique<MaskFolderSegmenter>(opt.masks);
   if (opt.backend == SegmentBackend::kOnnx) return std::make_unique<OnnxGroundSegmenter>(opt.onnx);
-  if (opt.backend == SegmentBackend::kLearned) return make_learned_segmenter(opt.learned);
+  if (opt.backend == SegmentBackend::kLearned) return make_learned_segmenter(opt.learned, opt.classical);
   return std::make_unique<ClassicalGroundSegmenter>(opt.classical);
 }
 

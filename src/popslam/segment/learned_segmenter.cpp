@@ -4,6 +4,7 @@
 #include <string>
 
 #include "popslam/segment/class_upsampling.h"
+#include "popslam/segment/classical_segmenter.h"
 #include "popslam/segment/ground_segmenter.h"
 #include "popslam/segment/segment_classes.h"
 #include "popslam/segment/shipped_model.h"
@@ -23,6 +24,9 @@ void LearnedSegmenterOptions::check() const {
   if (!(threshold >= 0 && threshold <= 1)) throw Error("segment.learned.threshold must be in [0, 1]");
   if (!std::isfinite(horizon_margin_deg) || horizon_margin_deg >= 90)
     throw Error("segment.learned.horizon_margin_deg must be < 90 (negative = off)");
+  if (!(fusion_weight >= 0) || !std::isfinite(fusion_weight)) throw Error("segment.learned.fusion_weight must be >= 0");
+  if (!(fusion_seed_probability > 0.5 && fusion_seed_probability < 1))
+    throw Error("segment.learned.fusion_seed_probability must be in (0.5, 1)");
 }
 
 OnnxSegmenterOptions LearnedSegmenterOptions::network_options(const std::string& model_path) const {
@@ -45,9 +49,11 @@ namespace {
 
 class LearnedSegmenter : public GroundSegmenter {
  public:
-  explicit LearnedSegmenter(const LearnedSegmenterOptions& o)
-      : opt_(o), net_(o.network_options(o.model.empty() ? find_shipped_model(kLearnedModelFile) : o.model),
-                      kNumSegmentClasses) {}
+  LearnedSegmenter(const LearnedSegmenterOptions& o, const ClassicalSegmenterOptions& classical)
+      : opt_(o),
+        classical_(classical),
+        net_(o.network_options(o.model.empty() ? find_shipped_model(kLearnedModelFile) : o.model),
+             kNumSegmentClasses) {}
 
   SegmentationResult segment(const cv::Mat& img, const SegmentationHints& h) override {
     SegmentationResult r;
@@ -58,23 +64,36 @@ class LearnedSegmenter : public GroundSegmenter {
                 : upsample_bilinear(probs, img.size());
     if (opt_.horizon_margin_deg >= 0 && h.camera && h.T_world_cam)
       remove_floor(probs, floor_possible_mask(*h.camera, *h.T_world_cam, img.size(), opt_.horizon_margin_deg));
-    // Hook for a colour-model fusion (classical_segmenter.h's floor LLR):
-    // the full-resolution class probabilities before labelling, here.
     segmentation_from_classes(probs, opt_.threshold, r);
+    if (opt_.fusion == LearnedFusion::kClassical) fuse_classical(img, h, probs[kClassFloor], r);
     return r;
   }
   std::string name() const override { return "learned"; }
 
  private:
+  // The floor mask from the colour model with the network as prior; the
+  // labels then follow it.
+  void fuse_classical(const cv::Mat& img, const SegmentationHints& h, const cv::Mat& floor_probability,
+                      SegmentationResult& r) const {
+    FloorPrior prior{floor_probability, opt_.fusion_weight, opt_.fusion_seeds, opt_.fusion_seed_probability};
+    const ClassicalSegmentation c = segment_floor_classical(img, classical_, h.camera, h.T_world_cam, {}, &prior);
+    if (c.mask.empty()) return;
+    r.mask = c.mask;
+    labels_follow_floor_mask(r);
+  }
+
   LearnedSegmenterOptions opt_;
+  ClassicalSegmenterOptions classical_;
   OnnxGroundNet net_;
 };
 
 }  // namespace
 
-std::unique_ptr<GroundSegmenter> make_learned_segmenter(const LearnedSegmenterOptions& opt) {
+std::unique_ptr<GroundSegmenter> make_learned_segmenter(const LearnedSegmenterOptions& opt,
+                                                        const ClassicalSegmenterOptions& classical) {
   opt.check();
-  return std::make_unique<LearnedSegmenter>(opt);
+  classical.check();
+  return std::make_unique<LearnedSegmenter>(opt, classical);
 }
 
 }  // namespace popslam

@@ -25,8 +25,28 @@ void segmentation_from_classes(const std::vector<cv::Mat>& probs, double thresho
   cv::merge(probs, r.class_probability);
   r.probability = probs[kClassFloor];
   cv::compare(r.probability, threshold, r.mask, cv::CMP_GT);
-  cv::compare(r.labels, kClassCeiling, r.ceiling_mask, cv::CMP_EQ);
+  labels_follow_floor_mask(r);
   r.ok = true;
+}
+
+void labels_follow_floor_mask(SegmentationResult& r) {
+  CV_Assert(r.labels.size() == r.mask.size() && r.class_probability.size() == r.mask.size());
+  for (int v = 0; v < r.labels.rows; ++v) {
+    const uchar* m = r.mask.ptr<uchar>(v);
+    uchar* l = r.labels.ptr<uchar>(v);
+    const cv::Vec4f* p = r.class_probability.ptr<cv::Vec4f>(v);
+    for (int u = 0; u < r.labels.cols; ++u) {
+      if (m[u]) {
+        l[u] = kClassFloor;
+      } else if (l[u] == kClassFloor) {
+        int best = kClassOther;
+        for (int k : {kClassWall, kClassCeiling})
+          if (p[u][k] > p[u][best]) best = k;
+        l[u] = static_cast<uchar>(best);
+      }
+    }
+  }
+  cv::compare(r.labels, kClassCeiling, r.ceiling_mask, cv::CMP_EQ);
 }
 
 cv::Mat floor_possible_mask(const Camera& cam, const SE3& T_world_cam, cv::Size size, double margin_deg) {
