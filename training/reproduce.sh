@@ -32,5 +32,5 @@ rm -rf "$WORK/icsl"
   --teacher "$SHARED/models/ade20k_deeplabv3_mnv2/ade20k_deeplabv3_mnv2_320x240.onnx" --out "$WORK/icsl" --seed 1
 step "training"
 "$PY" training/train.py --data "$WORK/synth:0.7" --data "$WORK/icsl:0.3" --out "$OUT" --seed 1 --threads 2 \
-  --iterations 7000 --batch 16 --width 0.5
+  --iterations 12000 --batch 16 --width 0.5
 step "done: $OUT"

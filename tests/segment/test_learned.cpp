@@ -375,11 +375,11 @@ TEST(ClassUpsampling, GuidedFollowsTheGuideBilinearDoesNot) {
 
 // The shipped network (models/segnet_fwc.onnx, trained on synthetic scenes
 // and a real corridor that is not this one) on the four corridor samples with
-// their ground masks. Measured with the committed model: floor IoU 0.80
-// network alone, 0.82 fused with the colour model (0.64 classical alone).
-// Bounds: 0.70, about the classical's figure plus two thirds of the gain, so
-// a model that lost its corridor floors would fail; and the fusion's labels
-// must agree with its mask.
+// their ground masks. Measured with the committed model: floor IoU 0.787
+// network alone and fused with the colour model (0.643 classical alone).
+// Bound 0.70: the classical's figure plus about 40 % of the gain, so a model
+// that lost its corridor floors fails while a retrained one of similar
+// quality passes; and the labels must agree with the masks.
 TEST(LearnedBackend, ShippedModelFindsCorridorFloors) {
   const std::string dir = POPSLAM_SHARED_DIR "/data/popup_corridor_samples";
   if (!fs::exists(dir)) GTEST_SKIP() << "corridor samples missing";
