@@ -341,8 +341,9 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
 
   // Prior: log-odds at work resolution; its confident pixels replace the
   // seeds when they hold any floor (else the image's own seeds stay).
-  std::vector<double> prior_llr(static_cast<size_t>(Ws) * Hs, 0.0);
+  std::vector<double> prior_llr;  // empty without a prior
   if (prior) {
+    prior_llr.resize(static_cast<size_t>(Ws) * Hs);
     cv::Mat p;
     cv::resize(prior->probability, p, {Ws, Hs}, 0, 0, cv::INTER_AREA);
     const double s = prior->seed_probability;
@@ -389,7 +390,8 @@ ClassicalSegmentation segment_floor_classical(const cv::Mat& input, const Classi
     }
     const auto lf = log_density(cf, nb, opt.floor_uniform), lo = log_density(co, nb, opt.other_uniform);
     for (size_t i = 0; i < bin.size(); ++i)
-      llr[i] = std::clamp(lf[bin[i]] - lo[bin[i]], -opt.llr_clip, opt.llr_clip) + prior_llr[i];
+      llr[i] = std::clamp(lf[bin[i]] - lo[bin[i]], -opt.llr_clip, opt.llr_clip);
+    for (size_t i = 0; i < prior_llr.size(); ++i) llr[i] += prior_llr[i];
     for (int u = 0; u < Ws; ++u) {
       double* c = &cost[static_cast<size_t>(u) * K];
       c[Hs] = 0;  // no floor in this column

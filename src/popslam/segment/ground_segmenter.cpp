@@ -23,19 +23,20 @@ void SegmentOptions::check() const {
   learned.check();
 }
 
-bool usable_image(const cv::Mat& img, SegmentationResult& r, const std::string& who) {
-  if (!img.empty() && img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3)) return true;
-  spdlog::warn("{}: {}", who, "empty or non-8-bit image");
-  r.warnings.push_back("empty or non-8-bit image");
-  return false;
-}
-
 namespace {
-
 void warn(SegmentationResult& r, const std::string& who, const std::string& msg) {
   spdlog::warn("{}: {}", who, msg);
   r.warnings.push_back(msg);
 }
+}  // namespace
+
+bool usable_image(const cv::Mat& img, SegmentationResult& r, const std::string& who) {
+  if (!img.empty() && img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3)) return true;
+  warn(r, who, "empty or non-8-bit image");
+  return false;
+}
+
+namespace {
 
 // Trailing run of digits (with an optional decimal part) of a stem:
 // "label_0050" -> "0050", "1341841278.8427" -> "1341841278.8427",

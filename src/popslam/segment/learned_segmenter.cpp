@@ -21,7 +21,6 @@ void LearnedSegmenterOptions::check() const {
   }
   if (guided_radius < 1) throw Error("segment.learned.guided_radius must be >= 1");
   if (!(guided_eps > 0) || !std::isfinite(guided_eps)) throw Error("segment.learned.guided_eps must be > 0");
-  if (!(threshold >= 0 && threshold <= 1)) throw Error("segment.learned.threshold must be in [0, 1]");
   if (!std::isfinite(horizon_margin_deg) || horizon_margin_deg >= 90)
     throw Error("segment.learned.horizon_margin_deg must be < 90 (negative = off)");
   if (!(fusion_weight >= 0) || !std::isfinite(fusion_weight)) throw Error("segment.learned.fusion_weight must be >= 0");
@@ -64,22 +63,18 @@ class LearnedSegmenter : public GroundSegmenter {
                 : upsample_bilinear(probs, img.size());
     if (opt_.horizon_margin_deg >= 0 && h.camera && h.T_world_cam)
       remove_floor(probs, floor_possible_mask(*h.camera, *h.T_world_cam, img.size(), opt_.horizon_margin_deg));
-    segmentation_from_classes(probs, opt_.threshold, r);
-    if (opt_.fusion == LearnedFusion::kClassical) fuse_classical(img, h, probs[kClassFloor], r);
+    const cv::Mat fused = opt_.fusion == LearnedFusion::kClassical ? fused_floor(img, h, probs[kClassFloor]) : cv::Mat();
+    segmentation_from_classes(probs, opt_.threshold, r, fused);
     return r;
   }
   std::string name() const override { return "learned"; }
 
  private:
-  // The floor mask from the colour model with the network as prior; the
-  // labels then follow it.
-  void fuse_classical(const cv::Mat& img, const SegmentationHints& h, const cv::Mat& floor_probability,
-                      SegmentationResult& r) const {
+  // The floor mask of the colour model with the network as prior (empty
+  // when the colour model gives none: the network's threshold then decides).
+  cv::Mat fused_floor(const cv::Mat& img, const SegmentationHints& h, const cv::Mat& floor_probability) const {
     FloorPrior prior{floor_probability, opt_.fusion_weight, opt_.fusion_seeds, opt_.fusion_seed_probability};
-    const ClassicalSegmentation c = segment_floor_classical(img, classical_, h.camera, h.T_world_cam, {}, &prior);
-    if (c.mask.empty()) return;
-    r.mask = c.mask;
-    labels_follow_floor_mask(r);
+    return segment_floor_classical(img, classical_, h.camera, h.T_world_cam, {}, &prior).mask;
   }
 
   LearnedSegmenterOptions opt_;

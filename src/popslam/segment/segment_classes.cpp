@@ -7,46 +7,34 @@
 
 namespace popslam {
 
-void segmentation_from_classes(const std::vector<cv::Mat>& probs, double threshold, SegmentationResult& r) {
+void segmentation_from_classes(const std::vector<cv::Mat>& probs, double threshold, SegmentationResult& r,
+                               const cv::Mat& floor_mask) {
   CV_Assert(probs.size() == kNumSegmentClasses);
   const cv::Size size = probs[0].size();
+  CV_Assert(floor_mask.empty() || (floor_mask.type() == CV_8UC1 && floor_mask.size() == size));
+  r.probability = probs[kClassFloor];
+  if (floor_mask.empty())
+    cv::compare(r.probability, threshold, r.mask, cv::CMP_GT);
+  else
+    r.mask = floor_mask;
+  // A floor mask is not always the argmax (a threshold, a fusion): the
+  // labels follow the mask, the other classes compete for the rest.
   r.labels.create(size, CV_8UC1);
   for (int v = 0; v < size.height; ++v) {
     std::array<const float*, kNumSegmentClasses> p;
     for (int c = 0; c < kNumSegmentClasses; ++c) p[c] = probs[c].ptr<float>(v);
+    const uchar* m = r.mask.ptr<uchar>(v);
     uchar* out = r.labels.ptr<uchar>(v);
     for (int u = 0; u < size.width; ++u) {
-      int best = 0;
-      for (int c = 1; c < kNumSegmentClasses; ++c)
+      int best = kClassOther;
+      for (int c : {kClassWall, kClassCeiling})
         if (p[c][u] > p[best][u]) best = c;
-      out[u] = static_cast<uchar>(best);
+      out[u] = static_cast<uchar>(m[u] ? kClassFloor : best);
     }
   }
   cv::merge(probs, r.class_probability);
-  r.probability = probs[kClassFloor];
-  cv::compare(r.probability, threshold, r.mask, cv::CMP_GT);
-  labels_follow_floor_mask(r);
-  r.ok = true;
-}
-
-void labels_follow_floor_mask(SegmentationResult& r) {
-  CV_Assert(r.labels.size() == r.mask.size() && r.class_probability.size() == r.mask.size());
-  for (int v = 0; v < r.labels.rows; ++v) {
-    const uchar* m = r.mask.ptr<uchar>(v);
-    uchar* l = r.labels.ptr<uchar>(v);
-    const cv::Vec4f* p = r.class_probability.ptr<cv::Vec4f>(v);
-    for (int u = 0; u < r.labels.cols; ++u) {
-      if (m[u]) {
-        l[u] = kClassFloor;
-      } else if (l[u] == kClassFloor) {
-        int best = kClassOther;
-        for (int k : {kClassWall, kClassCeiling})
-          if (p[u][k] > p[u][best]) best = k;
-        l[u] = static_cast<uchar>(best);
-      }
-    }
-  }
   cv::compare(r.labels, kClassCeiling, r.ceiling_mask, cv::CMP_EQ);
+  r.ok = true;
 }
 
 cv::Mat floor_possible_mask(const Camera& cam, const SE3& T_world_cam, cv::Size size, double margin_deg) {

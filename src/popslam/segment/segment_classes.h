@@ -17,18 +17,15 @@ struct SegmentationResult;
 enum SegmentClass : unsigned char { kClassOther = 0, kClassFloor = 1, kClassWall = 2, kClassCeiling = 3 };
 constexpr int kNumSegmentClasses = 4;
 
-/// Fills labels (argmax; ties go to the lower class), class_probability
-/// (CV_32FC4), probability (the floor channel, unchanged), mask (floor
-/// probability > threshold) and ceiling_mask (labels == ceiling) of r from
-/// kNumSegmentClasses CV_32F probabilities of one size; sets r.ok. Labels
-/// agree with the mask (labels_follow_floor_mask).
-void segmentation_from_classes(const std::vector<cv::Mat>& probs, double threshold, SegmentationResult& r);
-
-/// Makes r.labels say floor exactly where r.mask does: a pixel outside the
-/// mask labelled floor takes its most likely other class (class_probability),
-/// one inside takes floor; then ceiling_mask = labels == ceiling. For a floor
-/// mask that is not the argmax (a threshold, or a fusion with another model).
-void labels_follow_floor_mask(SegmentationResult& r);
+/// Fills mask (floor_mask when given, else floor probability > threshold),
+/// labels (floor exactly where the mask is, elsewhere the most likely of
+/// other / wall / ceiling, ties to the lower class), class_probability
+/// (CV_32FC4), probability (the floor channel, unchanged) and ceiling_mask
+/// (labels == ceiling) of r from kNumSegmentClasses CV_32F probabilities of
+/// one size; sets r.ok. floor_mask (CV_8U of that size) is for a floor mask
+/// made otherwise, e.g. the colour-model fusion of the learned backend.
+void segmentation_from_classes(const std::vector<cv::Mat>& probs, double threshold, SegmentationResult& r,
+                               const cv::Mat& floor_mask = cv::Mat());
 
 /// CV_8U 255 where a pixel's ray is at most margin_deg above the horizon of
 /// the floor plane (floor possible), 0 above: up_cam . ray / |ray| <=
