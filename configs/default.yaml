@@ -18,10 +18,20 @@ outputs:
   object_tops: true
 # the first pose
 start:
-  # first pose: gt (first ground-truth pose, metric) | vp (vertical vanishing point + camera_height)
+  # first pose: gt (first ground-truth pose, metric) | vp (vertical vanishing point + camera_height, checked over the first keyframes)
   from: vp
   # camera height above the floor for from = vp [m] (sets the map scale)
   camera_height: 1
+  # from = vp: the first keyframe is the first frame whose segmented floor covers at least this fraction of the image (the scale comes from the floor) and that has a vertical vanishing point; earlier frames are skipped with a log line saying why
+  min_floor_fraction: 0.029999999999999999
+  # from = vp: the start's gravity is checked against this many keyframes' vanishing points carried to the first by the SLAM's rotations; a start farther than restart_deg (and 3 standard errors) from their consensus is re-run from the same frame with the consensus (0 = off: one image's gravity, as the paper)
+  confirm_keyframes: 6
+  # a keyframe's gravity farther than this from the samples' median is an outlier [deg]
+  confirm_gate_deg: 5
+  # the start is re-run when the consensus differs from its gravity by more than this and by 3 of the consensus's standard errors [deg] (the consensus is itself up to ~5 deg off on rendered sequences: it catches a wrong start, it does not refine a good one)
+  restart_deg: 5
+  # re-runs of the start at most (then the last is kept, with a warning)
+  max_restarts: 2
 # a frame that comes with a ground mask uses it instead of the segmenter
 use_masks_when_given: true
 # motion tracking between keyframes (pipeline/motion_tracker.h)

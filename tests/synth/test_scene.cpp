@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 
@@ -92,21 +94,26 @@ TEST(SynthScene, PresetsRoundTripThroughYaml) {
 }
 
 TEST(SynthScene, ExampleSceneFilesParse) {
-  int n = 0;
+  int n = 0, presets_found = 0;
   for (const auto& e : std::filesystem::directory_iterator(std::string(POPSLAM_SOURCE_DIR) + "/configs/scenes")) {
     if (e.path().extension() != ".yaml") continue;
     const Scene s = load_scene(e.path().string());
     const CompiledScene c = compile_scene(s);
     EXPECT_FALSE(c.faces.empty()) << e.path();
-    // The example files are the presets (`popslam synth --preset P --dump-scene`).
+    EXPECT_GT(path_length(s.path), 1.0) << e.path();
+    ++n;
+    // The files named for a preset are the presets (`popslam synth --preset
+    // P --dump-scene`); the others are scenes of their own (docs/start.md).
+    const std::vector<std::string> presets = preset_names();
+    if (std::find(presets.begin(), presets.end(), e.path().stem().string()) == presets.end()) continue;
+    ++presets_found;
     const CompiledScene p = compile_scene(preset_scene(e.path().stem().string()));
     ASSERT_EQ(c.planes.size(), p.planes.size()) << e.path();
     for (std::size_t i = 0; i < c.planes.size(); ++i)
       EXPECT_LT((c.planes[i].plane.coeffs() - p.planes[i].plane.coeffs()).norm(), 1e-9) << e.path();
-    EXPECT_GT(path_length(s.path), 1.0) << e.path();
-    ++n;
   }
-  EXPECT_GE(n, 5);
+  EXPECT_GE(presets_found, 5);
+  EXPECT_GE(n, 7);
 }
 
 TEST(SynthScene, CoplanarFloorPiecesShareOnePlaneId) {

@@ -3,7 +3,7 @@
 # the semi-dense keyframe depth and direct odometry of the paper's Sec. V-A.
 popslam_add_stage(odometry
   SOURCES feature_odometry.cpp feature_matching.cpp p3p.cpp pnp_ransac.cpp photometric_alignment.cpp keyframe_depth.cpp
-          direct_odometry.cpp
+          direct_odometry.cpp two_view_rotation.cpp
   DEPS popslam_core popslam_geometry opencv_core opencv_imgproc opencv_features2d opencv_calib3d)
 # The matcher's kernels must agree to the bit: no fused multiply-add in the
 # radius test of the AVX-512 kernel (GCC contracts by default in gnu++ mode).

@@ -35,22 +35,29 @@ LineSegments FrontEnd::detect_lines(const cv::Mat& gray) const {
   return gray.empty() ? LineSegments{} : popslam::detect_lines(gray, opt_.lines);
 }
 
+cv::Mat FrontEnd::ground_mask(const FrameInput& f, const FrameImages& img, const SE3& T) {
+  if (opt_.use_masks_when_given && !f.ground_mask.empty()) return f.ground_mask;
+  if (img.bgr.empty()) return {};
+  SegmentationHints hints;
+  hints.camera = cam_;
+  hints.T_world_cam = T;
+  hints.stem = f.stem;
+  hints.timestamp = f.timestamp;
+  SegmentationResult seg = segmenter_->segment(img.bgr, hints);
+  return seg.ok ? seg.mask : cv::Mat();
+}
+
+double FrontEnd::floor_fraction(const FrameInput& f, const FrameImages& img, const SE3& T) {
+  const cv::Mat mask = ground_mask(f, img, T);
+  return mask.empty() ? 0.0 : cv::countNonZero(mask) / static_cast<double>(mask.total());
+}
+
 FrontEndResult FrontEnd::pop_up(int k, const FrameInput& f, const FrameImages& img, const LineSegments& lines,
                                 const SE3& T_pred) {
   FrontEndResult r;
   // Ground mask (the prediction gives the segmenter the horizon).
   auto t0 = std::chrono::steady_clock::now();
-  if (opt_.use_masks_when_given && !f.ground_mask.empty()) {
-    r.mask = f.ground_mask;
-  } else if (!img.bgr.empty()) {
-    SegmentationHints hints;
-    hints.camera = cam_;
-    hints.T_world_cam = T_pred;
-    hints.stem = f.stem;
-    hints.timestamp = f.timestamp;
-    SegmentationResult seg = segmenter_->segment(img.bgr, hints);
-    if (seg.ok) r.mask = seg.mask;
-  }
+  r.mask = ground_mask(f, img, T_pred);
   // No ground pixel: no ground-wall boundary, nothing to pop up.
   if (!r.mask.empty() && cv::countNonZero(r.mask) == 0) r.mask.release();
   r.ms_segmentation = ms_since(t0);

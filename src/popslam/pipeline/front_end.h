@@ -41,8 +41,13 @@ class FrontEnd {
   /// Ground mask (the frame's own when given and use_masks_when_given, else
   /// the segmenter's with the prediction's horizon), edges and pop-up at T_pred.
   FrontEndResult pop_up(int k, const FrameInput& f, const FrameImages& img, const LineSegments& lines, const SE3& T_pred);
+  /// The fraction of the image the ground mask covers at pose T (the same
+  /// mask as pop_up's).
+  double floor_fraction(const FrameInput& f, const FrameImages& img, const SE3& T);
 
  private:
+  cv::Mat ground_mask(const FrameInput& f, const FrameImages& img, const SE3& T);
+
   Camera cam_;
   const SlamOptions& opt_;
   std::unique_ptr<GroundSegmenter> segmenter_;

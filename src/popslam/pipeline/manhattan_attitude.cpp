@@ -59,13 +59,19 @@ VanishingPointResult ManhattanAttitude::estimate(const LineSegments& lines,
   return estimate_manhattan_rotation(cam_, lines, opt_.manhattan.vanishing_points);
 }
 
-SE3 ManhattanAttitude::initial_pose(const FrameInput& f, const VanishingPointResult& vp, std::string& init) const {
+SE3 ManhattanAttitude::initial_pose(const FrameInput& f, const VanishingPointResult& vp, std::string& init,
+                                    const std::optional<Eigen::Vector3d>& up_override) const {
   const double h = opt_.start.camera_height;
   if (opt_.start.from == StartMode::kGroundTruth) {
     if (!f.T_world_cam_gt)
       throw Error("start.from = gt needs a ground-truth pose for the first keyframe (" + f.stem + ")");
     init = "gt";
     return *f.T_world_cam_gt;
+  }
+  if (up_override) {
+    init = "vp-keyframes";
+    spdlog::info("init from the first keyframes' vanishing points, camera height {} m", h);
+    return pose_from_up(*up_override, h);
   }
   if (const auto up = up_direction(vp)) {
     init = "vp";

@@ -53,7 +53,10 @@ class ManhattanAttitude {
   /// The first pose: the ground truth's (start.from = gt), or roll/pitch from
   /// the vertical vanishing point at start.camera_height, else a level camera.
   /// init names which ("gt", "vp", "level").
-  SE3 initial_pose(const FrameInput& f, const VanishingPointResult& vp, std::string& init) const;
+  /// up_override: the world up in this camera to start from instead of the
+  /// vanishing point's (init "vp-keyframes").
+  SE3 initial_pose(const FrameInput& f, const VanishingPointResult& vp, std::string& init,
+                   const std::optional<Eigen::Vector3d>& up_override = std::nullopt) const;
   /// Keyframe k's prediction corrected by the vanishing points (the
   /// roll/pitch prior manhattan.attitude_sigma_deg, then the rotation prior
   /// manhattan.rotation_sigma_deg with its arbitration); motion_model is the

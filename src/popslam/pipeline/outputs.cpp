@@ -130,6 +130,18 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"rejected_solves", s.rejected_solves},
                          {"degenerate_landmarks", s.degenerate_landmarks},
                          {"init", s.init},
+                         {"start",
+                          {{"frame", s.start.frame},
+                           {"skipped", s.start.skipped},
+                           {"skipped_because", s.start.skipped_because},
+                           {"restarts", s.start.restarts},
+                           {"samples", s.start.samples},
+                           {"outliers", s.start.outliers},
+                           {"correction_deg", s.start.correction_deg},
+                           {"sigma_deg", s.start.sigma_deg},
+                           {"confirmed", s.start.confirmed},
+                           {"message", s.start.message},
+                           {"gravity_error_vs_gt_deg", s.start.gravity_error_vs_gt_deg}}},
                          {"match_kernel", s.match_kernel}};
   if (!s.motion_error_vs_gt.empty()) {
     nlohmann::json me = nlohmann::json::object();

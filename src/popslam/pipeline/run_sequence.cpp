@@ -95,6 +95,33 @@ void clear_output_folder(const RunConfig& cfg) {
   }
 }
 
+// Removes the PNGs of an output subfolder (a re-run's keyframes may differ).
+void clear_png_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".png") fs::remove(e.path(), ec);
+}
+
+// The angle between the first keyframe's up and the ground truth's at that
+// frame, in the GT world's own floor frame (RANSAC floor on the GT depth, so
+// that any GT world convention works); -1 without GT pose or depth, and for
+// start.from = gt (the start is the GT).
+double start_gravity_error_vs_gt(const Sequence& seq, const Camera& cam, bool init_gt, std::size_t frame,
+                                 const SE3& T_world_first) {
+  if (init_gt || frame >= seq.frames.size() || !seq.frames[frame].T_world_cam_gt) return -1;
+  try {
+    const FloorAlignment fa = estimate_floor(seq, cam);
+    const SE3 T_gt = fa.T_floor_world * *seq.frames[frame].T_world_cam_gt;
+    const Eigen::Vector3d up_gt = T_gt.rotation().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up = T_world_first.rotation().transpose() * Eigen::Vector3d::UnitZ();
+    return std::atan2(up.cross(up_gt).norm(), up.dot(up_gt)) * 180 / M_PI;
+  } catch (const Error& e) {
+    spdlog::debug("start: no ground-truth floor to judge the start's gravity by ({})", e.what());
+    return -1;
+  }
+}
+
 }  // namespace
 
 RunSummary run_sequence(const RunConfig& cfg) {
@@ -153,7 +180,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (outputs.depth_output == DepthOutput::kKeyframe) fs::create_directories(fs::path(cfg.out) / "planes");
   if (tracks_every_frame(opt.odometry.source)) fs::create_directories(fs::path(cfg.out) / "semidense");
 
-  SlamSystem slam(cam, opt, outputs);
+  auto slam = std::make_unique<SlamSystem>(cam, opt, outputs);
   if (cfg.first_frame < 0 || cfg.first_frame >= static_cast<int>(seq.frames.size()))
     throw InputError(cfg.dataset, 0, "first frame " + std::to_string(cfg.first_frame) + " is outside the sequence's " +
                                          std::to_string(seq.frames.size()) + " frames");
@@ -192,9 +219,71 @@ RunSummary run_sequence(const RunConfig& cfg) {
   // Progress in input frames (those between keyframes count as passed).
   Progress progress("slam", seq.frames.size() - start, cfg.progress, "frames/s");
   FrameReader reader(seq);
-  std::vector<std::size_t> processed;  // frames given to the SLAM (they decoded)
-  std::vector<std::size_t> keyframe_frames;  // of which keyframes
-  bool was_lost = false;
+  // What the frames given to the SLAM did (reset when the start is re-run).
+  struct Fed {
+    std::vector<std::size_t> processed;        // frames given to the SLAM (they decoded)
+    std::vector<std::size_t> keyframe_frames;  // of which keyframes
+    bool was_lost = false;
+    int lost_tracking = 0, lost_keyframes = 0;
+  } fed;
+  const auto feed = [&](std::size_t fi, const FrameInput& in, bool force) {
+    const FrameResult r = slam->add_frame(in, force);
+    if (r.finished) write_depth_png((fs::path(cfg.out) / "semidense" / (r.finished->stem + ".png")).string(), r.finished->depth, kTumDepthScale);
+    // Lost tracking: a run of keyframes whose odometry failed (the motion
+    // model's pose), or of frames the direct tracking lost.
+    const bool lost = !fed.processed.empty() && ((r.keyframe && !r.kf->odometry_ok) || r.keyframe_reason == "lost") &&
+                      opt.odometry.source != OdometrySource::kConstantVelocity;
+    fed.lost_tracking += lost && !fed.was_lost;
+    fed.lost_keyframes += lost && r.keyframe;
+    if (r.keyframe || lost) fed.was_lost = lost;
+    if (r.keyframe) fed.keyframe_frames.push_back(fi);
+    fed.processed.push_back(fi);
+  };
+  // start.from = vp: frames that cannot start the map are skipped; the
+  // frames from the start are kept until the first keyframes have judged its
+  // gravity, and given again to a new SLAM started from their consensus when
+  // they disagree (pipeline/start_confirmation.h).
+  const bool vp_start = opt.start.from == StartMode::kVanishingPoints;
+  bool started = !vp_start;
+  bool checking = vp_start && opt.start.confirm_keyframes > 0;
+  struct Buffered {
+    std::size_t fi;
+    FrameInput in;
+    bool force;
+  };
+  std::vector<Buffered> buffer;
+  int skipped = 0, restarts = 0;
+  std::string skipped_because, last_kind;
+  const auto check_start = [&](bool at_end) {
+    while (checking) {
+      const std::optional<StartConfirmation>& c = slam->start_confirmation();
+      const bool final_check = c && (c->decided || slam->keyframes() > 2 * opt.start.confirm_keyframes);
+      if (!final_check && !at_end) return;
+      if (c && c->decided && !c->confirmed && restarts < opt.start.max_restarts) {
+        ++restarts;
+        spdlog::info("start check: {}; re-running from frame {} with their gravity", c->message, summary.first_frame);
+        slam = std::make_unique<SlamSystem>(cam, opt, outputs);
+        slam->set_start_up(c->up_start_cam);
+        fed = Fed{};
+        clear_png_folder(fs::path(cfg.out) / "semidense");
+        for (const Buffered& b : buffer) feed(b.fi, b.in, b.force);
+        continue;
+      }
+      // Without a rotation independent of the vanishing points (textureless
+      // views, no direct tracking) the check cannot be made: common, not a fault.
+      if (!c)
+        spdlog::info("start check: the run ended before {} keyframes; the start's gravity is one image's",
+                     opt.start.confirm_keyframes);
+      else if (!c->decided)
+        spdlog::info("start check: {}: the start's gravity is one image's", c->message);
+      else if (!c->confirmed)
+        spdlog::warn("start check: {} after {} re-runs (start.max_restarts): kept", c->message, restarts);
+      else
+        spdlog::info("start check: {}", c->message);
+      checking = false;
+      buffer.clear();
+    }
+  };
   const Clock::time_point t_loop = Clock::now();
   for (std::size_t fi = start; fi < seq.frames.size(); fi += step) {
     progress.step(fi - start - progress.done());
@@ -216,26 +305,57 @@ RunSummary run_sequence(const RunConfig& cfg) {
     if (cfg.masks.empty() && !sf.mask_path.empty() && opt.segment.backend == SegmentBackend::kMasks) in.ground_mask = load_mask(sf.mask_path);
     if (sf.T_world_cam_gt) in.T_world_cam_gt = T_floor_world * *sf.T_world_cam_gt;
     if (const auto j = odom.empty() ? std::nullopt : nearest_stamp(odom_stamps, sf.timestamp)) in.T_odom_cam = odom[*j].T_world_cam;
-    const bool force = every_frame && run.keyframes.every > 0 && (fi - start) % static_cast<std::size_t>(run.keyframes.every) == 0;
-    const FrameResult r = slam.add_frame(in, force);
-    if (r.finished) write_depth_png((fs::path(cfg.out) / "semidense" / (r.finished->stem + ".png")).string(), r.finished->depth, kTumDepthScale);
-    // Lost tracking: a run of keyframes whose odometry failed (the motion
-    // model's pose), or of frames the direct tracking lost.
-    const bool lost = !processed.empty() && ((r.keyframe && !r.kf->odometry_ok) || r.keyframe_reason == "lost") &&
-                      opt.odometry.source != OdometrySource::kConstantVelocity;
-    summary.lost_tracking += lost && !was_lost;
-    summary.lost_keyframes += lost && r.keyframe;
-    if (r.keyframe || lost) was_lost = lost;
-    if (r.keyframe) keyframe_frames.push_back(fi);
-    processed.push_back(fi);
+    if (!started) {
+      const std::string why = slam->start_blocker(in);
+      if (!why.empty()) {
+        // One line per kind of reason, not one per frame.
+        const std::string kind = why.substr(0, why.find_first_of("0123456789("));
+        if (kind != last_kind) spdlog::info("frame {} ({}) cannot start the map: {}", fi, sf.stem(), why);
+        last_kind = kind;
+        skipped_because = why;
+        ++skipped;
+        continue;
+      }
+      started = true;
+      summary.first_frame = static_cast<int>(fi);
+      if (skipped > 0) spdlog::info("starting at frame {} ({}) after {} frames that could not start the map", fi, sf.stem(), skipped);
+    }
+    const std::size_t from = static_cast<std::size_t>(summary.first_frame);
+    const bool force = every_frame && run.keyframes.every > 0 && (fi - from) % static_cast<std::size_t>(run.keyframes.every) == 0;
+    if (checking) {  // its own pixels: a video reader may reuse its buffers
+      FrameInput kept = in;
+      kept.rgb = in.rgb.clone();
+      kept.ground_mask = in.ground_mask.clone();
+      buffer.push_back({fi, std::move(kept), force});
+    }
+    feed(fi, in, force);
+    check_start(false);
   }
+  if (!started)
+    throw InputError(cfg.dataset, 0,
+                     fmt::format("no frame of the {} from frame {} can start the map (start.from = vp); the last: {}",
+                                 skipped, start, skipped_because));
+  check_start(true);
   progress.step(seq.frames.size() - start - progress.done());
   progress.finish();
   const double loop_s = std::chrono::duration<double>(Clock::now() - t_loop).count();
-  require(!processed.empty(), cfg.dataset, 0, "no frame to process decodes");
-  SlamOutput out = slam.finish();
+  require(!fed.processed.empty(), cfg.dataset, 0, "no frame to process decodes");
+  const std::vector<std::size_t>& processed = fed.processed;
+  const std::vector<std::size_t>& keyframe_frames = fed.keyframe_frames;
+  summary.lost_tracking = fed.lost_tracking;
+  summary.lost_keyframes = fed.lost_keyframes;
+  SlamOutput out = slam->finish();
   const double finish_s = std::chrono::duration<double>(Clock::now() - t_loop).count() - loop_s;
   out.stats.frames = static_cast<int>(seq.frames.size());
+  out.stats.start.frame = summary.first_frame;
+  out.stats.start.skipped = skipped;
+  out.stats.start.skipped_because = skipped_because;
+  out.stats.start.restarts = restarts;
+  out.stats.start.gravity_error_vs_gt_deg = start_gravity_error_vs_gt(seq, cam, init_gt, static_cast<std::size_t>(summary.first_frame),
+                                                                      out.trajectory.front().T_world_cam);
+  if (out.stats.start.gravity_error_vs_gt_deg >= 0)
+    spdlog::info("start: gravity {:.2f} deg from the ground truth's at frame {}", out.stats.start.gravity_error_vs_gt_deg,
+                 summary.first_frame);
 
   const fs::path od(cfg.out);
   write_trajectory((od / "trajectory.txt").string(), every_frame ? out.frames : out.trajectory);
@@ -277,12 +397,13 @@ RunSummary run_sequence(const RunConfig& cfg) {
   summary.seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   // The closing summary; time per frame over the input frames from the start.
   const double frames_run = static_cast<double>(seq.frames.size() - start);
+  const auto first = static_cast<std::size_t>(summary.first_frame);
   const std::string tracked =
       every_frame ? fmt::format(" ({} frames between them tracked by the direct odometry)", out.stats.frames_tracked) : "";
   spdlog::info("{} frames ({} from frame {}), {} keyframes{}, {} planes, {} loop closures, {} lost-tracking episodes "
                "({} keyframes on the motion model), {} under-constrained keyframes, {} with pop-up warnings (-v lists "
                "them) -> {}",
-               summary.frames, seq.frames.size() - start, start, summary.keyframes, tracked, summary.planes, summary.loops,
+               summary.frames, seq.frames.size() - first, first, summary.keyframes, tracked, summary.planes, summary.loops,
                summary.lost_tracking, summary.lost_keyframes, out.stats.keyframes_under_constrained,
                out.stats.keyframes_popup_warnings, cfg.out);
   spdlog::info("time: {:.1f} ms per frame ({:.1f} frames/s), {:.1f} ms per keyframe; {:.2f} s in all: {:.2f} s the "

@@ -38,7 +38,13 @@ PlaneGraphOptions slam_backend_defaults() {
 }
 
 void StartOptions::check() const {
-  if (!positive(camera_height)) throw Error("start options: camera_height must be > 0");
+  if (!positive(camera_height) || camera_height > 100) throw Error("start options: camera_height must be in (0, 100] m");
+  if (!(min_floor_fraction >= 0 && min_floor_fraction < 1)) throw Error("start options: min_floor_fraction must be in [0, 1)");
+  // More keyframes than this would hold a long prefix of a video in memory for a re-run.
+  if (confirm_keyframes < 0 || confirm_keyframes > 50) throw Error("start options: confirm_keyframes must be in [0, 50]");
+  if (!(confirm_gate_deg > 0 && confirm_gate_deg <= 90)) throw Error("start options: confirm_gate_deg must be in (0, 90]");
+  if (!(restart_deg > 0 && restart_deg <= 90)) throw Error("start options: restart_deg must be in (0, 90]");
+  if (max_restarts < 0 || max_restarts > 10) throw Error("start options: max_restarts must be in [0, 10]");
 }
 
 void MotionOptions::check() const {

@@ -57,11 +57,25 @@ constexpr std::array<EnumName<WallFactor>, 3> enum_names(WallFactor) {
 struct StartOptions {
   StartMode from = StartMode::kVanishingPoints;
   double camera_height = 1.0;
+  // from = vp: the start waits for a frame that shows the floor and has a
+  // vertical vanishing point, then checks its gravity against the first
+  // keyframes' own vanishing points carried to it by the SLAM's rotations
+  // (pipeline/start_confirmation.h, docs/start.md).
+  double min_floor_fraction = 0.03;
+  int confirm_keyframes = 6;
+  double confirm_gate_deg = 5.0;
+  double restart_deg = 5.0;
+  int max_restarts = 2;
 
   template <class V>
   void visit(V& v) {
-    v("from", from, "first pose: gt (first ground-truth pose, metric) | vp (vertical vanishing point + camera_height)");
+    v("from", from, "first pose: gt (first ground-truth pose, metric) | vp (vertical vanishing point + camera_height, checked over the first keyframes)");
     v("camera_height", camera_height, "camera height above the floor for from = vp [m] (sets the map scale)");
+    v("min_floor_fraction", min_floor_fraction, "from = vp: the first keyframe is the first frame whose segmented floor covers at least this fraction of the image (the scale comes from the floor) and that has a vertical vanishing point; earlier frames are skipped with a log line saying why");
+    v("confirm_keyframes", confirm_keyframes, "from = vp: the start's gravity is checked against this many keyframes' vanishing points carried to the first by the SLAM's rotations; a start farther than restart_deg (and 3 standard errors) from their consensus is re-run from the same frame with the consensus (0 = off: one image's gravity, as the paper)");
+    v("confirm_gate_deg", confirm_gate_deg, "a keyframe's gravity farther than this from the samples' median is an outlier [deg]");
+    v("restart_deg", restart_deg, "the start is re-run when the consensus differs from its gravity by more than this and by 3 of the consensus's standard errors [deg] (the consensus is itself up to ~5 deg off on rendered sequences: it catches a wrong start, it does not refine a good one)");
+    v("max_restarts", max_restarts, "re-runs of the start at most (then the last is kept, with a warning)");
   }
   void check() const;
 };

@@ -47,7 +47,20 @@ struct SlamStats {
   int top_edge_factors = 0;            // object-top edge factors (top_edges.factors)
   int rejected_solves = 0;             // optimisations whose result was not finite
   int degenerate_landmarks = 0;        // landmarks whose estimate was rejected
-  std::string init;                    // "gt" or "vp" or "level"
+  std::string init;                    // "gt", "vp", "vp-keyframes" (a re-run from the keyframes' consensus) or "level"
+  /// start.from = vp: how the start was found and checked (docs/start.md).
+  struct Start {
+    int frame = 0;                 // the first keyframe's index in the input
+    int skipped = 0;               // input frames before it that could not start (start_blocker)
+    std::string skipped_because;   // the last of their reasons
+    int restarts = 0;              // re-runs from the keyframes' consensus
+    int samples = 0, outliers = 0; // keyframes' gravity in the last check, of which outside its gate
+    double correction_deg = 0;     // the last check: the start's gravity against the consensus
+    double sigma_deg = 0;          // the consensus's standard error
+    bool confirmed = false;        // within start.restart_deg
+    std::string message;
+    double gravity_error_vs_gt_deg = -1;  // the first keyframe's up against the ground truth's (-1 = no GT)
+  } start;
   std::string match_kernel;            // odometry.source = features: the descriptor matcher's kernel on this CPU (avx512 | scalar)
   /// Where consecutive keyframes have GT poses: the error of the motion the
   /// odometry factor between them carries (T_prev_cur of the feature

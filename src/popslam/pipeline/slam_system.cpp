@@ -14,6 +14,7 @@
 #include "popslam/mapping/object_top.h"
 #include "popslam/odometry/direct_odometry.h"
 #include "popslam/odometry/feature_matching.h"
+#include "popslam/odometry/two_view_rotation.h"
 #include "popslam/pipeline/front_end.h"
 #include "popslam/pipeline/keyframe_store.h"
 #include "popslam/pipeline/loop_closer.h"
@@ -67,6 +68,22 @@ struct SlamSystem::Impl {
     SE3 T_key_cur;
   };
   std::vector<FramePose> frame_poses;
+  // The start (start.from = vp): an up given for the first keyframe, the
+  // first keyframes' own gravity, and their verdict on the start.
+  std::optional<Eigen::Vector3d> start_up;
+  // The first keyframes' gravity samples, each at its rotation from the
+  // first keyframe by a chain of rotations between consecutive keyframes
+  // that owe nothing to the vanishing points (the direct tracking's, else
+  // the feature matches' essential matrix): not at its graph pose, which
+  // the vanishing-point rotation priors have turned to the keyframe's own
+  // vertical (the check would agree with itself). A link without such a
+  // rotation ends the sampling.
+  std::vector<GravitySample> gravity_samples;
+  std::optional<Eigen::Matrix3d> R_chain;
+  std::optional<StartConfirmation> confirmation;
+
+  void confirm_start_gravity(const VanishingPointResult& vp, const SE3& T_first, const FrameTrack* direct,
+                             const FeatureFrame* prev, const FeatureFrame& cur, const std::vector<cv::DMatch>& matches);
 
   Impl(const Camera& c, SlamOptions o, OutputOptions out)
       : cam(c),
@@ -78,6 +95,74 @@ struct SlamSystem::Impl {
         loops(cam, opt),
         graph(cam, opt) {}
 };
+
+// start.from = vp: the keyframe's own gravity joins the samples until the
+// first start.confirm_keyframes keyframes are in; then (and at each further
+// keyframe while they do not agree, up to twice as many) the verdict
+// (pipeline/start_confirmation.h).
+void SlamSystem::Impl::confirm_start_gravity(const VanishingPointResult& vp, const SE3& T_first,
+                                             const FrameTrack* direct, const FeatureFrame* prev,
+                                             const FeatureFrame& cur, const std::vector<cv::DMatch>& matches) {
+  Impl& m = *this;
+  const StartOptions& so = m.opt.start;
+  if (so.from != StartMode::kVanishingPoints || so.confirm_keyframes == 0) return;
+  if (m.confirmation && (m.confirmation->decided || m.kfs.size() > 2 * static_cast<std::size_t>(so.confirm_keyframes)))
+    return;
+  const int k = static_cast<int>(m.kfs.size());  // before this keyframe is stored
+  if (k == 0) {
+    m.R_chain = T_first.rotation();
+  } else if (m.R_chain) {
+    // The direct tracking's rotation where it tracked (photometric, on the
+    // keyframe's depth: a tilted floor moves its translation more than its
+    // rotation), else the feature matches' essential matrix.
+    std::optional<Eigen::Matrix3d> R_b_a;
+    std::string how;
+    if (direct && direct->ok) {
+      R_b_a = direct->T_cur_key.rotation();
+      how = "direct tracking";
+    } else if (const auto rot = prev ? two_view_rotation(m.cam, *prev, cur, matches) : std::nullopt) {
+      R_b_a = rot->R_b_a;
+      how = fmt::format("two-view rotation by {} of {} matches, parallax {:.1f} deg", rot->inliers, matches.size(),
+                        rot->parallax_deg);
+    }
+    spdlog::debug("start check: kf {} {}", k,
+                  R_b_a ? "rotation from the previous by the " + how
+                        : fmt::format("no rotation from the previous but the vanishing points' ({} matches): the sampling ends",
+                                      matches.size()));
+    if (R_b_a)
+      m.R_chain = *m.R_chain * R_b_a->transpose();
+    else
+      m.R_chain.reset();
+  }
+  if (vp.ok && m.R_chain) {
+    GravitySample g;
+    g.keyframe = k;
+    g.R_world_cam = *m.R_chain;
+    g.up_cam = vp.R_world_cam.row(2).transpose().normalized();
+    g.segments = vp.inliers;
+    m.gravity_samples.push_back(g);
+    if (spdlog::should_log(spdlog::level::debug)) {
+      const Eigen::Vector3d w = g.R_world_cam * g.up_cam;
+      spdlog::debug("start check: kf {} gravity sample {:.2f} deg from the world z ({} segments)", k,
+                    std::atan2(w.cross(Eigen::Vector3d::UnitZ()).norm(), w.z()) / kDeg, vp.inliers);
+    }
+  }
+  if (k + 1 < so.confirm_keyframes) return;
+  // The first sample must be the first keyframe's: its camera is the start's.
+  if (m.gravity_samples.empty() || m.gravity_samples.front().keyframe != 0) {
+    m.confirmation = StartConfirmation{};
+    m.confirmation->message = "the first keyframe has no vertical vanishing point";
+  } else {
+    m.confirmation = confirm_start(m.gravity_samples, so);
+  }
+  m.stats.start.samples = m.confirmation->samples;
+  m.stats.start.outliers = m.confirmation->outliers;
+  m.stats.start.correction_deg = m.confirmation->correction_deg;
+  m.stats.start.sigma_deg = m.confirmation->sigma_deg;
+  m.stats.start.confirmed = m.confirmation->confirmed;
+  m.stats.start.message = m.confirmation->message;
+  spdlog::debug("start check after {} keyframes: {}", k + 1, m.confirmation->message);
+}
 
 SlamSystem::SlamSystem(const Camera& cam, SlamOptions opt, OutputOptions outputs) {
   cam.check("slam camera");
@@ -122,7 +207,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
   r.odometry_ok = motion.odometry.has_value();
   r.ms_odometry = motion.ms;
   std::string init;
-  SE3 T_pred = k == 0            ? m.manhattan.initial_pose(f, vp, init)
+  SE3 T_pred = k == 0            ? m.manhattan.initial_pose(f, vp, init, m.start_up)
                : motion.odometry ? m.graph.pose(m.kfs.back().pose) * motion.odometry->T_prev_cur
                                  : m.tracker.predict(k, m.kfs, m.graph);
   if (k == 0) m.stats.init = init;
@@ -240,6 +325,10 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
   r.planes_associated = pu.planes_associated;
   r.has_ground = pu.has_ground;
   r.planes_measured = static_cast<int>(kf.planes.size());
+
+  // The start's check: this keyframe's gravity sample.
+  m.confirm_start_gravity(vp, k == 0 ? T_pred : m.graph.pose(m.kfs.front().pose), direct,
+                          k > 0 ? &m.kfs.back().features : nullptr, motion.features, motion.matches);
 
   // 9. The keyframe stored: dense samples, support, features on their planes.
   store_popup(kf, fe.model, assoc.plane_of_model, img.bgr, m.outputs.cloud_step, std::move(motion.features));
@@ -442,6 +531,29 @@ SlamOutput SlamSystem::finish() {
   out.stats = m.stats;
   return out;
 }
+
+std::string SlamSystem::start_blocker(const FrameInput& f) {
+  Impl& m = *impl_;
+  if (m.opt.start.from != StartMode::kVanishingPoints) return {};
+  const FrameImages img = frame_images(f);
+  if (img.gray.empty()) return "no image";
+  const VanishingPointResult vp = m.manhattan.estimate(m.front.detect_lines(img.gray), std::nullopt);
+  if (!vp.ok) return "no vertical vanishing point (" + vp.message + ")";
+  const SE3 T = pose_from_up(vp.R_world_cam.row(2).transpose(), m.opt.start.camera_height);
+  const double floor = m.front.floor_fraction(f, img, T);
+  if (floor < m.opt.start.min_floor_fraction)
+    return fmt::format("the floor covers {:.1f} % of the image, start.min_floor_fraction is {:.1f} %", 100 * floor,
+                       100 * m.opt.start.min_floor_fraction);
+  return {};
+}
+
+void SlamSystem::set_start_up(const Eigen::Vector3d& up_cam) {
+  if (!impl_->kfs.empty()) throw Error("SlamSystem::set_start_up after the first frame");
+  if (!(up_cam.allFinite() && up_cam.norm() > 0)) throw Error("SlamSystem::set_start_up: up must be finite and non-zero");
+  impl_->start_up = up_cam.normalized();
+}
+
+const std::optional<StartConfirmation>& SlamSystem::start_confirmation() const { return impl_->confirmation; }
 
 SE3 SlamSystem::pose(int k) const { return impl_->graph.pose(impl_->kfs.at(static_cast<std::size_t>(k)).pose); }
 const LandmarkMap& SlamSystem::map() const { return impl_->graph.map(); }

@@ -6,7 +6,8 @@
 //   2. motion         odometry from the previous keyframe(s): ORB features +
 //                     PnP on their pop-up depth, or an external odometry;
 //                     else the constant-velocity model (motion_tracker.h);
-//                     the first keyframe: the start pose (manhattan_attitude.h)
+//                     the first keyframe: the start pose (manhattan_attitude.h),
+//                     checked over the first keyframes (start_confirmation.h)
 //   3. attitude       the Manhattan vanishing points correct the predicted
 //                     rotation and give a rotation prior; a far rotation is
 //                     arbitrated by the feature matches (manhattan_attitude.h)
@@ -46,6 +47,7 @@
 #include "popslam/pipeline/outputs.h"
 #include "popslam/pipeline/slam_options.h"
 #include "popslam/pipeline/slam_stats.h"
+#include "popslam/pipeline/start_confirmation.h"
 
 namespace popslam {
 
@@ -119,6 +121,19 @@ class SlamSystem {
   FrameResult add_frame(const FrameInput& frame, bool force_keyframe = false);
   /// Final batch optimisation and map; the system is finished afterwards.
   SlamOutput finish();
+
+  /// start.from = vp: why this frame cannot be the first keyframe (its
+  /// segmented floor covers less than start.min_floor_fraction of the image,
+  /// or it has no vertical vanishing point); empty when it can.
+  std::string start_blocker(const FrameInput& frame);
+  /// start.from = vp: the first keyframe's world up in its camera, instead of
+  /// its own vanishing point's (a re-run with the confirmation's consensus).
+  /// Only before the first frame.
+  void set_start_up(const Eigen::Vector3d& up_cam);
+  /// start.from = vp with start.confirm_keyframes > 0: the check of the
+  /// start's gravity, once start.confirm_keyframes keyframes are in (up to
+  /// twice as many while they do not agree); nullopt before.
+  const std::optional<StartConfirmation>& start_confirmation() const;
 
   /// The current estimate of keyframe k's pose.
   SE3 pose(int k) const;
