@@ -109,6 +109,37 @@ TEST(CliChecks, DuplicateYamlKeysNameFileAndLine) {
       << r.err;
 }
 
+// A non-finite real in a configuration, an absurd count and an absurd calibration: exit 2 and
+// one line naming the file (and line) and the option.
+TEST(CliChecks, NonFiniteOptionsAbsurdCountsAndCalibrationsExit2) {
+  const fs::path d = testing::cli_temp_dir();
+  const std::string out = " --out " + quote((d / "out").string());
+  const std::string run = "run --dataset " + quote(d.string()) + " --camera tum-fr3" + out + " --config ";
+  const fs::path inf = d / "inf.yaml";
+  std::ofstream(inf) << "motion:\n  sigma_rotation_deg: 10\n  sigma_translation: .inf\n";
+  CliRun r = run_cli(run + quote(inf.string()));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("error: " + inf.string() +
+                       ":3: option 'motion.sigma_translation' must be a finite number (got '.inf')"),
+            std::string::npos)
+      << r.err;
+
+  const fs::path many = d / "many.yaml";
+  std::ofstream(many) << "odometry:\n  features:\n    max_features: 2000000000\n";
+  r = run_cli(run + quote(many.string()));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("features.max_features must be in [10, 100000]"), std::string::npos) << r.err;
+
+  const fs::path cam = d / "cam.yaml";
+  std::ofstream(cam) << "fx: 1e-300\nfy: 570\ncx: 319.5\ncy: 239.5\nwidth: 640\nheight: 480\n";
+  r = run_cli("popup --image " + quote(kImage) + " --camera " + quote(cam.string()) + out);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("error: " + cam.string() + ":1: camera fx 1e-300 must be in [2.7926, 36668.4]"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 // sim3 against a GT that never moves would score ~1e-15 m at scale ~1e-28;
 // RPE in metres of an estimate that never moves has no pair at 1 m.
 TEST(CliChecks, DegenerateEvaluationsExit2) {

@@ -115,3 +115,38 @@ TEST(YamlConfig, WriterOutputReadsBackToDefaults) {
 }
 
 }  // namespace popslam
+
+namespace popslam {
+
+// Every double (and element of a vector of doubles) must be finite: the message names the
+// file, the value's line and the dotted option.
+TEST(YamlConfig, NonFiniteRealsNameTheDottedOption) {
+  struct Case {
+    const char* text;
+    int line;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"count: 7\ninner:\n  ratio: .inf\n", 3, "option 'inner.ratio' must be a finite number (got '.inf')"},
+      {"inner:\n  ratio: -.inf\n", 2, "option 'inner.ratio' must be a finite number (got '-.inf')"},
+      {"inner: {ratio: .NaN}\n", 1, "option 'inner.ratio' must be a finite number (got '.NaN')"},
+      {"flag: true\nvalues: [1, .nan, 3]\n", 2, "option 'values' must be a finite number (got '.nan')"},
+      {"values:\n  - 1\n  - .Inf\n", 3, "option 'values' must be a finite number (got '.Inf')"},
+  };
+  for (const Case& c : cases) {
+    try {
+      read(c.text);
+      ADD_FAILURE() << "accepted " << c.text;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), c.line) << c.text;
+      EXPECT_EQ(std::string(e.what()), std::string("cfg.yaml:") + std::to_string(c.line) + ": " + c.what);
+    }
+  }
+  // Out of double's range is not a number yaml-cpp reads: refused as a bad value.
+  EXPECT_THROW(read("inner:\n  ratio: 1e400\n"), InputError);
+  // The largest finite doubles are still read (range checks are each option's own).
+  EXPECT_EQ(read("inner:\n  ratio: 1.7e308\n").inner.ratio, 1.7e308);
+  EXPECT_EQ(read("values: [-1e308, 0]\n").values.front(), -1e308);
+}
+
+}  // namespace popslam

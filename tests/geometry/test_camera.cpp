@@ -132,4 +132,39 @@ TEST(Camera, InImageBorders) {
   EXPECT_EQ(tum_fr1().undistorted().distortion().is_zero(), true);
 }
 
+
+// check() bounds (see Camera::focal_range): the field of view over a side is 2 atan(side / (2 f)).
+TEST(Camera, FocalRangeIsOneTo179Degrees) {
+  const double pi = 3.14159265358979323846;
+  for (int side : {5, 17, 480, 640, Camera::kMaxImageSide}) {
+    const auto [lo, hi] = Camera::focal_range(side);
+    EXPECT_NEAR(2 * std::atan(side / (2 * lo)) * 180 / pi, 179.0, 1e-9) << side;
+    EXPECT_NEAR(2 * std::atan(side / (2 * hi)) * 180 / pi, 1.0, 1e-9) << side;
+  }
+  // 1 % inside either bound is kept, 1 % outside refused, for fx and (by magnitude) fy.
+  const auto [lo, hi] = Camera::focal_range(640);
+  EXPECT_NO_THROW(Camera(lo * 1.01, 500, 319.5, 239.5, 640, 480).check());
+  EXPECT_NO_THROW(Camera(hi * 0.99, -500, 319.5, 239.5, 640, 480).check());
+  EXPECT_THROW(Camera(lo * 0.99, 500, 319.5, 239.5, 640, 480).check(), InputError);
+  EXPECT_THROW(Camera(hi * 1.01, 500, 319.5, 239.5, 640, 480).check(), InputError);
+  const auto [ylo, yhi] = Camera::focal_range(480);
+  EXPECT_THROW(Camera(500, -ylo * 0.99, 319.5, 239.5, 640, 480).check(), InputError);
+  EXPECT_THROW(Camera(500, yhi * 1.01, 319.5, 239.5, 640, 480).check(), InputError);
+}
+
+TEST(Camera, PrincipalPointWithinTheImageExtendedByItsSize) {
+  EXPECT_NO_THROW(Camera(500, 500, -640, 960, 640, 480).check());
+  EXPECT_NO_THROW(Camera(500, 500, 1280, -480, 640, 480).check());
+  for (const Camera& c : {Camera(500, 500, -640.5, 240, 640, 480), Camera(500, 500, 1280.5, 240, 640, 480),
+                          Camera(500, 500, 320, -480.5, 640, 480), Camera(500, 500, 320, 960.5, 640, 480),
+                          Camera(500, 500, -5000, 240, 640, 480)}) {
+    const auto p = c.problem();
+    ASSERT_TRUE(p) << c.cx() << " " << c.cy();
+    EXPECT_EQ(p->key, c.cx() != 320 ? "cx" : "cy");
+  }
+  const auto big = Camera(500, 500, 320, 240, Camera::kMaxImageSide + 1, 480).problem();
+  ASSERT_TRUE(big);
+  EXPECT_EQ(big->message, "camera width 32769 px is too large (at most 32768)");
+}
+
 }  // namespace popslam

@@ -2,7 +2,9 @@
 
 #include <random>
 
+#include "popslam/core/error.h"
 #include "popslam/geometry/plane.h"
+#include "popslam/geometry/plane_ransac.h"
 #include "popslam/geometry/se3.h"
 #include "test_util.h"
 
@@ -112,6 +114,29 @@ TEST(Plane, TransformRoundTrips) {
     // Composition: pi_c = (T_a_b T_b_c)^T pi_a = T_b_c^T (T_a_b^T pi_a).
     EXPECT_LT(p.transformed_to(A * B).error(p.transformed_to(A).transformed_to(B)).norm(), 1e-12);
     EXPECT_LT(p.transformed_to(SE3()).error(p).norm(), 1e-15);
+  }
+}
+
+// Upper bounds on the RANSAC counts: the bound passes, one more is refused naming the option.
+TEST(PlaneRansac, CountOptionsHaveUpperBounds) {
+  struct Case {
+    int RansacPlaneOptions::*field;
+    int max;
+    const char* name;
+  };
+  for (const Case& c : {Case{&RansacPlaneOptions::max_planes, 100, "max_planes must be in [1, 100]"},
+                        Case{&RansacPlaneOptions::iterations, 100000, "iterations must be in [1, 100000]"},
+                        Case{&RansacPlaneOptions::max_score_points, 1000000, "max_score_points must be in [10, 1000000]"}}) {
+    RansacPlaneOptions o;
+    o.*c.field = c.max;
+    EXPECT_NO_THROW(o.check()) << c.name;
+    o.*c.field = c.max + 1;
+    try {
+      o.check();
+      ADD_FAILURE() << c.name;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(c.name), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -88,3 +88,54 @@ TEST(Calibration, BadFiles) {
   msg = input_error_of([&] { load_camera(d.str()); });
   EXPECT_EQ(msg, d.str() + ": is a directory, not a file");
 }
+
+// Bounds: a field of view of 1 to 179 deg, f in [w / (2 tan 89.5 deg), w / (2 tan 0.5 deg)]
+// = [2.79, 36668] px for 640 px (and [2.09, 27501] for 480), principal point in [-w, 2w].
+TEST(Calibration, AbsurdIntrinsicsAreRefusedWithFileAndLine) {
+  ScratchDir d;
+  struct Case {
+    const char *fx, *fy, *cx, *cy, *w, *h;
+    int line;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"1e-300", "500", "320", "240", "640", "480", 1, "fx 1e-300 must be in [2.7926, 36668.4] for a width of 640"},
+      {"1e300", "500", "320", "240", "640", "480", 1, "fx 1e+300 must be in"},
+      {"0.001", "500", "320", "240", "640", "480", 1, "fx 0.001 must be in"},
+      {"2.7", "500", "320", "240", "640", "480", 1, "fx 2.7 must be in"},      // 179.03 deg
+      {"36700", "500", "320", "240", "640", "480", 1, "fx 36700 must be in"},  // 0.9991 deg
+      {"500", "1e-300", "320", "240", "640", "480", 2, "|fy| 1e-300 must be in [2.09445, 27501.3] for a height of 480"},
+      {"500", "-30000", "320", "240", "640", "480", 2, "|fy| 30000 must be in"},
+      {"500", "500", "-5000", "240", "640", "480", 3, "cx -5000 must be in [-640, 1280] for a width of 640"},
+      {"500", "500", "1281", "240", "640", "480", 3, "cx 1281 must be in"},
+      {"500", "500", "320", "-481", "640", "480", 4, "cy -481 must be in [-480, 960]"},
+      {"500", "500", "320", "240", "1e12", "480", 5, "width 1e+12 is too large (at most 32768 px)"},
+      {"500", "500", "320", "240", "640", "40000", 6, "height 40000 is too large (at most 32768 px)"},
+      {"500", "500", "320", "240", "-640", "480", 5, "width must be a positive integer"},
+  };
+  for (const Case& c : cases) {
+    d.write("cam.yaml", std::string("fx: ") + c.fx + "\nfy: " + c.fy + "\ncx: " + c.cx + "\ncy: " + c.cy +
+                            "\nwidth: " + c.w + "\nheight: " + c.h + "\n");
+    const std::string msg = input_error_of([&] { load_camera(d.file("cam.yaml")); });
+    EXPECT_NE(msg.find(d.file("cam.yaml") + ":" + std::to_string(c.line) + ": "), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.what), std::string::npos) << msg;
+  }
+}
+
+TEST(Calibration, ExtremeButPlausibleIntrinsicsAreKept) {
+  ScratchDir d;
+  // 2.8 px: 179.0 deg; 36600 px: 1.0017 deg; principal point at the extended image's corners;
+  // fy < 0 (ICL-NUIM) by its magnitude; the largest image side.
+  const char* ok[] = {
+      "fx: 2.8\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n",
+      "fx: 36600\nfy: 27400\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n",
+      "fx: 500\nfy: 500\ncx: -640\ncy: 960\nwidth: 640\nheight: 480\n",
+      "fx: 481.2\nfy: -480\ncx: 319.5\ncy: 239.5\nwidth: 640\nheight: 480\n",
+      "fx: 20000\nfy: 10000\ncx: 16383.5\ncy: 100\nwidth: 32768\nheight: 200\n",
+  };
+  for (const char* text : ok) {
+    d.write("cam.yaml", text);
+    EXPECT_NO_THROW(load_camera(d.file("cam.yaml"))) << text;
+  }
+  for (const char* preset : {"tum-fr1", "tum-fr2", "tum-fr3", "icl"}) EXPECT_NO_THROW(load_camera(preset).check(preset));
+}

@@ -258,3 +258,43 @@ TEST(TumSequence, WithoutDepthListEveryRgbIsAFrame) {
   EXPECT_TRUE(seq.frames[0].depth_path.empty());
   EXPECT_TRUE(seq.frames[0].T_world_cam_gt.has_value());
 }
+
+// Depth is only read for evaluation: rgb frames without a depth image within 0.02 s stay frames.
+TEST(TumSequence, RgbWithoutDepthStaysAFrameWithOneInfoLine) {
+  ScratchDir d;
+  make_tum(d, 10, 10);  // rgb 30 Hz at 100 + i / 30, depth 4 ms later
+  // Every other depth line: odd rgb frames' nearest depth is 29 ms away (> 0.02 s).
+  std::string half = "# depth\n";
+  for (int i = 0; i < 10; i += 2) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%.6f depth/%.6f.png\n", 100.0 + i / 30.0 + 0.004, 100.0 + i / 30.0 + 0.004);
+    half += buf;
+  }
+  d.write("depth.txt", half);
+  LogCapture log;
+  const Sequence seq = read_sequence(d.str());
+  ASSERT_EQ(seq.frames.size(), 10u);
+  for (std::size_t i = 0; i < 10; ++i) {
+    EXPECT_NEAR(seq.frames[i].timestamp, 100.0 + i / 30.0, 1e-6);
+    EXPECT_EQ(seq.frames[i].depth_path.empty(), i % 2 == 1) << i;
+    EXPECT_TRUE(seq.frames[i].T_world_cam_gt.has_value()) << i;
+  }
+  const auto lines = log.lines();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_EQ(lines[0].rfind("info ", 0), 0u) << lines[0];
+  EXPECT_NE(lines[0].find("rgb.txt: 5 of 10 rgb frames have no depth image within 0.02 s"), std::string::npos)
+      << lines[0];
+}
+
+TEST(TumSequence, DepthListNotOverlappingRgbKeepsEveryRgbFrame) {
+  ScratchDir d;
+  make_tum(d, 6, 6);
+  d.write("depth.txt", "# depth, a minute after the rgb images\n160.0 depth/x.png\n160.1 depth/y.png\n");
+  LogCapture log;
+  const Sequence seq = read_sequence(d.str());
+  ASSERT_EQ(seq.frames.size(), 6u);
+  for (const SequenceFrame& f : seq.frames) EXPECT_TRUE(f.depth_path.empty());
+  const auto lines = log.lines();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("6 of 6 rgb frames have no depth image"), std::string::npos) << lines[0];
+}

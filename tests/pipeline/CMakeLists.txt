@@ -1,1 +1,1 @@
-popslam_add_test(test_pipeline SOURCES test_slam_system.cpp test_slam_parts.cpp DEPS popslam_pipeline popslam_synth popslam_eval)
+popslam_add_test(test_pipeline SOURCES test_slam_system.cpp test_slam_parts.cpp test_run_sequence.cpp DEPS popslam_pipeline popslam_synth popslam_eval)

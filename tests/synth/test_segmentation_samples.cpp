@@ -229,3 +229,30 @@ TEST(SynthMaterial, GridPatternIsOptional) {
   const cv::Mat tiled = Renderer(compile_scene(s), ro).render(T, 0, 0).rgb;
   EXPECT_GT(cv::norm(plain, tiled, cv::NORM_L1), 1000);
 }
+
+// Counts have upper bounds (the bound passes, one more is refused), and the rendered camera
+// obeys the calibration bounds: fx = 1 px over 640 px is a 179.6 deg view (2 atan 320).
+TEST(SynthOptions, CountsAndCameraAreBounded) {
+  SegmentationSampleOptions s;
+  s.max_attempts = 100000;
+  EXPECT_NO_THROW(s.check());
+  s.max_attempts = 100001;
+  EXPECT_THROW(s.check(), Error);
+  s = SegmentationSampleOptions{};
+  s.scene.max_boxes = 1000;
+  EXPECT_NO_THROW(s.check());
+  s.scene.max_lights = 1001;
+  EXPECT_THROW(s.check(), Error);
+  TrajectoryOptions t;
+  t.frames = 1000000;
+  EXPECT_NO_THROW(t.check());
+  t.frames = 1000001;
+  EXPECT_THROW(t.check(), Error);
+  RenderOptions r;  // 640 px wide: fx in [2.79, 36668]
+  r.fx = 3;
+  EXPECT_NO_THROW(r.check());
+  r.fx = 1;
+  EXPECT_THROW(r.check(), InputError);
+  r.fx = 40000;
+  EXPECT_THROW(r.check(), InputError);
+}

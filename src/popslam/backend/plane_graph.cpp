@@ -21,13 +21,17 @@
 namespace popslam {
 
 void WindowOptions::check() const {
-  if (window_poses < 1) throw Error("backend.window.window_poses must be >= 1");
-  if (context_poses < 0) throw Error("backend.window.context_poses must be >= 0");
-  if (max_iterations < 1) throw Error("backend.window.max_iterations must be >= 1");
+  // The window is solved at every keyframe; 1000 poses is a long sequence's whole trajectory
+  // (that is the batch's job), and the dense Schur system grows with its square.
+  if (window_poses < 1 || window_poses > 1000) throw Error("backend.window.window_poses must be in [1, 1000]");
+  if (context_poses < 0 || context_poses > 1000) throw Error("backend.window.context_poses must be in [0, 1000]");
+  // Levenberg-Marquardt converges in tens of iterations; 1000 bounds a solve's time.
+  if (max_iterations < 1 || max_iterations > 1000) throw Error("backend.window.max_iterations must be in [1, 1000]");
 }
 
 void BatchOptions::check() const {
-  if (max_iterations < 1) throw Error("backend.batch.max_iterations must be >= 1");
+  // As the window's: convergence takes tens; 1000 bounds a solve's time.
+  if (max_iterations < 1 || max_iterations > 1000) throw Error("backend.batch.max_iterations must be in [1, 1000]");
   if (!(function_tolerance > 0)) throw Error("backend.batch.function_tolerance must be > 0");
 }
 

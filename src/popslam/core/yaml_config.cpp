@@ -1,5 +1,6 @@
 #include "popslam/core/yaml_config.h"
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 
@@ -16,6 +17,12 @@ void YamlReader::check_unique_keys(const YAML::Node& map, const std::string& fil
     if (!fresh)
       throw InputError(file, line, "duplicate key '" + key + "' (first at line " + std::to_string(prev->second) + ")");
   }
+}
+
+void YamlReader::require_finite(const YAML::Node& value, const std::string& key) const {
+  if (!std::isfinite(value.as<double>()))
+    throw InputError(file_, line_of(value),
+                     "option '" + prefix_ + key + "' must be a finite number (got '" + value.Scalar() + "')");
 }
 
 void require_not_directory(const std::string& path) {

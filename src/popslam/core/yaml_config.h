@@ -32,11 +32,13 @@ template <class T>
 struct HasVisit<T, std::void_t<decltype(std::declval<T&>().visit(std::declval<int&>()))>>
     : std::true_type {};
 
-/// Reads a YAML map into options; unknown keys and wrong types are InputErrors
-/// naming the file and line.
+/// Reads a YAML map into options; unknown keys, wrong types and non-finite
+/// reals are InputErrors naming the file and line.
 class YamlReader {
  public:
-  YamlReader(const YAML::Node& node, std::string file) : node_(node), file_(std::move(file)) {
+  /// prefix: the dotted path of this map ("odometry.features."), for messages.
+  YamlReader(const YAML::Node& node, std::string file, std::string prefix = "")
+      : node_(node), file_(std::move(file)), prefix_(std::move(prefix)) {
     check_unique_keys(node_, file_);
   }
 
@@ -47,7 +49,7 @@ class YamlReader {
     if (!child) return;
     if constexpr (HasVisit<T>::value) {
       require(child.IsMap(), file_, line_of(child), std::string("'") + key + "' must be a map");
-      YamlReader sub(child, file_);
+      YamlReader sub(child, file_, prefix_ + key + ".");
       field.visit(sub);
       sub.finish();
     } else if constexpr (std::is_enum_v<T>) {
@@ -72,6 +74,13 @@ class YamlReader {
       } catch (const YAML::Exception&) {
         throw InputError(file_, line_of(child), std::string("bad value for '") + key + "'");
       }
+      // Every real option is read here: no option means anything by .inf or .nan (none has
+      // an infinite default), and a non-finite sigma or bound poisons everything downstream.
+      if constexpr (std::is_same_v<T, double>) {
+        require_finite(child, key);
+      } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+        for (std::size_t i = 0; i < child.size(); ++i) require_finite(child[i], key);
+      }
     }
   }
 
@@ -89,6 +98,9 @@ class YamlReader {
   /// Throws on keys that no field claimed (typos must not pass silently).
   void finish() const;
 
+  /// A scalar that reads as a non-finite double is an InputError naming the dotted option.
+  void require_finite(const YAML::Node& value, const std::string& key) const;
+
   static int line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
 
   /// yaml-cpp keeps both entries of a repeated key and node[key] finds the
@@ -98,6 +110,7 @@ class YamlReader {
  private:
   YAML::Node node_;
   std::string file_;
+  std::string prefix_;
   std::set<std::string> seen_;
 };
 

@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "popslam/core/error.h"
 
@@ -22,14 +24,51 @@ Eigen::Matrix3d Camera::K_inv() const {
   return Ki;
 }
 
+std::pair<double, double> Camera::focal_range(int side) {
+  const double deg = 3.14159265358979323846 / 180;
+  return {side / (2 * std::tan(89.5 * deg)), side / (2 * std::tan(0.5 * deg))};
+}
+
+namespace {
+std::string num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
+std::string range(const std::pair<double, double>& r) { return "[" + num(r.first) + ", " + num(r.second) + "]"; }
+}  // namespace
+
+std::optional<Camera::Problem> Camera::problem() const {
+  const std::string w = std::to_string(width_), h = std::to_string(height_);
+  if (width_ <= 0) return Problem{"width", "camera width must be positive"};
+  if (height_ <= 0) return Problem{"height", "camera height must be positive"};
+  const std::string big = " px is too large (at most " + std::to_string(kMaxImageSide) + ")";
+  if (width_ > kMaxImageSide) return Problem{"width", "camera width " + w + big};
+  if (height_ > kMaxImageSide) return Problem{"height", "camera height " + h + big};
+  if (!std::isfinite(fx_) || fx_ == 0) return Problem{"fx", "camera focal length fx must be finite and non-zero"};
+  if (!std::isfinite(fy_) || fy_ == 0) return Problem{"fy", "camera focal length fy must be finite and non-zero"};
+  if (fx_ < 0) return Problem{"fx", "camera fx must be positive"};
+  const std::string fov = " px (a field of view of 1 to 179 deg)";
+  if (const auto r = focal_range(width_); !(fx_ >= r.first && fx_ <= r.second))
+    return Problem{"fx", "camera fx " + num(fx_) + " must be in " + range(r) + " for a width of " + w + fov};
+  // fy < 0 is the ICL-NUIM y-up convention: its magnitude is the focal length.
+  if (const auto r = focal_range(height_); !(std::abs(fy_) >= r.first && std::abs(fy_) <= r.second))
+    return Problem{"fy", "camera |fy| " + num(std::abs(fy_)) + " must be in " + range(r) + " for a height of " + h + fov};
+  if (const auto r = principal_range(width_); !(cx_ >= r.first && cx_ <= r.second))
+    return Problem{"cx", "camera cx " + num(cx_) + " must be in " + range(r) + " for a width of " + w +
+                             " px (the image extended by its size)"};
+  if (const auto r = principal_range(height_); !(cy_ >= r.first && cy_ <= r.second))
+    return Problem{"cy", "camera cy " + num(cy_) + " must be in " + range(r) + " for a height of " + h +
+                             " px (the image extended by its size)"};
+  const std::pair<const char*, double> ks[] = {
+      {"k1", dist_.k1}, {"k2", dist_.k2}, {"p1", dist_.p1}, {"p2", dist_.p2}, {"k3", dist_.k3}};
+  for (const auto& [key, k] : ks)
+    if (!std::isfinite(k)) return Problem{key, std::string("camera distortion ") + key + " must be finite"};
+  return std::nullopt;
+}
+
 void Camera::check(const std::string& source) const {
-  auto bad = [](double v) { return !std::isfinite(v) || v == 0; };
-  if (bad(fx_) || bad(fy_)) throw InputError(source, 0, "camera focal length must be finite and non-zero");
-  if (fx_ < 0) throw InputError(source, 0, "camera fx must be positive");
-  if (!std::isfinite(cx_) || !std::isfinite(cy_)) throw InputError(source, 0, "camera principal point must be finite");
-  if (width_ <= 0 || height_ <= 0) throw InputError(source, 0, "camera width and height must be positive");
-  for (double k : {dist_.k1, dist_.k2, dist_.p1, dist_.p2, dist_.k3})
-    if (!std::isfinite(k)) throw InputError(source, 0, "camera distortion must be finite");
+  if (const auto p = problem()) throw InputError(source, 0, p->message);
 }
 
 Camera Camera::flip_y_convention() const {

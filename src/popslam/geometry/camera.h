@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace popslam {
 
@@ -37,8 +38,25 @@ class Camera {
   Eigen::Matrix3d K() const;
   Eigen::Matrix3d K_inv() const;
 
-  /// Throws popslam::InputError (naming source) when focal lengths are zero/non-finite or size <= 0.
+  /// Throws popslam::InputError (naming source) unless the size is in [1, kMaxImageSide], fx and |fy|
+  /// in focal_range(width / height), the principal point within principal_range() and distortion finite.
   void check(const std::string& source = "camera") const;
+  /// What check() refuses first: the calibration file key at fault (fx, fy, cx, cy, width,
+  /// height, k1, ...) and the message; nullopt for a valid camera.
+  struct Problem {
+    std::string key, message;
+  };
+  std::optional<Problem> problem() const;
+  /// 2^15 px a side: above the widest area sensors (about 15000 px), and width * height (at
+  /// most 2^30) still fits the int pixel indices used throughout.
+  static constexpr int kMaxImageSide = 1 << 15;
+  /// Focal lengths [px] whose field of view over `side` px is between 1 and 179 degrees:
+  /// fov = 2 atan(side / (2 f)). A pinhole cannot see 180 degrees, and below 1 degree is a
+  /// telescope, not a camera to walk rooms with.
+  static std::pair<double, double> focal_range(int side);
+  /// Principal point coordinate range over `side` px: the image extended by one image size on
+  /// each side (lens shift and crops move it off-centre, never that far).
+  static std::pair<double, double> principal_range(int side) { return {-1.0 * side, 2.0 * side}; }
   /// fy > 0 and no distortion: the model every later stage assumes.
   bool is_standard() const { return fy_ > 0 && dist_.is_zero(); }
   /// Same camera with the y axis flipped (fy -> -fy, p1 -> -p1, cy unchanged):

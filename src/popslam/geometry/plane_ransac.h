@@ -36,10 +36,15 @@ struct RansacPlaneOptions {
   void check() const {
     if (!(inlier_threshold > 0)) throw Error("RansacPlaneOptions: inlier_threshold must be > 0");
     if (min_inliers < 3) throw Error("RansacPlaneOptions: min_inliers must be >= 3");
-    if (max_planes < 1) throw Error("RansacPlaneOptions: max_planes must be >= 1");
-    if (iterations < 1) throw Error("RansacPlaneOptions: iterations must be >= 1");
+    // A room has a handful of planes; each extra one costs a full RANSAC run.
+    if (max_planes < 1 || max_planes > 100) throw Error("RansacPlaneOptions: max_planes must be in [1, 100]");
+    // 100000 3-point hypotheses find a plane holding 3.6 % of the points with 99 % confidence
+    // ((1 - 0.036^3)^100000 = 0.01); smaller planes are not worth the time.
+    if (iterations < 1 || iterations > 100000) throw Error("RansacPlaneOptions: iterations must be in [1, 100000]");
     if (stride < 1) throw Error("RansacPlaneOptions: stride must be >= 1");
-    if (max_score_points < 10) throw Error("RansacPlaneOptions: max_score_points must be >= 10");
+    // More than a 640x480 depth image's 307200 pixels: a sample, not the whole cloud.
+    if (max_score_points < 10 || max_score_points > 1000000)
+      throw Error("RansacPlaneOptions: max_score_points must be in [10, 1000000]");
   }
 };
 

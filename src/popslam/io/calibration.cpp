@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iomanip>
 #include <set>
+#include <sstream>
 
 #include "popslam/core/error.h"
 #include "popslam/core/yaml_config.h"
@@ -16,6 +17,12 @@ namespace popslam {
 namespace {
 
 int line_of(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
 
 Camera read_camera_yaml(const std::string& path) {
   require_not_directory(path);
@@ -53,26 +60,27 @@ Camera read_camera_yaml(const std::string& path) {
     if (!std::isfinite(v)) throw InputError(path, line_of(n), std::string("'") + key + "' must be finite");
     return {v, line_of(n)};
   };
-  const auto [fx, lfx] = get("fx", true, 0);
-  const auto [fy, lfy] = get("fy", true, 0);
-  const auto [cx, lcx] = get("cx", true, 0);
-  const auto [cy, lcy] = get("cy", true, 0);
+  const double fx = get("fx", true, 0).first, fy = get("fy", true, 0).first;
+  const double cx = get("cx", true, 0).first, cy = get("cy", true, 0).first;
   const auto [w, lw] = get("width", true, 0);
   const auto [h, lh] = get("height", true, 0);
-  (void)lcx, (void)lcy;
-  if (fx == 0) throw InputError(path, lfx, "focal length fx must be non-zero");
-  if (fy == 0) throw InputError(path, lfy, "focal length fy must be non-zero");
-  if (fx < 0) throw InputError(path, lfx, "fx must be positive");
-  if (w <= 0 || w != std::round(w)) throw InputError(path, lw, "width must be a positive integer");
-  if (h <= 0 || h != std::round(h)) throw InputError(path, lh, "height must be a positive integer");
+  // Sizes are checked before the cast to int (1e12 would not fit); every other bound is Camera's.
+  auto side = [&](const char* key, double v, int line) {
+    if (v <= 0 || v != std::round(v)) throw InputError(path, line, std::string(key) + " must be a positive integer");
+    if (v > Camera::kMaxImageSide)
+      throw InputError(path, line, std::string(key) + " " + num(v) + " is too large (at most " +
+                                       std::to_string(Camera::kMaxImageSide) + " px)");
+    return static_cast<int>(v);
+  };
+  const int wi = side("width", w, lw), hi = side("height", h, lh);
   Distortion d;
   d.k1 = get("k1", false, 0).first;
   d.k2 = get("k2", false, 0).first;
   d.p1 = get("p1", false, 0).first;
   d.p2 = get("p2", false, 0).first;
   d.k3 = get("k3", false, 0).first;
-  Camera cam(fx, fy, cx, cy, static_cast<int>(w), static_cast<int>(h), d);
-  cam.check(path);
+  Camera cam(fx, fy, cx, cy, wi, hi, d);
+  if (const auto p = cam.problem()) throw InputError(path, line_of(root[p->key]), p->message);
   return cam;
 }
 

@@ -152,16 +152,20 @@ Sequence read_tum(const std::string& root) {
   PoseList gt;
   if (fs::exists(gt_file)) gt = read_pose_list(gt_file);
 
-  // Frames = rgb images with an associated depth image (associate.py), or
-  // every rgb image when the sequence lists no depth.
+  // Every rgb image is a frame; its depth is the one associate.py pairs with it, if any. Depth is
+  // only read for evaluation, so an rgb image without one stays a frame (a depth.txt with every
+  // other line, or none overlapping, must not drop rgb frames).
   std::vector<std::pair<std::size_t, std::optional<std::size_t>>> pairs;
+  for (std::size_t i = 0; i < rgb.size(); ++i) pairs.emplace_back(i, std::nullopt);
+  std::size_t with_depth = 0;
   if (has_depth) {
     std::vector<double> ta, tb;
     for (const auto& e : rgb) ta.push_back(e.stamp);
     for (const auto& e : depth) tb.push_back(e.stamp);
-    for (const auto& [i, j] : associate_stamps(ta, tb, kMaxStampDiff)) pairs.emplace_back(i, j);
-  } else {
-    for (std::size_t i = 0; i < rgb.size(); ++i) pairs.emplace_back(i, std::nullopt);
+    for (const auto& [i, j] : associate_stamps(ta, tb, kMaxStampDiff)) pairs[i].second = j, ++with_depth;
+    if (with_depth < rgb.size())
+      spdlog::info("{}: {} of {} rgb frames have no depth image within {} s in {} (frames without depth)",
+                   rgb_file, rgb.size() - with_depth, rgb.size(), kMaxStampDiff, depth_file);
   }
 
   std::vector<std::string> missing;
@@ -177,7 +181,7 @@ Sequence read_tum(const std::string& root) {
     if (const auto k = nearest_stamp(gt.stamps, f.timestamp, kMaxStampDiff)) f.T_world_cam_gt = gt.poses[*k];
     seq.frames.push_back(std::move(f));
   }
-  warn_missing(rgb_file, missing, pairs.size() * (has_depth ? 2 : 1));
+  warn_missing(rgb_file, missing, rgb.size() + with_depth);
   if (seq.frames.empty()) throw InputError(rgb_file, 0, "no frames with existing images");
   return seq;
 }

@@ -10,10 +10,11 @@
 //
 // Formats:
 //  - TUM RGB-D: rgb.txt, depth.txt, groundtruth.txt ("#" comments; spaces,
-//    tabs or commas). Frames = rgb/depth pairs associated exactly like TUM's
-//    associate.py (max difference 0.02 s, greedy by smallest difference,
-//    sorted by rgb stamp); without depth.txt, or with one that lists no
-//    image (monocular sequences in TUM format), every rgb image is a frame.
+//    tabs or commas). Every rgb image is a frame; its depth image is the one
+//    TUM's associate.py pairs with it (max difference 0.02 s, greedy by
+//    smallest difference), or none (one info line counts those: depth is
+//    only read for evaluation). depth.txt may be absent or list no image
+//    (monocular sequences in TUM format).
 //    Ground truth of a frame: the groundtruth pose whose stamp is nearest to
 //    the rgb stamp, if closer than 0.02 s (no interpolation; TUM ground truth
 //    is 100 Hz, so the nearest pose is at most 5 ms away).

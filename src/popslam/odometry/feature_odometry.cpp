@@ -17,13 +17,20 @@
 namespace popslam {
 
 void FeatureOdometryOptions::check() const {
-  if (max_features < 10) throw Error("features.max_features must be >= 10");
+  // 100000 keypoints: a third of a 640x480 image's pixels, far more than it has distinct corners;
+  // beyond that only memory and matching time grow (2e9 ends in bad_alloc).
+  if (max_features < 10 || max_features > 100000) throw Error("features.max_features must be in [10, 100000]");
   if (pyramid_levels < 1 || pyramid_levels > 12) throw Error("features.pyramid_levels must be in [1, 12]");
-  if (fast_threshold < 1) throw Error("features.fast_threshold must be >= 1");
+  // A grey-level difference of 8-bit images.
+  if (fast_threshold < 1 || fast_threshold > 255) throw Error("features.fast_threshold must be in [1, 255]");
   if (!(ratio > 0 && ratio <= 1)) throw Error("features.ratio must be in (0, 1]");
   if (!(search_radius_px >= 0)) throw Error("features.search_radius_px must be >= 0");
   if (max_hamming < 1 || max_hamming > 256) throw Error("features.max_hamming must be in [1, 256]");
-  if (!(ransac_reprojection_px > 0) || ransac_iterations < 1) throw Error("features: bad RANSAC settings");
+  if (!(ransac_reprojection_px > 0)) throw Error("features.ransac_reprojection_px must be > 0");
+  // 100000 4-point hypotheses reach 99 % confidence down to 10 % inliers ((1 - 0.1^4)^1e5 < 0.01),
+  // well below min_inlier_ratio's useful range.
+  if (ransac_iterations < 1 || ransac_iterations > 100000)
+    throw Error("features.ransac_iterations must be in [1, 100000]");
   if (min_inliers < 6) throw Error("features.min_inliers must be >= 6 (PnP)");
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1)) throw Error("features.min_inlier_ratio must be in [0, 1]");
   if (!(max_translation > 0) || !(max_rotation_deg > 0)) throw Error("features: max_translation and max_rotation_deg must be > 0");
@@ -35,8 +42,10 @@ void FeatureOdometryOptions::check() const {
   if (!(guided_min_inlier_ratio >= 0 && guided_min_inlier_ratio <= 1))
     throw Error("features.guided_min_inlier_ratio must be in [0, 1]");
   if (guided_max_hamming < 1 || guided_max_hamming > 256) throw Error("features.guided_max_hamming must be in [1, 256]");
-  if (guided_seed_inliers < 4 || guided_min_inliers < 6 || guided_rounds < 1)
-    throw Error("features: guided_seed_inliers >= 4, guided_min_inliers >= 6 and guided_rounds >= 1 needed");
+  if (guided_seed_inliers < 4 || guided_min_inliers < 6)
+    throw Error("features: guided_seed_inliers >= 4 and guided_min_inliers >= 6 needed");
+  // Each round re-matches by projection from the last pose; the matches settle after a few.
+  if (guided_rounds < 1 || guided_rounds > 20) throw Error("features.guided_rounds must be in [1, 20]");
 }
 
 namespace {

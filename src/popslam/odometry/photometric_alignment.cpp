@@ -13,10 +13,13 @@ namespace popslam {
 void PhotometricAlignmentOptions::check() const {
   if (levels < 1 || levels > 8) throw Error("photometric.levels must be in [1, 8]");
   if (finest_level < 0 || finest_level >= levels) throw Error("photometric.finest_level must be in [0, levels)");
-  if (iterations < 1) throw Error("photometric.iterations must be >= 1");
+  // Levenberg-Marquardt converges in tens of steps; 1000 per level bounds a frame's time.
+  if (iterations < 1 || iterations > 1000) throw Error("photometric.iterations must be in [1, 1000]");
   if (!(min_cost_decrease >= 0 && min_cost_decrease < 1)) throw Error("photometric.min_cost_decrease must be in [0, 1)");
-  if (!(min_gradient >= 0) || max_points < 10 || !(huber > 0) || !(max_depth > 0))
-    throw Error("photometric: min_gradient >= 0, max_points >= 10, huber > 0 and max_depth > 0 needed");
+  if (!(min_gradient >= 0) || !(huber > 0) || !(max_depth > 0))
+    throw Error("photometric: min_gradient >= 0, huber > 0 and max_depth > 0 needed");
+  // 1000000: more than the pixels of a 640x480 image (307200), so "all of them" fits.
+  if (max_points < 10 || max_points > 1000000) throw Error("photometric.max_points must be in [10, 1000000]");
   if (!(image_sigma > 0)) throw Error("photometric.image_sigma must be > 0");
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1) || !(max_rms > 0))
     throw Error("photometric: min_inlier_fraction in [0, 1] and max_rms > 0 needed");

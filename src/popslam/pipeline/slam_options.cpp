@@ -94,8 +94,9 @@ void ManhattanOptions::check() const {
 }
 
 void LoopClosureOptions::check() const {
-  if (candidates < 1 || min_inliers < 1)
-    throw Error("loop_closure options: candidates and min_inliers must be >= 1");
+  if (min_inliers < 1) throw Error("loop_closure options: min_inliers must be >= 1");
+  // Each candidate is a full match + PnP per keyframe; more than 100 nearby places is no loop.
+  if (candidates < 1 || candidates > 100) throw Error("loop_closure options: candidates must be in [1, 100]");
   if (!(ratio > 0 && ratio <= 1)) throw Error("loop_closure options: ratio must be in (0, 1]");
   if (!positive(max_distance) || !positive(max_correction) || !(min_path >= 0 && std::isfinite(min_path)) ||
       !(max_angle_deg > 0 && max_angle_deg <= 180))
@@ -117,7 +118,10 @@ void TopEdgeOptions::check() const {
 
 void OptimisationOptions::check() const {
   if (batch_every < 1) throw Error("optimisation options: batch_every must be >= 1");
-  if (final_iterations < 1) throw Error("optimisation options: final_iterations must be >= 1");
+  // Each round is a re-pop-up of every keyframe and a batch solve; the map settles in a few, and
+  // 1000 bounds finish() (2e9 would run for ever).
+  if (final_iterations < 1 || final_iterations > 1000)
+    throw Error("optimisation options: final_iterations must be in [1, 1000]");
 }
 
 void SlamOptions::check() const {

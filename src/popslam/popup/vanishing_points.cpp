@@ -11,11 +11,14 @@
 namespace popslam {
 
 void VanishingPointOptions::check() const {
-  if (iterations < 1) throw Error("vanishing point option 'iterations' must be >= 1");
+  // 100000 2-segment hypotheses reach 99 % confidence down to 0.7 % inliers ((1 - 0.007^2)^1e5 < 0.01).
+  if (iterations < 1 || iterations > 100000) throw Error("vanishing point option 'iterations' must be in [1, 100000]");
   if (!(inlier_deg > 0 && inlier_deg < 45)) throw Error("vanishing point option 'inlier_deg' must be in (0, 45)");
   if (!(min_length >= 0)) throw Error("vanishing point option 'min_length' must be >= 0");
   if (!(max_tilt_deg > 0 && max_tilt_deg <= 90)) throw Error("vanishing point option 'max_tilt_deg' must be in (0, 90]");
-  if (refine_iterations < 0) throw Error("vanishing point option 'refine_iterations' must be >= 0");
+  // Gauss-Newton on a 3-parameter rotation converges in a few steps.
+  if (refine_iterations < 0 || refine_iterations > 1000)
+    throw Error("vanishing point option 'refine_iterations' must be in [0, 1000]");
 }
 
 namespace {

@@ -8,7 +8,9 @@
 namespace popslam {
 
 void ClassicalSegmenterOptions::check() const {
-  if (work_width < 16) throw Error("segment.classical.work_width must be >= 16");
+  // The segmenter works on a downscaled copy (160 px by default); wider than 4096 px is wider
+  // than the inputs, and upscaling adds nothing.
+  if (work_width < 16 || work_width > 4096) throw Error("segment.classical.work_width must be in [16, 4096]");
   const auto frac = [](double f) { return f > 0 && f <= 1; };
   if (!frac(seed_bottom_fraction) || !frac(seed_center_fraction) || !frac(other_top_fraction))
     throw Error("segment.classical: seed fractions must be in (0, 1]");

@@ -19,7 +19,8 @@ void LearnedSegmenterOptions::check() const {
     if (m.rfind("segment.onnx", 0) == 0) m.replace(0, 12, "segment.learned");
     throw Error(m);
   }
-  if (guided_radius < 1) throw Error("segment.learned.guided_radius must be >= 1");
+  // A box filter radius: 256 px already smooths across a 640 px image.
+  if (guided_radius < 1 || guided_radius > 256) throw Error("segment.learned.guided_radius must be in [1, 256]");
   if (!(guided_eps > 0) || !std::isfinite(guided_eps)) throw Error("segment.learned.guided_eps must be > 0");
   if (!std::isfinite(horizon_margin_deg) || horizon_margin_deg >= 90)
     throw Error("segment.learned.horizon_margin_deg must be < 90 (negative = off)");

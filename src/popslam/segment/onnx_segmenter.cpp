@@ -25,6 +25,8 @@ std::string cv_message(const cv::Exception& e) {
 
 void OnnxSegmenterOptions::check() const {
   if (input_width < 1 || input_height < 1) throw Error("segment.onnx: input size must be >= 1");
+  // The network's input blob; 4096 is above any segmentation network's input (and 4096^2 floats x 3 = 200 MB).
+  if (input_width > 4096 || input_height > 4096) throw Error("segment.onnx: input size must be at most 4096");
   if (mean.size() != 3 || scale.size() != 3) throw Error("segment.onnx: mean and scale need 3 values");
   for (double s : scale)
     if (!(s > 0) || !std::isfinite(s)) throw Error("segment.onnx: scale values must be > 0");

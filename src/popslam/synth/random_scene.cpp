@@ -307,6 +307,9 @@ void RandomSceneOptions::check() const {
   for (double p : {ceiling_probability, floor_poster_probability, floor_pattern_probability, wall_poster_probability})
     if (!(p >= 0 && p <= 1)) throw Error("random scene probabilities must be in [0, 1]");
   if (max_boxes < 0 || max_doors < 0 || max_lights < 1) throw Error("random scene max_boxes, max_doors >= 0, max_lights >= 1");
+  // A room, not a warehouse: rendering time grows with every box, door and light.
+  if (max_boxes > 1000 || max_doors > 1000 || max_lights > 1000)
+    throw Error("random scene max_boxes, max_doors and max_lights must be at most 1000");
 }
 
 double SceneRng::uniform() { return static_cast<double>(g_()) * (1.0 / 4294967296.0); }

@@ -82,6 +82,7 @@ void RenderOptions::check() const {
   if (noise_sigma < 0 || vignetting < 0 || vignetting >= 1 || exposure_variation < 0 || exposure_variation >= 1 ||
       motion_blur < 0 || motion_blur > 1 || !(gain > 0))
     throw Error("render noise_sigma >= 0, vignetting and exposure_variation in [0, 1), motion_blur in [0, 1], gain > 0");
+  camera().check("render options");  // the same bounds on fx fy cx cy as a calibration file
 }
 
 Camera RenderOptions::camera() const {

@@ -94,7 +94,8 @@ void SegmentationSampleOptions::check() const {
   if (samples < 1 || samples > 8) throw Error("samples must be in [1, 8]");
   if (views_per_scene < 1) throw Error("views_per_scene must be >= 1");
   if (seed < 0) throw Error("seed must be >= 0");
-  if (max_attempts < 1) throw Error("max_attempts must be >= 1");
+  // Camera draws are cheap but a scene that takes more than 100000 draws never will give one.
+  if (max_attempts < 1 || max_attempts > 100000) throw Error("max_attempts must be in [1, 100000]");
   scene.check();
 }
 

@@ -118,7 +118,8 @@ void TrajectoryOptions::check() const {
   if (!(height > 0)) throw Error("trajectory height must be > 0");
   if (!(speed > 0)) throw Error("trajectory speed must be > 0");
   if (!(fps > 0)) throw Error("trajectory fps must be > 0");
-  if (frames < 0) throw Error("trajectory frames must be >= 0");
+  // 1000000 frames: over 9 hours at 30 Hz, each one rendered and written.
+  if (frames < 0 || frames > 1000000) throw Error("trajectory frames must be in [0, 1000000]");
   if (std::abs(pitch_deg) >= 89) throw Error("trajectory pitch_deg must be within (-89, 89)");
   if (!(look_ahead >= 0)) throw Error("trajectory look_ahead must be >= 0");
   for (double j : {roll_jitter_deg, pitch_jitter_deg, yaw_jitter_deg, height_jitter})
