@@ -40,9 +40,10 @@ endif()
 include(CMakePackageConfigHelpers)
 install(DIRECTORY src/popslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.h")
-# Shipped networks (models/README.md), where shipped_model.h looks for them.
+# Shipped networks and the place vocabulary (models/README.md), where
+# shipped_model.h looks for them.
 if(EXISTS ${PROJECT_SOURCE_DIR}/models)
-  install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/popslam/models FILES_MATCHING PATTERN "*.onnx")
+  install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/popslam/models FILES_MATCHING PATTERN "*.onnx" PATTERN "*.bin")
 endif()
 install(EXPORT popslamTargets NAMESPACE popslam::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/popslam)

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   popslam::cli::add_popup_command(app);
   popslam::cli::add_run_command(app);
   popslam::cli::add_segment_command(app);
+  popslam::cli::add_vocabulary_command(app);
 
   try {
     app.parse(argc, argv);

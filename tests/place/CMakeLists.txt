@@ -1,0 +1,1 @@
+popslam_add_test(test_place SOURCES test_vocabulary.cpp test_vocabulary_file.cpp test_keyframe_database.cpp test_place_recognition.cpp DEPS popslam_place popslam_odometry opencv_imgcodecs opencv_imgproc)
