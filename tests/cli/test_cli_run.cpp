@@ -358,6 +358,25 @@ TEST(CliRun, OutputFolderIsCheckedAndClearedFirst) {
   r = run_cli(run_args(room, room / "calib.yaml", out, 5) + " --no-progress");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(read_trajectory((out / "trajectory.txt").string()).size(), 2u);
+  EXPECT_TRUE(fs::exists(out / "stats.json"));
+  EXPECT_FALSE(fs::exists(out / ".popslam-partial"));
+}
+
+// The outputs are staged and moved into OUT at the end, stats.json last: a
+// run that fails while writing them (here OUT/labels is a file, so the
+// labels cannot be moved in) leaves no trajectory.txt or stats.json that
+// would read as its own, and no staging folder.
+TEST(CliRun, FailedWriteLeavesNoOutputThatReadsAsTheRuns) {
+  const fs::path room = synth_room(10);
+  const fs::path out = testing::cli_temp_dir() / "out";
+  fs::create_directories(out);
+  std::ofstream(out / "labels") << "in the way\n";
+  const CliRun r = run_cli(run_args(room, room / "calib.yaml", out, 5) + " --no-progress");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("labels"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "trajectory.txt"));
+  EXPECT_FALSE(fs::exists(out / "stats.json"));
+  EXPECT_FALSE(fs::exists(out / ".popslam-partial"));
 }
 
 }  // namespace

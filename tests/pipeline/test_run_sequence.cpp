@@ -78,8 +78,9 @@ TEST(RunOptions, EveryNumberOfTheDefaultsRefusesInf) {
       else
         ADD_FAILURE() << c[k].first << ": " << msg;
       // A default written with a decimal point or exponent is a real option.
-      if (old.find_first_of(".e") != std::string::npos)
+      if (old.find_first_of(".e") != std::string::npos) {
         EXPECT_NE(msg.find("must be a finite number"), std::string::npos) << c[k].first << ": " << msg;
+      }
     }
   }
   // The defaults hold well over a hundred real options and dozens of counts.

@@ -95,6 +95,49 @@ void clear_output_folder(const RunConfig& cfg) {
   }
 }
 
+// OUT/.popslam-partial: the run's outputs until commit() moves them into OUT
+// (renames within one file system), stats.json last; removed with what is
+// left in it when the run ends without commit (an exception).
+class StagingFolder {
+ public:
+  explicit StagingFolder(fs::path out) : out_(std::move(out)), dir_(out_ / ".popslam-partial") {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);  // an earlier run's that did not end
+    fs::create_directories(dir_);
+  }
+  ~StagingFolder() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+  const fs::path& path() const { return dir_; }
+
+  void commit() const {
+    const auto move = [](const fs::path& from, const fs::path& to) {
+      std::error_code ec;
+      fs::rename(from, to, ec);
+      if (ec) throw InputError(to.string(), 0, "cannot move the run's output into place: " + ec.message());
+    };
+    std::vector<fs::path> files, dirs;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir_)) (e.is_directory() ? dirs : files).push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& d : dirs) {
+      const fs::path target = out_ / d.filename();
+      std::error_code ec;
+      if (!fs::is_directory(target, ec) && !fs::create_directories(target, ec))
+        throw InputError(target.string(), 0, "cannot make the output folder" + (ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
+      for (const fs::directory_entry& e : fs::directory_iterator(d)) move(e.path(), out_ / d.filename() / e.path().filename());
+    }
+    for (const fs::path& f : files)
+      if (f.filename() != "stats.json") move(f, out_ / f.filename());
+    move(dir_ / "stats.json", out_ / "stats.json");  // the marker of a finished run
+  }
+
+ private:
+  fs::path out_, dir_;
+};
+
 // Removes the PNGs of an output subfolder (a re-run's keyframes may differ).
 void clear_png_folder(const fs::path& dir) {
   std::error_code ec;
@@ -175,10 +218,15 @@ RunSummary run_sequence(const RunConfig& cfg) {
     }
   }
 
-  fs::create_directories(fs::path(cfg.out) / "depth");
-  fs::create_directories(fs::path(cfg.out) / "labels");
-  if (outputs.depth_output == DepthOutput::kKeyframe) fs::create_directories(fs::path(cfg.out) / "planes");
-  if (tracks_every_frame(opt.odometry.source)) fs::create_directories(fs::path(cfg.out) / "semidense");
+  // Everything is written into a staging folder inside OUT and moved into
+  // OUT when the run has succeeded, stats.json last: a run that fails, or
+  // whose writing fails half-way, leaves no output that reads as its own.
+  const StagingFolder staging(fs::path(cfg.out));
+  const fs::path& sd = staging.path();
+  fs::create_directories(sd / "depth");
+  fs::create_directories(sd / "labels");
+  if (outputs.depth_output == DepthOutput::kKeyframe) fs::create_directories(sd / "planes");
+  if (tracks_every_frame(opt.odometry.source)) fs::create_directories(sd / "semidense");
 
   auto slam = std::make_unique<SlamSystem>(cam, opt, outputs);
   if (cfg.first_frame < 0 || cfg.first_frame >= static_cast<int>(seq.frames.size()))
@@ -228,7 +276,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   } fed;
   const auto feed = [&](std::size_t fi, const FrameInput& in, bool force) {
     const FrameResult r = slam->add_frame(in, force);
-    if (r.finished) write_depth_png((fs::path(cfg.out) / "semidense" / (r.finished->stem + ".png")).string(), r.finished->depth, kTumDepthScale);
+    if (r.finished) write_depth_png((sd / "semidense" / (r.finished->stem + ".png")).string(), r.finished->depth, kTumDepthScale);
     // Lost tracking: a run of keyframes whose odometry failed (the motion
     // model's pose), or of frames the direct tracking lost.
     const bool lost = !fed.processed.empty() && ((r.keyframe && !r.kf->odometry_ok) || r.keyframe_reason == "lost") &&
@@ -265,7 +313,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
         slam = std::make_unique<SlamSystem>(cam, opt, outputs);
         slam->set_start_up(c->up_start_cam);
         fed = Fed{};
-        clear_png_folder(fs::path(cfg.out) / "semidense");
+        clear_png_folder(sd / "semidense");
         for (const Buffered& b : buffer) feed(b.fi, b.in, b.force);
         continue;
       }
@@ -357,7 +405,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
     spdlog::info("start: gravity {:.2f} deg from the ground truth's at frame {}", out.stats.start.gravity_error_vs_gt_deg,
                  summary.first_frame);
 
-  const fs::path od(cfg.out);
+  const fs::path& od = sd;
   write_trajectory((od / "trajectory.txt").string(), every_frame ? out.frames : out.trajectory);
   write_trajectory((od / "keyframes.txt").string(), out.trajectory);
   const auto gt_of = [&](const std::vector<std::size_t>& frames) {
@@ -389,6 +437,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   if (out.last_semi_dense)
     write_depth_png((od / "semidense" / (out.last_semi_dense->stem + ".png")).string(), out.last_semi_dense->depth, kTumDepthScale);
   write_stats_json((od / "stats.json").string(), out.stats);
+  staging.commit();
 
   summary.frames = out.stats.frames;
   summary.keyframes = out.stats.keyframes;
