@@ -276,7 +276,7 @@ manhattan:
   up_from_prediction: true
   # the Manhattan frame's vertical is the world's z (the floor normal): only its yaw is estimated, so one image's vanishing-point tilt does not tilt every later keyframe's rotation prior
   vertical_is_world_up: true
-# loop closure by proximity (pipeline/loop_closer.h)
+# loop closure by proximity and (appearance) by place recognition (pipeline/loop_closer.h)
 loop_closure:
   # odometry.source = features: a keyframe whose predicted pose is near an older keyframe's estimate runs the feature odometry against that keyframe's features and pop-up depth; where it agrees with the prediction it is one more odometry factor, and the graph is solved in batch (keeps every keyframe's features)
   enabled: true
@@ -294,6 +294,22 @@ loop_closure:
   min_inliers: 25
   # ... and must put the camera within this fraction of the path since the candidate from the prediction (the drift grows with the path; rotation within manhattan.rotation_agree_deg)
   max_correction: 0.14999999999999999
+  # candidates by proximity: the older keyframes near the predicted pose (the options above)
+  proximity: true
+  # candidates by appearance as well: each keyframe's ORB words are queried in a database of the older keyframes' (place/), so loops are found when the drift exceeds max_distance; off by default for now, which keeps the runs before it identical to the bit
+  appearance: false
+  # appearance: the vocabulary file (empty = the shipped models/orb_vocabulary.bin); missing or corrupt is an input error
+  vocabulary: ""
+  # appearance: a candidate's score divided by the query's score against the keyframe before it at least this (Galvez-Lopez and Tardos use 0.3)
+  min_score: 0.29999999999999999
+  # appearance: candidates at least this many keyframes back (nearer ones are the same view, not a loop)
+  min_gap_keyframes: 20
+  # appearance: this many consecutive keyframes must have a candidate near the same old keyframe (within 3 keyframes of the previous one's) before the best is verified (1 = no such check)
+  consistency: 3
+  # appearance: the loop odometry needs this many PnP inliers; no agreement with the prediction is asked (a large drift is the case it is for), so more than min_inliers
+  appearance_min_inliers: 40
+  # appearance: ... and an inlier reprojection RMS at most this (a wrong consensus spreads over the RANSAC gate: uniform in 3 px gives 1.73) [px]
+  appearance_max_rms_px: 1.5
 # walls in the factor graph
 walls:
   # how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both

@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "popslam/core/error.h"
 #include "popslam/geometry/so3.h"
+#include "popslam/pipeline/appearance_candidates.h"
 #include "popslam/pipeline/front_end.h"
 #include "popslam/pipeline/graph_builder.h"
 #include "popslam/pipeline/keyframe_store.h"
@@ -264,4 +267,44 @@ TEST(SlamParts, DirectOdometryTracksEveryFrameAndPicksKeyframes) {
     }
   }
   EXPECT_EQ(k, out.trajectory.size());
+}
+
+// The appearance candidates' gap and temporal consistency on real frames
+// (TUM cabinet keyframes 0-29, a frame without features, then 0, 1, 2
+// again): the revisit's candidate comes only at its third keyframe in a row
+// (consistency 3) and is the frame itself (its own image scores highest); a
+// frame without features ends every streak.
+TEST(SlamParts, AppearanceCandidatesNeedConsecutiveAgreement) {
+  const std::string dir = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes/raw_imgs/";
+  const FeatureOdometryOptions fo = SlamOptions{}.odometry.features;  // as the SLAM extracts them
+  auto descriptors = [&](int i) {
+    const cv::Mat img = cv::imread(dir + cv::format("%04d_rgb_raw.jpg", i), cv::IMREAD_GRAYSCALE);
+    EXPECT_FALSE(img.empty()) << i;
+    return extract_features(img, fo).descriptors;
+  };
+  LoopClosureOptions lo;
+  lo.appearance = true;
+  SlamStats::AppearanceLoops st;
+  AppearanceCandidates c(lo);
+  int id = 0;
+  for (int i = 0; i < 30; ++i) {
+    const auto m = c.next(id, descriptors(i), st);
+    // Nothing 20 keyframes back before id 20, and no streak of 3 before 22.
+    if (id < 22) EXPECT_FALSE(m) << id;
+    ++id;
+  }
+  // Frames 20-29 may have streaks on the first ones (the cabinet looks alike
+  // from many sides): a frame without features ends them.
+  EXPECT_FALSE(c.next(id++, cv::Mat(), st));
+  EXPECT_FALSE(c.next(id++, descriptors(0), st));
+  EXPECT_FALSE(c.next(id++, descriptors(1), st));
+  const auto m = c.next(id++, descriptors(2), st);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->id, 2);
+  EXPECT_GE(m->score, lo.min_score);
+  EXPECT_EQ(st.queries, 33);
+  // An empty frame (no features) is not queried and ends the streak.
+  EXPECT_FALSE(c.next(id++, cv::Mat(), st));
+  EXPECT_EQ(st.queries, 33);
+  EXPECT_FALSE(c.next(id++, descriptors(3), st));
 }

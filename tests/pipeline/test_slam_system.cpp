@@ -262,6 +262,34 @@ TEST(SlamSystem, RejectsBadSetup) {
     if (i == 5) l.loop_closure.max_correction = std::numeric_limits<double>::quiet_NaN();
     EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), l), Error) << i;
   }
+  // ... and by appearance: score, gap, consistency, verification.
+  for (int i = 0; i < 6; ++i) {
+    SlamOptions l;
+    if (i == 0) l.loop_closure.min_score = 0;
+    if (i == 1) l.loop_closure.min_gap_keyframes = 0;
+    if (i == 2) l.loop_closure.consistency = 0;
+    if (i == 3) l.loop_closure.consistency = 101;
+    if (i == 4) l.loop_closure.appearance_min_inliers = 0;
+    if (i == 5) l.loop_closure.appearance_max_rms_px = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), l), Error) << i;
+  }
+  // A missing or corrupt vocabulary is the input's error, at construction;
+  // with appearance off it is not read.
+  {
+    const auto bad = std::filesystem::temp_directory_path() / "popslam_test_bad_vocabulary.bin";
+    std::ofstream(bad) << "POPVOCAB but no more";
+    SlamOptions a;
+    a.loop_closure.appearance = true;
+    for (const std::string& path : {bad.string(), bad.string() + ".missing"}) {
+      a.loop_closure.vocabulary = path;
+      EXPECT_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), a), InputError) << path;
+    }
+    a.loop_closure.appearance = false;
+    EXPECT_NO_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), a));
+    a.loop_closure.appearance = true;
+    a.loop_closure.vocabulary.clear();  // the shipped one
+    EXPECT_NO_THROW(SlamSystem(Camera(500, 500, 160, 120, 320, 240), a));
+  }
   // start.from = gt without a GT pose on the first keyframe.
   SlamOptions g;
   g.start.from = StartMode::kGroundTruth;
@@ -960,6 +988,38 @@ TEST(RunSequence, CabinetLoopClosesOnTheFirstKeyframes) {
   EXPECT_GT(end_error[false], 0.093);
   EXPECT_LT(depth[true], 0.0568) << "without loop closure " << depth[false] << " m";
   EXPECT_GT(depth[false], 0.0568);
+}
+
+// Loop closure by appearance (loop_closure.appearance) with the proximity
+// candidates off, TUM cabinet every keyframe. Measured (2026-12-25): all 58
+// keyframes queried, 36 consistent candidates verified, none accepted: the
+// only true one that the odometry matches (kf 56 -> 1, 4.4 cm / 1.0 deg from
+// the GT) has 32 inliers at 1.67 px, under appearance_min_inliers 40 and over
+// appearance_max_rms_px 1.5, which were chosen before the run and are not
+// tuned on this test set. What is asserted: the stage runs on every
+// keyframe, candidates reach the verification, and no accepted loop is
+// false: within 0.3 m / 10 deg of the GT relative pose (several times the
+// loop odometry's error, a few cm and a degree, far below a wrong place's:
+// the cabinet's other sides are metres and 90 deg apart).
+TEST(RunSequence, CabinetAppearanceLoopsWithoutProximityAreNeverFalse) {
+  const auto root = std::filesystem::temp_directory_path() / "popslam_test_cabinet_appearance";
+  std::filesystem::remove_all(root);
+  const nlohmann::json all = cabinet_run_with(root, "loop_closure:\n  proximity: false\n  appearance: true");
+  const nlohmann::json& st = all["appearance_loops"];
+  EXPECT_EQ(st["queries"].get<int>(), all["keyframes"].get<int>());
+  EXPECT_GE(st["candidates"].get<int>(), 1) << st.dump();
+  EXPECT_EQ(all["loop_attempts"].get<int>(), 0);  // no proximity candidates
+  EXPECT_EQ(st["accepted"].get<int>(), static_cast<int>(st["loops"].size()));
+  EXPECT_EQ(all["loop_closures"].get<int>(), st["accepted"].get<int>());
+  int rejected = 0;
+  for (const auto& [test, n] : st["rejected"].items()) rejected += n.get<int>();
+  EXPECT_EQ(st["accepted"].get<int>() + rejected, st["candidates"].get<int>());
+  for (const auto& l : st["loops"]) {
+    EXPECT_GE(l["error_vs_gt_m"].get<double>(), 0) << l.dump();  // the keyframes carry GT poses
+    EXPECT_LT(l["error_vs_gt_m"].get<double>(), 0.3) << l.dump();
+    EXPECT_LT(l["error_vs_gt_deg"].get<double>(), 10.0) << l.dump();
+    EXPECT_GE(l["keyframe"].get<int>() - l["from"].get<int>(), 20) << l.dump();  // min_gap_keyframes
+  }
 }
 
 // The second odometry factor from the keyframe before the previous one

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -13,15 +14,101 @@ namespace popslam {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
+// An appearance loop's rotation must agree with the prediction within this:
+// the vanishing-point priors hold the rotation drift to a few degrees, while
+// a look-alike place in a Manhattan building is 90 or 180 deg off (synthetic
+// loop60: all 8 false loops accepted without it were, the 3 true ones within 2).
+constexpr double kAppearanceMaxRotationDeg = 30.0;
+
+// The loop odometry T_old_cur against the GT relative pose, [m] and [deg].
+std::optional<std::pair<double, double>> error_vs_gt(const SE3& T_old_cur, const std::optional<SE3>& T_old_gt,
+                                                     const std::optional<SE3>& T_cur_gt) {
+  if (!T_old_gt || !T_cur_gt) return std::nullopt;
+  const SE3 G = T_old_gt->inverse() * *T_cur_gt;
+  return std::make_pair((T_old_cur.translation() - G.translation()).norm(),
+                        rotation_angle_between(T_old_cur.rotation(), G.rotation()) / kDeg);
+}
+
+std::string odometry_failure(const OdometryEstimate& e) {
+  return fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure, e.matches, e.with_depth,
+                     e.ransac_inliers);
+}
 }  // namespace
+
+LoopCloser::LoopCloser(const Camera& cam, const SlamOptions& opt) : cam_(cam), opt_(opt) {
+  if (opt.loop_closure.enabled && opt.loop_closure.appearance)
+    appearance_ = std::make_unique<AppearanceCandidates>(opt.loop_closure);
+}
+
+OdometryEstimate LoopCloser::verify(const Keyframe& old, const FeatureFrame& cur, const GraphBuilder& g,
+                                    const MotionTracker& tracker) const {
+  FeatureOdometryOptions fo = opt_.odometry.features;
+  fo.ratio = opt_.loop_closure.ratio;
+  return estimate_odometry(cam_, old.features, tracker.feature_depths(old, g), cur, fo);
+}
 
 std::vector<MotionFactor> LoopCloser::find(int k, const FeatureFrame& cur, const SE3& T_pred,
                                            const std::optional<SE3>& T_gt, const KeyframeStore& kfs,
-                                           const GraphBuilder& g, const MotionTracker& tracker, SlamStats& stats) const {
+                                           const GraphBuilder& g, const MotionTracker& tracker, SlamStats& stats) {
   const LoopClosureOptions& lo = opt_.loop_closure;
   std::vector<MotionFactor> out;
-  if (!lo.enabled || opt_.odometry.source != OdometrySource::kFeatures || cur.keypoints.empty() || kfs.empty())
-    return out;
+  if (!lo.enabled || opt_.odometry.source != OdometrySource::kFeatures) return out;
+  if (lo.proximity && !cur.keypoints.empty() && !kfs.empty())
+    by_proximity(k, cur, T_pred, T_gt, kfs, g, tracker, stats, out);
+  if (appearance_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    by_appearance(k, cur, T_pred, T_gt, kfs, g, tracker, stats, out);
+    stats.stage_ms["loop_appearance"].push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return out;
+}
+
+void LoopCloser::by_appearance(int k, const FeatureFrame& cur, const SE3& T_pred, const std::optional<SE3>& T_gt,
+                               const KeyframeStore& kfs, const GraphBuilder& g, const MotionTracker& tracker,
+                               SlamStats& stats, std::vector<MotionFactor>& out) {
+  const LoopClosureOptions& lo = opt_.loop_closure;
+  // Database ids are keyframe indices: the keyframe about to be stored is kfs.size().
+  const int id = static_cast<int>(kfs.size());
+  const std::optional<PlaceMatch> c = appearance_->next(id, cur.descriptors, stats.appearance);
+  if (!c) return;
+  const Keyframe& kd = kfs[static_cast<std::size_t>(c->id)];
+  // The proximity closer has already linked this pair: one factor is enough.
+  for (const MotionFactor& f : out)
+    if (f.from == kd.pose) return;
+  ++stats.appearance.candidates;
+  const OdometryEstimate e = verify(kd, cur, g, tracker);
+  std::string rejected;
+  if (!e.ok)
+    rejected = "odometry: " + e.failure;
+  else if (e.inliers < lo.appearance_min_inliers)
+    rejected = "inliers";
+  else if (e.rms_px > lo.appearance_max_rms_px)
+    rejected = "rms";
+  else if (rotation_angle_between((g.pose(kd.pose) * e.T_prev_cur).rotation(), T_pred.rotation()) >
+           kAppearanceMaxRotationDeg * kDeg)
+    rejected = "rotation";
+  const auto gt = e.ok ? error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt) : std::nullopt;
+  if (rejected.empty()) {
+    out.push_back({kd.pose, e.T_prev_cur, e.sqrt_info});
+    ++stats.loop_closures;
+    ++stats.appearance.accepted;
+    stats.appearance.loops.push_back({k, c->id, c->score, gt ? gt->first : -1.0, gt ? gt->second : -1.0});
+  } else {
+    ++stats.appearance.rejected[rejected];
+  }
+  if (!spdlog::should_log(spdlog::level::debug)) return;  // its strings are built only when shown
+  std::string what = !e.ok ? odometry_failure(e)
+                           : fmt::format("{} ({} inliers, rms {:.2f} px)", rejected.empty() ? "added" : "rejected: " + rejected,
+                                         e.inliers, e.rms_px);
+  if (gt) what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", gt->first, gt->second);
+  spdlog::debug("kf {} appearance loop candidate kf {} (score {:.2f}): {}", k, c->id, c->score, what);
+}
+
+void LoopCloser::by_proximity(int k, const FeatureFrame& cur, const SE3& T_pred, const std::optional<SE3>& T_gt,
+                              const KeyframeStore& kfs, const GraphBuilder& g, const MotionTracker& tracker,
+                              SlamStats& stats, std::vector<MotionFactor>& out) const {
+  const LoopClosureOptions& lo = opt_.loop_closure;
   std::vector<std::pair<double, std::size_t>> cand;  // (distance, keyframe index)
   const Eigen::Vector3d axis = T_pred.rotation().col(2);
   // Path length from keyframe i to the prediction, at the current estimates.
@@ -41,13 +128,11 @@ std::vector<MotionFactor> LoopCloser::find(int k, const FeatureFrame& cur, const
   }
   std::sort(cand.begin(), cand.end());
   if (static_cast<int>(cand.size()) > lo.candidates) cand.resize(static_cast<std::size_t>(lo.candidates));
-  FeatureOdometryOptions fo = opt_.odometry.features;
-  fo.ratio = lo.ratio;
   const bool log = spdlog::should_log(spdlog::level::debug);  // its strings are built only when shown
   for (const auto& [dist, i] : cand) {
     const Keyframe& kd = kfs[i];
     ++stats.loop_attempts;
-    const OdometryEstimate e = estimate_odometry(cam_, kd.features, tracker.feature_depths(kd, g), cur, fo);
+    const OdometryEstimate e = verify(kd, cur, g, tracker);
     double dt = 0, dr = 0;
     bool taken = false;
     if (e.ok) {
@@ -64,22 +149,18 @@ std::vector<MotionFactor> LoopCloser::find(int k, const FeatureFrame& cur, const
     if (!log) continue;
     std::string what;
     if (!e.ok)
-      what = fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure, e.matches, e.with_depth,
-                         e.ransac_inliers);
+      what = odometry_failure(e);
     else if (e.inliers < lo.min_inliers)
       what = fmt::format("{} inliers", e.inliers);
     else if (taken)
       what = fmt::format("added ({} inliers, {:.3f} m / {:.1f} deg from the prediction)", e.inliers, dt, dr / kDeg);
     else
       what = fmt::format("{:.3f} m / {:.1f} deg from the prediction", dt, dr / kDeg);
-    if (e.ok && T_gt && kd.T_world_cam_gt) {  // judges the loop odometry apart from the graph
-      const SE3 G = kd.T_world_cam_gt->inverse() * *T_gt;
-      what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", (e.T_prev_cur.translation() - G.translation()).norm(),
-                          rotation_angle_between(e.T_prev_cur.rotation(), G.rotation()) / kDeg);
-    }
+    if (e.ok)  // judges the loop odometry apart from the graph
+      if (const auto gt = error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt))
+        what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", gt->first, gt->second);
     spdlog::debug("kf {} loop candidate kf {} ({:.2f} m): {}", k, i, dist, what);
   }
-  return out;
 }
 
 }  // namespace popslam

@@ -46,6 +46,14 @@ std::ofstream open_out(const std::string& path, std::ios::openmode mode = std::i
   if (!os) throw InputError(path, 0, "cannot write file");
   return os;
 }
+nlohmann::json appearance_loops(const std::vector<SlamStats::AppearanceLoops::Loop>& loops) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& l : loops)
+    a.push_back({{"keyframe", l.keyframe}, {"from", l.from}, {"score", l.score}, {"error_vs_gt_m", l.error_m},
+                 {"error_vs_gt_deg", l.error_deg}});
+  return a;
+}
+
 }  // namespace
 
 void write_planes_json(const std::string& path, const std::vector<Landmark>& landmarks) {
@@ -124,6 +132,13 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"odometry_skip_factors", s.odometry_skip_factors},
                          {"loop_closures", s.loop_closures},
                          {"loop_attempts", s.loop_attempts},
+                         {"appearance_loops",
+                          {{"queries", s.appearance.queries},
+                           {"scored", s.appearance.scored},
+                           {"candidates", s.appearance.candidates},
+                           {"accepted", s.appearance.accepted},
+                           {"rejected", s.appearance.rejected},
+                           {"loops", appearance_loops(s.appearance.loops)}}},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},
                          {"top_edge_factors", s.top_edge_factors},

@@ -109,6 +109,13 @@ void LoopClosureOptions::check() const {
     throw Error(
         "loop_closure options: max_distance and max_correction must be > 0, min_path >= 0, max_angle_deg in (0, "
         "180]");
+  if (!(min_score > 0 && std::isfinite(min_score)))
+    throw Error("loop_closure options: min_score must be > 0 (normalised scores may exceed 1)");
+  if (min_gap_keyframes < 1) throw Error("loop_closure options: min_gap_keyframes must be >= 1");
+  // The streak is counted over consecutive keyframes; beyond 100 no loop would ever be verified.
+  if (consistency < 1 || consistency > 100) throw Error("loop_closure options: consistency must be in [1, 100]");
+  if (appearance_min_inliers < 1) throw Error("loop_closure options: appearance_min_inliers must be >= 1");
+  if (!positive(appearance_max_rms_px)) throw Error("loop_closure options: appearance_max_rms_px must be > 0");
 }
 
 void WallOptions::check() const {

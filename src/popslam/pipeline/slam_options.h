@@ -243,6 +243,15 @@ struct LoopClosureOptions {
   int min_inliers = 25;
   double ratio = 0.9;
   double max_correction = 0.15;
+  bool proximity = true;
+  // Off by default for now: the runs before it stay identical to the bit.
+  bool appearance = false;
+  std::string vocabulary;
+  double min_score = 0.3;
+  int min_gap_keyframes = 20;
+  int consistency = 3;
+  int appearance_min_inliers = 40;
+  double appearance_max_rms_px = 1.5;
 
   template <class V>
   void visit(V& v) {
@@ -254,6 +263,14 @@ struct LoopClosureOptions {
     v("ratio", ratio, "the ratio test of a loop's descriptor matches (odometry.features.ratio between consecutive keyframes): across a loop's change of viewpoint the second-best match is close more often");
     v("min_inliers", min_inliers, "a loop odometry needs this many PnP inliers (and odometry.features.min_inliers)");
     v("max_correction", max_correction, "... and must put the camera within this fraction of the path since the candidate from the prediction (the drift grows with the path; rotation within manhattan.rotation_agree_deg)");
+    v("proximity", proximity, "candidates by proximity: the older keyframes near the predicted pose (the options above)");
+    v("appearance", appearance, "candidates by appearance as well: each keyframe's ORB words are queried in a database of the older keyframes' (place/), so loops are found when the drift exceeds max_distance; off by default for now, which keeps the runs before it identical to the bit");
+    v("vocabulary", vocabulary, "appearance: the vocabulary file (empty = the shipped models/orb_vocabulary.bin); missing or corrupt is an input error");
+    v("min_score", min_score, "appearance: a candidate's score divided by the query's score against the keyframe before it at least this (Galvez-Lopez and Tardos use 0.3)");
+    v("min_gap_keyframes", min_gap_keyframes, "appearance: candidates at least this many keyframes back (nearer ones are the same view, not a loop)");
+    v("consistency", consistency, "appearance: this many consecutive keyframes must have a candidate near the same old keyframe (within 3 keyframes of the previous one's) before the best is verified (1 = no such check)");
+    v("appearance_min_inliers", appearance_min_inliers, "appearance: the loop odometry needs this many PnP inliers; no agreement with the prediction is asked (a large drift is the case it is for), so more than min_inliers");
+    v("appearance_max_rms_px", appearance_max_rms_px, "appearance: ... and an inlier reprojection RMS at most this (a wrong consensus spreads over the RANSAC gate: uniform in 3 px gives 1.73) [px]");
   }
   void check() const;
 };
@@ -336,7 +353,7 @@ struct SlamOptions {
     v("use_masks_when_given", use_masks_when_given, "a frame that comes with a ground mask uses it instead of the segmenter");
     v("odometry", odometry, "motion tracking between keyframes (pipeline/motion_tracker.h)");
     v("manhattan", manhattan, "attitude from the Manhattan vanishing points (pipeline/manhattan_attitude.h)");
-    v("loop_closure", loop_closure, "loop closure by proximity (pipeline/loop_closer.h)");
+    v("loop_closure", loop_closure, "loop closure by proximity and (appearance) by place recognition (pipeline/loop_closer.h)");
     v("walls", walls, "walls in the factor graph");
     v("top_edges", top_edges, "object faces' top lines in the factor graph");
     v("optimisation", optimisation, "when the graph is solved");

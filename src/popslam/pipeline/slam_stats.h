@@ -37,8 +37,23 @@ struct SlamStats {
   int backward_rotation_factors = 0;       // rotation-only factors from a backward PnP (odometry.backward_rotation_min_inliers)
   int backward_rotation_vp_dropped = 0;    // vanishing-point rotation priors those factors contradicted, taken out
   int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry.skip_keyframes)
-  int loop_closures = 0;                   // loop odometry factors (loop_closure.enabled)
-  int loop_attempts = 0;                   // loop candidates tried
+  int loop_closures = 0;                   // loop odometry factors (loop_closure.enabled), both sources
+  int loop_attempts = 0;                   // proximity loop candidates tried
+  /// Loop candidates by appearance (loop_closure.appearance).
+  struct AppearanceLoops {
+    int queries = 0;        // keyframes queried against the database
+    int scored = 0;         // ... with a candidate at least min_score
+    int candidates = 0;     // consistent candidates verified
+    int accepted = 0;       // loop factors from them
+    std::map<std::string, int> rejected;  // by test: "odometry: <failure>", "inliers", "rms", ... (loop_closer.cpp)
+    /// Each accepted loop: keyframe, the old keyframe, and (with GT poses) its
+    /// relative pose's error against the GT one (-1 without).
+    struct Loop {
+      int keyframe = 0, from = 0;
+      double score = 0, error_m = -1, error_deg = -1;
+    };
+    std::vector<Loop> loops;
+  } appearance;
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
   /// points"): they took the motion model.

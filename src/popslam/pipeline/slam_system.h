@@ -16,7 +16,7 @@
 //                     the predicted pose (front_end.h, Sec. III)
 //   6. association    good planes matched with the landmarks (graph_builder.h,
 //                     Sec. IV-C)
-//   7. loop closure   older keyframes near the prediction (loop_closer.h)
+//   7. loop closure   older keyframes near the prediction or like it (loop_closer.h)
 //   8. graph          pose node, odometry / loop / prior factors, plane,
 //                     ground-edge and top-edge measurements (graph_builder.h)
 //   9. keyframe       measurements, features and dense samples stored
