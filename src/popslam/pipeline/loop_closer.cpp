@@ -88,12 +88,16 @@ void LoopCloser::by_appearance(int k, const FeatureFrame& cur, const SE3& T_pred
   else if (rotation_angle_between((g.pose(kd.pose) * e.T_prev_cur).rotation(), T_pred.rotation()) >
            kAppearanceMaxRotationDeg * kDeg)
     rejected = "rotation";
-  const auto gt = e.ok ? error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt) : std::nullopt;
+  // The loop's error against the GT relative pose (-1 = no GT); plain
+  // doubles, not an optional, which GCC 12 takes for uninitialised in fmt.
+  double gt_m = -1, gt_deg = -1;
+  if (e.ok)
+    if (const auto gt = error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt)) gt_m = gt->first, gt_deg = gt->second;
   if (rejected.empty()) {
     out.push_back({kd.pose, e.T_prev_cur, e.sqrt_info});
     ++stats.loop_closures;
     ++stats.appearance.accepted;
-    stats.appearance.loops.push_back({k, c->id, c->score, gt ? gt->first : -1.0, gt ? gt->second : -1.0});
+    stats.appearance.loops.push_back({k, c->id, c->score, gt_m, gt_deg});
   } else {
     ++stats.appearance.rejected[rejected];
   }
@@ -101,7 +105,7 @@ void LoopCloser::by_appearance(int k, const FeatureFrame& cur, const SE3& T_pred
   std::string what = !e.ok ? odometry_failure(e)
                            : fmt::format("{} ({} inliers, rms {:.2f} px)", rejected.empty() ? "added" : "rejected: " + rejected,
                                          e.inliers, e.rms_px);
-  if (gt) what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", gt->first, gt->second);
+  if (gt_m >= 0) what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", gt_m, gt_deg);
   spdlog::debug("kf {} appearance loop candidate kf {} (score {:.2f}): {}", k, c->id, c->score, what);
 }
 
