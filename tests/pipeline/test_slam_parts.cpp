@@ -290,7 +290,9 @@ TEST(SlamParts, AppearanceCandidatesNeedConsecutiveAgreement) {
   for (int i = 0; i < 30; ++i) {
     const auto m = c.next(id, descriptors(i), st);
     // Nothing 20 keyframes back before id 20, and no streak of 3 before 22.
-    if (id < 22) EXPECT_FALSE(m) << id;
+    if (id < 22) {
+      EXPECT_FALSE(m) << id;
+    }
     ++id;
   }
   // Frames 20-29 may have streaks on the first ones (the cabinet looks alike
