@@ -11,6 +11,12 @@
 
 namespace popslam {
 
+/// The angle between two directions (any length, not zero) [rad], in
+/// [0, pi]; atan2 keeps it accurate near 0 and pi, where acos is not.
+inline double angle_between_directions(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 /// The angle of the rotation between A and B (of A^T B) [rad], in [0, pi].
 inline double rotation_angle_between(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
   return Eigen::AngleAxisd(Eigen::Matrix3d(A.transpose() * B)).angle();

@@ -5,6 +5,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "popslam/geometry/so3.h"
+
 namespace popslam {
 
 std::optional<TwoViewRotation> two_view_rotation(const Camera& cam, const FeatureFrame& a, const FeatureFrame& b,
@@ -33,7 +35,7 @@ std::optional<TwoViewRotation> two_view_rotation(const Camera& cam, const Featur
     if (!inl.at<unsigned char>(static_cast<int>(i))) continue;
     const Eigen::Vector3d ra = (r.R_b_a * cam.ray(Eigen::Vector2d(pa[i].x, pa[i].y))).normalized();
     const Eigen::Vector3d rb = cam.ray(Eigen::Vector2d(pb[i].x, pb[i].y)).normalized();
-    ang.push_back(std::atan2(ra.cross(rb).norm(), ra.dot(rb)));
+    ang.push_back(angle_between_directions(ra, rb));
   }
   if (ang.empty()) return std::nullopt;
   std::nth_element(ang.begin(), ang.begin() + static_cast<std::ptrdiff_t>(ang.size() / 2), ang.end());

@@ -1,9 +1,20 @@
 #include "popslam/pipeline/keyframe_store.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
+#include "popslam/geometry/so3.h"
+
 namespace popslam {
+
+std::optional<std::pair<double, double>> motion_error_vs_gt(const SE3& T_from_to, const std::optional<SE3>& T_from_gt,
+                                                            const std::optional<SE3>& T_to_gt) {
+  if (!T_from_gt || !T_to_gt) return std::nullopt;
+  const SE3 G = T_from_gt->inverse() * *T_to_gt;
+  return std::make_pair((T_from_to.translation() - G.translation()).norm(),
+                        rotation_angle_between(T_from_to.rotation(), G.rotation()) / (M_PI / 180.0));
+}
 
 void store_popup(Keyframe& kf, const PopupModel& model, const std::vector<int>& plane_of_model, const cv::Mat& bgr,
                  int step, FeatureFrame&& features) {

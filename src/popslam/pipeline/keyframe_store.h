@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -44,6 +45,12 @@ struct Keyframe {
 };
 
 using KeyframeStore = std::vector<Keyframe>;
+
+/// A relative motion T_from_to (an odometry or loop factor) against the GT's
+/// between the two frames: translation [m] and rotation [deg] errors;
+/// nullopt without both GT poses. Judges a motion apart from the graph.
+std::optional<std::pair<double, double>> motion_error_vs_gt(const SE3& T_from_to, const std::optional<SE3>& T_from_gt,
+                                                            const std::optional<SE3>& T_to_gt);
 
 /// Stores a keyframe's pop-up: its support (landmark id per pixel), every
 /// step-th pixel of a kept plane as a dense sample (colour from bgr), and its

@@ -20,15 +20,6 @@ constexpr double kDeg = M_PI / 180.0;
 // loop60: all 8 false loops accepted without it were, the 3 true ones within 2).
 constexpr double kAppearanceMaxRotationDeg = 30.0;
 
-// The loop odometry T_old_cur against the GT relative pose, [m] and [deg].
-std::optional<std::pair<double, double>> error_vs_gt(const SE3& T_old_cur, const std::optional<SE3>& T_old_gt,
-                                                     const std::optional<SE3>& T_cur_gt) {
-  if (!T_old_gt || !T_cur_gt) return std::nullopt;
-  const SE3 G = T_old_gt->inverse() * *T_cur_gt;
-  return std::make_pair((T_old_cur.translation() - G.translation()).norm(),
-                        rotation_angle_between(T_old_cur.rotation(), G.rotation()) / kDeg);
-}
-
 std::string odometry_failure(const OdometryEstimate& e) {
   return fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure, e.matches, e.with_depth,
                      e.ransac_inliers);
@@ -92,7 +83,7 @@ void LoopCloser::by_appearance(int k, const FeatureFrame& cur, const SE3& T_pred
   // doubles, not an optional, which GCC 12 takes for uninitialised in fmt.
   double gt_m = -1, gt_deg = -1;
   if (e.ok)
-    if (const auto gt = error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt)) gt_m = gt->first, gt_deg = gt->second;
+    if (const auto gt = motion_error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt)) gt_m = gt->first, gt_deg = gt->second;
   if (rejected.empty()) {
     out.push_back({kd.pose, e.T_prev_cur, e.sqrt_info});
     ++stats.loop_closures;
@@ -161,7 +152,7 @@ void LoopCloser::by_proximity(int k, const FeatureFrame& cur, const SE3& T_pred,
     else
       what = fmt::format("{:.3f} m / {:.1f} deg from the prediction", dt, dr / kDeg);
     if (e.ok)  // judges the loop odometry apart from the graph
-      if (const auto gt = error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt))
+      if (const auto gt = motion_error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt))
         what += fmt::format(", vs gt {:.3f} m / {:.1f} deg", gt->first, gt->second);
     spdlog::debug("kf {} loop candidate kf {} ({:.2f} m): {}", k, i, dist, what);
   }

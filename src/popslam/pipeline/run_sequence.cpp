@@ -22,6 +22,7 @@
 #include "popslam/io/trajectory.h"
 #include "popslam/pipeline/topdown_plot.h"
 #include "popslam/popup/plane_render.h"
+#include "popslam/popup/vanishing_points.h"
 
 namespace popslam {
 
@@ -156,9 +157,7 @@ double start_gravity_error_vs_gt(const Sequence& seq, const Camera& cam, bool in
   try {
     const FloorAlignment fa = estimate_floor(seq, cam);
     const SE3 T_gt = fa.T_floor_world * *seq.frames[frame].T_world_cam_gt;
-    const Eigen::Vector3d up_gt = T_gt.rotation().transpose() * Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d up = T_world_first.rotation().transpose() * Eigen::Vector3d::UnitZ();
-    return std::atan2(up.cross(up_gt).norm(), up.dot(up_gt)) * 180 / M_PI;
+    return gravity_angle_error(T_world_first.rotation(), T_gt.rotation()) * 180 / M_PI;
   } catch (const Error& e) {
     spdlog::debug("start: no ground-truth floor to judge the start's gravity by ({})", e.what());
     return -1;

@@ -144,7 +144,7 @@ void SlamSystem::Impl::confirm_start_gravity(const VanishingPointResult& vp, con
     if (spdlog::should_log(spdlog::level::debug)) {
       const Eigen::Vector3d w = g.R_world_cam * g.up_cam;
       spdlog::debug("start check: kf {} gravity sample {:.2f} deg from the world z ({} segments)", k,
-                    std::atan2(w.cross(Eigen::Vector3d::UnitZ()).norm(), w.z()) / kDeg, vp.inliers);
+                    angle_between_directions(w, Eigen::Vector3d::UnitZ()) / kDeg, vp.inliers);
     }
   }
   if (k + 1 < so.confirm_keyframes) return;
@@ -304,12 +304,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
     }
   }
   for (const MotionFactor& l : loop_factors) m.graph.add_motion(kf.pose, l);
-  if (T_prev_cur_factor && f.T_world_cam_gt && m.kfs.back().T_world_cam_gt) {
-    const SE3 G = m.kfs.back().T_world_cam_gt->inverse() * *f.T_world_cam_gt;
+  if (const auto err = T_prev_cur_factor ? motion_error_vs_gt(*T_prev_cur_factor, m.kfs.back().T_world_cam_gt,
+                                                               f.T_world_cam_gt)
+                                         : std::nullopt) {
     const std::string source = motion.odometry ? motion.source : "motion_model";
     auto& e = m.stats.motion_error_vs_gt[source];
-    e.translation_m.push_back((T_prev_cur_factor->translation() - G.translation()).norm());
-    e.rotation_deg.push_back(rotation_angle_between(T_prev_cur_factor->rotation(), G.rotation()) / kDeg);
+    e.translation_m.push_back(err->first);
+    e.rotation_deg.push_back(err->second);
     spdlog::debug("kf {} odometry factor ({}) vs gt: {:.3f} m, {:.2f} deg", k, source, e.translation_m.back(),
                   e.rotation_deg.back());
   }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "popslam/geometry/so3.h"
+
 namespace popslam {
 
 namespace {
@@ -14,10 +16,6 @@ constexpr double kDeg = M_PI / 180.0;
 // Fewer agreeing keyframes cannot outvote one wrong image: with two, a
 // wrong start and one wrong keyframe would be a tie.
 constexpr int kMinAgreeing = 3;
-
-double angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
 
 }  // namespace
 
@@ -38,13 +36,13 @@ StartConfirmation confirm_start(const std::vector<GravitySample>& samples, const
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < up.size(); ++i) {
     double sum = 0;
-    for (const Eigen::Vector3d& u : up) sum += angle(up[i], u);
+    for (const Eigen::Vector3d& u : up) sum += angle_between_directions(up[i], u);
     if (sum < best) best = sum, centre = i;
   }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> in;
   for (const Eigen::Vector3d& u : up)
-    if (angle(u, up[centre]) <= opt.confirm_gate_deg * kDeg) in.push_back(u), mean += u;
+    if (angle_between_directions(u, up[centre]) <= opt.confirm_gate_deg * kDeg) in.push_back(u), mean += u;
   c.outliers = c.samples - static_cast<int>(in.size());
   if (static_cast<int>(in.size()) < kMinAgreeing || 2 * in.size() <= up.size()) {
     c.message = fmt::format("only {} of {} keyframes' gravity agree within {} deg", in.size(), up.size(),
@@ -53,12 +51,12 @@ StartConfirmation confirm_start(const std::vector<GravitySample>& samples, const
   }
   mean.normalize();
   double ss = 0;
-  for (const Eigen::Vector3d& u : in) ss += angle(u, mean) * angle(u, mean);
+  for (const Eigen::Vector3d& u : in) ss += angle_between_directions(u, mean) * angle_between_directions(u, mean);
   const double n = static_cast<double>(in.size());
   c.decided = true;
   c.up_world = mean;
   c.up_start_cam = (samples.front().R_world_cam.transpose() * mean).normalized();
-  c.correction_deg = angle(mean, Eigen::Vector3d::UnitZ()) / kDeg;
+  c.correction_deg = angle_between_directions(mean, Eigen::Vector3d::UnitZ()) / kDeg;
   c.sigma_deg = std::sqrt(ss / (n - 1)) / std::sqrt(n) / kDeg;
   // Only a correction both large and well above the consensus's own error
   // re-runs the start: the consensus carries the rotations' errors too

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "popslam/core/error.h"
+#include "popslam/geometry/so3.h"
 
 namespace popslam {
 
@@ -189,7 +190,7 @@ SE3 pose_from_vanishing_points(const VanishingPointResult& vp, double height) {
 double gravity_angle_error(const Eigen::Matrix3d& Ra, const Eigen::Matrix3d& Rb) {
   const Eigen::Vector3d ua = Ra.transpose() * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d ub = Rb.transpose() * Eigen::Vector3d::UnitZ();
-  return std::atan2(ua.cross(ub).norm(), ua.dot(ub));
+  return angle_between_directions(ua, ub);
 }
 
 double manhattan_rotation_error(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_true) {
