@@ -67,7 +67,7 @@ SE3 parse_pose(const std::string& s) {
 void run_popup(const PopupArgs& a, CLI::App* cmd) {
   PopupCommandOptions o;
   load_options(a.config, o);
-  o.popup.check();
+  check_options_from(a.config, [&] { o.popup.check(); });
   const Camera cam = load_camera(a.camera);
   if (!cam.is_standard())
     throw InputError(a.camera, 0, "pop-up needs fy > 0 and no distortion (undistort first; ICL: use a flipped image)");

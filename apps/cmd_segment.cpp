@@ -83,7 +83,7 @@ void add_segment_command(CLI::App& app) {
     if (!a->onnx.empty()) opt.onnx.model = opt.learned.model = a->onnx;
     if (opt.backend == SegmentBackend::kMasks && opt.masks.dir.empty()) throw Error("--seg masks needs --masks DIR");
     if (opt.backend == SegmentBackend::kOnnx && opt.onnx.model.empty()) throw Error("--seg onnx needs --onnx FILE");
-    opt.check();
+    check_options_from(a->config, [&] { opt.check(); });
     a->data.pose_prior = !a->no_prior;
     // Wall / ceiling GT (a RANSAC per frame) only for the backends that label them.
     a->data.class_gt = opt.backend == SegmentBackend::kLearned ||

@@ -60,7 +60,7 @@ void add_synth_command(CLI::App& app) {
       return;
     }
     if (args->out.empty()) throw Error("synth: --out DIR is required");
-    opt.check();
+    check_options_from(args->config, [&] { opt.check(); });
     std::unique_ptr<Progress> bar;
     const int n = synth::render_to_folder(scene, opt, args->out, [&](int i, int total) {
       if (!bar) bar = std::make_unique<Progress>("synth " + scene.name, static_cast<std::size_t>(total));
@@ -107,7 +107,7 @@ void add_synth_segment_command(CLI::App& app) {
     if (args->count < 1) throw Error("synth-segment: --count N is required");
     if (std::filesystem::exists(args->out) && !std::filesystem::is_directory(args->out))
       throw Error("synth-segment: --out " + args->out + " is an existing file");
-    opt.check();
+    check_options_from(args->config, [&] { opt.check(); });
     Progress bar("synth-segment", static_cast<std::size_t>(args->count), true, "samples/s");
     const auto f = synth::write_segmentation_samples(opt, args->count, args->out, [&](int, int) { bar.step(); });
     bar.finish();

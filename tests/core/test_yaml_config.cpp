@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "popslam/core/yaml_config.h"
@@ -147,6 +149,84 @@ TEST(YamlConfig, NonFiniteRealsNameTheDottedOption) {
   // The largest finite doubles are still read (range checks are each option's own).
   EXPECT_EQ(read("inner:\n  ratio: 1.7e308\n").inner.ratio, 1.7e308);
   EXPECT_EQ(read("values: [-1e308, 0]\n").values.front(), -1e308);
+}
+
+}  // namespace popslam
+
+namespace popslam {
+namespace {
+
+// A file for check_options_from (it re-reads the file to find the line).
+std::string write_config(const std::string& name, const std::string& text) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("popslam_test_" + name + ".yaml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string range_error(const std::string& path, const std::string& message) {
+  try {
+    check_options_from(path, [&] { throw Error(message); });
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+}  // namespace
+
+TEST(YamlConfig, RangeErrorsFromCheckNameTheLineThatSetTheKey) {
+  const std::string path = write_config("range", "count: 7\ninner:\n  ratio: 2.5\n  other_ratio: 1\n");
+  // The leaf name in the message finds the one key the file set.
+  EXPECT_EQ(range_error(path, "inner options: ratio must be in (0, 1]"),
+            path + ":3: inner options: ratio must be in (0, 1]");
+  EXPECT_EQ(range_error(path, "count must be <= 5"), path + ":1: count must be <= 5");
+  // A dotted name in the message wins over leaf names.
+  EXPECT_EQ(range_error(path, "inner.other_ratio must be < 1."), path + ":4: inner.other_ratio must be < 1.");
+  // A message that names no key of the file still names the file.
+  EXPECT_EQ(range_error(path, "every sigma must be > 0"), path + ": every sigma must be > 0");
+}
+
+TEST(YamlConfig, RangeErrorsPickTheKeyOfTheSectionTheMessageNames) {
+  const std::string path = write_config("section", "a:\n  ratio: 0.5\nb:\n  ratio: 7\n");
+  EXPECT_EQ(range_error(path, "b options: ratio must be in (0, 1]"), path + ":4: b options: ratio must be in (0, 1]");
+  // Two keys and no section to tell them apart: both lines, no guess.
+  EXPECT_EQ(range_error(path, "ratio must be in (0, 1]"), path + ": ratio must be in (0, 1] (set at lines 2, 4)");
+}
+
+TEST(YamlConfig, RangeErrorsWithoutAConfigFileAndInputErrorsPassUnchanged) {
+  EXPECT_THROW(check_options_from("", [] { throw Error("ratio must be > 0"); }), Error);
+  try {
+    check_options_from("", [] { throw Error("ratio must be > 0"); });
+  } catch (const InputError&) {
+    FAIL() << "no file: the message stays an Error";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "ratio must be > 0");
+  }
+  const std::string path = write_config("input", "ratio: 3\n");
+  EXPECT_EQ(range_error(path, "x"), path + ": x");
+  try {
+    check_options_from(path, [] { throw InputError("other.yaml", 9, "bad"); });
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "other.yaml");
+    EXPECT_EQ(e.line(), 9);
+  }
+}
+
+}  // namespace popslam
+
+namespace popslam {
+
+TEST(YamlConfig, RangeErrorsNeverBlameAKeyOfAnotherSection) {
+  // "every" is a key of a and a word of the message; the message is about section b, where the
+  // file set no key it names (b.sigma would be line 4: RangeErrorsPickTheKeyOfTheSection...).
+  const std::string path = write_config("other", "a:\n  every: 3\nb:\n  gain: -1\n");
+  std::string what;
+  try {
+    check_options_from(path, [] { throw Error("b options: every sigma must be > 0"); });
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  EXPECT_EQ(what, path + ": b options: every sigma must be > 0");
 }
 
 }  // namespace popslam

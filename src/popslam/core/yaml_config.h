@@ -147,6 +147,27 @@ class YamlWriter {
 /// (reading one fails with a stream error that names no file).
 void require_not_directory(const std::string& path);
 
+/// An options check() knows the ranges but not the file: its Error names the
+/// key. This rethrows it as an InputError at the line of the config file that
+/// set that key (or, when the message names no key the file set, at the file
+/// without a line: a default or a checked command-line value cannot break a
+/// range, so the file did). InputErrors pass unchanged.
+[[noreturn]] void rethrow_at_config_line(const std::string& path, const Error& e);
+
+/// Runs check() (a lambda calling the options' check()) and places its range
+/// errors in the YAML file at path (none when path is empty).
+template <class Check>
+void check_options_from(const std::string& path, Check&& check) {
+  try {
+    check();
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {
+    if (path.empty()) throw;
+    rethrow_at_config_line(path, e);
+  }
+}
+
 /// Loads a YAML file (or nothing when path is empty) into opt.
 template <class Opt>
 void load_options(const std::string& path, Opt& opt) {

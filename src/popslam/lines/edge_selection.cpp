@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/lines/edge_selection.h"
 
 #include <spdlog/spdlog.h>
@@ -14,11 +15,21 @@ namespace popslam {
 
 void EdgeSelectionOptions::check() const {
   if (!(vertical_vp_deg >= 0 && vertical_vp_deg < 90)) throw Error("edge selection: vertical_vp_deg must be in [0, 90)");
-  const double vals[] = {vertical_deg, min_length,  close_px,  overlap_px,      pre_merge_dist,
-                         pre_merge_angle_deg, curve_border_px, post_short, bind_px, merge_dist,
-                         merge_angle_deg, extend_px, non_ground_above_px};
-  for (double x : vals)
-    if (!(x >= 0) || !std::isfinite(x)) throw Error("edge selection: thresholds must be finite and >= 0");
+  require_each("edge selection",
+               {{"vertical_deg", vertical_deg},
+                {"min_length", min_length},
+                {"close_px", close_px},
+                {"overlap_px", overlap_px},
+                {"pre_merge_dist", pre_merge_dist},
+                {"pre_merge_angle_deg", pre_merge_angle_deg},
+                {"curve_border_px", curve_border_px},
+                {"post_short", post_short},
+                {"bind_px", bind_px},
+                {"merge_dist", merge_dist},
+                {"merge_angle_deg", merge_angle_deg},
+                {"extend_px", extend_px},
+                {"non_ground_above_px", non_ground_above_px}},
+               [](double x) { return x >= 0 && std::isfinite(x); }, "finite and >= 0");
   if (vertical_deg >= 90) throw Error("edge selection: vertical_deg must be < 90");
   if (closing_kernel < 0 || closing_kernel > 201) throw Error("edge selection: closing_kernel must be in [0, 201]");
   if (!(min_hole_fraction >= 0)) throw Error("edge selection: min_hole_fraction must be >= 0");

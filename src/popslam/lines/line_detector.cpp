@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/lines/line_detector.h"
 
 #include <opencv2/imgproc.hpp>
@@ -16,6 +17,8 @@ void LineDetectorOptions::check() const {
   if (fld_canny_aperture != 0 && fld_canny_aperture != 3 && fld_canny_aperture != 5 &&
       fld_canny_aperture != 7)
     throw Error("lines.fld_canny_aperture must be 0, 3, 5 or 7");
+  require_each("lines", {{"fld_canny_th1", fld_canny_th1}, {"fld_canny_th2", fld_canny_th2}},
+               [](double t) { return t >= 0; }, ">= 0");  // Canny's hysteresis thresholds are gradient magnitudes
   if (method == LineMethod::kFld && fld_do_merge)
     throw Error("lines.fld_do_merge is for fld_ximgproc only (fld does not merge)");
   if (method == LineMethod::kFld && fld_canny_aperture == 0)

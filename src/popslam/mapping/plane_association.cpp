@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/mapping/plane_association.h"
 
 #include <algorithm>
@@ -14,7 +15,8 @@ void AssociationOptions::check() const {
   if (!(max_distance > 0)) fail("max_distance must be > 0");
   if (!(min_overlap <= 1)) fail("min_overlap must be <= 1");
   if (max_age < 0) fail("max_age must be >= 0");
-  if (!(w_angle >= 0 && w_distance >= 0 && w_overlap >= 0)) fail("score weights must be >= 0");
+  require_each("association options", {{"w_angle", w_angle}, {"w_distance", w_distance}, {"w_overlap", w_overlap}},
+               [](double w) { return w >= 0; }, ">= 0");
 }
 
 namespace {

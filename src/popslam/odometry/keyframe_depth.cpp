@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/odometry/keyframe_depth.h"
 
 #include <algorithm>
@@ -25,10 +26,17 @@ bool sample(const cv::Mat& img, double x, double y, double& out) {
 }  // namespace
 
 void KeyframeDepthOptions::check() const {
-  auto pos = [](double x) { return std::isfinite(x) && x > 0; };
-  if (!(min_gradient >= 0) || !pos(photometric_sigma) || !pos(geometric_sigma_px) || !pos(max_search_px) ||
-      !pos(max_ssd) || !pos(outlier_sigmas) || !pos(replace_relative_sigma) || !(prediction_relative_sigma >= 0))
-    throw Error("keyframe depth options: sigmas, ranges and thresholds must be > 0");
+  const auto finite_from = [](double lo) { return [lo](double x) { return std::isfinite(x) && x >= lo; }; };
+  require_each("keyframe depth options", {{"min_gradient", min_gradient}, {"prediction_relative_sigma", prediction_relative_sigma}},
+               finite_from(0), "finite and >= 0");
+  require_each("keyframe depth options",
+               {{"photometric_sigma", photometric_sigma},
+                {"geometric_sigma_px", geometric_sigma_px},
+                {"max_search_px", max_search_px},
+                {"max_ssd", max_ssd},
+                {"outlier_sigmas", outlier_sigmas},
+                {"replace_relative_sigma", replace_relative_sigma}},
+               [](double x) { return std::isfinite(x) && x > 0; }, "finite and > 0");
   if (!(min_epipolar_angle_cos >= 0 && min_epipolar_angle_cos < 1))
     throw Error("keyframe depth options: min_epipolar_angle_cos must be in [0, 1)");
   if (!(min_inverse_depth > 0 && max_inverse_depth > min_inverse_depth))

@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/odometry/photometric_alignment.h"
 
 #include <Eigen/Cholesky>
@@ -16,13 +17,15 @@ void PhotometricAlignmentOptions::check() const {
   // Levenberg-Marquardt converges in tens of steps; 1000 per level bounds a frame's time.
   if (iterations < 1 || iterations > 1000) throw Error("photometric.iterations must be in [1, 1000]");
   if (!(min_cost_decrease >= 0 && min_cost_decrease < 1)) throw Error("photometric.min_cost_decrease must be in [0, 1)");
-  if (!(min_gradient >= 0) || !(huber > 0) || !(max_depth > 0))
-    throw Error("photometric: min_gradient >= 0, huber > 0 and max_depth > 0 needed");
+  require_each("photometric", {{"min_gradient", min_gradient}, {"gain_prior", gain_prior}},
+               [](double x) { return x >= 0; }, ">= 0");  // a negative prior weight rewards gain changes
+  require_each("photometric", {{"huber", huber}, {"max_depth", max_depth}}, [](double x) { return x > 0; }, "> 0");
   // 1000000: more than the pixels of a 640x480 image (307200), so "all of them" fits.
   if (max_points < 10 || max_points > 1000000) throw Error("photometric.max_points must be in [10, 1000000]");
   if (!(image_sigma > 0)) throw Error("photometric.image_sigma must be > 0");
-  if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1) || !(max_rms > 0))
-    throw Error("photometric: min_inlier_fraction in [0, 1] and max_rms > 0 needed");
+  if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
+    throw Error("photometric: min_inlier_fraction must be in [0, 1]");
+  if (!(max_rms > 0)) throw Error("photometric: max_rms must be > 0");
 }
 
 namespace {

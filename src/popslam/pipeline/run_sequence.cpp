@@ -182,7 +182,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
     opt.segment.backend = SegmentBackend::kMasks;
     opt.segment.masks.dir = cfg.masks;
   }
-  run.check();
+  check_options_from(cfg.config, [&] { run.check(); });
   const bool init_gt = opt.start.from == StartMode::kGroundTruth;
 
   Camera cam = load_camera(cfg.camera);

@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/pipeline/slam_options.h"
 
 #include <cmath>
@@ -48,10 +49,15 @@ void StartOptions::check() const {
 }
 
 void MotionOptions::check() const {
-  if (!positive(sigma_translation) || !positive(first_motion_sigma_translation) || !positive(sigma_rotation_deg) ||
-      !positive(first_pose_sigma_translation) || !positive(first_pose_sigma_rotation_deg) ||
-      !positive(ground_prior_sigma_deg) || !positive(ground_prior_sigma_offset))
-    throw Error("motion options: every sigma must be > 0");
+  require_each("motion options",
+               {{"sigma_translation", sigma_translation},
+                {"first_motion_sigma_translation", first_motion_sigma_translation},
+                {"sigma_rotation_deg", sigma_rotation_deg},
+                {"first_pose_sigma_translation", first_pose_sigma_translation},
+                {"first_pose_sigma_rotation_deg", first_pose_sigma_rotation_deg},
+                {"ground_prior_sigma_deg", ground_prior_sigma_deg},
+                {"ground_prior_sigma_offset", ground_prior_sigma_offset}},
+               positive, "> 0");
   if (!(damping >= 0 && damping <= 1)) throw Error("motion options: damping must be in [0, 1]");
   if (!(height_prior_sigma >= 0 && std::isfinite(height_prior_sigma)))
     throw Error("motion options: height_prior_sigma must be >= 0");

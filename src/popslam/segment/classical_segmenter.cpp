@@ -1,3 +1,4 @@
+#include "popslam/core/option_checks.h"
 #include "popslam/segment/classical_segmenter.h"
 
 #include <algorithm>
@@ -11,9 +12,11 @@ void ClassicalSegmenterOptions::check() const {
   // The segmenter works on a downscaled copy (160 px by default); wider than 4096 px is wider
   // than the inputs, and upscaling adds nothing.
   if (work_width < 16 || work_width > 4096) throw Error("segment.classical.work_width must be in [16, 4096]");
-  const auto frac = [](double f) { return f > 0 && f <= 1; };
-  if (!frac(seed_bottom_fraction) || !frac(seed_center_fraction) || !frac(other_top_fraction))
-    throw Error("segment.classical: seed fractions must be in (0, 1]");
+  require_each("segment.classical",
+               {{"seed_bottom_fraction", seed_bottom_fraction},
+                {"seed_center_fraction", seed_center_fraction},
+                {"other_top_fraction", other_top_fraction}},
+               [](double f) { return f > 0 && f <= 1; }, "in (0, 1]");
   if (!(floor_uniform > 0 && floor_uniform < 1) || !(other_uniform > 0 && other_uniform <= 1))
     throw Error("segment.classical: floor_uniform must be in (0, 1), other_uniform in (0, 1]");
   if (!(chroma_range >= 4 && chroma_range <= 128)) throw Error("segment.classical.chroma_range must be in [4, 128]");
@@ -29,9 +32,15 @@ void ClassicalSegmenterOptions::check() const {
     throw Error("segment.classical.seed_second_mode_fraction must be in [0, 1]");
   if (seed_lightness_bins < 1 || seed_lightness_bins > 64) throw Error("segment.classical.seed_lightness_bins must be in [1, 64]");
   if (hist_bins < 2 || hist_bins > 64) throw Error("segment.classical.hist_bins must be in [2, 64]");
-  if (!(llr_clip > 0) || !(w_edge >= 0) || !(w_inside_edge >= 0) || !(w_smooth >= 0) || !(jump_cost >= 0) || !(refine_smooth >= 0) ||
-      !(horizon_margin_px >= 0))
-    throw Error("segment.classical: weights must be >= 0 (llr_clip > 0)");
+  if (!(llr_clip > 0)) throw Error("segment.classical: llr_clip must be > 0");
+  require_each("segment.classical",
+               {{"w_edge", w_edge},
+                {"w_inside_edge", w_inside_edge},
+                {"w_smooth", w_smooth},
+                {"jump_cost", jump_cost},
+                {"refine_smooth", refine_smooth},
+                {"horizon_margin_px", horizon_margin_px}},
+               [](double w) { return w >= 0; }, ">= 0");
   if (iterations < 1 || iterations > 20) throw Error("segment.classical.iterations must be in [1, 20]");
   if (refine_band_px < 0 || refine_band_px > 64) throw Error("segment.classical.refine_band_px must be in [0, 64]");
 }
