@@ -2,6 +2,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdio>
+#include <filesystem>
+
 #include "popslam/core/error.h"
 #include "popslam/io/associate.h"
 #include "popslam/io/sequence.h"
@@ -120,8 +123,29 @@ TEST(TumSequence, MissingImagesGiveOneWarningAndAreSkipped) {
   const auto lines = log.lines();
   ASSERT_EQ(lines.size(), 1u);
   EXPECT_NE(lines[0].find("warning"), std::string::npos);
-  EXPECT_NE(lines[0].find("12 of 20 listed images are missing"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[0].find("6 of 10 listed images are missing and their frames were skipped"), std::string::npos)
+      << lines[0];
   EXPECT_NE(lines[0].find("rgb.txt"), std::string::npos);
+}
+
+TEST(TumSequence, MissingDepthImagesKeepTheirFramesWithoutDepth) {
+  ScratchDir d;
+  make_tum(d, 6, 6);
+  // Depth is read only for evaluation: a frame whose listed depth image is gone is still a frame.
+  for (const int i : {1, 4}) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "depth/%.6f.png", 100.0 + i / 30.0 + 0.004);
+    ASSERT_TRUE(std::filesystem::remove(d.file(buf)));
+  }
+  LogCapture log;
+  const Sequence seq = read_sequence(d.str(), DatasetFormat::kTum);
+  ASSERT_EQ(seq.frames.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(seq.frames[i].depth_path.empty(), i == 1 || i == 4) << i;
+  const auto lines = log.lines();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("depth.txt: 2 of 6 listed depth images are missing: their frames are kept without depth"),
+            std::string::npos)
+      << lines[0];
 }
 
 TEST(TumSequence, BadInput) {
@@ -193,7 +217,8 @@ TEST(IclSequence, ReadsKt3WithIndexGroundTruth) {
   for (const auto& f : seq.frames) EXPECT_TRUE(f.T_world_cam_gt.has_value());
   const auto lines = log.lines();
   ASSERT_EQ(lines.size(), 1u);
-  EXPECT_NE(lines[0].find("2280 of 2480"), std::string::npos) << lines[0];
+  // The shared kt3 holds 100 of the 1240 listed frames; the 1140 others have neither image.
+  EXPECT_NE(lines[0].find("1140 of 1240 listed images are missing"), std::string::npos) << lines[0];
 }
 
 TEST(FolderSequence, CabinetKeyframesWithPosesAndDepth) {

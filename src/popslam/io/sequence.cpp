@@ -81,13 +81,22 @@ PoseList read_pose_list(const std::string& file) {
 
 // One warning for all listed-but-absent images (a partial copy of a dataset
 // is normal: our ICL folder lists 1240 frames but holds 101).
+// Listed colour images that are not on disk: their frames are skipped.
 void warn_missing(const std::string& list_file, const std::vector<std::string>& missing, std::size_t total) {
   if (missing.empty()) return;
   std::string first;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, missing.size()); ++i)
     first += (i ? ", " : "") + missing[i];
-  spdlog::warn("{}: {} of {} listed images are missing and were skipped (first: {}{})", list_file,
+  spdlog::warn("{}: {} of {} listed images are missing and their frames were skipped (first: {}{})", list_file,
                missing.size(), total, first, missing.size() > 3 ? ", ..." : "");
+}
+
+// Listed depth images that are not on disk: depth is only read for evaluation, so
+// their frames stay (without depth), and one warning says so.
+void warn_missing_depth(const std::string& list_file, const std::vector<std::string>& missing, std::size_t total) {
+  if (missing.empty()) return;
+  spdlog::warn("{}: {} of {} listed depth images are missing: their frames are kept without depth (first: {}{})",
+               list_file, missing.size(), total, missing.front(), missing.size() > 1 ? ", ..." : "");
 }
 
 bool is_image_name(const fs::path& p) {
@@ -168,20 +177,22 @@ Sequence read_tum(const std::string& root) {
                    rgb_file, rgb.size() - with_depth, rgb.size(), kMaxStampDiff, depth_file);
   }
 
-  std::vector<std::string> missing;
+  std::vector<std::string> missing, missing_depth;
   for (const auto& [i, j] : pairs) {
     SequenceFrame f;
     f.timestamp = rgb[i].stamp;
     f.rgb_path = rgb[i].path;
+    if (!fs::exists(f.rgb_path)) {
+      missing.push_back(f.rgb_path);
+      continue;
+    }
     if (j) f.depth_path = depth[*j].path;
-    bool ok = true;
-    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path), ok = false;
-    if (j && !fs::exists(f.depth_path)) missing.push_back(f.depth_path), ok = false;
-    if (!ok) continue;
+    if (j && !fs::exists(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (const auto k = nearest_stamp(gt.stamps, f.timestamp, kMaxStampDiff)) f.T_world_cam_gt = gt.poses[*k];
     seq.frames.push_back(std::move(f));
   }
-  warn_missing(rgb_file, missing, rgb.size() + with_depth);
+  warn_missing(rgb_file, missing, rgb.size());
+  warn_missing_depth(depth_file, missing_depth, with_depth);
   if (seq.frames.empty()) throw InputError(rgb_file, 0, "no frames with existing images");
   return seq;
 }
@@ -202,7 +213,7 @@ Sequence read_icl(const std::string& root) {
     gt_by_index[std::llround(gt.stamps[k])] = k;
   }
 
-  std::vector<std::string> missing;
+  std::vector<std::string> missing, missing_depth;
   std::size_t listed = 0;
   double prev = 0;
   bool first = true;
@@ -222,17 +233,19 @@ Sequence read_icl(const std::string& root) {
     f.timestamp = t;
     f.rgb_path = join(root, r.tokens[ri + 1]);
     f.depth_path = join(root, r.tokens[di + 1]);
-    bool ok = true;
-    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path), ok = false;
-    if (!fs::exists(f.depth_path)) missing.push_back(f.depth_path), ok = false;
-    if (!ok) continue;
+    if (!fs::exists(f.rgb_path)) {
+      missing.push_back(f.rgb_path);
+      continue;
+    }
+    if (!fs::exists(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (t == std::round(t)) {
       const auto it = gt_by_index.find(std::llround(t));
       if (it != gt_by_index.end()) f.T_world_cam_gt = gt.poses[it->second];
     }
     seq.frames.push_back(std::move(f));
   }
-  warn_missing(assoc_file, missing, 2 * listed);
+  warn_missing(assoc_file, missing, listed);
+  warn_missing_depth(assoc_file, missing_depth, listed);
   if (seq.frames.empty()) throw InputError(assoc_file, 0, "no frames with existing images");
   return seq;
 }
