@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -292,7 +293,8 @@ TEST(CliRun, TruncatedImageIsSkippedWithAWarning) {
   truncate_half(jpgs[10]);  // a keyframe at every 5th frame: 0, 5, 10, 15
   CliRun r = run_cli(run_args(d / "jpg", room / "calib.yaml", d / "out", 5) + " --format folder --fps 30 --no-progress");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find(jpgs[10].string() + ": frame frame_010 (t = 0.333 s) does not decode: skipped"), std::string::npos)
+  EXPECT_NE(r.err.find(jpgs[10].string() + ": frame frame_010 (t = 0.333 s) skipped: does not decode or is cut short"),
+            std::string::npos)
       << r.err;
   Trajectory est = read_trajectory((d / "out" / "trajectory.txt").string());
   ASSERT_EQ(est.size(), 3u);
@@ -302,9 +304,25 @@ TEST(CliRun, TruncatedImageIsSkippedWithAWarning) {
   r = run_cli(run_args(room, room / "calib.yaml", d / "first", 5) + " --no-progress");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find(images[0].string() + ": frame "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("does not decode: skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped: does not decode or is cut short"), std::string::npos) << r.err;
   est = read_trajectory((d / "first" / "trajectory.txt").string());
   EXPECT_EQ(est.size(), 3u);  // frames 5, 10, 15
+
+  // Empty or garbage bytes (the decoder refuses them outright) are skipped the same way, with why.
+  fs::resize_file(images[0], 0);
+  {
+    std::ofstream garbage(images[5], std::ios::binary | std::ios::trunc);
+    for (int i = 0; i < 4000; ++i) garbage.put(static_cast<char>((i * 7919) % 251));
+  }
+  r = run_cli(run_args(room, room / "calib.yaml", d / "garbage", 5) + " --no-progress");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find(images[0].string() + ": frame "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(images[5].string() + ": frame "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped: empty file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("skipped: not a readable image"), std::string::npos) << r.err;
+  EXPECT_EQ(read_trajectory((d / "garbage" / "trajectory.txt").string()).size(), 2u);  // frames 10, 15
+  std::ifstream stats(d / "garbage" / "stats.json");
+  EXPECT_EQ(nlohmann::json::parse(stats)["frames_undecodable"], 2);
 }
 
 // --odometry whose stamps meet no frame (another recording, other units) is

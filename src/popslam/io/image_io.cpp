@@ -109,6 +109,7 @@ cv::Mat load_rgb_if_complete(const std::string& path) {
   require_file(path);
   std::ifstream in(path, std::ios::binary);
   const std::vector<uchar> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.empty()) throw InputError(path, 0, "empty file");  // imdecode's own message is an assertion
   if (!bytes_complete(b)) return {};
   return to_bgr(decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); }), path);
 }

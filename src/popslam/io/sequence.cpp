@@ -58,6 +58,11 @@ SE3 pose_from_tokens(const TextRow& r, std::size_t first, const std::string& fil
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);  // file order qx qy qz qw
   // Files carry 4+ decimals; a norm far from 1 means a wrong column layout.
   if (std::abs(q.norm() - 1.0) > 0.01) throw InputError(file, r.line, "quaternion is not unit length");
+  // A sequence's poses are the SLAM's world; its float maps and images keep ~1 cm at 100 km
+  // (24-bit mantissa), and a camera farther from the origin is a wrong column or unit.
+  constexpr double kMaxDistance = 1e5;
+  if (!(Eigen::Vector3d(v[0], v[1], v[2]).lpNorm<Eigen::Infinity>() <= kMaxDistance))
+    throw InputError(file, r.line, "camera position more than 100 km from the origin (a wrong column or unit?)");
   return SE3(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
 }
 
@@ -79,9 +84,9 @@ PoseList read_pose_list(const std::string& file) {
   return out;
 }
 
-// One warning for all listed-but-absent images (a partial copy of a dataset
-// is normal: our ICL folder lists 1240 frames but holds 101).
-// Listed colour images that are not on disk: their frames are skipped.
+// One warning for all listed colour images that are not files on disk (a partial
+// copy of a dataset is normal: our ICL folder lists 1240 frames but holds 101):
+// their frames are skipped.
 void warn_missing(const std::string& list_file, const std::vector<std::string>& missing, std::size_t total) {
   if (missing.empty()) return;
   std::string first;
@@ -182,12 +187,12 @@ Sequence read_tum(const std::string& root) {
     SequenceFrame f;
     f.timestamp = rgb[i].stamp;
     f.rgb_path = rgb[i].path;
-    if (!fs::exists(f.rgb_path)) {
+    if (!fs::is_regular_file(f.rgb_path)) {
       missing.push_back(f.rgb_path);
       continue;
     }
     if (j) f.depth_path = depth[*j].path;
-    if (j && !fs::exists(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
+    if (j && !fs::is_regular_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (const auto k = nearest_stamp(gt.stamps, f.timestamp, kMaxStampDiff)) f.T_world_cam_gt = gt.poses[*k];
     seq.frames.push_back(std::move(f));
   }
@@ -233,11 +238,11 @@ Sequence read_icl(const std::string& root) {
     f.timestamp = t;
     f.rgb_path = join(root, r.tokens[ri + 1]);
     f.depth_path = join(root, r.tokens[di + 1]);
-    if (!fs::exists(f.rgb_path)) {
+    if (!fs::is_regular_file(f.rgb_path)) {
       missing.push_back(f.rgb_path);
       continue;
     }
-    if (!fs::exists(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
+    if (!fs::is_regular_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (t == std::round(t)) {
       const auto it = gt_by_index.find(std::llround(t));
       if (it != gt_by_index.end()) f.T_world_cam_gt = gt.poses[it->second];
@@ -438,7 +443,7 @@ Sequence read_euroc(const std::string& root) {
     prev = f.timestamp;
     ++listed;
     f.rgb_path = (*cam0 / "data" / r.tokens[1]).lexically_normal().string();
-    if (!fs::exists(f.rgb_path)) missing.push_back(f.rgb_path);
+    if (!fs::is_regular_file(f.rgb_path)) missing.push_back(f.rgb_path);
     else seq.frames.push_back(std::move(f));
   }
   warn_missing(csv, missing, listed);

@@ -112,6 +112,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
   }
   nlohmann::json root = {{"timing_per_keyframe", timing},
                          {"frames", s.frames},
+                         {"frames_undecodable", s.frames_undecodable},
                          {"keyframes", s.keyframes},
                          {"poses", s.poses},
                          {"planes", s.planes},

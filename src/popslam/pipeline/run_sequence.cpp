@@ -332,16 +332,27 @@ RunSummary run_sequence(const RunConfig& cfg) {
     }
   };
   const Clock::time_point t_loop = Clock::now();
+  std::string last_undecodable;  // for the error when none decodes
   for (std::size_t fi = start; fi < seq.frames.size(); fi += step) {
     progress.step(fi - start - progress.done());
     const SequenceFrame& sf = seq.frames[fi];
     FrameInput in;
     in.timestamp = sf.timestamp;
     in.stem = sf.stem();
-    in.rgb = reader.rgb(sf);
+    // A broken image mid-sequence (empty, garbage, cut short) costs its frame, not the run.
+    std::string undecodable_why = "does not decode or is cut short";
+    try {
+      in.rgb = reader.rgb(sf);
+    } catch (const InputError& e) {
+      in.rgb.release();
+      undecodable_why = e.what();
+      const std::string named = e.file() + ": ";  // the warning names the file already
+      if (undecodable_why.rfind(named, 0) == 0) undecodable_why.erase(0, named.size());
+    }
     if (in.rgb.empty()) {
-      spdlog::warn("{}: frame {} (t = {:.3f} s) does not decode: skipped", sf.rgb_path, sf.stem(), sf.timestamp);
+      spdlog::warn("{}: frame {} (t = {:.3f} s) skipped: {}", sf.rgb_path, sf.stem(), sf.timestamp, undecodable_why);
       ++summary.undecodable;
+      last_undecodable = sf.rgb_path + ": " + undecodable_why;
       continue;
     }
     if (in.rgb.cols != cam.width() || in.rgb.rows != cam.height())
@@ -386,7 +397,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   progress.step(seq.frames.size() - start - progress.done());
   progress.finish();
   const double loop_s = std::chrono::duration<double>(Clock::now() - t_loop).count();
-  require(!fed.processed.empty(), cfg.dataset, 0, "no frame to process decodes");
+  require(!fed.processed.empty(), cfg.dataset, 0, "no frame to process decodes (the last: " + last_undecodable + ")");
   const std::vector<std::size_t>& processed = fed.processed;
   const std::vector<std::size_t>& keyframe_frames = fed.keyframe_frames;
   summary.lost_tracking = fed.lost_tracking;
@@ -396,6 +407,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   out.stats.frames = static_cast<int>(seq.frames.size());
   out.stats.start.frame = summary.first_frame;
   out.stats.start.skipped = skipped;
+  out.stats.frames_undecodable = summary.undecodable;
   out.stats.start.skipped_because = skipped_because;
   out.stats.start.restarts = restarts;
   out.stats.start.gravity_error_vs_gt_deg = start_gravity_error_vs_gt(seq, cam, init_gt, static_cast<std::size_t>(summary.first_frame),

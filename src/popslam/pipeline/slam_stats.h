@@ -19,6 +19,7 @@ struct SlamStats {
   /// also per frame "tracking" and per keyframe "keyframe_depth".
   std::map<std::string, std::vector<double>> stage_ms;
   int frames = 0;      // input frames read
+  int frames_undecodable = 0;  // frames to process whose image was missing, empty, garbage or cut short: skipped
   int keyframes = 0;   // frames processed
   int poses = 0, planes = 0, factors = 0;
   int keyframes_without_ground = 0;    // no ground visible: motion model only
