@@ -10,6 +10,8 @@ keyframes:
 outputs:
   # cloud.ply keeps every cloud_step-th pixel in x and y
   cloud_step: 4
+  # cloud.ply keeps one point per cube of this side, the first keyframe's, so that it grows with the mapped area, not with the keyframes (0 = every sample of every keyframe) [m]
+  cloud_voxel: 0.02
   # cloud.ply colour: label | plane | image
   cloud_color: label
   # OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)

@@ -5,6 +5,7 @@
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 
 #include "popslam/core/order_statistics.h"
@@ -195,6 +197,47 @@ TEST(SlamSystem, SyntheticRoomFromGroundTruthBeatsTheMotionModel) {
   }
   ASSERT_GT(n, 0);
   EXPECT_LT(err / n, 0.6) << n << " px compared";
+}
+
+TEST(SlamSystem, DenseCloudKeepsOnePointPerCubeOfTheFirstKeyframeThatSawIt) {
+  const synth::SynthSequence seq = small_room(30);
+  const auto run = [&](double voxel) {
+    SlamOptions opt;
+    opt.start.from = StartMode::kGroundTruth;
+    OutputOptions outputs;
+    outputs.cloud_voxel = voxel;
+    SlamSystem slam(seq.camera, opt, outputs);
+    for (std::size_t i = 0; i < seq.frames.size(); i += 5) {
+      const auto& f = seq.frames[i];
+      slam.process({f.timestamp, std::to_string(i), f.rgb, f.ground_mask, f.T_world_cam, {}});
+    }
+    return slam.finish();
+  };
+  const SlamOutput every = run(0), fused = run(0.05);
+  // Six keyframes of one room overlap: most samples fall in cubes seen before.
+  ASSERT_FALSE(fused.cloud.empty());
+  EXPECT_LT(fused.cloud.size(), every.cloud.size() / 2) << every.cloud.size();
+  // The map itself does not depend on what is written out.
+  ASSERT_EQ(fused.trajectory.size(), every.trajectory.size());
+  for (std::size_t k = 0; k < every.trajectory.size(); ++k)
+    EXPECT_EQ(fused.trajectory[k].T_world_cam.matrix(), every.trajectory[k].T_world_cam.matrix());
+  // Each kept point is the first sample (in keyframe order) of its cube, and no cube twice.
+  std::map<std::array<long, 3>, const CloudPoint*> first;
+  for (const CloudPoint& c : every.cloud) {
+    const std::array<long, 3> key{std::lround(std::floor(c.p.x() / 0.05)), std::lround(std::floor(c.p.y() / 0.05)),
+                                  std::lround(std::floor(c.p.z() / 0.05))};
+    first.emplace(key, &c);
+  }
+  EXPECT_EQ(fused.cloud.size(), first.size());
+  std::set<std::array<long, 3>> seen;
+  for (const CloudPoint& c : fused.cloud) {
+    const std::array<long, 3> key{std::lround(std::floor(c.p.x() / 0.05)), std::lround(std::floor(c.p.y() / 0.05)),
+                                  std::lround(std::floor(c.p.z() / 0.05))};
+    ASSERT_TRUE(seen.insert(key).second);
+    ASSERT_TRUE(first.count(key));
+    EXPECT_EQ(first[key]->p, c.p);
+    EXPECT_EQ(first[key]->plane, c.plane);
+  }
 }
 
 TEST(SlamSystem, KeepsGoingWithoutGroundAndCountsIt) {

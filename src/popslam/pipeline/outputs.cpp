@@ -188,6 +188,9 @@ void write_plane_ids_png(const std::string& path, const cv::Mat& plane_index) {
 
 void OutputOptions::check() const {
   if (cloud_step < 1) throw Error("outputs options: cloud_step must be >= 1");
+  // Below 1 mm the cubes are finer than any pop-up depth; 1 m would keep a point per metre.
+  if (!(cloud_voxel == 0 || (cloud_voxel >= 0.001 && cloud_voxel <= 1)))
+    throw Error("outputs options: cloud_voxel must be 0 or in [0.001, 1] m");
 }
 
 std::vector<PoppedPlane> renderable_planes(const std::vector<Landmark>& landmarks) {

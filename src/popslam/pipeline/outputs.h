@@ -40,6 +40,7 @@ constexpr std::array<EnumName<DepthOutput>, 2> enum_names(DepthOutput) {
 /// configuration's `outputs`; the SLAM keeps its dense samples for them).
 struct OutputOptions {
   int cloud_step = 4;
+  double cloud_voxel = 0.02;
   CloudColor cloud_color = CloudColor::kLabel;
   DepthOutput depth_output = DepthOutput::kKeyframe;
   bool object_tops = true;
@@ -47,6 +48,7 @@ struct OutputOptions {
   template <class V>
   void visit(V& v) {
     v("cloud_step", cloud_step, "cloud.ply keeps every cloud_step-th pixel in x and y");
+    v("cloud_voxel", cloud_voxel, "cloud.ply keeps one point per cube of this side, the first keyframe's, so that it grows with the mapped area, not with the keyframes (0 = every sample of every keyframe) [m]");
     v("cloud_color", cloud_color, "cloud.ply colour: label | plane | image");
     v("depth_output", depth_output, "OUT/depth and OUT/labels: keyframe (each keyframe's own pop-up pixels on the optimised landmark planes at the final pose) or map (every landmark's extent rendered at the final pose)");
     v("object_tops", object_tops, "a floor pixel whose ray meets the top of a mapped object (faces of two directions sharing one top height) before the floor is put on that top, still labelled ground (depth, labels, cloud; with depth_output map the tops are rendered): a cabinet's top seen from above passes the floor's colour test");

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "popslam/backend/plane_noise.h"
 #include "popslam/core/error.h"
@@ -461,6 +462,17 @@ std::vector<CloudPoint> dense_cloud(const Camera& cam, const KeyframeStore& kfs,
                                     const std::vector<Landmark>& landmarks, const OutputOptions& outputs,
                                     const PopupOptions& popup) {
   std::vector<CloudPoint> cloud;
+  // One point per occupied cube (the first keyframe's): a room seen a thousand times is
+  // one room of points. Cube indices keep 21 bits each, so they repeat every 2^21 cubes
+  // (42 km at 2 cm): only points that far apart can share a key, and no indoor map spans that.
+  std::unordered_set<std::uint64_t> occupied;
+  const auto cube_key = [&](const Eigen::Vector3d& X) {
+    std::uint64_t key = 0;
+    for (int i = 0; i < 3; ++i)
+      key = (key << 21) | (static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(X[i] / outputs.cloud_voxel))) &
+                           ((1u << 21) - 1));
+    return key;
+  };
   const std::vector<ObjectTop> tops = object_tops(landmarks);
   for (const Keyframe& kf : kfs) {
     const SE3 T = graph.pose(kf.pose);
@@ -483,6 +495,7 @@ std::vector<CloudPoint> dense_cloud(const Camera& cam, const KeyframeStore& kfs,
       const Eigen::Vector3d X = T * Eigen::Vector3d(z * ray);
       if (!X.allFinite()) continue;
       if (L.top_height > 0 && X.z() > L.top_height) continue;
+      if (outputs.cloud_voxel > 0 && !occupied.insert(cube_key(X)).second) continue;
       CloudPoint c;
       c.p = X.cast<float>();
       c.label = static_cast<std::uint8_t>(L.label);
