@@ -8,6 +8,16 @@ endif()
 
 option(POPSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(POPSLAM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# scripts/sanitize.sh: AddressSanitizer + UndefinedBehaviorSanitizer on every
+# target, and (clang only) the libFuzzer targets of fuzz/.
+option(POPSLAM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(POPSLAM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; implies POPSLAM_SANITIZE)" OFF)
+if(POPSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POPSLAM_FUZZ needs clang (libFuzzer): CXX=clang++")
+  endif()
+  set(POPSLAM_SANITIZE ON)
+endif()
 
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
@@ -34,6 +44,9 @@ endif()
 if(POPSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(POPSLAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install + CMake package so that find_package(popslam) works downstream

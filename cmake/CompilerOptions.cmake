@@ -3,6 +3,15 @@ function(popslam_set_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
   # OpenCV 4.6 headers trip -Wdeprecated-enum-enum-conversion under C++20.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-deprecated-enum-enum-conversion)
+  if(POPSLAM_SANITIZE)
+    # Any finding stops the program (no recovery): a test or fuzzer then fails.
+    set(san -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    target_compile_options(${target} PRIVATE ${san})
+    target_link_options(${target} PUBLIC ${san})
+    if(POPSLAM_FUZZ)
+      target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+    endif()
+  endif()
 endfunction()
 
 # popslam_add_stage(NAME SOURCES... DEPS...): one static library per pipeline

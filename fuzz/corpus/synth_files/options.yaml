@@ -1,0 +1,5 @@
+trajectory:
+  frames: 10
+  seed: 3
+render:
+  width: 64
