@@ -242,6 +242,14 @@ odometry:
     hybrid_max_translation: 0.050000000000000003
     # ... plus this fraction of the feature odometry's translation
     hybrid_relative_translation: 0.25
+  # FOR TESTS AND EVALUATION ONLY: seeded noise on the odometry measurements (a drift of a chosen size on synthetic data); off by default
+  test_noise:
+    # FOR TESTS AND EVALUATION: std of a Gaussian added to each axis of every odometry measurement's translation (the previous keyframe's and the skip factors'; not the loop factors') [m per keyframe] (0 = off)
+    translation_m: 0
+    # FOR TESTS AND EVALUATION: std of a Gaussian rotation added about each axis of the same measurements [deg per keyframe] (0 = off)
+    rotation_deg: 0
+    # seed of that noise; the noise of a keyframe depends on the seed and its index only, so a run is reproducible
+    seed: 0
 # attitude from the Manhattan vanishing points (pipeline/manhattan_attitude.h)
 manhattan:
   # Manhattan vanishing points (popup/): world up for start.from = vp and the attitude and rotation priors
@@ -310,6 +318,20 @@ loop_closure:
   appearance_min_inliers: 40
   # appearance: ... and an inlier reprojection RMS at most this (a wrong consensus spreads over the RANSAC gate: uniform in 3 px gives 1.73) [px]
   appearance_max_rms_px: 1.5
+  # appearance: ... and its rotation within this of the prediction's (the vanishing points hold the rotation drift to a few degrees, a look-alike place in a Manhattan building is 90 or 180 deg off) [deg]
+  appearance_max_rotation_deg: 30
+  # after a loop's batch solve, the landmarks on both ends that are the same plane are merged (Pop-up SLAM Sec. IV-D)
+  merge:
+    # after the batch solve of a loop, landmarks of one label (not the ground, which is one landmark) measured near the two ends of the loop that are the same plane are merged: measurements moved to the older landmark, a keyframe that measured both keeping one; off by default (on the synthetic loop60 corridor it did not lower the ATE)
+    enabled: false
+    # the ends: the keyframes within this many of the new keyframe and of each loop keyframe
+    keyframes: 3
+    # same plane: oriented normals within this angle [deg]
+    max_angle_deg: 3
+    # ... each landmark's extent centre within this distance of the other plane [m]
+    max_offset: 0.050000000000000003
+    # ... and their extents, in the older landmark's plane, overlapping by at least this along each in-plane axis (0 = touching) [m]
+    min_overlap: 0
 # walls in the factor graph
 walls:
   # how a wall measurement enters the graph: plane (the pop-up plane, as the paper), edge (its ground edge reprojected, backend/ground_edge_factor.h, with a vertical prior) or both

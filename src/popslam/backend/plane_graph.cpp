@@ -10,6 +10,8 @@
 #include <ctime>
 #include <cmath>
 #include <deque>
+#include <set>
+#include <tuple>
 #include <unordered_set>
 
 #include "popslam/backend/factors.h"
@@ -455,18 +457,34 @@ FactorId PlaneGraph::add_ground_prior(PlaneId plane, double sigma_angle, double 
                          plane_sqrt_information(ground, sigma_angle, sigma_offset, PlaneErrorModel::kQuaternion));
 }
 
-void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
+int PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
   keep = impl_->resolve(keep);
   drop = impl_->resolve(drop);
-  if (keep == drop) return;
+  if (keep == drop) return 0;
   PlaneNode& k = impl_->planes[keep];
   PlaneNode& d = impl_->planes[drop];
+  // A pose's measurements of keep, by kind (plane, ground edge, top edge):
+  // a pose that measured both landmarks keeps keep's, one of each kind, or
+  // one image would count twice.
+  std::set<std::tuple<int, int, bool>> measured;
+  for (int fid : k.factors) {
+    const Factor& f = impl_->factors[fid];
+    if (f.alive && (f.type == FactorType::kPlane || f.type == FactorType::kEdge))
+      measured.emplace(f.pose_a, static_cast<int>(f.type), f.top_edge);
+  }
+  int dropped = 0;
   for (int fid : d.factors) {
     Factor& f = impl_->factors[fid];
     if (!f.alive) continue;
     if ((f.type == FactorType::kPlanePrior && k.prior_factors > 0) ||
         (f.type == FactorType::kVertical && k.vertical_factors > 0)) {
       f.alive = false;  // one prior per landmark: a second would double-count
+      continue;
+    }
+    if ((f.type == FactorType::kPlane || f.type == FactorType::kEdge) &&
+        measured.count({f.pose_a, static_cast<int>(f.type), f.top_edge})) {
+      f.alive = false;
+      ++dropped;
       continue;
     }
     f.plane = keep;
@@ -479,6 +497,7 @@ void PlaneGraph::merge_planes(PlaneId keep, PlaneId drop) {
   d.prior_factors = 0;
   d.vertical_factors = 0;
   d.merged_into = keep;
+  return dropped;
 }
 
 PlaneId PlaneGraph::resolve(PlaneId id) const { return impl_->resolve(id); }

@@ -205,8 +205,11 @@ class PlaneGraph {
   FactorId add_ground_prior(PlaneId plane, double sigma_angle, double sigma_offset);
 
   /// Loop closure: every factor of `drop` is re-attached to `keep`, `drop`
-  /// dies and resolve(drop) == keep. A second plane prior is discarded.
-  void merge_planes(PlaneId keep, PlaneId drop);
+  /// dies and resolve(drop) == keep. A second plane prior is discarded, and
+  /// so is drop's measurement from a pose that measured keep too (plane,
+  /// ground edge and top edge each counted once per pose): returns how many
+  /// measurements were discarded so.
+  int merge_planes(PlaneId keep, PlaneId drop);
   PlaneId resolve(PlaneId id) const;
 
   SolveSummary optimize_incremental();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "popslam/core/error.h"
+
 namespace popslam {
 
 void plane_basis(const Eigen::Vector3d& normal, Eigen::Vector3d& e1, Eigen::Vector3d& e2) {
@@ -65,6 +67,21 @@ void LandmarkMap::observe(int id, const std::vector<Eigen::Vector3d>& polygon, i
   ++lm.observations;
   lm.last_seen = std::max(lm.last_seen, keyframe);
   merge_extent(lm, polygon);
+}
+
+void LandmarkMap::merge(int keep, int drop) {
+  if (keep == drop) return;
+  Landmark& k = landmarks_.at(static_cast<std::size_t>(keep));
+  Landmark& d = landmarks_.at(static_cast<std::size_t>(drop));
+  if (k.merged_into >= 0 || d.merged_into >= 0) throw Error("LandmarkMap::merge: a landmark already merged");
+  merge_extent(k, d.polygon_world);
+  k.observations += d.observations;
+  k.first_seen = std::min(k.first_seen, d.first_seen);
+  k.last_seen = std::max(k.last_seen, d.last_seen);
+  d.polygon_world.clear();
+  d.merged_into = keep;
+  for (Landmark& L : landmarks_)  // no chains: merged_into is always alive
+    if (L.merged_into == drop) L.merged_into = keep;
 }
 
 void LandmarkMap::set_plane(int id, const Plane& plane_world) {

@@ -30,6 +30,10 @@ struct Landmark {
   /// Faces of one object share one top variable: its group id (-1 = none).
   /// Set on the final map only.
   int top_group = -1;
+  /// The landmark this one was merged into (LandmarkMap::merge), -1 = alive.
+  /// A merged landmark keeps its id and plane, has no extent, and takes no
+  /// part in association or the outputs.
+  int merged_into = -1;
 };
 
 /// An orthonormal in-plane basis (e1, e2) for a plane normal: for near-vertical
@@ -52,6 +56,9 @@ class LandmarkMap {
           int keyframe);
   /// Records an observation: grows the accumulated extent, counts it.
   void observe(int id, const std::vector<Eigen::Vector3d>& polygon, int keyframe);
+  /// drop is the same plane as keep (a loop's two ends): its extent and
+  /// observations join keep's and drop is marked merged_into = keep.
+  void merge(int keep, int drop);
   /// Replaces the plane estimate (keeps the sign of normal_hint) and
   /// re-projects the accumulated extent onto it. Non-finite planes are ignored.
   void set_plane(int id, const Plane& plane_world);

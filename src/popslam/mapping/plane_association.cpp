@@ -79,7 +79,7 @@ std::vector<int> associate_planes(const std::vector<PlaneObservation>& measureme
   std::vector<std::tuple<double, int, int>> cands;  // (score, measurement, landmark)
   for (int i = 0; i < static_cast<int>(measurements.size()); ++i) {
     for (const Landmark& L : map.landmarks()) {
-      if (L.last_seen < keyframe - opt.max_age) continue;
+      if (L.last_seen < keyframe - opt.max_age || L.merged_into >= 0) continue;
       if (const auto r = match_plane(measurements[static_cast<std::size_t>(i)], L, opt)) {
         cands.emplace_back(r->score, i, L.id);
       }

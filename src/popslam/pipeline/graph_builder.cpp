@@ -200,6 +200,22 @@ void GraphBuilder::re_pop_all(KeyframeStore& kfs) {
   }
 }
 
+int GraphBuilder::merge_landmarks(int keep, int drop, KeyframeStore& kfs) {
+  const PlaneId gk = graph_plane_[static_cast<std::size_t>(keep)], gd = graph_plane_[static_cast<std::size_t>(drop)];
+  const int dropped = graph_.merge_planes(gk, gd);
+  map_.merge(keep, drop);
+  // Top edges waiting for a second view of drop wait for one of keep now.
+  if (auto it = pending_tops_.find(gd); it != pending_tops_.end()) {
+    auto& to = pending_tops_[graph_.resolve(gk)];
+    to.insert(to.end(), it->second.begin(), it->second.end());
+    pending_tops_.erase(gd);
+  }
+  for (Keyframe& kf : kfs)
+    for (int& id : kf.landmark)
+      if (id == drop) id = keep;
+  return dropped;
+}
+
 void GraphBuilder::pull_planes(SlamStats& stats) {
   for (std::size_t id = 0; id < graph_plane_.size(); ++id) {
     const Plane& p = graph_.plane(graph_plane_[id]);
@@ -214,7 +230,7 @@ void GraphBuilder::pull_planes(SlamStats& stats) {
 std::vector<Landmark> GraphBuilder::landmarks_with_tops(bool groups) const {
   std::vector<Landmark> out = map_.landmarks();
   for (Landmark& L : out)
-    if (L.label == PlaneLabel::kWall && static_cast<std::size_t>(L.id) < graph_plane_.size())
+    if (L.label == PlaneLabel::kWall && L.merged_into < 0 && static_cast<std::size_t>(L.id) < graph_plane_.size())
       if (const auto top = graph_.top_height(graph_plane_[static_cast<std::size_t>(L.id)]); top && std::isfinite(*top)) {
         L.top_height = *top;
         if (groups) L.top_group = graph_.top_group(graph_plane_[static_cast<std::size_t>(L.id)]);

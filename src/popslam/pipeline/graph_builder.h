@@ -81,6 +81,14 @@ class GraphBuilder {
   void re_pop_all(KeyframeStore& kfs);
   /// The map's planes from the graph's landmarks.
   void pull_planes(SlamStats& stats);
+  /// Landmark drop is keep (a loop's ends, loop_plane_merger.h): merged in the
+  /// graph and the map, the keyframes' planes re-pointed to keep. Returns the
+  /// measurements dropped as double (PlaneGraph::merge_planes).
+  int merge_landmarks(int keep, int drop, KeyframeStore& kfs);
+  /// A landmark's top height, if its top edges measured one.
+  std::optional<double> top_height(int landmark) const {
+    return graph_.top_height(graph_plane_[static_cast<std::size_t>(landmark)]);
+  }
   /// The map's extents rebuilt from the keyframes' re-popped polygons.
   void rebuild_extents(const KeyframeStore& kfs) { map_ = rebuilt_extents(map_, kfs, nullptr); }
 

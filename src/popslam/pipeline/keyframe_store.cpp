@@ -76,6 +76,9 @@ LandmarkMap rebuilt_extents(const LandmarkMap& map, const KeyframeStore& kfs, co
   // Keep the first-observation normal sign of the original map.
   for (std::size_t id = 0; id < map.size(); ++id)
     fresh.set_plane(static_cast<int>(id), map.at(static_cast<int>(id)).plane_world);
+  // Merged landmarks stay merged (the keyframes name the kept one: no extent of their own).
+  for (std::size_t id = 0; id < map.size(); ++id)
+    if (const int keep = map.at(static_cast<int>(id)).merged_into; keep >= 0) fresh.merge(keep, static_cast<int>(id));
   return fresh;
 }
 

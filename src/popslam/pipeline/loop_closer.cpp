@@ -14,12 +14,6 @@ namespace popslam {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-// An appearance loop's rotation must agree with the prediction within this:
-// the vanishing-point priors hold the rotation drift to a few degrees, while
-// a look-alike place in a Manhattan building is 90 or 180 deg off (synthetic
-// loop60: all 8 false loops accepted without it were, the 3 true ones within 2).
-constexpr double kAppearanceMaxRotationDeg = 30.0;
-
 std::string odometry_failure(const OdometryEstimate& e) {
   return fmt::format("{} ({} matches, {} with depth, {} RANSAC inliers)", e.failure, e.matches, e.with_depth,
                      e.ransac_inliers);
@@ -77,7 +71,7 @@ void LoopCloser::by_appearance(int k, const FeatureFrame& cur, const SE3& T_pred
   else if (e.rms_px > lo.appearance_max_rms_px)
     rejected = "rms";
   else if (rotation_angle_between((g.pose(kd.pose) * e.T_prev_cur).rotation(), T_pred.rotation()) >
-           kAppearanceMaxRotationDeg * kDeg)
+           lo.appearance_max_rotation_deg * kDeg)
     rejected = "rotation";
   // The loop's error against the GT relative pose (-1 = no GT); plain
   // doubles, not an optional, which GCC 12 takes for uninitialised in fmt.
@@ -139,6 +133,10 @@ void LoopCloser::by_proximity(int k, const FeatureFrame& cur, const SE3& T_pred,
       if (taken) {
         out.push_back({kd.pose, e.T_prev_cur, e.sqrt_info});
         ++stats.loop_closures;
+        SlamStats::LoopRecord rec{k, static_cast<int>(i)};
+        if (const auto gt = motion_error_vs_gt(e.T_prev_cur, kd.T_world_cam_gt, T_gt))
+          rec.error_m = gt->first, rec.error_deg = gt->second;
+        stats.proximity_loops.push_back(rec);
       }
     }
     if (!log) continue;

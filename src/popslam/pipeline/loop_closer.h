@@ -12,7 +12,11 @@
 // consistent candidate is verified by the same loop odometry, without the
 // agreement of its position with the prediction (a large drift is exactly
 // that case) but with stricter inlier and reprojection thresholds, and its
-// rotation within 30 deg of the prediction's.
+// rotation within appearance_max_rotation_deg (30) of the prediction's: the
+// vanishing-point priors hold the rotation drift to a few degrees, while a
+// look-alike place in a Manhattan building is 90 or 180 deg off (synthetic
+// loop60: all 8 false loops accepted without the test were, the true ones
+// within 2).
 #include <memory>
 #include <optional>
 #include <vector>

@@ -46,7 +46,7 @@ std::ofstream open_out(const std::string& path, std::ios::openmode mode = std::i
   if (!os) throw InputError(path, 0, "cannot write file");
   return os;
 }
-nlohmann::json appearance_loops(const std::vector<SlamStats::AppearanceLoops::Loop>& loops) {
+nlohmann::json appearance_loops(const std::vector<SlamStats::LoopRecord>& loops) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& l : loops)
     a.push_back({{"keyframe", l.keyframe}, {"from", l.from}, {"score", l.score}, {"error_vs_gt_m", l.error_m},
@@ -59,6 +59,7 @@ nlohmann::json appearance_loops(const std::vector<SlamStats::AppearanceLoops::Lo
 void write_planes_json(const std::string& path, const std::vector<Landmark>& landmarks) {
   nlohmann::json arr = nlohmann::json::array();
   for (const Landmark& L : landmarks) {
+    if (L.merged_into >= 0) continue;  // its measurements are another landmark's
     const Plane p = L.plane_world.oriented_towards(L.normal_hint);
     nlohmann::json poly = nlohmann::json::array();
     for (const auto& X : L.polygon_world) poly.push_back({X.x(), X.y(), X.z()});
@@ -132,6 +133,10 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"odometry_skip_factors", s.odometry_skip_factors},
                          {"loop_closures", s.loop_closures},
                          {"loop_attempts", s.loop_attempts},
+                         {"proximity_loops", appearance_loops(s.proximity_loops)},
+                         {"loop_plane_merges",
+                          {{"merges", s.loop_plane_merges},
+                           {"measurements_dropped", s.loop_merge_measurements_dropped}}},
                          {"appearance_loops",
                           {{"queries", s.appearance.queries},
                            {"scored", s.appearance.scored},

@@ -76,6 +76,11 @@ void DirectSlamOptions::check() const {
     throw Error("odometry.direct options: the hybrid bounds must be > 0 (hybrid_relative_translation >= 0)");
 }
 
+void OdometryTestNoise::check() const {
+  if (!(translation_m >= 0 && std::isfinite(translation_m)) || !(rotation_deg >= 0 && rotation_deg < 180))
+    throw Error("odometry.test_noise options: translation_m must be >= 0, rotation_deg in [0, 180)");
+}
+
 void OdometryOptions::check() const {
   if (skip_keyframes < 0 || skip_keyframes > 5) throw Error("odometry options: skip_keyframes must be in [0, 5]");
   if (backward_rotation_min_inliers < 0)
@@ -84,6 +89,7 @@ void OdometryOptions::check() const {
   photometric.check();
   features.check();
   direct.check();
+  test_noise.check();
 }
 
 void ManhattanOptions::check() const {
@@ -116,6 +122,16 @@ void LoopClosureOptions::check() const {
   if (consistency < 1 || consistency > 100) throw Error("loop_closure options: consistency must be in [1, 100]");
   if (appearance_min_inliers < 1) throw Error("loop_closure options: appearance_min_inliers must be >= 1");
   if (!positive(appearance_max_rms_px)) throw Error("loop_closure options: appearance_max_rms_px must be > 0");
+  if (!(appearance_max_rotation_deg > 0 && appearance_max_rotation_deg <= 180))
+    throw Error("loop_closure options: appearance_max_rotation_deg must be in (0, 180]");
+  merge.check();
+}
+
+void PlaneMergeOptions::check() const {
+  if (keyframes < 0) throw Error("loop_closure.merge options: keyframes must be >= 0");
+  if (!(max_angle_deg > 0 && max_angle_deg < 90)) throw Error("loop_closure.merge options: max_angle_deg must be in (0, 90)");
+  if (!positive(max_offset)) throw Error("loop_closure.merge options: max_offset must be > 0");
+  if (!(min_overlap >= 0 && std::isfinite(min_overlap))) throw Error("loop_closure.merge options: min_overlap must be >= 0");
 }
 
 void WallOptions::check() const {

@@ -172,6 +172,25 @@ struct DirectSlamOptions {
 };
 
 /// The motion tracker: keyframe-to-keyframe odometry (pipeline/motion_tracker.h).
+/// Seeded noise added to each keyframe's odometry measurement, for tests and
+/// evaluation only (pipeline/odometry_test_noise.h): it makes a drift of a
+/// chosen size on synthetic data, where the odometry is otherwise too good to
+/// exercise loop closure. Off (zero) by default.
+struct OdometryTestNoise {
+  double translation_m = 0.0;
+  double rotation_deg = 0.0;
+  int seed = 0;
+
+  bool enabled() const { return translation_m > 0 || rotation_deg > 0; }
+  template <class V>
+  void visit(V& v) {
+    v("translation_m", translation_m, "FOR TESTS AND EVALUATION: std of a Gaussian added to each axis of every odometry measurement's translation (the previous keyframe's and the skip factors'; not the loop factors') [m per keyframe] (0 = off)");
+    v("rotation_deg", rotation_deg, "FOR TESTS AND EVALUATION: std of a Gaussian rotation added about each axis of the same measurements [deg per keyframe] (0 = off)");
+    v("seed", seed, "seed of that noise; the noise of a keyframe depends on the seed and its index only, so a run is reproducible");
+  }
+  void check() const;
+};
+
 struct OdometryOptions {
   OdometrySource source = OdometrySource::kFeatures;
   OdometryDepth depth = OdometryDepth::kKeyframe;
@@ -184,6 +203,7 @@ struct OdometryOptions {
   PhotometricFallbackOptions photometric;
   FeatureOdometryOptions features;
   DirectSlamOptions direct;
+  OdometryTestNoise test_noise;
 
   template <class V>
   void visit(V& v) {
@@ -198,6 +218,7 @@ struct OdometryOptions {
     v("photometric", photometric, "source = features: direct alignment where the features fail");
     v("features", features, "feature odometry (source = features | hybrid)");
     v("direct", direct, "direct odometry (source = direct | hybrid)");
+    v("test_noise", test_noise, "FOR TESTS AND EVALUATION ONLY: seeded noise on the odometry measurements (a drift of a chosen size on synthetic data); off by default");
   }
   void check() const;
 };
@@ -234,6 +255,27 @@ struct ManhattanOptions {
 };
 
 /// Loop closure by proximity (pipeline/loop_closer.h).
+/// Plane landmarks merged after a loop (pipeline/loop_plane_merger.h).
+struct PlaneMergeOptions {
+  // Off: on the synthetic loop60 corridor the merges did not lower the ATE
+  // (docs/experiments/loop_closure.md, 2026-12-25).
+  bool enabled = false;
+  int keyframes = 3;
+  double max_angle_deg = 3.0;
+  double max_offset = 0.05;
+  double min_overlap = 0.0;
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "after the batch solve of a loop, landmarks of one label (not the ground, which is one landmark) measured near the two ends of the loop that are the same plane are merged: measurements moved to the older landmark, a keyframe that measured both keeping one; off by default (on the synthetic loop60 corridor it did not lower the ATE)");
+    v("keyframes", keyframes, "the ends: the keyframes within this many of the new keyframe and of each loop keyframe");
+    v("max_angle_deg", max_angle_deg, "same plane: oriented normals within this angle [deg]");
+    v("max_offset", max_offset, "... each landmark's extent centre within this distance of the other plane [m]");
+    v("min_overlap", min_overlap, "... and their extents, in the older landmark's plane, overlapping by at least this along each in-plane axis (0 = touching) [m]");
+  }
+  void check() const;
+};
+
 struct LoopClosureOptions {
   bool enabled = true;
   double min_path = 2.0;
@@ -252,6 +294,8 @@ struct LoopClosureOptions {
   int consistency = 3;
   int appearance_min_inliers = 40;
   double appearance_max_rms_px = 1.5;
+  double appearance_max_rotation_deg = 30.0;
+  PlaneMergeOptions merge;
 
   template <class V>
   void visit(V& v) {
@@ -271,6 +315,8 @@ struct LoopClosureOptions {
     v("consistency", consistency, "appearance: this many consecutive keyframes must have a candidate near the same old keyframe (within 3 keyframes of the previous one's) before the best is verified (1 = no such check)");
     v("appearance_min_inliers", appearance_min_inliers, "appearance: the loop odometry needs this many PnP inliers; no agreement with the prediction is asked (a large drift is the case it is for), so more than min_inliers");
     v("appearance_max_rms_px", appearance_max_rms_px, "appearance: ... and an inlier reprojection RMS at most this (a wrong consensus spreads over the RANSAC gate: uniform in 3 px gives 1.73) [px]");
+    v("appearance_max_rotation_deg", appearance_max_rotation_deg, "appearance: ... and its rotation within this of the prediction's (the vanishing points hold the rotation drift to a few degrees, a look-alike place in a Manhattan building is 90 or 180 deg off) [deg]");
+    v("merge", merge, "after a loop's batch solve, the landmarks on both ends that are the same plane are merged (Pop-up SLAM Sec. IV-D)");
   }
   void check() const;
 };

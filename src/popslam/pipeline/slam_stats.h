@@ -39,6 +39,14 @@ struct SlamStats {
   int odometry_skip_factors = 0;           // odometry factors from keyframes before the previous one (odometry.skip_keyframes)
   int loop_closures = 0;                   // loop odometry factors (loop_closure.enabled), both sources
   int loop_attempts = 0;                   // proximity loop candidates tried
+  int loop_plane_merges = 0;               // landmarks merged after a loop (loop_closure.merge)
+  int loop_merge_measurements_dropped = 0; // ... measurements dropped by them: a keyframe had measured both
+  /// An accepted loop: keyframe, the old keyframe, the appearance score, and
+  /// (with GT poses) its relative pose's error against the GT one (-1 without).
+  struct LoopRecord {
+    int keyframe = 0, from = 0;
+    double score = 0, error_m = -1, error_deg = -1;
+  };
   /// Loop candidates by appearance (loop_closure.appearance).
   struct AppearanceLoops {
     int queries = 0;        // keyframes queried against the database
@@ -46,14 +54,9 @@ struct SlamStats {
     int candidates = 0;     // consistent candidates verified
     int accepted = 0;       // loop factors from them
     std::map<std::string, int> rejected;  // by test: "odometry: <failure>", "inliers", "rms", ... (loop_closer.cpp)
-    /// Each accepted loop: keyframe, the old keyframe, and (with GT poses) its
-    /// relative pose's error against the GT one (-1 without).
-    struct Loop {
-      int keyframe = 0, from = 0;
-      double score = 0, error_m = -1, error_deg = -1;
-    };
-    std::vector<Loop> loops;
+    std::vector<LoopRecord> loops;  // each accepted one
   } appearance;
+  std::vector<LoopRecord> proximity_loops;  // each loop factor by proximity (score 0)
   /// Keyframes after the first whose feature odometry was not used, by
   /// reason (OdometryEstimate::failure, or "contradicted by the vanishing
   /// points"): they took the motion model.

@@ -18,7 +18,9 @@
 #include "popslam/pipeline/front_end.h"
 #include "popslam/pipeline/keyframe_store.h"
 #include "popslam/pipeline/loop_closer.h"
+#include "popslam/pipeline/loop_plane_merger.h"
 #include "popslam/pipeline/motion_tracker.h"
+#include "popslam/pipeline/odometry_test_noise.h"
 
 namespace popslam {
 
@@ -201,6 +203,13 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
 
   // 2. Motion: odometry from the previous keyframe(s), else the motion model.
   TrackedMotion motion = m.tracker.track(k, img.gray, f, m.kfs, m.graph, direct);
+  // For tests and evaluation only: seeded noise on the measurements (off by default).
+  if (opt.odometry.test_noise.enabled()) {
+    if (motion.odometry)
+      motion.odometry->T_prev_cur = with_test_noise(motion.odometry->T_prev_cur, opt.odometry.test_noise, k, 0);
+    for (std::size_t i = 0; i < motion.skip.size(); ++i)
+      motion.skip[i].T_from_to = with_test_noise(motion.skip[i].T_from_to, opt.odometry.test_noise, k, static_cast<int>(i) + 1);
+  }
   r.odometry_inliers = motion.inliers;
   r.direct_overruled = motion.direct_overruled;
   m.stats.keyframes_direct_overruled += motion.direct_overruled;
@@ -345,6 +354,19 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
   m.graph.solve(batch, m.stats);
   m.graph.re_pop_all(m.kfs);
   m.graph.pull_planes(m.stats);
+  if (!loop_factors.empty() && opt.loop_closure.merge.enabled) {
+    // The walls seen at both ends, one plane again now that the drift is out
+    // (Sec. IV-D): merged, and the graph solved with them.
+    std::vector<int> ends;
+    for (const MotionFactor& l : loop_factors)
+      for (std::size_t i = 0; i < m.kfs.size(); ++i)
+        if (m.kfs[i].pose == l.from) ends.push_back(static_cast<int>(i));
+    if (merge_loop_planes(m.graph, m.kfs, k, ends, opt.loop_closure.merge, opt.top_edges.agree, m.stats) > 0) {
+      m.graph.solve(true, m.stats);
+      m.graph.re_pop_all(m.kfs);
+      m.graph.pull_planes(m.stats);
+    }
+  }
   double ms_backward = 0;  // counted as odometry
   if (opt.odometry.backward_rotation_min_inliers > 0 && k > 0 && !motion.matches.empty()) {
     const auto t_b = std::chrono::steady_clock::now();
