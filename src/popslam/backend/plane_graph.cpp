@@ -661,7 +661,7 @@ PoseConstraint PlaneGraph::pose_constraint(PoseId pose) const {
   return c;
 }
 
-GraphStats PlaneGraph::stats() const {
+GraphStats PlaneGraph::counts() const {
   const Impl& m = *impl_;
   GraphStats s;
   s.poses = static_cast<int>(m.poses.size());
@@ -674,6 +674,12 @@ GraphStats PlaneGraph::stats() const {
     else if (f.type == FactorType::kOdometry) ++s.odometry_factors;
     else ++s.prior_factors;
   }
+  return s;
+}
+
+GraphStats PlaneGraph::stats() const {
+  const Impl& m = *impl_;
+  GraphStats s = counts();
   for (int i = 0; i < s.poses; ++i)
     if (!pose_constraint(i).fully_constrained) ++s.underconstrained_keyframes;
   s.incremental_solves = static_cast<int>(m.incremental_ms.size());

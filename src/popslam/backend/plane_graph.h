@@ -235,6 +235,9 @@ class PlaneGraph {
 
   PoseConstraint pose_constraint(PoseId pose) const;
   GraphStats stats() const;
+  /// stats()'s poses, planes, merged_planes and factor counts only: no
+  /// pose_constraint per pose, cheap enough for every keyframe.
+  GraphStats counts() const;
   const PlaneGraphOptions& options() const;
 
  private:

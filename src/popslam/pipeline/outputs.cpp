@@ -54,6 +54,30 @@ nlohmann::json appearance_loops(const std::vector<SlamStats::AppearanceLoops::Lo
   return a;
 }
 
+// SlamStats::per_keyframe, one array per field, and the stage timings that
+// have one value per keyframe ("tracking" is per frame) as "ms".
+nlohmann::json per_keyframe_columns(const SlamStats& s) {
+  using Row = SlamStats::KeyframeRow;
+  const auto column = [&](auto Row::*field) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const Row& r : s.per_keyframe) a.push_back(r.*field);
+    return a;
+  };
+  nlohmann::json c = {{"t", column(&Row::t)},
+                      {"stem", column(&Row::stem)},
+                      {"source", column(&Row::source)},
+                      {"reason", column(&Row::reason)},
+                      {"planes_measured", column(&Row::planes_measured)},
+                      {"landmarks", column(&Row::landmarks)},
+                      {"factors", column(&Row::factors)},
+                      {"under_constrained", column(&Row::under_constrained)}};
+  nlohmann::json ms = nlohmann::json::object();
+  for (const auto& [name, v] : s.stage_ms)
+    if (v.size() == s.per_keyframe.size()) ms[name] = v;
+  c["ms"] = ms;
+  return c;
+}
+
 }  // namespace
 
 void write_planes_json(const std::string& path, const std::vector<Landmark>& landmarks) {
@@ -169,6 +193,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
     }
     root["motion_error_vs_gt"] = me;
   }
+  root["per_keyframe"] = per_keyframe_columns(s);
   auto os = open_out(path);
   os << root.dump(1) << "\n";
 }

@@ -9,7 +9,11 @@
 //  cloud.ply       dense coloured semantic model (binary little-endian PLY)
 //  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map
 //  topdown.png     walls and trajectory from above (pipeline/topdown_plot.h)
-//  stats.json      SlamStats
+//  stats.json      SlamStats; "per_keyframe": one array per field of
+//                  SlamStats::KeyframeRow and "ms", the stage timings of each
+//                  keyframe (the report's plots)
+//  config.yaml     the run configuration as used (the YAML of `popslam run
+//                  --config`, command-line overrides applied)
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -83,7 +84,7 @@ void clear_output_folder(const RunConfig& cfg) {
     if (!fs::is_regular_file(p, e)) return;
     if (!fs::remove(p, e) && e) throw InputError(p.string(), 0, "cannot remove the earlier run's output: " + e.message());
   };
-  for (const char* f : {"trajectory.txt", "keyframes.txt", "planes.json", "cloud.ply", "stats.json", "topdown.png"})
+  for (const char* f : {"trajectory.txt", "keyframes.txt", "planes.json", "cloud.ply", "stats.json", "topdown.png", "config.yaml"})
     remove(od / f);
   for (const fs::directory_entry& e : fs::directory_iterator(od)) {
     const std::string name = e.path().filename().string();
@@ -162,6 +163,17 @@ double start_gravity_error_vs_gt(const Sequence& seq, const Camera& cam, bool in
     spdlog::debug("start: no ground-truth floor to judge the start's gravity by ({})", e.what());
     return -1;
   }
+}
+
+// OUT/config.yaml: the options as the run used them (command-line overrides
+// applied), a valid --config file; its inputs named in comments.
+void write_run_config(const std::string& path, RunOptions run, const RunConfig& cfg) {
+  std::ofstream os(path);
+  os << "# popslam run: the configuration this run used (a valid `popslam run --config` file).\n"
+     << "# dataset: " << cfg.dataset << "\n# camera: " << cfg.camera << "\n";
+  YamlWriter w(os);
+  run.visit(w);
+  if (!os) throw InputError(path, 0, "cannot write file");
 }
 
 }  // namespace
@@ -435,6 +447,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   }
   if (out.last_semi_dense)
     write_depth_png((od / "semidense" / (out.last_semi_dense->stem + ".png")).string(), out.last_semi_dense->depth, kTumDepthScale);
+  write_run_config((od / "config.yaml").string(), run, cfg);
   write_stats_json((od / "stats.json").string(), out.stats);
   staging.commit();
 

@@ -87,6 +87,20 @@ struct SlamStats {
     std::vector<double> translation_m, rotation_deg;
   };
   std::map<std::string, MotionErrors> motion_error_vs_gt;
+  /// One row per keyframe, in keyframe order (stats.json "per_keyframe", one
+  /// array per field; with stage_ms's per-keyframe timings beside them as
+  /// "ms"): what the report plots over time. Read only; the SLAM never uses it.
+  struct KeyframeRow {
+    double t = 0;             // input timestamp [s]
+    std::string stem;         // rgb stem (the depth/, labels/ file names)
+    std::string source;       // the motion's source: features | photometric | file | direct | motion_model
+    std::string reason;       // why a keyframe: first | distance | rotation | overlap | lost | every
+    int planes_measured = 0;  // good planes sent to the graph
+    int landmarks = 0;        // alive landmarks after its optimisation
+    int factors = 0;          // alive factors after it
+    bool under_constrained = false;
+  };
+  std::vector<KeyframeRow> per_keyframe;
 };
 
 }  // namespace popslam

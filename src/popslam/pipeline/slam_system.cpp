@@ -391,6 +391,9 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
   st["association"].push_back(r.ms_association);
   st["optimisation"].push_back(r.ms_optimisation);
   st["total"].push_back(r.ms_total);
+  const GraphStats gs = m.graph.graph().counts();
+  m.stats.per_keyframe.push_back({f.timestamp, f.stem, r.odometry_ok ? motion.source : "motion_model", "every",
+                                  r.planes_measured, gs.planes, gs.factors, r.under_constrained});
   ++m.stats.keyframes;
   return r;
 }
@@ -441,6 +444,7 @@ FrameResult SlamSystem::add_frame(const FrameInput& f, bool force_keyframe) {
   ++m.stats.keyframe_reasons[fr.keyframe_reason];
   if (!m.kfs.empty()) fr.finished = SemiDenseDepth{m.kfs.back().stem, m.direct->keyframe_depth().depth()};
   fr.kf = process(f, track ? &*track : nullptr);
+  m.stats.per_keyframe.back().reason = fr.keyframe_reason;
   fr.keyframe = true;
   fr.T_world_cam = fr.kf->T_world_cam;
   // Its depth: the old keyframe's propagated where tracked (and not
