@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "popslam/eval/map_eval.h"
 #include "popslam/pipeline/run_sequence.h"
+#include "popslam/report/report_html.h"
 
 namespace popslam::cli {
 
@@ -29,9 +30,17 @@ void add_run_command(CLI::App& app) {
       ->check(above(0));
   run->add_flag("!--no-progress", cfg->progress, "no progress bar");
   run->add_option("--out", cfg->out, "output folder")->required();
-  run->callback([cfg, format] {
+  auto report = std::make_shared<bool>(false);
+  run->add_flag("--report", *report, "also write OUT/report.html (as `popslam report OUT --dataset DATASET`)");
+  run->callback([cfg, format, report] {
     cfg->format = parse_enum<DatasetFormat>(*format, "--format");
     run_sequence(*cfg);
+    if (*report) {
+      ReportOptions o;
+      o.run_dir = cfg->out;
+      o.dataset = cfg->dataset;
+      std::cout << "report: " << write_report(o) << "\n";
+    }
   });
 
   auto* config = app.add_subcommand("config", "print the documented configuration");

@@ -45,6 +45,7 @@ void add_synth_command(CLI::App& app);
 void add_synth_segment_command(CLI::App& app);
 void add_popup_command(CLI::App& app);
 void add_run_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 void add_segment_command(CLI::App& app);
 void add_vocabulary_command(CLI::App& app);
 

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   popslam::cli::add_synth_segment_command(app);
   popslam::cli::add_popup_command(app);
   popslam::cli::add_run_command(app);
+  popslam::cli::add_report_command(app);
   popslam::cli::add_segment_command(app);
   popslam::cli::add_vocabulary_command(app);
 

@@ -3,7 +3,8 @@
 #  1. renders a short synthetic low-texture room (no external data needed),
 #  2. runs Pop-up Plane SLAM on it, started from the first ground-truth pose,
 #  3. scores trajectory, depth and planes against the exact ground truth,
-#  4. with ../shared present, also scores the shared TUM trajectories.
+#  4. writes the run's HTML report (3D map, plots, keyframes),
+#  5. with ../shared present, also scores the shared TUM trajectories.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN=${POPSLAM_BIN:-build/apps/popslam}  # override to use another build dir
@@ -22,6 +23,8 @@ echo "example: ATE of the keyframe trajectory (no alignment)"
 $BIN eval ate --gt "$SEQ/groundtruth.txt" --est "$RUN/trajectory.txt" --align none
 echo "example: depth of the final map against the rendered depth"
 $BIN eval-depth --dataset "$SEQ" --camera "$SEQ/calib.yaml" --pred "$RUN/depth"
+echo "example: the HTML report (open it in a browser; it needs no network)"
+$BIN report "$RUN" --dataset "$SEQ"
 
 if [ -d ../shared/data/trajectories ]; then
   T=../shared/data/trajectories

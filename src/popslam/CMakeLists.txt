@@ -1,6 +1,6 @@
 # Stages in layering order: a stage may link only stages listed before it.
 set(POPSLAM_STAGES core geometry io synth segment lines popup backend mapping
-                   odometry place pipeline eval)
+                   odometry place pipeline eval report)
 
 add_library(popslam INTERFACE)
 add_library(popslam::popslam ALIAS popslam)

@@ -1,0 +1,96 @@
+// popslam report on hand-made run folders (tests/report/run_fixture.h):
+// the file it writes, what it says of missing files, corrupt input. (Run
+// folders are not called "run": run_cli keeps its scratch there.)
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "../report/run_fixture.h"
+#include "cli_run.h"
+
+namespace popslam::testing {
+namespace {
+
+TEST(CliReport, WritesOneFileAndSaysWhere) {
+  const fs::path d = cli_temp_dir() / "run_folder";
+  write_run_fixture(d);
+  const CliRun r = run_cli("report " + quote(d.string()));
+  if (r.code == 2 && r.err.find("without the report viewer") != std::string::npos) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("report.html"), std::string::npos) << r.out;
+  const std::string html = slurp(d / "report.html");
+  EXPECT_NE(html.find("<!doctype html>"), std::string::npos);
+  // No temporary file left beside it.
+  for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos);
+  // Same run, same bytes; --out elsewhere.
+  const fs::path other = cli_temp_dir() / "other.html";
+  ASSERT_EQ(run_cli("report " + quote(d.string()) + " --out " + quote(other.string())).code, 0);
+  EXPECT_EQ(slurp(other), html);
+}
+
+TEST(CliReport, MissingFilesAreNotedNotFatal) {
+  const fs::path d = cli_temp_dir() / "run_folder";
+  write_run_fixture(d);
+  fs::remove(d / "cloud.ply");
+  fs::remove(d / "planes.json");
+  const CliRun r = run_cli("report " + quote(d.string()));
+  if (r.code == 2 && r.err.find("without the report viewer") != std::string::npos) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string html = slurp(d / "report.html");
+  EXPECT_NE(html.find("missing cloud.ply"), std::string::npos);
+  EXPECT_NE(html.find("missing planes.json"), std::string::npos);
+}
+
+TEST(CliReport, CorruptPlanesJsonIsExit2NamingTheFile) {
+  const fs::path d = cli_temp_dir() / "run_folder";
+  write_run_fixture(d);
+  write_text(d / "planes.json", "{\"planes\": [");
+  const CliRun r = run_cli("report " + quote(d.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: " + (d / "planes.json").string() + ": ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+}
+
+TEST(CliReport, NotAFolderIsExit2) {
+  const CliRun r = run_cli("report " + quote((cli_temp_dir() / "absent").string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a folder"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace popslam::testing
+
+namespace popslam::testing {
+namespace {
+
+// What `popslam run` writes for the report: stats.json per_keyframe (one
+// entry per keyframe in every column) and config.yaml, with which the run
+// comes out the same without its command-line overrides.
+TEST(CliReport, RunWritesPerKeyframeRowsAndItsConfiguration) {
+  const fs::path room = cli_temp_dir() / "room";
+  ASSERT_EQ(run_cli("synth --preset room --frames 20 --out " + quote(room.string())).code, 0);
+  const fs::path out = cli_temp_dir() / "run_folder";
+  const CliRun r = run_cli("run --dataset " + quote(room.string()) + " --camera " + quote((room / "calib.yaml").string()) +
+                           " --masks " + quote((room / "masks").string()) +
+                           " --init-from-gt --keyframe-every 4 --no-progress --out " + quote(out.string()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json stats = nlohmann::json::parse(slurp(out / "stats.json"));
+  const auto n = stats["keyframes"].get<std::size_t>();
+  EXPECT_EQ(n, 5u);  // frames 0, 4, ..., 16 of 20
+  const nlohmann::json& pk = stats["per_keyframe"];
+  for (const char* k : {"t", "stem", "source", "reason", "planes_measured", "landmarks", "factors", "under_constrained"})
+    EXPECT_EQ(pk[k].size(), n) << k;
+  for (const char* k : {"odometry", "popup", "optimisation", "total"}) EXPECT_EQ(pk["ms"][k].size(), n) << k;
+  EXPECT_EQ(pk["stem"][0], "0.000000");  // the synthetic room's first rgb stem
+  EXPECT_GT(pk["factors"].back().get<int>(), pk["factors"].front().get<int>());  // the graph grew
+  // config.yaml stands for the command line's --masks, --init-from-gt and --keyframe-every.
+  const fs::path again = cli_temp_dir() / "again";
+  ASSERT_EQ(run_cli("run --dataset " + quote(room.string()) + " --camera " + quote((room / "calib.yaml").string()) +
+                    " --config " + quote((out / "config.yaml").string()) + " --no-progress --out " + quote(again.string()))
+                .code,
+            0);
+  EXPECT_EQ(slurp(again / "trajectory.txt"), slurp(out / "trajectory.txt"));
+}
+
+}  // namespace
+}  // namespace popslam::testing
