@@ -90,6 +90,11 @@ TEST(CliReport, RunWritesPerKeyframeRowsAndItsConfiguration) {
                 .code,
             0);
   EXPECT_EQ(slurp(again / "trajectory.txt"), slurp(out / "trajectory.txt"));
+  // With the dataset, the report has eval-depth's figures (the room has GT depth).
+  const CliRun rep = run_cli("report " + quote(out.string()) + " --dataset " + quote(room.string()));
+  if (rep.code == 2 && rep.err.find("without the report viewer") != std::string::npos) return;
+  ASSERT_EQ(rep.code, 0) << rep.err;
+  EXPECT_NE(slurp(out / "report.html").find("\"mean_abs_error_m\""), std::string::npos);
 }
 
 }  // namespace

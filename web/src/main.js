@@ -56,7 +56,7 @@ function showNotes() {
 function showEval() {
   const box = document.getElementById('eval');
   const e = data.eval;
-  if (!e || (!e.ate && !e.rpe)) {
+  if (!e || (!e.ate && !e.rpe && !e.depth)) {
     box.append(el('p', {}, 'No ground truth: give --gt, or run on a sequence with ground truth.'));
     return;
   }
@@ -67,6 +67,10 @@ function showEval() {
   if (e.rpe) {
     box.append(el('h3', {}, 'RPE between consecutive keyframes'));
     box.append(table(e.rpe.stats));
+  }
+  if (e.depth) {
+    box.append(el('h3', {}, 'Depth of the run\u2019s depth/ against the dataset\u2019s (popslam eval-depth)'));
+    box.append(table(e.depth));
   }
 }
 

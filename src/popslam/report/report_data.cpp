@@ -12,6 +12,7 @@
 
 #include "popslam/core/error.h"
 #include "popslam/eval/ate.h"
+#include "popslam/eval/map_eval.h"
 #include "popslam/eval/rpe.h"
 #include "popslam/geometry/plane_label.h"
 #include "popslam/io/image_io.h"
@@ -234,6 +235,33 @@ void add_evaluation(const Trajectory& gt, const std::string& gt_source, const Tr
   data["eval"] = ev;
 }
 
+// The camera the run used: config.yaml names it (pipeline/run_sequence.cpp).
+std::string run_camera(const fs::path& run) {
+  std::ifstream in(run / "config.yaml");
+  const std::string key = "# camera: ";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key, 0) == 0) return line.substr(key.size());
+  return {};
+}
+
+// `popslam eval-depth`'s figures (eval/map_eval.h) of the run's depth/ where
+// the dataset has GT depth; the per-keyframe list is left out (the plots
+// have the keyframes).
+void add_depth_evaluation(const ReportOptions& opt, const fs::path& run, json& data, std::vector<std::string>& notes) {
+  const std::string camera = run_camera(run);
+  if (opt.dataset.empty() || camera.empty() || !fs::is_directory(run / "depth")) return;
+  try {
+    const DepthEvalResult r = evaluate_depth_dir(opt.dataset, DatasetFormat::kAuto, camera, (run / "depth").string());
+    if (r.frames == 0) return;  // no GT depth in the dataset
+    json d = json::parse(depth_eval_report(r, true));
+    d.erase("per_frame");
+    if (data["eval"].is_null()) data["eval"] = json::object();
+    data["eval"]["depth"] = d;
+  } catch (const Error& e) {
+    notes.push_back(std::string("depth against the dataset's GT depth: not evaluated: ") + e.what());
+  }
+}
+
 }  // namespace
 
 json report_data(const ReportOptions& opt) {
@@ -302,6 +330,8 @@ json report_data(const ReportOptions& opt) {
     add_evaluation(gt, opt.gt.empty() ? "groundtruth_keyframes.txt" : gt_path, kf, alignment_mode(opt.align, stats),
                    clock, data, notes);
   }
+
+  add_depth_evaluation(opt, run, data, notes);
 
   if (fs::exists(run / "cloud.ply")) {
     const PlyCloud c = read_ply_cloud((run / "cloud.ply").string(), opt.max_cloud_points);

@@ -6,7 +6,9 @@
 //  trajectory               trajectory.txt (every frame where the run tracks every frame)
 //  gt                       --gt FILE, else groundtruth_keyframes.txt; positions in the
 //                           run's world after the ATE alignment
-//  eval                     ATE (eval/ate.h) and RPE between consecutive keyframes (eval/rpe.h)
+//  eval                     ATE (eval/ate.h) and RPE between consecutive keyframes (eval/rpe.h);
+//                           with --dataset, the depth/ error against its GT depth (eval/map_eval.h,
+//                           the camera config.yaml names)
 //  cloud                    cloud.ply thinned (report/ply_cloud.h), base64 float32 xyz + uint8 rgb
 //  per_keyframe             stats.json "per_keyframe": stage timings, graph size, motion source
 //  stats, config            stats.json (without per_keyframe), config.yaml
