@@ -10,8 +10,10 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 CHROMIUM=${POPSLAM_CHROMIUM:-/usr/bin/chromium}
 # Skipped (ctest SKIP_RETURN_CODE 77), not failed, where the browser or the
 # driver is not installed: scripts/setup.sh installs both.
+# POPSLAM_REQUIRE_BROWSER=1 (CI) makes a missing piece a failure instead.
 if [ ! -x "$CHROMIUM" ] || ! command -v node > /dev/null || [ ! -d "$MODULES/playwright-core" ]; then
   echo "skip: needs $CHROMIUM, node and $MODULES/playwright-core (scripts/setup.sh installs them)"
+  [ "${POPSLAM_REQUIRE_BROWSER:-0}" = 1 ] && exit 1
   exit 77
 fi
 rm -rf "$WORK"
