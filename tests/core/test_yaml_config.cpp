@@ -62,6 +62,18 @@ TEST(YamlConfig, UnknownKeyNamesLine) {
   }
 }
 
+// A list as a key ("[1, 2]: 3") is no option name: an InputError at its line, not yaml-cpp's
+// bad conversion (the same bug fuzz_synth_files found in scene files).
+TEST(YamlConfig, ListAsAKeyNamesLine) {
+  try {
+    read("count: 7\n[1, 2]: 3\n");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("a key must be a name"), std::string::npos) << e.what();
+  }
+}
+
 TEST(YamlConfig, WrongTypeNamesLine) {
   try {
     read("flag: true\ncount: many\n");

@@ -148,6 +148,19 @@ TEST(TumSequence, MissingDepthImagesKeepTheirFramesWithoutDepth) {
       << lines[0];
 }
 
+// Found by fuzz_sequence_lists: a listed name longer than the file system allows threw
+// std::filesystem's "File name too long" instead of counting as a missing image.
+TEST(TumSequence, AnImpossiblyLongListedNameIsAMissingImage) {
+  ScratchDir d;
+  make_tum(d, 3, 3);
+  d.write("rgb.txt", "0.0 rgb/" + std::string(5000, 'x') + ".png\n");
+  LogCapture log;
+  const std::string msg = input_error_of([&] { read_sequence(d.str(), DatasetFormat::kTum); });
+  EXPECT_NE(msg.find("no frames with existing images"), std::string::npos) << msg;
+  ASSERT_GE(log.lines().size(), 1u);  // and the info line on the depth list, which this rgb.txt does not meet
+  EXPECT_NE(log.lines().back().find("1 of 1 listed images are missing"), std::string::npos) << log.lines().back();
+}
+
 TEST(TumSequence, BadInput) {
   {
     const std::string msg = input_error_of([] { read_sequence("/nonexistent/popslam_seq"); });

@@ -75,6 +75,15 @@ TEST(SynthScene, UnknownMaterialNamesLine) {
 
 TEST(SynthScene, SyntaxErrorNamesLine) { expect_error(std::string(kFloor) + "walls: [\n", 4, "YAML syntax error"); }
 
+// Found by fuzz_synth_files: a list as a key (a material written "{ [0.5, 0.4, 0.2], ...}"
+// without "color:") escaped as yaml-cpp's bad conversion instead of an InputError.
+TEST(SynthScene, AListOrMapAsAKeyNamesLine) {
+  expect_error("materials:\n  wall: { [0.5, 0.36, 0.24], noise: 0.05 }\n" + std::string(kFloor), 2,
+               "a key of material must be a name");
+  expect_error("materials:\n  [a, b]: {color: [0.5, 0.5, 0.5]}\n" + std::string(kFloor), 2,
+               "a material's name must be a string");
+}
+
 TEST(SynthScene, MissingFileIsInputError) { EXPECT_THROW(load_scene("/nonexistent/scene.yaml"), InputError); }
 
 TEST(SynthScene, PresetsRoundTripThroughYaml) {

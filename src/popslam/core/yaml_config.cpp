@@ -135,6 +135,7 @@ void rethrow_at_config_line(const std::string& path, const Error& e) {
 
 void YamlReader::finish() const {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (!it->first.IsScalar()) throw InputError(file_, line_of(it->first), "a key must be a name (not a list or map)");
     const std::string key = it->first.as<std::string>();
     if (!seen_.count(key)) throw InputError(file_, line_of(it->first), "unknown key '" + key + "'");
   }

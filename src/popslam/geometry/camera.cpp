@@ -35,7 +35,12 @@ std::string num(double v) {
   os << std::setprecision(6) << v;
   return os.str();
 }
-std::string range(const std::pair<double, double>& r) { return "[" + num(r.first) + ", " + num(r.second) + "]"; }
+// One stream, not "[" + a + ", " + b: GCC 12 warns (-Wrestrict) on that concatenation.
+std::string range(const std::pair<double, double>& r) {
+  std::ostringstream os;
+  os << std::setprecision(6) << '[' << r.first << ", " << r.second << ']';
+  return os.str();
+}
 }  // namespace
 
 std::optional<Camera::Problem> Camera::problem() const {

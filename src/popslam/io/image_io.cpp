@@ -16,7 +16,8 @@ namespace popslam {
 namespace {
 
 void require_file(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, "image file does not exist");
+  std::error_code ec;  // a name too long for the file system is not there either, not a filesystem_error
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, "image file does not exist");
 }
 
 // imread or imdecode of path's bytes, its failures as InputError naming path.

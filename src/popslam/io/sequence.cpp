@@ -84,6 +84,13 @@ PoseList read_pose_list(const std::string& file) {
   return out;
 }
 
+// A path from a list file names an existing regular file. Any such path may be
+// garbage (too long, a directory): that is "not there", never a filesystem_error.
+bool is_listed_file(const std::string& path) {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
 // One warning for all listed colour images that are not files on disk (a partial
 // copy of a dataset is normal: our ICL folder lists 1240 frames but holds 101):
 // their frames are skipped.
@@ -187,12 +194,12 @@ Sequence read_tum(const std::string& root) {
     SequenceFrame f;
     f.timestamp = rgb[i].stamp;
     f.rgb_path = rgb[i].path;
-    if (!fs::is_regular_file(f.rgb_path)) {
+    if (!is_listed_file(f.rgb_path)) {
       missing.push_back(f.rgb_path);
       continue;
     }
     if (j) f.depth_path = depth[*j].path;
-    if (j && !fs::is_regular_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
+    if (j && !is_listed_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (const auto k = nearest_stamp(gt.stamps, f.timestamp, kMaxStampDiff)) f.T_world_cam_gt = gt.poses[*k];
     seq.frames.push_back(std::move(f));
   }
@@ -238,11 +245,11 @@ Sequence read_icl(const std::string& root) {
     f.timestamp = t;
     f.rgb_path = join(root, r.tokens[ri + 1]);
     f.depth_path = join(root, r.tokens[di + 1]);
-    if (!fs::is_regular_file(f.rgb_path)) {
+    if (!is_listed_file(f.rgb_path)) {
       missing.push_back(f.rgb_path);
       continue;
     }
-    if (!fs::is_regular_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
+    if (!is_listed_file(f.depth_path)) missing_depth.push_back(f.depth_path), f.depth_path.clear();
     if (t == std::round(t)) {
       const auto it = gt_by_index.find(std::llround(t));
       if (it != gt_by_index.end()) f.T_world_cam_gt = gt.poses[it->second];
@@ -443,7 +450,7 @@ Sequence read_euroc(const std::string& root) {
     prev = f.timestamp;
     ++listed;
     f.rgb_path = (*cam0 / "data" / r.tokens[1]).lexically_normal().string();
-    if (!fs::is_regular_file(f.rgb_path)) missing.push_back(f.rgb_path);
+    if (!is_listed_file(f.rgb_path)) missing.push_back(f.rgb_path);
     else seq.frames.push_back(std::move(f));
   }
   warn_missing(csv, missing, listed);

@@ -31,6 +31,8 @@ struct Ctx {
 void check_keys(const Ctx& c, const YAML::Node& n, const std::set<std::string>& allowed, const std::string& what) {
   if (!n.IsMap()) c.fail(n, what + " must be a map");
   for (auto it = n.begin(); it != n.end(); ++it) {
+    // A list or map as a key ("{[0.5, 0.4]: ...}", a missing "color:") is no name.
+    if (!it->first.IsScalar()) c.fail(it->first, "a key of " + what + " must be a name");
     const std::string key = it->first.as<std::string>();
     if (!allowed.count(key)) {
       std::string list;
@@ -186,7 +188,10 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   };
   if (const YAML::Node mats = root["materials"]) {
     if (!mats.IsMap()) c.fail(mats, "'materials' must be a map name -> material");
-    for (auto it = mats.begin(); it != mats.end(); ++it) s.materials[it->first.as<std::string>()] = parse_material(c, it->second);
+    for (auto it = mats.begin(); it != mats.end(); ++it) {
+      if (!it->first.IsScalar()) c.fail(it->first, "a material's name must be a string");
+      s.materials[it->first.as<std::string>()] = parse_material(c, it->second);
+    }
   }
   auto seq = [&](const char* key) {
     const YAML::Node n = root[key];
