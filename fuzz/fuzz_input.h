@@ -26,15 +26,24 @@ void parse(Parse&& p) {
   }
 }
 
-/// A scratch folder of this process (tmpfs when there is one), made once.
+/// A scratch folder of this process (tmpfs when there is one), made once and
+/// removed when the fuzzer exits normally (a crash leaves it for a look).
 inline const std::filesystem::path& scratch() {
-  static const std::filesystem::path dir = [] {
-    const std::filesystem::path base = std::filesystem::exists("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path();
-    const std::filesystem::path d = base / ("popslam_fuzz_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct Scratch {
+    std::filesystem::path dir;
+    Scratch() {
+      const std::filesystem::path base =
+          std::filesystem::exists("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path();
+      dir = base / ("popslam_fuzz_" + std::to_string(::getpid()));
+      std::filesystem::create_directories(dir);
+    }
+    ~Scratch() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static const Scratch s;
+  return s.dir;
 }
 
 inline std::string write_file(const std::string& name, std::string_view bytes) {

@@ -8,6 +8,8 @@
 #   scripts/sanitize.sh              the suites of core, geometry, io, synth, place (SAN_SUITES); each fuzzer FUZZ_SECONDS (20 s)
 #   scripts/sanitize.sh --all        every test suite under the sanitizers (about an hour on 2 cores)
 #   scripts/sanitize.sh --fuzz-only  the fuzzers only (FUZZ_SECONDS=600 for a longer hunt)
+#   FUZZ_RUNS=N                      instead of a time, N inputs per fuzzer from a fixed seed: the
+#                                    same inputs every time (CI, so that its verdict is repeatable)
 # Needs clang and libclang-rt-14-dev (scripts/setup.sh does not install them; .ci/run does).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -52,10 +54,16 @@ for f in "${FUZZERS[@]}"; do
   work=$B/fuzz-corpus/$f
   mkdir -p "$work"
   # The first folder collects what the fuzzer finds; the committed seeds stay as they are.
-  "$B/fuzz/fuzz_$f" "$work" "fuzz/corpus/$f" -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 \
+  if [ -n "${FUZZ_RUNS:-}" ]; then
+    rm -rf "$work" && mkdir -p "$work"  # what an earlier run found would change the inputs
+    budget=(-runs="$FUZZ_RUNS" -seed=1)
+  else
+    budget=(-max_total_time="$FUZZ_SECONDS")
+  fi
+  "$B/fuzz/fuzz_$f" "$work" "fuzz/corpus/$f" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 \
     -artifact_prefix="$B/fuzz-artifacts/$f-" -print_final_stats=1 >"$B/fuzz-$f.log" 2>&1 ||
     { tail -40 "$B/fuzz-$f.log"; echo "sanitize: fuzz_$f FAILED (input in $B/fuzz-artifacts/)"; exit 1; }
   runs=$(grep -a -m1 'stat::number_of_executed_units' "$B/fuzz-$f.log" | awk '{print $2}')
-  echo "sanitize: fuzz_$f ${FUZZ_SECONDS} s, ${runs:-?} inputs, no finding"
+  echo "sanitize: fuzz_$f ${runs:-?} inputs$([ -n "${FUZZ_RUNS:-}" ] || echo " in $FUZZ_SECONDS s"), no finding"
 done
 echo "sanitize: done in $(($(date +%s) - t0)) s"

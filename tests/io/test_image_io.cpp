@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "popslam/core/error.h"
 #include "popslam/io/frame_reader.h"
@@ -92,6 +94,25 @@ TEST(ImageIo, BadFiles) {
   cv::imwrite(d.file("mask16.png"), cv::Mat(4, 4, CV_16UC1, cv::Scalar(7)));
   msg = input_error_of([&] { load_mask(d.file("mask16.png")); });
   EXPECT_NE(msg.find("mask16.png"), std::string::npos) << msg;
+}
+
+// Found by fuzz_images: bytes of no format the datasets use ("DICM" at offset 128) went to
+// OpenCV's DICOM decoder, whose assertion aborted the process. Only PNG, JPEG, BMP, PNM
+// and TIFF reach the decoders; anything else is an InputError naming the file.
+TEST(ImageIo, BytesOfAnotherFormatAreRefusedBeforeDecoding) {
+  ScratchDir d;
+  std::string dicom_like(128, '\x1c');
+  dicom_like += "DICM";
+  d.write("frame.png", dicom_like);
+  for (const auto& load : std::vector<std::function<void()>>{[&] { load_rgb_if_complete(d.file("frame.png")); },
+                                                             [&] { load_rgb(d.file("frame.png")); },
+                                                             [&] { load_mask(d.file("frame.png")); },
+                                                             [&] { load_depth(d.file("frame.png")); }}) {
+    const std::string msg = input_error_of(load);
+    EXPECT_NE(msg.find("frame.png: not a readable image (not PNG, JPEG, BMP, PNM or TIFF)"), std::string::npos) << msg;
+  }
+  d.write("empty.png", "");
+  EXPECT_NE(input_error_of([&] { load_mask(d.file("empty.png")); }).find("empty.png: empty file"), std::string::npos);
 }
 
 // Files cut short (a copy interrupted, a full disk): OpenCV decodes half a

@@ -33,9 +33,28 @@ cv::Mat decode_or_throw(const std::string& path, Decode decode) {
   return m;
 }
 
-cv::Mat read_any(const std::string& path) {
+std::vector<uchar> read_bytes(const std::string& path) {
   require_file(path);
-  return decode_or_throw(path, [&] { return cv::imread(path, cv::IMREAD_UNCHANGED); });
+  std::ifstream in(path, std::ios::binary);
+  std::vector<uchar> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.empty()) throw InputError(path, 0, "empty file");  // imdecode's own message is an assertion
+  return b;
+}
+
+// Only the formats the datasets use reach OpenCV's decoders: given other bytes
+// imdecode tries every codec it was built with, and Debian's DICOM one (gdcm)
+// aborts the process on some garbage (found by fuzz_images).
+void require_known_format(const std::vector<uchar>& b, const std::string& path) {
+  const auto at = [&](const char* sig, std::size_t n) { return b.size() >= n && std::memcmp(b.data(), sig, n) == 0; };
+  const bool pnm = b.size() >= 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6';
+  if (!(at("\x89PNG", 4) || at("\xFF\xD8\xFF", 3) || at("BM", 2) || pnm || at("II*\0", 4) || at("MM\0*", 4)))
+    throw InputError(path, 0, "not a readable image (not PNG, JPEG, BMP, PNM or TIFF)");
+}
+
+cv::Mat read_any(const std::string& path) {
+  const std::vector<uchar> b = read_bytes(path);
+  require_known_format(b, path);
+  return decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); });
 }
 
 std::string type_name(const cv::Mat& m) {
@@ -107,10 +126,8 @@ bool bytes_complete(const std::vector<uchar>& b) {
 cv::Mat load_rgb(const std::string& path) { return to_bgr(read_any(path), path); }
 
 cv::Mat load_rgb_if_complete(const std::string& path) {
-  require_file(path);
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<uchar> b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (b.empty()) throw InputError(path, 0, "empty file");  // imdecode's own message is an assertion
+  const std::vector<uchar> b = read_bytes(path);
+  require_known_format(b, path);
   if (!bytes_complete(b)) return {};
   return to_bgr(decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); }), path);
 }
