@@ -15,6 +15,6 @@ std::string format(const std::string& file, int line, const std::string& message
 }  // namespace
 
 InputError::InputError(std::string file, int line, const std::string& message)
-    : Error(format(file, line, message)), file_(std::move(file)), line_(line) {}
+    : Error(format(file, line, message)), file_(std::move(file)), line_(line), message_(message) {}
 
 }  // namespace popslam

@@ -20,10 +20,13 @@ class InputError : public Error {
   InputError(std::string file, int line, const std::string& message);
   const std::string& file() const { return file_; }
   int line() const { return line_; }
+  /// The message without "<file>:<line>: " (for a text that names the file already).
+  const std::string& message() const { return message_; }
 
  private:
   std::string file_;
   int line_;
+  std::string message_;
 };
 
 /// Throws InputError(file, line, message) unless cond holds.

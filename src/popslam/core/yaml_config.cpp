@@ -107,14 +107,13 @@ void rethrow_at_config_line(const std::string& path, const Error& e) {
     const std::set<std::string> section = identifier_tokens(head);
     std::vector<std::pair<std::string, int>> in_section;
     for (const auto& h : hits) {
-      std::string spaced = h.first;  // "odometry.direct.x" -> its parts, and the dotted prefixes
-      for (char& c : spaced)
-        if (c == '.') c = ' ';
-      const std::set<std::string> parts = identifier_tokens(spaced);
-      const bool named = std::any_of(section.begin(), section.end(), [&](const std::string& s) {
-        return parts.count(s) || h.first.rfind(s + ".", 0) == 0;
-      });
-      if (named) in_section.push_back(h);
+      // "odometry.direct.x" is in "odometry.direct" and in each of its parts.
+      const auto named = [&](const std::string& s) {
+        if (h.first.rfind(s + ".", 0) == 0) return true;
+        return s.find('.') == std::string::npos &&
+               (h.first.find("." + s + ".") != std::string::npos || leaf_of(h.first) == s);
+      };
+      if (std::any_of(section.begin(), section.end(), named)) in_section.push_back(h);
     }
     // A head that is a description ("edge selection: ...") names no key: an identifier
     // like "vertical_vp_deg" is still the key, an English word like "every" may not be.

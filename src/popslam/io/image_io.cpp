@@ -51,11 +51,12 @@ void require_known_format(const std::vector<uchar>& b, const std::string& path) 
     throw InputError(path, 0, "not a readable image (not PNG, JPEG, BMP, PNM or TIFF)");
 }
 
-cv::Mat read_any(const std::string& path) {
-  const std::vector<uchar> b = read_bytes(path);
+cv::Mat decode_image(const std::vector<uchar>& b, const std::string& path) {
   require_known_format(b, path);
   return decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); });
 }
+
+cv::Mat read_any(const std::string& path) { return decode_image(read_bytes(path), path); }
 
 std::string type_name(const cv::Mat& m) {
   const int d = m.depth();
@@ -127,9 +128,8 @@ cv::Mat load_rgb(const std::string& path) { return to_bgr(read_any(path), path);
 
 cv::Mat load_rgb_if_complete(const std::string& path) {
   const std::vector<uchar> b = read_bytes(path);
-  require_known_format(b, path);
-  if (!bytes_complete(b)) return {};
-  return to_bgr(decode_or_throw(path, [&] { return cv::imdecode(b, cv::IMREAD_UNCHANGED); }), path);
+  if (!bytes_complete(b)) return {};  // true for formats it cannot judge: decode_image refuses the unknown ones
+  return to_bgr(decode_image(b, path), path);
 }
 
 cv::Mat load_gray(const std::string& path) {

@@ -46,7 +46,8 @@ std::ofstream open_out(const std::string& path, std::ios::openmode mode = std::i
   if (!os) throw InputError(path, 0, "cannot write file");
   return os;
 }
-nlohmann::json appearance_loops(const std::vector<SlamStats::LoopRecord>& loops) {
+// Accepted loops, by appearance or by proximity.
+nlohmann::json loop_records(const std::vector<SlamStats::LoopRecord>& loops) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& l : loops)
     a.push_back({{"keyframe", l.keyframe}, {"from", l.from}, {"score", l.score}, {"error_vs_gt_m", l.error_m},
@@ -158,7 +159,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                          {"odometry_skip_factors", s.odometry_skip_factors},
                          {"loop_closures", s.loop_closures},
                          {"loop_attempts", s.loop_attempts},
-                         {"proximity_loops", appearance_loops(s.proximity_loops)},
+                         {"proximity_loops", loop_records(s.proximity_loops)},
                          {"loop_plane_merges",
                           {{"merges", s.loop_plane_merges},
                            {"measurements_dropped", s.loop_merge_measurements_dropped}}},
@@ -168,7 +169,7 @@ void write_stats_json(const std::string& path, const SlamStats& s) {
                            {"candidates", s.appearance.candidates},
                            {"accepted", s.appearance.accepted},
                            {"rejected", s.appearance.rejected},
-                           {"loops", appearance_loops(s.appearance.loops)}}},
+                           {"loops", loop_records(s.appearance.loops)}}},
                          {"odometry_rejections", s.odometry_rejections},
                          {"keyframes_under_constrained", s.keyframes_under_constrained},
                          {"top_edge_factors", s.top_edge_factors},

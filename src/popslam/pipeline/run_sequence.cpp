@@ -357,9 +357,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
       in.rgb = reader.rgb(sf);
     } catch (const InputError& e) {
       in.rgb.release();
-      undecodable_why = e.what();
-      const std::string named = e.file() + ": ";  // the warning names the file already
-      if (undecodable_why.rfind(named, 0) == 0) undecodable_why.erase(0, named.size());
+      undecodable_why = e.message();  // the warning names the file already
     }
     if (in.rgb.empty()) {
       spdlog::warn("{}: frame {} (t = {:.3f} s) skipped: {}", sf.rgb_path, sf.stem(), sf.timestamp, undecodable_why);

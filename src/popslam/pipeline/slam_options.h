@@ -171,7 +171,6 @@ struct DirectSlamOptions {
   void check() const;
 };
 
-/// The motion tracker: keyframe-to-keyframe odometry (pipeline/motion_tracker.h).
 /// Seeded noise added to each keyframe's odometry measurement, for tests and
 /// evaluation only (pipeline/odometry_test_noise.h): it makes a drift of a
 /// chosen size on synthetic data, where the odometry is otherwise too good to
@@ -191,6 +190,7 @@ struct OdometryTestNoise {
   void check() const;
 };
 
+/// The motion tracker: keyframe-to-keyframe odometry (pipeline/motion_tracker.h).
 struct OdometryOptions {
   OdometrySource source = OdometrySource::kFeatures;
   OdometryDepth depth = OdometryDepth::kKeyframe;
@@ -254,7 +254,6 @@ struct ManhattanOptions {
   void check() const;
 };
 
-/// Loop closure by proximity (pipeline/loop_closer.h).
 /// Plane landmarks merged after a loop (pipeline/loop_plane_merger.h).
 struct PlaneMergeOptions {
   // Off: on the synthetic loop60 corridor the merges did not lower the ATE
@@ -276,6 +275,7 @@ struct PlaneMergeOptions {
   void check() const;
 };
 
+/// Loop closure by proximity (pipeline/loop_closer.h).
 struct LoopClosureOptions {
   bool enabled = true;
   double min_path = 2.0;

@@ -51,7 +51,7 @@ StartConfirmation confirm_start(const std::vector<GravitySample>& samples, const
   }
   mean.normalize();
   double ss = 0;
-  for (const Eigen::Vector3d& u : in) ss += angle_between_directions(u, mean) * angle_between_directions(u, mean);
+  for (const Eigen::Vector3d& u : in) ss += std::pow(angle_between_directions(u, mean), 2);
   const double n = static_cast<double>(in.size());
   c.decided = true;
   c.up_world = mean;

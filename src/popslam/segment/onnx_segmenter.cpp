@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <sstream>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -64,8 +65,10 @@ OnnxGroundNet::OnnxGroundNet(const OnnxSegmenterOptions& opt, int exact_channels
   // One run on a blank input: a wrong output shape is a bad model file, told
   // now rather than at the first frame.
   const cv::Mat out = forward(cv::Mat(opt_.input_height, opt_.input_width, CV_8UC3, cv::Scalar::all(0)));
-  std::string shape;
-  for (int d = 0; d < out.dims; ++d) shape += (d ? "x" : "") + std::to_string(out.size[d]);
+  // One stream: GCC 12 warns falsely (-Wrestrict) on "x" + std::to_string(...).
+  std::ostringstream shape_text;
+  for (int d = 0; d < out.dims; ++d) shape_text << (d ? "x" : "") << out.size[d];
+  const std::string shape = shape_text.str();
   if (out.dims != 4 || out.size[0] < 1)
     throw InputError(opt_.model, 0, "expected an N x C x h x w output, got " + shape);
   const int C = out.size[1];
