@@ -11,7 +11,9 @@
 #include "commands.h"
 #include "popslam/core/error.h"
 #include "popslam/core/yaml_config.h"
+#include "popslam/core/progress.h"
 #include "popslam/eval/popup_eval.h"
+#include "popslam/eval/tops_eval.h"
 #include "popslam/io/calibration.h"
 #include "popslam/io/image_io.h"
 #include "popslam/lines/edge_selection.h"
@@ -243,6 +245,44 @@ void add_popup_command(CLI::App& app) {
       e->segment.masks.dir = *masks;
     }
     std::cout << evaluate_popup_sequence(*ds, *cam, *e).to_text();
+  });
+
+  auto t = std::make_shared<TopsEvalOptions>();
+  auto tcfg = std::make_shared<std::string>();
+  auto tground = std::make_shared<std::string>(enum_name(t->ground));
+  auto* et = app.add_subcommand(
+      "eval-tops",
+      "object tops of the single-image pop-up on random rendered rooms with furniture, doors, baseboards and posters "
+      "(exact ground truth, true pose): precision / recall of the walls cut at an object's top, their height error, "
+      "room walls cut below their height");
+  et->add_option("--count", t->count, "images")->check(between(1, 100000))->capture_default_str();
+  et->add_option("--seed", t->seed, "seed of the scenes and views (4242: apart from the segmenter's 7 and 1001)")
+      ->check(at_least(0))
+      ->capture_default_str();
+  et->add_option("--seg", *tground, "ground source: gt (the rendered floor) | classical | onnx | learned")
+      ->check(CLI::IsMember({"gt", "classical", "onnx", "learned"}))
+      ->capture_default_str();
+  et->add_option("--match-tol", t->match_tol, "a top within this of the true height is right [m]")
+      ->check(above(0))
+      ->capture_default_str();
+  et->add_option("--overlays", t->overlay_dir, "write overlay_<id>.png of images with a wrong or missed top here");
+  et->add_option("--config", *tcfg, "YAML with optional blocks popup, lines, edges, vp, segment");
+  auto tprogress = std::make_shared<bool>(true);
+  et->add_flag("!--no-progress", *tprogress, "no progress bar");
+  et->callback([=] {
+    PopupCommandOptions o;
+    load_options(*tcfg, o);
+    check_options_from(*tcfg, [&] { o.popup.check(); });
+    t->popup = o.popup;
+    t->lines = o.lines;
+    t->edges = o.edges;
+    t->vp = o.vp;
+    t->segment = o.segment;
+    t->ground = parse_enum<PopupEvalGround>(*tground, "--seg");
+    Progress bar("eval-tops", static_cast<std::size_t>(t->count), *tprogress, "images/s");
+    const TopsEvalReport r = evaluate_tops(*t, [&](int, int) { bar.step(); });
+    bar.finish();
+    std::cout << format_tops_report(r);
   });
 }
 

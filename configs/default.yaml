@@ -632,6 +632,10 @@ popup:
   trim_gap_px: 10
   # given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)
   bound_walls_by_lines: true
+  # a wall whose edge runs from image border to image border is cut by a top line only when it meets another wall at a convex corner (or the floor reappears above it)
+  border_walls_need_corner: true
+  # an edge end this near the image border is at the border [px]
+  border_margin_px: 4
   # a top line must overlap this fraction of the wall edge's column span
   top_line_min_overlap: 0.90000000000000002
   # a top line back-projected on the wall is within this angle of horizontal [deg]

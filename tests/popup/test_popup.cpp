@@ -334,6 +334,32 @@ TEST(PopupObjects, TopEdgeLineOnTheFaceBoundsIt) {
   EXPECT_EQ(m.plane_index.at<std::int16_t>(std::lround(below.y()), std::lround(below.x())), 1);
 }
 
+TEST(PopupObjects, RoomWallRunningBorderToBorderIsNotCutByALine) {
+  // A room wall 2 m ahead whose foot runs out of the image on both sides
+  // (x from -3 to 3 m: u from -430 to 1069 px), with a horizontal line along
+  // it at 0.3 m (a baseboard's top, a rail): the wall shows no end, so the
+  // line is no object's top (corridor sample rgb_0185 was cut so, issue 37).
+  const SE3 T = pose_from_roll_pitch_height(0, 15 * kDeg, 1.2);
+  const SE3 Tcw = T.inverse();
+  const LineSegments edges{project_floor_segment(T, {-3, 2.0, 0}, {3, 2.0, 0})};
+  const LineSegment rail{*kCam.project(Tcw * Eigen::Vector3d(-3, 2.0, 0.3)),
+                         *kCam.project(Tcw * Eigen::Vector3d(3, 2.0, 0.3))};
+  ASSERT_LT(edges[0].u_min(), 0);
+  ASSERT_GT(edges[0].u_max(), kCam.width());
+  const PopupModel m = pop_up(kCam, T, edges, cv::Mat(), PopupOptions{}, {rail});
+  ASSERT_EQ(m.planes.size(), 2u);
+  EXPECT_EQ(m.planes[1].top_height, 0.0);
+  // The rule is what keeps it: without it the line cuts the wall (exact:
+  // the line is the image of a 3D horizontal line on the wall).
+  PopupOptions off;
+  off.border_walls_need_corner = false;
+  EXPECT_NEAR(pop_up(kCam, T, edges, cv::Mat(), off, {rail}).planes[1].top_height, 0.3, 1e-9);
+  // A face with an end in the image (from x = -0.6 m: u = 169 px) is cut
+  // by the line as before.
+  const LineSegments face{project_floor_segment(T, {-0.6, 2.0, 0}, {3, 2.0, 0})};
+  EXPECT_NEAR(pop_up(kCam, T, face, cv::Mat(), PopupOptions{}, {rail}).planes[1].top_height, 0.3, 1e-9);
+}
+
 TEST(PopupObjects, FloorColouredObjectTopIsNotGround) {
   // The 0.5 m box of TopEdgeLineOnTheFaceBoundsIt, its top (y in [2, 2.5])
   // in the mask as if it were floor (a shiny top reflecting the floor). With

@@ -60,6 +60,7 @@ void PopupOptions::check() const {
   nonneg(top_line_min_height, "top_line_min_height");
   nonneg(top_line_min_piece_px, "top_line_min_piece_px");
   nonneg(top_line_group_tol, "top_line_group_tol");
+  nonneg(border_margin_px, "border_margin_px");
   nonneg(top_line_lip_band, "top_line_lip_band");
   nonneg(floor_below_px, "floor_below_px");
   nonneg(refine_edge_px, "refine_edge_px");
@@ -1002,9 +1003,29 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   if (opt.bound_walls_by_floor && mask_has_floor)
     for (auto& w : walls)
       if (const auto top = object_top_height(cam, T, w, mask, opt)) set_wall_top(cam, T, *top, opt, w);
-  if (opt.bound_walls_by_lines && !image_lines.empty())
-    for (auto& w : walls)
-      if (const auto top = top_line_height(cam, T, w, image_lines, opt)) set_wall_top(cam, T, *top, opt, w);
+  if (opt.bound_walls_by_lines && !image_lines.empty()) {
+    // A wall whose edge runs from image border to image border shows no
+    // end, as a room wall does: a line cuts it only with other evidence of
+    // an object, the floor reappearing above it (cut already) or a convex
+    // corner with another wall. Else a baseboard, a picture rail or a
+    // shelf's edge along a room wall is taken for a top.
+    const auto at_border = [&](const Eigen::Vector2d& p) {
+      const double b = opt.border_margin_px;
+      return p.x() < b || p.y() < b || p.x() > cam.width() - 1 - b || p.y() > cam.height() - 1 - b;
+    };
+    const auto object_extent = [&](const PoppedPlane& w) {
+      if (!opt.border_walls_need_corner || w.top_height > 0) return true;
+      if (!(at_border(w.ground_edge.p0) && at_border(w.ground_edge.p1))) return true;
+      for (const auto& o : walls)
+        if (&o != &w && o.good && convex_corner(w, o, T.translation(), opt)) return true;
+      return false;
+    };
+    std::vector<bool> extent(walls.size());
+    for (std::size_t i = 0; i < walls.size(); ++i) extent[i] = object_extent(walls[i]);
+    for (std::size_t i = 0; i < walls.size(); ++i)
+      if (extent[i])
+        if (const auto top = top_line_height(cam, T, walls[i], image_lines, opt)) set_wall_top(cam, T, *top, opt, walls[i]);
+  }
   if (opt.share_tops_at_corners) {
     // The lower top wins (a face's own top line may be missed, and a higher
     // line taken, e.g. the object's far top edge); repeated so that a top

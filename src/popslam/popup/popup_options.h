@@ -57,6 +57,12 @@ struct PopupOptions {
   double top_line_min_height = 0.2;   // lower lines (skirting, drawers' bottoms) are ignored [m]
   double top_line_min_piece_px = 10.0;  // a line's piece above the edge narrower than this: slope is noise [px]
   double top_line_group_tol = 0.03;   // pieces of one top edge: height difference [m]
+  // A wall whose edge runs from image border to image border (a room wall
+  // seen along its length) is cut by a top line only when it meets another
+  // wall at a convex corner or the floor reappears above it: chosen on
+  // `popslam eval-tops`, docs/experiments/object_tops.md.
+  bool border_walls_need_corner = true;
+  double border_margin_px = 4.0;  // an edge end this near the image border is at the border [px]
   // A top plate overhanging the face shows two covered lines, its lower edge
   // and its top; with a band > 0 the face is cut at the highest covered line
   // within it above the lowest. Off for a single image (worse on ICL,
@@ -159,6 +165,8 @@ struct PopupOptions {
     v("trim_edges_to_floor", trim_edges_to_floor, "with require_floor_below: cut a kept edge to its longest run of columns with floor below it (beyond, an occluder stands in front of the line)");
     v("trim_gap_px", trim_gap_px, "column gaps without floor below up to this length do not cut the edge [px]");
     v("bound_walls_by_lines", bound_walls_by_lines, "given the image lines: cut a wall at the lowest segment lying on it as a horizontal 3D line parallel to its edge (an object's top)");
+    v("border_walls_need_corner", border_walls_need_corner, "a wall whose edge runs from image border to image border is cut by a top line only when it meets another wall at a convex corner (or the floor reappears above it)");
+    v("border_margin_px", border_margin_px, "an edge end this near the image border is at the border [px]");
     v("top_line_min_overlap", top_line_min_overlap, "a top line must overlap this fraction of the wall edge's column span");
     v("top_line_max_slope_deg", top_line_max_slope_deg, "a top line back-projected on the wall is within this angle of horizontal [deg]");
     v("top_line_min_height", top_line_min_height, "top lines lower than this above the floor are ignored [m]");

@@ -106,6 +106,11 @@ Scene SegmentTrainingSampler::scene_of(int id) const {
   return random_scene(opt_.scene, scene_seed(opt_.seed, id / opt_.views_per_scene));
 }
 
+const CompiledScene& SegmentTrainingSampler::compiled_scene() const {
+  if (!renderer_) throw Error("compiled_scene: no sample rendered yet");
+  return renderer_->scene();
+}
+
 SegmentTrainingSample SegmentTrainingSampler::sample(int id) {
   if (id < 0) throw Error("sample id must be >= 0");
   const int si = id / opt_.views_per_scene;
@@ -154,6 +159,7 @@ SegmentTrainingSample SegmentTrainingSampler::sample(int id) {
     out.rgb = f.rgb;
     out.classes = f.classes;
     out.depth = f.depth;
+    out.plane_ids = f.plane_ids;
     out.T_world_cam = T;
     out.camera = renderer_->camera();
     out.camera_height = h;

@@ -44,6 +44,7 @@ struct SegmentTrainingSample {
   cv::Mat rgb;            // CV_8UC3 BGR
   cv::Mat classes;        // CV_8U
   cv::Mat depth;          // CV_32F camera z [m]
+  cv::Mat plane_ids;      // CV_16U ids of the scene's planes (compiled_scene()), 0 = none
   SE3 T_world_cam;
   Camera camera;
   double camera_height = 0, pitch_deg = 0, roll_deg = 0, fov_deg = 0;  // pitch > 0 looks up
@@ -61,6 +62,9 @@ class SegmentTrainingSampler {
   SegmentTrainingSample sample(int id);
   /// The random scene sample `id` is rendered in.
   Scene scene_of(int id) const;
+  /// The compiled scene of the last sample (its faces and planes name the
+  /// sample's plane_ids); an Error before the first sample.
+  const CompiledScene& compiled_scene() const;
 
  private:
   SegmentationSampleOptions opt_;
