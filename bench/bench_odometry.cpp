@@ -41,8 +41,8 @@ const std::vector<Pair>& pairs() {
 }
 
 std::vector<double> depths(const FeatureFrame& f, const cv::Mat& d) {
-  std::vector<double> z(f.keypoints.size(), 0.0);
-  for (std::size_t i = 0; i < z.size(); ++i) z[i] = d.at<float>(cvRound(f.keypoints[i].pt.y), cvRound(f.keypoints[i].pt.x));
+  std::vector<double> z(f.points.size(), 0.0);
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = d.at<float>(cvRound(f.points[i].y), cvRound(f.points[i].x));
   return z;
 }
 
@@ -53,7 +53,7 @@ void BM_ExtractFeatures(benchmark::State& st) {
   std::size_t i = 0, n = 0;
   for (auto _ : st) {
     const FeatureFrame f = extract_features(pairs()[i++ % pairs().size()].a, opt);
-    n += f.keypoints.size();
+    n += f.points.size();
   }
   st.counters["keypoints"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
 }

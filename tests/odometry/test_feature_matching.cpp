@@ -31,9 +31,9 @@ std::vector<cv::DMatch> all_pairs_match(const FeatureFrame& a, const FeatureFram
   std::vector<int> best(na, kNone), second(na, kNone), best_j(na, -1), back(nb, kNone), back_i(nb, -1);
   for (int i = 0; i < na; ++i)
     for (int j = 0; j < nb; ++j) {
-      const cv::Point2f c = centres ? (*centres)[i] : a.keypoints[i].pt;
+      const cv::Point2f c = centres ? (*centres)[i] : a.points[i];
       if (!std::isfinite(c.x) || !std::isfinite(c.y)) continue;
-      const cv::Point2f d = c - b.keypoints[j].pt;
+      const cv::Point2f d = c - b.points[j];
       if (o.search_radius_px > 0 && d.x * d.x + d.y * d.y > o.search_radius_px * o.search_radius_px) continue;
       const int h = static_cast<int>(cv::norm(a.descriptors.row(i), b.descriptors.row(j), cv::NORM_HAMMING));
       if (h < best[i]) {
@@ -114,7 +114,7 @@ FeatureFrame generated(int n, int bytes, std::mt19937& rng) {
   cv::RNG(5).fill(base, cv::RNG::UNIFORM, 0, 256);
   f.descriptors.create(n, bytes, CV_8U);
   for (int i = 0; i < n; ++i) {
-    f.keypoints.emplace_back(static_cast<float>(10 * cell(rng)), static_cast<float>(10 * cell(rng)), 31.f);
+    f.points.emplace_back(static_cast<float>(10 * cell(rng)), static_cast<float>(10 * cell(rng)));
     base.row(pattern(rng)).copyTo(f.descriptors.row(i));
     const int b = bit(rng);
     f.descriptors.at<uchar>(i, b / 8) ^= static_cast<uchar>(1u << (b % 8));
@@ -150,9 +150,9 @@ TEST_P(FeatureMatching, SearchCentresEqualAllPairsAroundThem) {
   const FeatureFrame fa = extract_features(load_rgb(seq.frames[10].rgb_path), opt);
   const FeatureFrame fb = extract_features(load_rgb(seq.frames[11].rgb_path), opt);
   std::vector<cv::Point2f> at;
-  for (std::size_t i = 0; i < fa.keypoints.size(); ++i)
+  for (std::size_t i = 0; i < fa.points.size(); ++i)
     at.push_back(i % 3 == 2 ? cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0.f)
-                            : fa.keypoints[i].pt + cv::Point2f(25.f, -10.f));
+                            : fa.points[i] + cv::Point2f(25.f, -10.f));
   int compared = 0;
   int extra = 0;  // matches that only the non-mutual rule keeps
   for (const double radius : {6.0, 40.0}) {
@@ -172,7 +172,7 @@ TEST_P(FeatureMatching, SearchCentresEqualAllPairsAroundThem) {
   EXPECT_GE(extra, 0);
   // With the keypoints' own positions it is match_features.
   std::vector<cv::Point2f> own;
-  for (const cv::KeyPoint& k : fa.keypoints) own.push_back(k.pt);
+  for (const cv::Point2f& k : fa.points) own.push_back(k);
   expect_same(match_features_at(fa, own, fb, opt.search_radius_px, opt.max_hamming, opt.ratio, true, GetParam()),
               match_features(fa, fb, opt, GetParam()), "own positions");
   at.pop_back();

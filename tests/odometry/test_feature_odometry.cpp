@@ -17,9 +17,9 @@ namespace {
 const std::string kCabinet = std::string(POPSLAM_SHARED_DIR) + "/data/tum_fr3_cabinet_keyframes";
 
 std::vector<double> gt_depths(const FeatureFrame& f, const cv::Mat& depth) {
-  std::vector<double> z(f.keypoints.size(), 0.0);
+  std::vector<double> z(f.points.size(), 0.0);
   for (std::size_t i = 0; i < z.size(); ++i) {
-    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+    const int u = static_cast<int>(std::lround(f.points[i].x)), v = static_cast<int>(std::lround(f.points[i].y));
     if (u >= 0 && v >= 0 && u < depth.cols && v < depth.rows) z[i] = depth.at<float>(v, u);
   }
   return z;
@@ -166,7 +166,7 @@ TEST(FeatureOdometry, EpipolarSupportPrefersTheTrueRotation) {
 
 TEST(FeatureOdometry, EpipolarSupportNeedsTwoMatches) {
   FeatureFrame f;
-  f.keypoints = {cv::KeyPoint(100, 100, 7)};
+  f.points = {cv::Point2f(100, 100)};
   const std::vector<cv::DMatch> one = {cv::DMatch(0, 0, 0.f)};
   EXPECT_EQ(epipolar_support(load_camera("tum-fr3"), f, f, one, Eigen::Matrix3d::Identity(), FeatureOdometryOptions{}), 0);
   EXPECT_EQ(epipolar_support(load_camera("tum-fr3"), f, f, {}, Eigen::Matrix3d::Identity(), FeatureOdometryOptions{}), 0);
@@ -203,7 +203,7 @@ TEST(FeatureOdometry, NoTextureNoEstimate) {
   const cv::Mat flat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   FeatureOdometryOptions opt;
   const FeatureFrame f = extract_features(flat, opt);
-  EXPECT_TRUE(f.keypoints.empty());
+  EXPECT_TRUE(f.points.empty());
   const OdometryEstimate e = estimate_odometry(load_camera("tum-fr3"), f, {}, f, opt);
   EXPECT_FALSE(e.ok);
   EXPECT_EQ(e.inliers, 0);
@@ -212,7 +212,7 @@ TEST(FeatureOdometry, NoTextureNoEstimate) {
 TEST(FeatureOdometry, PlaneDepthIsRayPlaneIntersection) {
   const Camera cam(500, 500, 320, 240, 640, 480);
   FeatureFrame f;
-  f.keypoints = {cv::KeyPoint(320, 400, 7), cv::KeyPoint(100, 300, 7), cv::KeyPoint(50, 50, 7)};
+  f.points = {cv::Point2f(320, 400), cv::Point2f(100, 300), cv::Point2f(50, 50)};
   f.plane = {0, 0, -1};
   // Floor 1.5 m below a level camera (camera y down): plane y = 1.5.
   const std::vector<Plane> planes = {Plane(Eigen::Vector3d(0, 1, 0), -1.5)};

@@ -1,3 +1,3 @@
 popslam_add_test(test_pipeline SOURCES test_slam_system.cpp test_slam_parts.cpp test_start_confirmation.cpp test_run_sequence.cpp
-  test_option_ranges.cpp test_loop_plane_merger.cpp test_odometry_test_noise.cpp
+  test_option_ranges.cpp test_loop_plane_merger.cpp test_odometry_test_noise.cpp test_keyframe_samples.cpp
   DEPS popslam_pipeline popslam_synth popslam_eval)

@@ -210,7 +210,7 @@ TEST(SlamParts, LoopCloserNeedsPathAndFeatures) {
   kfs[0].pose = g.add_pose(seq.frames[0].T_world_cam, 0);
   kfs[0].features = extract_features(frame_images(input(seq.frames[0])).gray, opt.odometry.features);
   const FeatureFrame cur = extract_features(frame_images(input(seq.frames[1])).gray, opt.odometry.features);
-  ASSERT_FALSE(cur.keypoints.empty());
+  ASSERT_FALSE(cur.points.empty());
   // One keyframe a few centimetres back: not a loop (loop_closure.min_path).
   EXPECT_TRUE(loops.find(1, cur, seq.frames[1].T_world_cam, std::nullopt, kfs, g, tracker, stats).empty());
   EXPECT_EQ(stats.loop_attempts, 0);

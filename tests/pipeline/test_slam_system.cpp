@@ -1204,7 +1204,7 @@ TEST(MapDepth, FloorFeaturesOnAnObjectTopTakeTheTopsDepth) {
   auto add = [&](const Eigen::Vector3d& Xw, const Eigen::Vector3d& floor_hit) {
     const Eigen::Vector3d Xc = T.inverse() * Xw;
     const Eigen::Vector2d uv = *cam.project(Xc);
-    f.keypoints.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 7.f);
+    f.points.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
     depth.push_back((T.inverse() * floor_hit).z());  // the floor's depth along the same ray, as popped
     return Xc.z();
   };
@@ -1274,13 +1274,13 @@ TEST(MapDepth, CabinetTopFeaturesTakeTheTopsDepth) {
   hints.camera = cam, hints.T_world_cam = T;
   const SegmentationResult seg = make_ground_segmenter(SegmentOptions{})->segment(bgr, hints);
   ASSERT_TRUE(seg.ok);
-  std::vector<char> on_floor(f.keypoints.size(), 0);
-  std::vector<double> depth(f.keypoints.size(), 0.0);
+  std::vector<char> on_floor(f.points.size(), 0);
+  std::vector<double> depth(f.points.size(), 0.0);
   const Plane floor_cam = Plane(Eigen::Vector3d::UnitZ(), 0.0).transformed_to(T);
-  for (std::size_t i = 0; i < f.keypoints.size(); ++i) {
-    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    const int u = static_cast<int>(std::lround(f.points[i].x)), v = static_cast<int>(std::lround(f.points[i].y));
     if (u < 0 || v < 0 || u >= seg.mask.cols || v >= seg.mask.rows || !seg.mask.at<std::uint8_t>(v, u)) continue;
-    const Eigen::Vector3d r = cam.ray(Eigen::Vector2d(f.keypoints[i].pt.x, f.keypoints[i].pt.y));
+    const Eigen::Vector3d r = cam.ray(Eigen::Vector2d(f.points[i].x, f.points[i].y));
     const double z = -floor_cam.offset() / floor_cam.normal().dot(r);
     if (!(z > 0)) continue;  // the floor is not ahead along this ray
     on_floor[i] = 1;
@@ -1291,7 +1291,7 @@ TEST(MapDepth, CabinetTopFeaturesTakeTheTopsDepth) {
   std::vector<double> ratio_floor, err_top;
   for (std::size_t i = 0; i < depth.size(); ++i) {
     if (depth[i] == before[i]) continue;
-    const int u = static_cast<int>(std::lround(f.keypoints[i].pt.x)), v = static_cast<int>(std::lround(f.keypoints[i].pt.y));
+    const int u = static_cast<int>(std::lround(f.points[i].x)), v = static_cast<int>(std::lround(f.points[i].y));
     const float z = gt.at<float>(v, u);
     if (!(z > 0)) continue;
     ratio_floor.push_back(before[i] / z);
@@ -1328,7 +1328,7 @@ TEST(MapDepth, FillsFeaturesOffTheKeyframePlanesFromTheNearestLandmark) {
   for (const Eigen::Vector3d& X : {Eigen::Vector3d(-1, 4, 1.5), Eigen::Vector3d(0.5, 2, 1.5),
                                    Eigen::Vector3d(-1, 4, 1.0), Eigen::Vector3d(2.8, 5, 1.5)}) {
     const Eigen::Vector2d uv = pixel_of(X);
-    f.keypoints.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 7.f);
+    f.points.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
   }
   std::vector<double> depth = {0.0, 0.0, 1.25, 0.0};
   EXPECT_EQ(fill_depth_from_map(cam, T, planes, f, 15.0, 0.05, depth), 2);

@@ -74,17 +74,17 @@ Grid make_grid(const FeatureFrame& cur, const Words& words, double cell) {
   Grid g;
   g.cell = cell;
   float xmax = 0, ymax = 0;
-  for (const cv::KeyPoint& k : cur.keypoints) {
-    xmax = std::max(xmax, k.pt.x);
-    ymax = std::max(ymax, k.pt.y);
+  for (const cv::Point2f& k : cur.points) {
+    xmax = std::max(xmax, k.x);
+    ymax = std::max(ymax, k.y);
   }
   g.gw = std::min(1 + static_cast<int>(xmax / cell), 4096);
   g.gh = std::min(1 + static_cast<int>(ymax / cell), 4096);
-  const int nc = static_cast<int>(cur.keypoints.size());
+  const int nc = static_cast<int>(cur.points.size());
   std::vector<int> c(static_cast<std::size_t>(nc));
   g.start.assign(static_cast<std::size_t>(g.gw * g.gh + 1), 0);
   for (int j = 0; j < nc; ++j) {
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+    const cv::Point2f& q = cur.points[static_cast<std::size_t>(j)];
     c[static_cast<std::size_t>(j)] = cell_coord(q.x, cell, g.gw) * g.gh + cell_coord(q.y, cell, g.gh);
     ++g.start[static_cast<std::size_t>(c[static_cast<std::size_t>(j)]) + 1];
   }
@@ -99,7 +99,7 @@ Grid make_grid(const FeatureFrame& cur, const Words& words, double cell) {
   if (words.words == 4) g.word_major.resize(words.w.size() + kLanePad);
   for (int j = 0; j < nc; ++j) {
     const auto s = static_cast<std::size_t>(fill[static_cast<std::size_t>(c[static_cast<std::size_t>(j)])]++);
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(j)].pt;
+    const cv::Point2f& q = cur.points[static_cast<std::size_t>(j)];
     g.x[s] = q.x;
     g.y[s] = q.y;
     g.id[s] = j;
@@ -382,7 +382,7 @@ std::vector<cv::DMatch> match_features_at(const FeatureFrame& prev, const std::v
   if (np == 0 || nc < 2 || prev.descriptors.cols != cur.descriptors.cols) return out;
   if (prev.descriptors.type() != CV_8U || cur.descriptors.type() != CV_8U)
     throw Error("match_features: descriptors must be CV_8U rows (binary)");
-  if (static_cast<int>(at.size()) != np || static_cast<int>(cur.keypoints.size()) != nc)
+  if (static_cast<int>(at.size()) != np || static_cast<int>(cur.points.size()) != nc)
     throw Error("match_features: one search centre per prev descriptor and one keypoint per cur descriptor needed");
   const double r2 = radius_px > 0 ? radius_px * radius_px : 1e300;
   // Cells of half the radius, 5x5 of them searched: 6.25 r^2 of area
@@ -444,7 +444,7 @@ std::vector<cv::DMatch> match_features(const FeatureFrame& prev, const FeatureFr
                                        const FeatureOdometryOptions& opt, MatchKernel kernel) {
   std::vector<cv::Point2f> at(static_cast<std::size_t>(prev.descriptors.rows),
                               cv::Point2f(std::numeric_limits<float>::quiet_NaN(), 0.f));
-  for (std::size_t i = 0; i < at.size() && i < prev.keypoints.size(); ++i) at[i] = prev.keypoints[i].pt;
+  for (std::size_t i = 0; i < at.size() && i < prev.points.size(); ++i) at[i] = prev.points[i];
   return match_features_at(prev, at, cur, opt.search_radius_px, opt.max_hamming, opt.ratio, true, kernel);
 }
 

@@ -68,10 +68,10 @@ std::vector<cv::Point2f> projected_centres(const Camera& cam, const FeatureFrame
                                            const SE3& T_cur_prev, double max_depth) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<cv::Point2f> at(static_cast<std::size_t>(prev.descriptors.rows), cv::Point2f(nan, nan));
-  for (std::size_t i = 0; i < at.size() && i < prev.keypoints.size() && i < depth.size(); ++i) {
+  for (std::size_t i = 0; i < at.size() && i < prev.points.size() && i < depth.size(); ++i) {
     const double z = depth[i];
     if (!(z > 0.1 && z < max_depth)) continue;
-    const cv::Point2f& p = prev.keypoints[i].pt;
+    const cv::Point2f& p = prev.points[i];
     const Eigen::Vector3d Y = T_cur_prev * Eigen::Vector3d(z * cam.ray(Eigen::Vector2d(p.x, p.y)));
     if (!(Y.z() > 0.1)) continue;
     const std::optional<Eigen::Vector2d> u = cam.project(Y);
@@ -92,17 +92,21 @@ FeatureFrame extract_features(const cv::Mat& image, const FeatureOdometryOptions
     gray = image;
   auto orb = cv::ORB::create(opt.max_features, 1.2f, opt.pyramid_levels, 19, 0, 2, cv::ORB::HARRIS_SCORE, 31,
                              opt.fast_threshold);
-  orb->detectAndCompute(gray, cv::noArray(), f.keypoints, f.descriptors);
-  f.plane.assign(f.keypoints.size(), -1);
+  std::vector<cv::KeyPoint> keypoints;
+  orb->detectAndCompute(gray, cv::noArray(), keypoints, f.descriptors);
+  // Only the positions are used; a keyframe keeps them for the whole run.
+  f.points.reserve(keypoints.size());
+  for (const cv::KeyPoint& k : keypoints) f.points.push_back(k.pt);
+  f.plane.assign(f.points.size(), -1);
   return f;
 }
 
 void assign_planes(FeatureFrame& frame, const cv::Mat& plane_index) {
-  frame.plane.assign(frame.keypoints.size(), -1);
+  frame.plane.assign(frame.points.size(), -1);
   if (plane_index.empty() || plane_index.type() != CV_16S) return;
-  for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
-    const int u = static_cast<int>(std::lround(frame.keypoints[i].pt.x));
-    const int v = static_cast<int>(std::lround(frame.keypoints[i].pt.y));
+  for (std::size_t i = 0; i < frame.points.size(); ++i) {
+    const int u = static_cast<int>(std::lround(frame.points[i].x));
+    const int v = static_cast<int>(std::lround(frame.points[i].y));
     if (u < 0 || v < 0 || u >= plane_index.cols || v >= plane_index.rows) continue;
     frame.plane[i] = plane_index.at<short>(v, u);
   }
@@ -113,8 +117,8 @@ int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureF
   // a_i = (R x_prev) x x_cur: the epipolar constraint is a_i . t = 0.
   std::vector<Eigen::Vector3d> a, xr, xc;
   for (const cv::DMatch& m : matches) {
-    const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(m.queryIdx)].pt;
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
+    const cv::Point2f& p = prev.points[static_cast<std::size_t>(m.queryIdx)];
+    const cv::Point2f& q = cur.points[static_cast<std::size_t>(m.trainIdx)];
     xr.push_back(R * cam.ray(Eigen::Vector2d(p.x, p.y)));
     xc.push_back(cam.ray(Eigen::Vector2d(q.x, q.y)));
     a.push_back(xr.back().cross(xc.back()));
@@ -151,11 +155,11 @@ int epipolar_support(const Camera& cam, const FeatureFrame& prev, const FeatureF
 }
 
 std::vector<double> plane_depths(const Camera& cam, const FeatureFrame& f, const std::vector<Plane>& planes) {
-  std::vector<double> z(f.keypoints.size(), 0.0);
-  for (std::size_t i = 0; i < f.keypoints.size() && i < f.plane.size(); ++i) {
+  std::vector<double> z(f.points.size(), 0.0);
+  for (std::size_t i = 0; i < f.points.size() && i < f.plane.size(); ++i) {
     const int pl = f.plane[i];
     if (pl < 0 || pl >= static_cast<int>(planes.size())) continue;
-    const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(f.keypoints[i].pt.x, f.keypoints[i].pt.y));
+    const Eigen::Vector3d ray = cam.ray(Eigen::Vector2d(f.points[i].x, f.points[i].y));
     const double den = planes[static_cast<std::size_t>(pl)].normal().dot(ray);
     if (std::abs(den) < 1e-9) continue;
     const double d = -planes[static_cast<std::size_t>(pl)].offset() / den;  // camera z (ray has z = 1)
@@ -184,8 +188,8 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
     if (qi >= depth.size()) continue;
     const double z = depth[qi];
     if (!(z > 0.1 && z < opt.max_depth)) continue;
-    const cv::Point2f& p = prev.keypoints[qi].pt;
-    const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
+    const cv::Point2f& p = prev.points[qi];
+    const cv::Point2f& q = cur.points[static_cast<std::size_t>(m.trainIdx)];
     Xe.push_back(z * cam.ray(Eigen::Vector2d(p.x, p.y)));
     xe.emplace_back(q.x, q.y);
     X.emplace_back(Xe.back().x(), Xe.back().y(), Xe.back().z());
@@ -279,8 +283,8 @@ OdometryEstimate estimate_odometry(const Camera& cam, const FeatureFrame& prev, 
       std::vector<cv::Point3d> Xg;
       std::vector<cv::Point2d> xg;
       for (const cv::DMatch& g : G) {
-        const cv::Point2f& p = prev.keypoints[static_cast<std::size_t>(g.queryIdx)].pt;
-        const cv::Point2f& q = cur.keypoints[static_cast<std::size_t>(g.trainIdx)].pt;
+        const cv::Point2f& p = prev.points[static_cast<std::size_t>(g.queryIdx)];
+        const cv::Point2f& q = cur.points[static_cast<std::size_t>(g.trainIdx)];
         const Eigen::Vector3d P = depth[static_cast<std::size_t>(g.queryIdx)] * cam.ray(Eigen::Vector2d(p.x, p.y));
         Xg.emplace_back(P.x(), P.y(), P.z());
         xg.emplace_back(q.x, q.y);

@@ -91,9 +91,9 @@ struct FeatureOdometryOptions {
 /// ORB keypoints and descriptors of one image, and per keypoint the index of
 /// the plane it lies on (-1 = none), filled by the caller from the pop-up.
 struct FeatureFrame {
-  std::vector<cv::KeyPoint> keypoints;
-  cv::Mat descriptors;        // CV_8U, one row per keypoint
-  std::vector<int> plane;     // per keypoint
+  std::vector<cv::Point2f> points;  // keypoint positions (8 B; a cv::KeyPoint's size, angle, octave go unused)
+  cv::Mat descriptors;              // CV_8U, one row per keypoint
+  std::vector<int> plane;           // per keypoint
 };
 
 /// Detects ORB features (deterministic for the same image and options).

@@ -15,8 +15,8 @@ std::optional<TwoViewRotation> two_view_rotation(const Camera& cam, const Featur
   if (static_cast<int>(matches.size()) < std::max(opt.min_inliers, 5)) return std::nullopt;
   std::vector<cv::Point2f> pa, pb;
   for (const cv::DMatch& m : matches) {
-    pa.push_back(a.keypoints.at(static_cast<std::size_t>(m.queryIdx)).pt);
-    pb.push_back(b.keypoints.at(static_cast<std::size_t>(m.trainIdx)).pt);
+    pa.push_back(a.points.at(static_cast<std::size_t>(m.queryIdx)));
+    pb.push_back(b.points.at(static_cast<std::size_t>(m.trainIdx)));
   }
   cv::Mat K;
   cv::eigen2cv(cam.K(), K);

@@ -1,6 +1,5 @@
 #include "popslam/pipeline/keyframe_store.h"
 
-#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -17,32 +16,18 @@ std::optional<std::pair<double, double>> motion_error_vs_gt(const SE3& T_from_to
 }
 
 void store_popup(Keyframe& kf, const PopupModel& model, const std::vector<int>& plane_of_model, const cv::Mat& bgr,
-                 int step, FeatureFrame&& features) {
-  // Dense samples for the model (every step-th pixel of a sent plane).
-  if (!model.plane_index.empty() && !bgr.empty()) {
-    for (int v = step / 2; v < model.plane_index.rows; v += step) {
-      const short* row = model.plane_index.ptr<short>(v);
-      const cv::Vec3b* img = bgr.ptr<cv::Vec3b>(std::min(v, bgr.rows - 1));
-      for (int u = step / 2; u < model.plane_index.cols; u += step) {
-        const int pi = row[u];
-        if (pi < 0 || pi >= static_cast<int>(plane_of_model.size()) || plane_of_model[static_cast<std::size_t>(pi)] < 0)
-          continue;
-        const cv::Vec3b c = img[std::min(u, bgr.cols - 1)];
-        kf.pixels.push_back({static_cast<std::uint16_t>(u), static_cast<std::uint16_t>(v),
-                             kf.landmark[static_cast<std::size_t>(plane_of_model[static_cast<std::size_t>(pi)])], c[0],
-                             c[1], c[2]});
-      }
-    }
-  }
+                 int step, bool keep_colour, FeatureFrame&& features) {
   if (!model.plane_index.empty()) {
     std::vector<int> landmark_of(model.planes.size(), -1);
     for (std::size_t i = 0; i < model.planes.size(); ++i)
       if (plane_of_model[i] >= 0) landmark_of[i] = kf.landmark[static_cast<std::size_t>(plane_of_model[i])];
     kf.support = encode_support(model.plane_index, landmark_of);
+    // Dense samples for the model: every step-th pixel of a sent plane.
+    kf.samples = sample_support(kf.support, bgr, step, keep_colour);
   }
   // Features remember the plane they lie on (kf.planes index) for the next
   // keyframes' odometry.
-  if (!features.keypoints.empty()) {
+  if (!features.points.empty()) {
     assign_planes(features, model.plane_index);
     for (int& pl : features.plane)
       pl = pl >= 0 && pl < static_cast<int>(plane_of_model.size()) ? plane_of_model[static_cast<std::size_t>(pl)] : -1;

@@ -24,6 +24,7 @@ KeyframeSupport encode_support(const cv::Mat& index, const std::vector<int>& lan
       u = e;
     }
   }
+  s.runs.shrink_to_fit();  // kept for the whole run: not the doubling's spare capacity
   return s;
 }
 

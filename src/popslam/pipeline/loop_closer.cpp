@@ -38,7 +38,7 @@ std::vector<MotionFactor> LoopCloser::find(int k, const FeatureFrame& cur, const
   const LoopClosureOptions& lo = opt_.loop_closure;
   std::vector<MotionFactor> out;
   if (!lo.enabled || opt_.odometry.source != OdometrySource::kFeatures) return out;
-  if (lo.proximity && !cur.keypoints.empty() && !kfs.empty())
+  if (lo.proximity && !cur.points.empty() && !kfs.empty())
     by_proximity(k, cur, T_pred, T_gt, kfs, g, tracker, stats, out);
   if (appearance_) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -109,7 +109,7 @@ void LoopCloser::by_proximity(int k, const FeatureFrame& cur, const SE3& T_pred,
   }
   for (std::size_t i = 0; i < kfs.size(); ++i) {
     const Keyframe& kd = kfs[i];
-    if (kd.features.keypoints.empty() || path[i] < lo.min_path) continue;
+    if (kd.features.points.empty() || path[i] < lo.min_path) continue;
     const SE3& T = g.pose(kd.pose);
     const double dist = (T.translation() - T_pred.translation()).norm();
     const double angle = std::acos(std::clamp(T.rotation().col(2).dot(axis), -1.0, 1.0));

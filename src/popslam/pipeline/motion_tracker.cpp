@@ -135,7 +135,7 @@ TrackedMotion MotionTracker::track(int k, const cv::Mat& gray, const FrameInput&
                       e.rms_px, e.ok ? "" : " (motion model: ", e.ok ? "" : e.failure + ")");
       for (int j = 2; j <= opt_.odometry.skip_keyframes + 1 && j <= static_cast<int>(kfs.size()); ++j) {
         const Keyframe& pp = kfs[kfs.size() - static_cast<std::size_t>(j)];
-        if (pp.features.keypoints.empty()) continue;
+        if (pp.features.points.empty()) continue;
         const OdometryEstimate e2 = estimate_odometry(cam_, pp.features, feature_depths(pp, g), m.features, fo);
         if (e2.ok) m.skip.push_back({pp.pose, e2.T_prev_cur, e2.sqrt_info});
         if (spdlog::should_log(spdlog::level::debug))  // as above: its string is built only when shown
@@ -252,7 +252,7 @@ std::optional<BackwardRotation> MotionTracker::backward_rotation(const KeyframeS
   const Keyframe& prev = kfs[kfs.size() - 2];
   // An odometry to the previous keyframe held its attitude to its
   // predecessor's (and the vanishing points agreed, or it was refused).
-  if (prev.odometry || cur.planes.empty() || cur.features.keypoints.empty() || prev.features.keypoints.empty())
+  if (prev.odometry || cur.planes.empty() || cur.features.points.empty() || prev.features.points.empty())
     return std::nullopt;
   std::vector<Plane> cur_planes;
   for (const PoppedPlane& p : cur.planes) cur_planes.push_back(p.plane_cam);

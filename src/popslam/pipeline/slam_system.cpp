@@ -342,7 +342,8 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
                           k > 0 ? &m.kfs.back().features : nullptr, motion.features, motion.matches);
 
   // 9. The keyframe stored: dense samples, support, features on their planes.
-  store_popup(kf, fe.model, assoc.plane_of_model, img.bgr, m.outputs.cloud_step, std::move(motion.features));
+  store_popup(kf, fe.model, assoc.plane_of_model, img.bgr, m.outputs.cloud_step,
+              m.outputs.cloud_color == CloudColor::kImage, std::move(motion.features));
   if (opt.odometry.photometric.enabled && !img.gray.empty())
     kf.gray = img.gray.clone();  // a grey input frame may be the caller's reused buffer
   if (!m.kfs.empty()) m.kfs.back().gray = cv::Mat();
@@ -504,7 +505,7 @@ std::vector<CloudPoint> dense_cloud(const Camera& cam, const KeyframeStore& kfs,
     const SE3 T = graph.pose(kf.pose);
     // Each landmark's plane in this camera, computed once per keyframe.
     std::unordered_map<int, std::pair<Eigen::Vector3d, double>> plane_cam;
-    for (const PixelSample& s : kf.pixels) {
+    for (const PixelSample& s : expand_samples(kf.support, kf.samples)) {
       const Landmark& L = landmarks.at(static_cast<std::size_t>(s.landmark));  // the map's, with the tops
       auto it = plane_cam.find(s.landmark);
       if (it == plane_cam.end()) {
@@ -557,13 +558,15 @@ SlamOutput SlamSystem::finish() {
   for (const Keyframe& kf : m.kfs) {
     out.trajectory.push_back({kf.stamp, m.graph.pose(kf.pose)});
     out.stems.push_back(kf.stem);
-    out.support.push_back(kf.support);
   }
   // An object face is rendered up to its estimated top: a keyframe that did
   // not find the top line popped it to full height, over what stands behind
   // the object.
   out.landmarks = m.graph.landmarks_with_tops(m.outputs.object_tops);
   out.cloud = dense_cloud(m.cam, m.kfs, m.graph, out.landmarks, m.outputs, m.opt.popup);
+  // The supports move out (the cloud's samples were their last use here): not
+  // a second copy of each at the run's peak.
+  for (Keyframe& kf : m.kfs) out.support.push_back(std::move(kf.support));
   const GraphStats gs = m.graph.graph().stats();
   m.stats.poses = gs.poses;
   m.stats.planes = gs.planes;
