@@ -4,8 +4,8 @@
 // plane, which is exactly every step-th pixel of the keyframe's support runs
 // (both come from the same pop-up labels and landmark ids): only their
 // colours need keeping, 3 bytes a sample and only where cloud.ply takes its
-// colours from the image. Stored as 12-byte PixelSamples they were ~230 kB a
-// keyframe, ~0.45 GB over 2,000 keyframes.
+// colours from the image. Stored as 12-byte PixelSamples they were up to
+// 230 kB a keyframe (640x480 at step 4), ~100 kB on synthetic loop60.
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
