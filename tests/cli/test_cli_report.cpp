@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "../report/run_fixture.h"
 #include "cli_run.h"
@@ -51,6 +52,16 @@ TEST(CliReport, CorruptPlanesJsonIsExit2NamingTheFile) {
   EXPECT_FALSE(fs::exists(d / "report.html"));
 }
 
+TEST(CliReport, CorruptEdgesFileIsExit2NamingTheFile) {
+  const fs::path d = cli_temp_dir() / "run_folder";
+  write_run_fixture(d);
+  write_text(d / "edges" / "b.json", "{\"image\": [64, 48], \"edges\": [{\"p0\": [1, 2]");
+  const CliRun r = run_cli("report " + quote(d.string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind("error: " + (d / "edges" / "b.json").string() + ": ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(d / "report.html"));
+}
+
 TEST(CliReport, NotAFolderIsExit2) {
   const CliRun r = run_cli("report " + quote((cli_temp_dir() / "absent").string()));
   EXPECT_EQ(r.code, 2);
@@ -90,11 +101,41 @@ TEST(CliReport, RunWritesPerKeyframeRowsAndItsConfiguration) {
                 .code,
             0);
   EXPECT_EQ(slurp(again / "trajectory.txt"), slurp(out / "trajectory.txt"));
-  // With the dataset, the report has eval-depth's figures (the room has GT depth).
+  // edges/<stem>.json per keyframe: the selected edges in the image, each
+  // wall's plane a landmark of planes.json; the room's walls give some.
+  std::set<int> ids;
+  for (const auto& p : nlohmann::json::parse(slurp(out / "planes.json"))["planes"]) ids.insert(p["id"].get<int>());
+  int with_plane = 0;
+  for (const auto& stem : pk["stem"]) {
+    const fs::path f = out / "edges" / (stem.get<std::string>() + ".json");
+    ASSERT_TRUE(fs::exists(f)) << f;
+    const nlohmann::json e = nlohmann::json::parse(slurp(f));
+    EXPECT_EQ(e["image"], (nlohmann::json{640, 480})) << f;
+    for (const auto& x : e["edges"]) {
+      const int plane = x["plane"].get<int>();
+      if (plane >= 0) ++with_plane;
+      EXPECT_TRUE(plane == -1 || ids.count(plane) == 1) << f << ": plane " << plane << " is not in planes.json";
+      for (const char* end : {"p0", "p1"}) {
+        EXPECT_GE(x[end][0].get<double>(), -1.0) << f;
+        EXPECT_LE(x[end][0].get<double>(), 640.0) << f;
+        EXPECT_GE(x[end][1].get<double>(), -1.0) << f;
+        EXPECT_LE(x[end][1].get<double>(), 480.0) << f;
+      }
+    }
+  }
+  EXPECT_GT(with_plane, 0);
+  EXPECT_FALSE(fs::exists(out / ".popslam-partial"));  // written through the staging folder
+  // With the dataset, the report has eval-depth's and eval-planes' figures (the room has GT depth).
   const CliRun rep = run_cli("report " + quote(out.string()) + " --dataset " + quote(room.string()));
   if (rep.code == 2 && rep.err.find("without the report viewer") != std::string::npos) return;
   ASSERT_EQ(rep.code, 0) << rep.err;
-  EXPECT_NE(slurp(out / "report.html").find("\"mean_abs_error_m\""), std::string::npos);
+  const std::string html = slurp(out / "report.html");
+  EXPECT_NE(html.find("\"mean_abs_error_m\""), std::string::npos);
+  EXPECT_NE(html.find("\"mean_normal_error_deg\""), std::string::npos);
+  EXPECT_NE(html.find("\"map_eval_missing\":null"), std::string::npos);
+  // Without it, the report says so.
+  ASSERT_EQ(run_cli("report " + quote(out.string())).code, 0);
+  EXPECT_NE(slurp(out / "report.html").find("no --dataset: no depth or plane-normal figures"), std::string::npos);
 }
 
 }  // namespace

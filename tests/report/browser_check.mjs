@@ -6,9 +6,15 @@
 //    pixels away from the background colour and the luminance spread are
 //    above bounds (below);
 //  - every uPlot plot drew each of its series;
-//  - the layer toggles and a keyframe click work.
+//  - the layer toggles and a keyframe click work;
+//  - the strip draws one SVG line per selected edge of its keyframes (at
+//    least MIN_EDGES), which its checkbox hides;
+//  - a keyframe picked in the strip, or its camera clicked in the map, is
+//    selected and the view flies to it: the eye moves, ends at the follow
+//    distance from that keyframe with the keyframe in front of it (the
+//    strip's pick, from the overview: nearer it than it started).
 // Usage: [POPSLAM_NODE_MODULES=web/node_modules] node browser_check.mjs REPORT.html SCREENSHOT.png
-//          [expected plots, comma-separated] [text a visible note must contain]
+//          [expected plots, comma-separated] [text a visible note must contain] [MIN_EDGES, 1]
 // Prints one line of figures (open time, canvas coverage) and exits 1 on a failed check.
 import fs from 'node:fs';
 import { createRequire } from 'node:module';
@@ -16,7 +22,8 @@ import os from 'node:os';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [report, screenshot, expected = 'topview,ate,rpe,timings,graph,tracking', expectedNote = ''] = process.argv.slice(2);
+const [report, screenshot, expected = 'topview,ate,rpe,timings,graph,tracking', expectedNote = '', minEdgesArg = '1'] = process.argv.slice(2);
+const minEdges = Number(minEdgesArg);
 // playwright-core from web/node_modules (web/package-lock.json pins it).
 const modules = process.env.POPSLAM_NODE_MODULES || path.join(path.dirname(new URL(import.meta.url).pathname), '../../web/node_modules');
 const { chromium } = createRequire(path.resolve(modules, 'noop.js'))('playwright-core');
@@ -103,18 +110,94 @@ try {
 
   // Layer toggle: hiding every layer leaves the background only.
   const before = await canvas.screenshot();
-  await page.evaluate(() => { for (const cb of document.querySelectorAll('#layers input')) if (cb.checked) cb.click(); });
+  await page.evaluate(() => { for (const cb of document.querySelectorAll('#layers input[data-layer]')) if (cb.checked) cb.click(); });
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const after = await canvas.screenshot();
   check(!before.equals(after), 'hiding the layers did not change the map');
-  await page.evaluate(() => { for (const cb of document.querySelectorAll('#layers input')) if (!cb.checked) cb.click(); });
+  await page.evaluate(() => { for (const cb of document.querySelectorAll('#layers input[data-layer]')) if (!cb.checked) cb.click(); });
 
-  // A keyframe picked from the strip shows its images in the map's panel.
+  // The strip's edges: one line per edge of the keyframes with a card, as
+  // many as the data has; the checkbox hides them.
+  const edgeData = await page.evaluate(() => {
+    const d = JSON.parse(document.getElementById('popslam-data').textContent);
+    let lines = 0;
+    for (const k of Object.keys(d.thumbs)) if (d.edges && d.edges[k]) lines += d.edges[k].lines.length;
+    return lines;
+  });
+  const edgeLines = await page.locator('#strip svg.edges line').count();
+  check(edgeLines === edgeData, `the strip drew ${edgeLines} edge lines of the data's ${edgeData}`);
+  check(edgeLines >= minEdges, `${edgeLines} edge lines in the strip, expected at least ${minEdges}`);
+  if (edgeLines > 0) {
+    const toggle = page.locator('#strip-overlays input[data-overlay="edges"]');
+    await toggle.click();
+    check(!(await page.locator('#strip svg.edges').first().isVisible()), 'unchecking "selected edges" left the edges visible');
+    await toggle.click();
+    check(await page.locator('#strip svg.edges').first().isVisible(), 'checking "selected edges" again did not show them');
+  }
+
+  // A keyframe picked from the strip shows its images in the map's panel and
+  // the view flies to it.
+  const view = () => page.evaluate(() => window.__popslamView.view());
+  const settled = () => page.waitForFunction(() => !window.__popslamView.view().moving, null, { timeout: 10000 });
+  const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+  // The keyframe is ahead: the eye-to-keyframe direction within 60 deg of the view direction.
+  const ahead = (v) => {
+    const d = v.target.map((x, i) => x - v.position[i]), kf = v.keyframe.map((x, i) => x - v.position[i]);
+    return (d[0] * kf[0] + d[1] * kf[1] + d[2] * kf[2]) > 0.5 * Math.hypot(...d) * Math.hypot(...kf);
+  };
+  // The flight's end: the eye moved, at the follow distance, the keyframe ahead.
+  const followed = (before, after, what) => {
+    const d1 = dist(after.position, after.keyframe);
+    check(dist(before.position, after.position) > 0.01, `the view did not move to the ${what}`);
+    check(Math.abs(d1 - after.eyeOffset) < 0.05 * after.eyeOffset, `the eye ended ${d1.toFixed(2)} m from the ${what}, not ${after.eyeOffset.toFixed(2)}`);
+    check(ahead(after), `the ${what} is not ahead of the view`);
+  };
+  let flights = '';
   const cards = await page.locator('figure.kf').count();
   if (cards > 0) {
-    await page.locator('figure.kf').first().click();
+    const card = page.locator('figure.kf').last();
+    const k = Number(await card.getAttribute('data-keyframe'));
+    const before = await view();
+    await card.click();
     const shown = await page.locator('#keyframe-images img').count();
     check(shown > 0, 'a keyframe click showed no image');
+    await settled();
+    const after = await view();
+    check(after.selected === k, `the strip's keyframe ${k} click selected ${after.selected} in the map`);
+    if (after.keyframe) {
+      const d0 = dist(before.position, after.keyframe), d1 = dist(after.position, after.keyframe);
+      check(d1 < d0, `the view did not come nearer the picked keyframe: ${d0.toFixed(2)} -> ${d1.toFixed(2)} m`);
+      followed(before, after, 'picked keyframe');
+      flights += `strip pick ${d0.toFixed(2)} -> ${d1.toFixed(2)} m`;
+    }
+  }
+  // A keyframe's camera clicked in the map: of those whose centre is on the
+  // canvas, not under the panels, the farthest from the eye.
+  await page.evaluate(() => window.scrollTo(0, 0));  // the strip pick scrolled the map away
+  const target = await page.evaluate(() => {
+    const v = window.__popslamView, eye = v.view().position;
+    const kp = JSON.parse(document.getElementById('popslam-data').textContent).keyframes.p;
+    let best = null;
+    for (let k = 0; k < kp.length / 3; ++k) {
+      const p = v.screenOf(k);
+      if (!p || document.elementFromPoint(p[0], p[1]) !== document.getElementById('map')) continue;
+      const d = Math.hypot(kp[3 * k] - eye[0], kp[3 * k + 1] - eye[1], kp[3 * k + 2] - eye[2]);
+      if (!best || d > best.d) best = { k, p, d };
+    }
+    return best;
+  });
+  if (target) {
+    const before = await view();
+    await page.mouse.click(target.p[0], target.p[1]);
+    await settled();
+    const after = await view();
+    check(after.selected >= 0 && after.selected !== before.selected, `clicking keyframe ${target.k}'s camera selected nothing new`);
+    if (after.keyframe && after.selected !== before.selected) {
+      followed(before, after, 'clicked keyframe');
+      flights += `, map click ${dist(before.position, after.keyframe).toFixed(2)} -> ${dist(after.position, after.keyframe).toFixed(2)} m`;
+    }
+  } else {
+    check(cards === 0, 'no keyframe camera to click in the map');
   }
   const notes = await page.locator('.note').allTextContents();
   if (expectedNote) {
@@ -125,7 +208,7 @@ try {
   }
   console.log(`report ${path.basename(report)}: ${(fs.statSync(report).size / 1e6).toFixed(2)} MB, open ${openMs} ms (page: modules linked at ${Math.round(state.loaderMs)} ms, ready at ${Math.round(state.readyMs)} ms), ` +
     `canvas ${px.width}x${px.height} ${(100 * px.offBackground).toFixed(1)} % off background, luminance std ${px.lumaStd.toFixed(1)}, ` +
-    `plots ${plots.map((p) => p.name + ':' + p.drawn + '/' + p.series).join(' ')}, ${cards} keyframe cards, ` +
+    `plots ${plots.map((p) => p.name + ':' + p.drawn + '/' + p.series).join(' ')}, ${cards} keyframe cards, ${edgeLines} edge lines, follow: ${flights || 'none'}, ` +
     `webgl ${state.viewer && state.viewer.webgl}, notes: ${notes.length ? notes.join(' | ') : 'none'}`);
 } finally {
   await browser.close();

@@ -1,7 +1,9 @@
 #pragma once
 // A small hand-made run folder (the files `popslam run` writes, pipeline/
 // outputs.h) for the report's tests: four keyframes along x, one floor and
-// one wall, an ASCII cloud of 10 points, stats.json with per_keyframe.
+// one wall, an ASCII cloud of 10 points, stats.json with per_keyframe, and
+// each keyframe's selected edges (edges/<stem>.json, 64x48 images): the
+// floor-wall edge of wall 1 and one that gave no wall.
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -34,6 +36,9 @@ inline void write_run_fixture(const std::filesystem::path& dir) {
                     "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
   for (int i = 0; i < 10; ++i) ply += std::to_string(0.1 * i) + " 1 0 10 " + std::to_string(20 * i) + " 30\n";
   write_text(dir / "cloud.ply", ply);
+  for (const char* stem : {"a", "b", "c", "d"})
+    write_text(dir / "edges" / (std::string(stem) + ".json"),
+               R"({"image": [64, 48], "edges": [{"p0": [0, 30.04], "p1": [40, 28], "plane": 1}, {"p0": [41, 28], "p1": [63, 20], "plane": -1}]})");
 }
 
 }  // namespace popslam::testing

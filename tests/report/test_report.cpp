@@ -29,6 +29,18 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
+// The file and message of the InputError report_data throws on o's folder
+// (a test failure when it throws none).
+std::pair<std::string, std::string> report_error(const ReportOptions& o) {
+  try {
+    report_data(o);
+  } catch (const InputError& e) {
+    return {e.file(), e.what()};
+  }
+  ADD_FAILURE() << "no InputError";
+  return {};
+}
+
 bool has_note(const nlohmann::json& data, const std::string& part) {
   for (const auto& n : data["notes"])
     if (n.get<std::string>().find(part) != std::string::npos) return true;
@@ -113,7 +125,54 @@ TEST(ReportData, FullFixtureHasNoNotesButTheImages) {
   EXPECT_TRUE(has_note(data, "missing labels/"));
   EXPECT_TRUE(has_note(data, "missing depth/"));
   EXPECT_FALSE(has_note(data, "planes.json"));
+  EXPECT_FALSE(has_note(data, "edges/"));
   EXPECT_TRUE(data["eval"].is_null());  // no ground truth
+  // No --dataset: the depth and plane figures are said to be missing, not an error.
+  EXPECT_NE(data["map_eval_missing"].get<std::string>().find("no --dataset"), std::string::npos);
+  // The edges of every keyframe shown, to 0.1 px, with their planes.
+  ASSERT_EQ(data["edges"].size(), 4u);
+  EXPECT_EQ(data["edges"]["3"]["size"], (nlohmann::json{64, 48}));
+  EXPECT_EQ(data["edges"]["3"]["lines"], (nlohmann::json{{0.0, 30.0, 40.0, 28.0, 1}, {41.0, 28.0, 63.0, 20.0, -1}}));
+}
+
+TEST(ReportData, EdgesOfTheShownKeyframesOnly) {
+  const fs::path d = temp_dir("edges_few");
+  write_run_fixture(d);
+  ReportOptions o;
+  o.run_dir = d.string();
+  o.thumbnails.max_keyframes = 2;  // keyframes 0 and 3
+  const nlohmann::json data = report_data(o);
+  ASSERT_EQ(data["edges"].size(), 2u);
+  EXPECT_TRUE(data["edges"].contains("0"));
+  EXPECT_TRUE(data["edges"].contains("3"));
+}
+
+TEST(ReportData, MissingEdgesAreNotedAndTheRestShown) {
+  const fs::path d = temp_dir("edges_missing");
+  write_run_fixture(d);
+  fs::remove(d / "edges" / "b.json");
+  ReportOptions o;
+  o.run_dir = d.string();
+  nlohmann::json data = report_data(o);
+  EXPECT_TRUE(has_note(data, "edges/: no file for 1 of the 4 keyframes"));
+  EXPECT_EQ(data["edges"].size(), 3u);
+  fs::remove_all(d / "edges");
+  data = report_data(o);
+  EXPECT_TRUE(has_note(data, "missing edges/"));
+  EXPECT_TRUE(data["edges"].empty());
+  EXPECT_EQ(data["planes"].size(), 2u);  // the rest is still there
+  EXPECT_EQ(data["cloud"]["count"], 10u);
+}
+
+TEST(ReportData, MalformedEdgesFileIsAnInputErrorNamingIt) {
+  const fs::path d = temp_dir("edges_bad");
+  write_run_fixture(d);
+  write_text(d / "edges" / "c.json", R"({"image": [64, 48], "edges": [{"p0": [1, 2], "p1": [3], "plane": 0}]})");
+  ReportOptions o;
+  o.run_dir = d.string();
+  const auto [file, what] = report_error(o);
+  EXPECT_EQ(file, (d / "edges" / "c.json").string());
+  EXPECT_NE(what.find("edges[0].p1"), std::string::npos) << what;
 }
 
 TEST(ReportData, GroundTruthGivesAteAndRpe) {
@@ -156,12 +215,7 @@ TEST(ReportData, CorruptPlanesJsonIsAnInputError) {
   write_text(d / "planes.json", "{\"planes\": [ {\"id\": 0, ");
   ReportOptions o;
   o.run_dir = d.string();
-  try {
-    report_data(o);
-    FAIL() << "no error";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), (d / "planes.json").string());
-  }
+  EXPECT_EQ(report_error(o).first, (d / "planes.json").string());
   write_text(d / "planes.json", R"({"planes": [{"id": 0, "label": "wall", "polygon": [[0, 1]]}]})");
   EXPECT_THROW(report_data(o), InputError);
 }

@@ -56,22 +56,26 @@ function showNotes() {
 function showEval() {
   const box = document.getElementById('eval');
   const e = data.eval;
-  if (!e || (!e.ate && !e.rpe && !e.depth)) {
-    box.append(el('p', {}, 'No ground truth: give --gt, or run on a sequence with ground truth.'));
-    return;
+  if (!e || (!e.ate && !e.rpe)) {
+    box.append(el('p', {}, 'No ground-truth trajectory: no ATE or RPE (give --gt, or run on a sequence with ground truth).'));
   }
-  if (e.ate) {
+  if (e && e.ate) {
     box.append(el('h3', {}, 'ATE (' + e.ate.align + ' alignment, ' + e.gt_source + ')'));
     box.append(table(e.ate.stats));
   }
-  if (e.rpe) {
+  if (e && e.rpe) {
     box.append(el('h3', {}, 'RPE between consecutive keyframes'));
     box.append(table(e.rpe.stats));
   }
-  if (e.depth) {
+  if (e && e.depth) {
     box.append(el('h3', {}, 'Depth of the run\u2019s depth/ against the dataset\u2019s (popslam eval-depth)'));
     box.append(table(e.depth));
   }
+  if (e && e.planes) {
+    box.append(el('h3', {}, 'Plane normals against RANSAC planes of the GT depth (popslam eval-planes)'));
+    box.append(table(e.planes));
+  }
+  if (data.map_eval_missing) box.append(el('p', { id: 'map-eval-missing' }, data.map_eval_missing + '.'));
 }
 
 function showSettings() {
@@ -106,6 +110,7 @@ async function start() {
   await viewer.ready;
   window.__popslamPlots = plots.summary();
   window.__popslamViewer = viewer.summary();
+  window.__popslamView = { view: viewer.view, screenOf: viewer.screenOf };  // the browser test's probe of the 3D view
   // Milliseconds from the start of navigation to everything drawn.
   window.__popslamReadyMs = performance.now();
   window.__popslamReady = true;

@@ -2,6 +2,9 @@
 // cloud, keyframe frustums, the trajectory and the ground truth, in the
 // run's world frame (z up, floor z = 0). Orbit / pan / zoom with three's
 // OrbitControls; a checkbox per layer; a click near a keyframe selects it.
+// A selected keyframe (a click here or in the strip) is highlighted and,
+// with "follow selection" on, the view flies to it: from behind and above
+// the keyframe, looking where it looked (as a SLAM viewer follows its camera).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
@@ -134,9 +137,17 @@ export function createViewer(canvas, layerBox, data) {
   grid.rotation.x = Math.PI / 2;  // GridHelper lies in x-z; the floor is x-y
   grid.position.set(Math.round(box.getCenter(new THREE.Vector3()).x), Math.round(box.getCenter(new THREE.Vector3()).y), 0);
   addLayer('floor grid', grid);
-  const marker = new THREE.Mesh(new THREE.SphereGeometry(s * 0.3, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff7f0e }));
+  const marker = new THREE.Mesh(new THREE.SphereGeometry(s * 0.15, 12, 8), new THREE.MeshBasicMaterial({ color: 0xff7f0e }));
   marker.visible = false;
   scene.add(marker);
+  // The selected keyframe's frustum (its 8 segments, 48 floats of segs),
+  // drawn again in the highlight colour.
+  const hlGeom = new THREE.BufferGeometry();
+  hlGeom.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(48), 3));
+  const highlight = new THREE.LineSegments(hlGeom, new THREE.LineBasicMaterial({ color: 0xff7f0e, depthTest: false }));
+  highlight.renderOrder = 1;  // over the planes that may hide it
+  highlight.visible = false;
+  scene.add(highlight);
 
   // Oblique view from behind the start, the whole map in sight.
   const centre = box.getCenter(new THREE.Vector3());
@@ -148,6 +159,13 @@ export function createViewer(canvas, layerBox, data) {
   controls.target.copy(centre);
   controls.update();
 
+  // Follow: the view moves to a selected keyframe (a checkbox, on).
+  const followBox = document.createElement('label');
+  const followCb = document.createElement('input');
+  followCb.type = 'checkbox';
+  followCb.checked = true;
+  followCb.id = 'follow-selection';
+  followBox.append(followCb, ' follow selection');
   for (const name of Object.keys(layers)) {
     const label = document.createElement('label');
     const cb = document.createElement('input');
@@ -158,6 +176,7 @@ export function createViewer(canvas, layerBox, data) {
     label.append(cb, ' ' + name);
     layerBox.append(label);
   }
+  layerBox.append(followBox);
 
   let renderQueued = false;
   function render() {
@@ -179,10 +198,52 @@ export function createViewer(canvas, layerBox, data) {
   // Picking: the keyframe centre nearest the click, within a few pixels.
   const listeners = [];
   const panel = document.getElementById('keyframe-panel');
+  // The flight to a keyframe: the eye behind and above it along its
+  // horizontal viewing direction, the target ahead of it, both eased over
+  // flightMs; the user's orbit takes over from there.
+  const flightMs = 600;
+  const followDist = Math.max(0.8, Math.min(4, 0.12 * size));
+  let flight = null;
+  let selected = -1;
+  function keyframeView(k) {
+    const c = new THREE.Vector3(kf.p[3 * k], kf.p[3 * k + 1], kf.p[3 * k + 2]);
+    q.set(kf.q[4 * k], kf.q[4 * k + 1], kf.q[4 * k + 2], kf.q[4 * k + 3]);
+    const fwd = new THREE.Vector3(0, 0, 1).applyQuaternion(q);
+    const flat = new THREE.Vector3(fwd.x, fwd.y, 0);
+    if (flat.lengthSq() < 1e-6) flat.set(1, 0, 0);  // looking straight down or up
+    flat.normalize();
+    const eye = c.clone().addScaledVector(flat, -followDist).add(new THREE.Vector3(0, 0, 0.6 * followDist));
+    const target = c.clone().addScaledVector(fwd, followDist);
+    return { eye, target };
+  }
+  function fly(k) {
+    const to = keyframeView(k);
+    flight = { t0: performance.now(), eye0: camera.position.clone(), target0: controls.target.clone(), ...to };
+    requestAnimationFrame(step);
+  }
+  function step(now) {
+    if (!flight) return;
+    const a = Math.min(1, (now - flight.t0) / flightMs);
+    const e = a * a * (3 - 2 * a);  // smoothstep
+    camera.position.lerpVectors(flight.eye0, flight.eye, e);
+    controls.target.lerpVectors(flight.target0, flight.target, e);
+    controls.update();
+    renderer.render(scene, camera);
+    if (a < 1) requestAnimationFrame(step);
+    else flight = null;
+  }
+  controls.addEventListener('start', () => { flight = null; });  // the user's drag wins
+
   function select(k, notify = false) {
     if (k < 0 || k >= nk) return;
+    selected = k;
     marker.position.set(kf.p[3 * k], kf.p[3 * k + 1], kf.p[3 * k + 2]);
     marker.visible = true;
+    hlGeom.attributes.position.array.set(segs.slice(48 * k, 48 * k + 48));
+    hlGeom.attributes.position.needsUpdate = true;
+    hlGeom.computeBoundingSphere();
+    highlight.visible = true;
+    if (followCb.checked) fly(k);
     panel.hidden = false;
     document.getElementById('keyframe-caption').textContent = 'keyframe ' + k + (kf.stem[k] ? ' (' + kf.stem[k] + ')' : '') + ', t = ' + kf.t[k].toFixed(3) + ' s';
     const imgs = document.getElementById('keyframe-images');
@@ -222,6 +283,17 @@ export function createViewer(canvas, layerBox, data) {
     ready,
     select: (k) => select(k, false),
     onSelect: (f) => listeners.push(f),
+    // The view now: eye, orbit target, a flight under way, the selection.
+    // eyeOffset: the eye-to-keyframe distance a flight ends at.
+    view: () => ({ position: camera.position.toArray(), target: controls.target.toArray(), moving: flight !== null,
+                   eyeOffset: Math.hypot(1, 0.6) * followDist, selected, keyframe: selected >= 0 ? [kf.p[3 * selected], kf.p[3 * selected + 1], kf.p[3 * selected + 2]] : null }),
+    // Keyframe k's camera centre in client pixels (null outside the view).
+    screenOf: (k) => {
+      const v = new THREE.Vector3(kf.p[3 * k], kf.p[3 * k + 1], kf.p[3 * k + 2]).project(camera);
+      if (!(Math.abs(v.x) < 1 && Math.abs(v.y) < 1 && Math.abs(v.z) < 1)) return null;
+      const r = canvas.getBoundingClientRect();
+      return [r.left + (v.x + 1) / 2 * r.width, r.top + (1 - v.y) / 2 * r.height];
+    },
     summary: () => ({
       layers: Object.keys(layers),
       planes: planes.children.length,

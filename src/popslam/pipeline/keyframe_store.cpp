@@ -82,4 +82,16 @@ LandmarkMap rebuilt_extents(const LandmarkMap& map, const KeyframeStore& kfs, co
   return fresh;
 }
 
+std::vector<KeyframeEdge> selected_edges(const LineSegments& edges, const PopupModel& model,
+                                         const std::vector<int>& plane_of_model) {
+  std::vector<KeyframeEdge> out;
+  for (const LineSegment& e : edges) out.push_back({e.p0, e.p1, -1});
+  for (std::size_t i = 0; i < model.planes.size() && i < plane_of_model.size(); ++i) {
+    const int edge = model.planes[i].source_edge;
+    if (edge >= 0 && static_cast<std::size_t>(edge) < out.size() && plane_of_model[i] >= 0)
+      out[static_cast<std::size_t>(edge)].plane = plane_of_model[i];
+  }
+  return out;
+}
+
 }  // namespace popslam

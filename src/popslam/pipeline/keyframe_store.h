@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "popslam/backend/plane_graph.h"
+#include "popslam/io/keyframe_edges.h"
 #include "popslam/geometry/se3.h"
 #include "popslam/mapping/landmark_map.h"
 #include "popslam/odometry/feature_odometry.h"
@@ -38,6 +39,7 @@ struct Keyframe {
   cv::Mat gray;                     // odometry.photometric: the image (newest keyframe only)
   std::optional<SE3> T_odom_cam;    // odometry.source = file
   KeyframeSupport support;          // landmark id per pixel of its pop-up
+  std::vector<KeyframeEdge> edges;  // its selected ground-wall edges; plane = index into planes (-1: no kept wall)
   std::optional<SE3> T_world_cam_gt;  // for SlamStats::motion_error_vs_gt
   bool odometry = false;            // its motion from the previous keyframe came from an odometry (not the motion model)
   FactorId vp_prior = -1;           // its vanishing-point rotation prior (-1: none)
@@ -58,6 +60,12 @@ std::optional<std::pair<double, double>> motion_error_vs_gt(const SE3& T_from_to
 /// plane indices to kf.planes (-1: not kept); kf.landmark must be filled.
 void store_popup(Keyframe& kf, const PopupModel& model, const std::vector<int>& plane_of_model, const cv::Mat& bgr,
                  int step, FeatureFrame&& features);
+
+/// The selected edges of a pop-up (FrontEndResult::edges.edges, the
+/// ground_edges pop_up was given), each with the kept plane popped from it:
+/// plane_of_model maps the model's plane indices to kf.planes (-1: not kept).
+std::vector<KeyframeEdge> selected_edges(const LineSegments& edges, const PopupModel& model,
+                                         const std::vector<int>& plane_of_model);
 
 /// The landmark map with its extents rebuilt from the keyframes' re-popped
 /// polygons at the current poses (the first observations used predicted

@@ -8,6 +8,9 @@
 //                  (mapping/object_top.h)
 //  cloud.ply       dense coloured semantic model (binary little-endian PLY)
 //  depth/<stem>.png, labels/<stem>.png   per keyframe, from the final map
+//  planes/<stem>.png   per keyframe (depth_output keyframe): landmark id + 1 per pixel
+//  edges/<stem>.json   per keyframe: its selected ground-wall edges in image
+//                      coordinates and the landmark of each (io/keyframe_edges.h)
 //  topdown.png     walls and trajectory from above (pipeline/topdown_plot.h)
 //  stats.json      SlamStats; "per_keyframe": one array per field of
 //                  SlamStats::KeyframeRow and "ms", the stage timings of each

@@ -19,6 +19,7 @@
 #include "popslam/io/floor_alignment.h"
 #include "popslam/io/frame_reader.h"
 #include "popslam/io/image_io.h"
+#include "popslam/io/keyframe_edges.h"
 #include "popslam/io/sequence.h"
 #include "popslam/io/trajectory.h"
 #include "popslam/pipeline/topdown_plot.h"
@@ -95,6 +96,9 @@ void clear_output_folder(const RunConfig& cfg) {
     for (const fs::directory_entry& e : fs::directory_iterator(od / sub))
       if (e.path().extension() == ".png") remove(e.path());
   }
+  if (fs::is_directory(od / "edges", ec))
+    for (const fs::directory_entry& e : fs::directory_iterator(od / "edges"))
+      if (e.path().extension() == ".json") remove(e.path());
 }
 
 // OUT/.popslam-partial: the run's outputs until commit() moves them into OUT
@@ -236,6 +240,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
   const fs::path& sd = staging.path();
   fs::create_directories(sd / "depth");
   fs::create_directories(sd / "labels");
+  fs::create_directories(sd / "edges");
   if (outputs.depth_output == DepthOutput::kKeyframe) fs::create_directories(sd / "planes");
   if (tracks_every_frame(opt.odometry.source)) fs::create_directories(sd / "semidense");
 
@@ -454,6 +459,7 @@ RunSummary run_sequence(const RunConfig& cfg) {
     write_depth_png((od / "depth" / (out.stems[k] + ".png")).string(), r.depth, kTumDepthScale);
     write_labels_png((od / "labels" / (out.stems[k] + ".png")).string(), r.labels);
     if (outputs.depth_output == DepthOutput::kKeyframe) write_plane_ids_png((od / "planes" / (out.stems[k] + ".png")).string(), r.plane_index);
+    write_keyframe_edges((od / "edges" / (out.stems[k] + ".json")).string(), out.edges[k]);
   }
   if (out.last_semi_dense)
     write_depth_png((od / "semidense" / (out.last_semi_dense->stem + ".png")).string(), out.last_semi_dense->depth, kTumDepthScale);

@@ -343,6 +343,7 @@ KeyframeResult SlamSystem::process(const FrameInput& f, const FrameTrack* direct
 
   // 9. The keyframe stored: dense samples, support, features on their planes.
   store_popup(kf, fe.model, assoc.plane_of_model, img.bgr, m.outputs.cloud_step, std::move(motion.features));
+  kf.edges = selected_edges(fe.edges.edges, fe.model, assoc.plane_of_model);
   if (opt.odometry.photometric.enabled && !img.gray.empty())
     kf.gray = img.gray.clone();  // a grey input frame may be the caller's reused buffer
   if (!m.kfs.empty()) m.kfs.back().gray = cv::Mat();
@@ -558,6 +559,10 @@ SlamOutput SlamSystem::finish() {
     out.trajectory.push_back({kf.stamp, m.graph.pose(kf.pose)});
     out.stems.push_back(kf.stem);
     out.support.push_back(kf.support);
+    // The edges' planes as landmark ids (loop merges renamed kf.landmark).
+    KeyframeEdges e{m.cam.width(), m.cam.height(), kf.edges};
+    for (KeyframeEdge& x : e.edges) x.plane = x.plane >= 0 ? kf.landmark[static_cast<std::size_t>(x.plane)] : -1;
+    out.edges.push_back(std::move(e));
   }
   // An object face is rendered up to its estimated top: a keyframe that did
   // not find the top line popped it to full height, over what stands behind

@@ -99,6 +99,7 @@ struct SlamOutput {
   std::vector<Landmark> landmarks;     // final map
   std::vector<CloudPoint> cloud;       // dense semantic model
   std::vector<KeyframeSupport> support;  // per keyframe: landmark id per pixel (its pop-up)
+  std::vector<KeyframeEdges> edges;      // per keyframe: its selected ground-wall edges, plane = landmark id
   std::optional<SemiDenseDepth> last_semi_dense;  // direct odometry: the last keyframe's (the others: FrameResult::finished)
   SlamStats stats;
 };

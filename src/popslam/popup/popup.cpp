@@ -939,7 +939,8 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
   std::vector<PoppedPlane> walls;
   int rejected = 0;
   int no_floor_below = 0;
-  for (const auto& e_in : ground_edges) {
+  for (std::size_t edge = 0; edge < ground_edges.size(); ++edge) {
+    const LineSegment& e_in = ground_edges[edge];
     if (!(e_in.length() >= opt.min_edge_length)) continue;
     const std::optional<LineSegment> contact =
         opt.contact_drop_px > 0 ? contact_below_edge(e_in, image_lines, mask_has_floor ? mask : cv::Mat(), opt)
@@ -966,6 +967,7 @@ void pop_up_into(const Camera& cam, const SE3& T, const LineSegments& ground_edg
       ++rejected;
       continue;
     }
+    w->source_edge = static_cast<int>(edge);
     walls.push_back(std::move(*w));
   }
   const bool ceiling_walls = ceiling && opt.walls_from_ceiling && !ceiling->edges.empty();  // may come below

@@ -42,6 +42,10 @@ struct PoppedPlane {
   /// snaps again with the new pose.
   Eigen::Vector3d manhattan_dir_cam = Eigen::Vector3d::Zero();
   bool good = true;               // sent to SLAM (Sec. III-C "good" planes)
+  /// Walls from a ground-wall edge: its index in pop_up's ground_edges (the
+  /// run's edges/ output names the wall of each selected edge); -1 = none.
+  /// Not kept by re_pop_up (a caller that needs it keeps it from the pop-up).
+  int source_edge = -1;
 };
 
 struct PopupModel {

@@ -52,6 +52,6 @@ else()
 endif()
 
 popslam_add_stage(report
-  SOURCES report_data.cpp report_html.cpp ply_cloud.cpp keyframe_thumbnails.cpp base64.cpp ${assets_cpp}
+  SOURCES report_data.cpp report_html.cpp ply_cloud.cpp keyframe_thumbnails.cpp edge_overlay.cpp base64.cpp ${assets_cpp}
   DEPS popslam_eval popslam_io popslam_geometry popslam_core
        opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json spdlog::spdlog)

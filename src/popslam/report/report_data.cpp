@@ -19,6 +19,7 @@
 #include "popslam/io/sequence.h"
 #include "popslam/io/trajectory.h"
 #include "popslam/report/base64.h"
+#include "popslam/report/edge_overlay.h"
 #include "popslam/report/ply_cloud.h"
 
 namespace popslam {
@@ -244,21 +245,31 @@ std::string run_camera(const fs::path& run) {
   return {};
 }
 
-// `popslam eval-depth`'s figures (eval/map_eval.h) of the run's depth/ where
-// the dataset has GT depth; the per-keyframe list is left out (the plots
-// have the keyframes).
-void add_depth_evaluation(const ReportOptions& opt, const fs::path& run, json& data, std::vector<std::string>& notes) {
+// `popslam eval-depth`'s and `eval-planes`' figures (eval/map_eval.h) of
+// the run's depth/ and planes where the dataset has GT depth (the
+// per-keyframe depth list is left out: the plots have the keyframes). Where
+// they cannot be had, map_eval_missing says why (no ground truth is not an
+// error).
+void add_map_evaluation(const ReportOptions& opt, const fs::path& run, json& data, std::vector<std::string>& notes) {
+  const auto said = [&](const std::string& why) { data["map_eval_missing"] = why; };
+  if (opt.dataset.empty()) return said("no --dataset: no depth or plane-normal figures against GT depth");
   const std::string camera = run_camera(run);
-  if (opt.dataset.empty() || camera.empty() || !fs::is_directory(run / "depth")) return;
+  if (camera.empty()) return said("config.yaml names no camera: no depth or plane-normal figures");
   try {
-    const DepthEvalResult r = evaluate_depth_dir(opt.dataset, DatasetFormat::kAuto, camera, (run / "depth").string());
-    if (r.frames == 0) return;  // no GT depth in the dataset
-    json d = json::parse(depth_eval_report(r, true));
-    d.erase("per_frame");
-    if (data["eval"].is_null()) data["eval"] = json::object();
-    data["eval"]["depth"] = d;
+    if (fs::is_directory(run / "depth")) {
+      const DepthEvalResult r = evaluate_depth_dir(opt.dataset, DatasetFormat::kAuto, camera, (run / "depth").string());
+      if (r.frames == 0) return said("the dataset has no GT depth for the keyframes: no depth or plane-normal figures");
+      json d = json::parse(depth_eval_report(r, true));
+      d.erase("per_frame");
+      data["eval"]["depth"] = d;
+    }
+    if (fs::exists(run / "planes.json") && fs::exists(run / "trajectory.txt")) {
+      const PlaneEvalResult r = evaluate_planes_dir(opt.dataset, DatasetFormat::kAuto, camera, run.string());
+      if (r.frames == 0) return said("the dataset has no GT depth for the keyframes: no plane-normal figures");
+      data["eval"]["planes"] = json::parse(plane_eval_report(r, true));
+    }
   } catch (const Error& e) {
-    notes.push_back(std::string("depth against the dataset's GT depth: not evaluated: ") + e.what());
+    notes.push_back(std::string("depth and planes against the dataset's GT depth: not evaluated: ") + e.what());
   }
 }
 
@@ -279,6 +290,7 @@ json report_data(const ReportOptions& opt) {
                {"object_tops", json::array()},
                {"gt", nullptr},
                {"eval", nullptr},
+               {"map_eval_missing", nullptr},
                {"cloud", nullptr},
                {"per_keyframe", nullptr},
                {"stats", nullptr},
@@ -331,7 +343,7 @@ json report_data(const ReportOptions& opt) {
                    clock, data, notes);
   }
 
-  add_depth_evaluation(opt, run, data, notes);
+  add_map_evaluation(opt, run, data, notes);
 
   if (fs::exists(run / "cloud.ply")) {
     const PlyCloud c = read_ply_cloud((run / "cloud.ply").string(), opt.max_cloud_points);
@@ -363,6 +375,7 @@ json report_data(const ReportOptions& opt) {
   for (const auto& [k, t] : thumbs) {
     data["thumbs"][std::to_string(k)] = {{"rgb", t.rgb}, {"labels", t.labels}, {"depth", t.depth}};
   }
+  data["edges"] = edge_overlays(opt.run_dir, stems, thumbnail_keyframes(static_cast<int>(stems.size()), opt.thumbnails.max_keyframes), notes);
   // The frustums' shape: the first image the report can size.
   for (std::size_t k = 0; k < stems.size() && k < 1; ++k) {
     const std::string probe = !rgb[k].empty() ? rgb[k] : (run / "labels" / (stems[k] + ".png")).string();

@@ -7,12 +7,14 @@
 //  gt                       --gt FILE, else groundtruth_keyframes.txt; positions in the
 //                           run's world after the ATE alignment
 //  eval                     ATE (eval/ate.h) and RPE between consecutive keyframes (eval/rpe.h);
-//                           with --dataset, the depth/ error against its GT depth (eval/map_eval.h,
-//                           the camera config.yaml names)
+//                           with --dataset, the depth/ error and the planes' normal error against
+//                           its GT depth (eval/map_eval.h, as eval-depth and eval-planes, the camera
+//                           config.yaml names); map_eval_missing: why they are not there
 //  cloud                    cloud.ply thinned (report/ply_cloud.h), base64 float32 xyz + uint8 rgb
 //  per_keyframe             stats.json "per_keyframe": stage timings, graph size, motion source
 //  stats, config            stats.json (without per_keyframe), config.yaml
 //  thumbs                   report/keyframe_thumbnails.h, by keyframe index
+//  edges                    edges/<stem>.json of the same keyframes (report/edge_overlay.h)
 //  notes                    what is missing or unusable: the page shows them
 // Times are seconds from the first keyframe. A missing file is a note; a
 // file that is there but malformed throws InputError (CLI: exit 2).
