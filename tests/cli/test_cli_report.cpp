@@ -104,7 +104,8 @@ TEST(CliReport, RunWritesPerKeyframeRowsAndItsConfiguration) {
   // edges/<stem>.json per keyframe: the selected edges in the image, each
   // wall's plane a landmark of planes.json; the room's walls give some.
   std::set<int> ids;
-  for (const auto& p : nlohmann::json::parse(slurp(out / "planes.json"))["planes"]) ids.insert(p["id"].get<int>());
+  const nlohmann::json planes = nlohmann::json::parse(slurp(out / "planes.json"));  // named: a temporary's ["planes"] would dangle
+  for (const auto& p : planes["planes"]) ids.insert(p["id"].get<int>());
   int with_plane = 0;
   for (const auto& stem : pk["stem"]) {
     const fs::path f = out / "edges" / (stem.get<std::string>() + ".json");
