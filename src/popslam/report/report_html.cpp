@@ -80,7 +80,11 @@ std::string write_report(const ReportOptions& opt, const std::string& out) {
   require_viewer();  // before reading a large run for nothing
   const fs::path path = out.empty() ? fs::path(opt.run_dir) / "report.html" : fs::path(out);
   const std::string html = report_html(report_data(opt));
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".partial");
+  // Appended, not "." + name: GCC 12 warns falsely (-Wrestrict) on the latter.
+  std::string tmp_name(".");
+  tmp_name += path.filename().string();
+  tmp_name += ".partial";
+  const fs::path tmp = path.parent_path() / tmp_name;
   {
     std::ofstream os(tmp, std::ios::binary);
     if (!os) throw InputError(path.string(), 0, "cannot write file");
