@@ -41,6 +41,10 @@ function(popslam_add_test name)
     POPSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     POPSLAM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   include(GoogleTest)
+  # Scratch files under the build tree, not the shared /tmp: the tests' fixed
+  # names would collide with another checkout's tests running at the same time.
+  file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/test_tmp)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60)
+                       DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "TMPDIR=${PROJECT_BINARY_DIR}/test_tmp")
 endfunction()
