@@ -37,7 +37,9 @@ TEST(TopsEval, RightTopsLieOnObjectFacesAtTheirHeight) {
     cuts += w.cut > 0;
     right += w.right;
     right_objects += w.right && w.object;
-    if (w.right) EXPECT_LE(std::abs(w.cut - w.true_top), 0.10);
+    if (w.right) {
+      EXPECT_LE(std::abs(w.cut - w.true_top), 0.10);
+    }
     EXPECT_GT(w.true_top, 0.0);
   }
   EXPECT_EQ(cuts, r.cuts);

@@ -52,10 +52,7 @@ PopupEvalReport evaluate_popup_sequence(const std::string& dir, const std::strin
   std::unique_ptr<GroundSegmenter> segmenter, ceiling_segmenter;
   if (opt.ground != PopupEvalGround::kGt) {
     SegmentOptions so = opt.segment;
-    so.backend = opt.ground == PopupEvalGround::kMasks     ? SegmentBackend::kMasks
-                 : opt.ground == PopupEvalGround::kOnnx    ? SegmentBackend::kOnnx
-                 : opt.ground == PopupEvalGround::kLearned ? SegmentBackend::kLearned
-                                                           : SegmentBackend::kClassical;
+    so.backend = segment_backend_of(opt.ground);
     segmenter = make_ground_segmenter(so);
   }
   if (opt.ceiling == PopupEvalCeiling::kClassical) {

@@ -32,6 +32,14 @@ constexpr std::array<EnumName<PopupEvalGround>, 5> enum_names(PopupEvalGround) {
            {"masks", PopupEvalGround::kMasks}, {"onnx", PopupEvalGround::kOnnx}, {"learned", PopupEvalGround::kLearned}}};
 }
 
+/// The segment backend of a non-gt ground source.
+constexpr SegmentBackend segment_backend_of(PopupEvalGround g) {
+  return g == PopupEvalGround::kMasks     ? SegmentBackend::kMasks
+         : g == PopupEvalGround::kOnnx    ? SegmentBackend::kOnnx
+         : g == PopupEvalGround::kLearned ? SegmentBackend::kLearned
+                                          : SegmentBackend::kClassical;
+}
+
 /// Ceiling evidence for the pop-up.
 /// segmenter: the ground segmenter's own ceiling mask (multi-class backends:
 /// learned, onnx with ceiling classes); nothing for floor-only backends.

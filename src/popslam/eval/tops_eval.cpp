@@ -68,7 +68,7 @@ double top_visible_share(const Face& face, const Camera& cam, const SE3& T_world
       const Eigen::Vector3d X = a + (b - a) * ((s + 0.5) / kSamples) - Eigen::Vector3d(0, 0, 0.02);
       const Eigen::Vector3d Xc = T_cam_world * X;
       if (!(Xc.z() > 0.05)) continue;
-      const Eigen::Vector2d uv(cam.fx() * Xc.x() / Xc.z() + cam.cx(), cam.fy() * Xc.y() / Xc.z() + cam.cy());
+      const Eigen::Vector2d uv = *cam.project(Xc);
       if (uv.x() < u0 || uv.x() > u1) continue;
       ++in_columns;
       const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
@@ -100,9 +100,7 @@ TopsEvalReport evaluate_tops(const TopsEvalOptions& opt, const std::function<voi
   if (opt.ground != PopupEvalGround::kGt) {
     if (opt.ground == PopupEvalGround::kMasks) throw Error("eval-tops: ground 'masks' needs mask files; use gt");
     SegmentOptions seg = opt.segment;
-    seg.backend = opt.ground == PopupEvalGround::kOnnx      ? SegmentBackend::kOnnx
-                  : opt.ground == PopupEvalGround::kLearned ? SegmentBackend::kLearned
-                                                            : SegmentBackend::kClassical;
+    seg.backend = segment_backend_of(opt.ground);
     segmenter = make_ground_segmenter(seg);
   }
   TopsEvalReport rep;
@@ -135,10 +133,10 @@ TopsEvalReport evaluate_tops(const TopsEvalOptions& opt, const std::function<voi
       if (w.label != PlaneLabel::kWall || w.edge_height > 0) continue;
       const int pid = majority_plane_id(model.plane_index, s.plane_ids, static_cast<int>(k));
       // The foot: the edge's midpoint on the floor at the true pose.
-      const Eigen::Vector3d r = T.rotation() * cam.ray(0.5 * (w.ground_edge.p0 + w.ground_edge.p1));
+      const auto foot = back_project_to_ground(cam, T, 0.5 * (w.ground_edge.p0 + w.ground_edge.p1));
       const Face* face = nullptr;
-      if (pid > 0 && r.z() < -1e-9) {
-        const Eigen::Vector3d X = T.translation() + r * (-T.translation().z() / r.z());
+      if (pid > 0 && foot) {
+        const Eigen::Vector3d& X = *foot;
         double best = 1e300;
         for (const Face& f : scene.faces)
           if (f.plane_id == pid && std::abs(f.normal.z()) < 0.2)
@@ -181,11 +179,9 @@ TopsEvalReport evaluate_tops(const TopsEvalOptions& opt, const std::function<voi
         wrong |= row.top_visible && !row.right;
       } else {
         ++rep.room_walls;
-        const bool low = row.cut > 0 && row.cut < row.true_top - opt.match_tol;
-        rep.room_walls_cut_low += low;
-        wrong |= low;
+        rep.room_walls_cut_low += row.cut > 0 && row.cut < row.true_top - opt.match_tol;
       }
-      wrong |= row.cut > 0 && !row.right;
+      wrong |= row.cut > 0 && !row.right;  // on a room wall: cut low (or high)
       spdlog::debug("eval-tops {}: wall {} on {} face (plane {}, top {:.3f} m, {}visible): cut {:.3f}{}", id, k,
                     row.object ? "object" : "room", face->plane_id, row.true_top, row.top_visible ? "" : "not ",
                     row.cut, row.right ? " right" : "");
